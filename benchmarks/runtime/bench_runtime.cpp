@@ -140,9 +140,9 @@ void BM_ControlStep(benchmark::State& state) {
   p.density_side = side;
   p.target_means = {{1.5, 1.5}, {8.5, 1.5}, {5, 5.8}, {1.5, 8.5}, {8.5, 8.5}, {5, 9}};
   p.seed = 3;
-  // DIFFEOMAP_BENCH_FUSION=observations measures the observation-sharing fusion option.
-  if (const char* f = std::getenv("DIFFEOMAP_BENCH_FUSION"); f && std::string(f) == "observations")
-    p.fusion = FusionRule::observations;
+  // The default fusion (observations); DIFFEOMAP_BENCH_FUSION=consensus measures eq. 19-20.
+  if (const char* f = std::getenv("DIFFEOMAP_BENCH_FUSION"); f && std::string(f) == "consensus")
+    p.fusion = FusionRule::consensus;
   std::vector<UavState> u(uavs);
   const auto starts = random_free_points(*m, uavs, 17);
   for (int i = 0; i < uavs; ++i) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "diffeomap/error.hpp"
+#include "memory.hpp"
 
 namespace diffeomap::runtime {
 
@@ -72,7 +73,11 @@ ProbabilityMap::ProbabilityMap(const SearchGrid& shared, const MapParams& params
   DIFFEOMAP_ASSERT(shared.prior.size() == n && shared.blocked.size() == n,
                    "search grid prior and mask must match the grid");
   DIFFEOMAP_ASSERT(params.confirm_looks >= 0 && params.confirm_looks <= 250, "confirm_looks in [0, 250]");
-  tp_ = shared.prior;
+  // The maps are read at scattered rows (fields of view, fusion): back them with huge pages.
+  reserve_huge(tp_, n);
+  reserve_huge(gamma_, n);
+  reserve_huge(flags_, n);
+  tp_.assign(shared.prior.begin(), shared.prior.end());
   if (params_.rule == UpdateRule::fov) {
     double s = 0.0;
     for (double v : tp_) s += v;
@@ -82,7 +87,8 @@ ProbabilityMap::ProbabilityMap(const SearchGrid& shared, const MapParams& params
   flags_.assign(n, 0);
   confirm_.assign(n, 0);
   if (params_.rule == UpdateRule::cell && shared.prior_density_t1.size() == n) {
-    gamma_ = shared.prior_density_t1;  // same values as refresh() on every cell, by a copy
+    // Same values as refresh() on every cell, by a copy.
+    gamma_.assign(shared.prior_density_t1.begin(), shared.prior_density_t1.end());
   } else {
     gamma_.assign(n, 0.0f);
     for (std::size_t c = 0; c < n; ++c) refresh(static_cast<std::int32_t>(c));
@@ -109,7 +115,7 @@ void ProbabilityMap::set_stage(Stage stage) {
       stage == Stage::T1 ? shared_->prior_density_t1 : shared_->prior_density_t2;
   if (params_.rule == UpdateRule::cell && cache.size() == tp_.size()) {
     // Untouched cells still hold the prior (flags 0): copy their γ, recompute the touched ones.
-    gamma_ = cache;
+    gamma_.assign(cache.begin(), cache.end());
     for (std::int32_t c : touched_) refresh(c);
   } else {
     for (std::size_t c = 0; c < tp_.size(); ++c) refresh(static_cast<std::int32_t>(c));
@@ -180,7 +186,16 @@ UpdateResult ProbabilityMap::apply(Span<const FovCell> cells, Span<const std::ui
   };
 
   if (params_.rule == UpdateRule::cell) {
+    // The loop is bound by memory latency (N maps of grid size; a field of view is rows of a few
+    // dozen cells, one page apart): fetch the cells a few rows ahead.
+    constexpr std::size_t kAhead = 24;
     for (std::size_t k = 0; k < cells.size(); ++k) {
+      if (k + kAhead < cells.size()) {
+        const std::int32_t a = cells[k + kAhead].cell;
+        __builtin_prefetch(&tp_[a], 1);
+        __builtin_prefetch(&flags_[a], 1);
+        __builtin_prefetch(&gamma_[a], 1);
+      }
       const std::int32_t c = cells[k].cell;
       if (flags_[c] & cell_flags::kCleared) continue;
       const bool z = outcomes[k] != 0;

@@ -50,7 +50,7 @@ void require_same(const Swarm& a, const Swarm& b) {
 TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]") {
   auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
   SwarmParams p = params();
-  SECTION("consensus fusion") {}
+  SECTION("consensus fusion") { p.fusion = FusionRule::consensus; }
   SECTION("observation fusion, greedy footprint goal") {
     p.fusion = FusionRule::observations;
     p.goal = GoalMode::footprint;

@@ -14,6 +14,7 @@ SwarmParams params() {
   p.cell_km = 0.1;
   p.target_means = {{2.5, 2.5}, {7.5, 7.5}};
   p.map.confirm_looks = 5;  // no declaration in these few steps
+  p.fusion = FusionRule::consensus;  // the paper's eq. 19-20 (the observation test sets its own)
   return p;
 }
 std::vector<UavState> three() {

@@ -7,15 +7,18 @@
 ///  1. sensing: the cells in its field of view (eq. 1) get detection outcomes (from the caller's
 ///     Sensor callback, or from the built-in simulated sensor), and its own map is updated
 ///     (`cell` or `fov` rule) and may declare targets;
-///  2. fusion (eq. 19-20) with the UAVs within comm_range_km, synchronous: every UAV fuses the
-///     maps as they were at the start of the exchange; ω_ii = 1 − |ζ_i|/N, ω_ij = 1/N;
+///  2. fusion with the UAVs within comm_range_km, synchronous (FusionRule): by default each UAV
+///     applies its neighbours' sensor outcomes of this step; with `consensus`, the paper's
+///     eq. 19-20 over the maps as they were at the start of the exchange, ω_ii = 1 − |ζ_i|/N,
+///     ω_ij = 1/N;
 ///  3. the Voronoi cell of q_i = φ(p_i) in Q̂ among the neighbours it knows, its mass and centroid
 ///     C̄_i under γ_i(φ⁻¹(ω))|det Jφ⁻¹(ω)| by one gather over the resampling table (eq. 29);
 ///  4. control: u = −k·Jφ(p)⁻¹(φ(p) − C̄) (eq. 31-33), speed saturation (eq. 34), turn limit
 ///     (eq. 35-37), safety step (no segment ever enters an obstacle), and the stage switch T1→T2
 ///     (eq. 8).
-/// Cost per step: O(FoV) sensing, O(Σ touched cells of the neighbourhoods) fusion, and about one
-/// pass over the density grid in total for the centroids (Voronoi cells partition Q̂ when UAVs know
+/// Cost per step: O(FoV) sensing, O(N·k·FoV) fusion (O(Σ touched cells of the neighbourhoods)
+/// with `consensus`), and about one pass over the density grid in total for the centroids
+/// (Voronoi cells partition Q̂ when UAVs know
 /// their Voronoi neighbours), so the step grows with the grid, not with grid × UAVs.
 
 #include <cstdint>
@@ -51,12 +54,15 @@ enum class GoalMode : std::uint8_t {
 };
 
 /// How neighbours fuse their maps.
+/// The default is `observations`: it scales (O(N·k·FoV) a step, against O(N·k·touched cells)) and
+/// finds more targets in the simulator (docs/runtime.md has the numbers); `consensus` is the
+/// paper's rule, kept for reproducing it.
 enum class FusionRule : std::uint8_t {
-  consensus,     ///< default, the paper's eq. 19-20: TP_i ← Σ_j ω_ij TP_j over the cells where
-                 ///< the neighbourhood's maps differ (cost O(N·k·cells touched so far))
-  observations,  ///< engineering option: each UAV applies its neighbours' sensor outcomes of this
-                 ///< step with the same Bayes update (decentralised Bayesian fusion) and merges
-                 ///< their found-target lists; cost O(N·k·FoV), independent of the grid
+  consensus,     ///< the paper's eq. 19-20: TP_i ← Σ_j ω_ij TP_j over the cells where the
+                 ///< neighbourhood's maps differ (cost O(N·k·cells touched so far))
+  observations,  ///< default: each UAV applies its neighbours' sensor outcomes of this step with
+                 ///< the same Bayes update (decentralised Bayesian fusion) and merges their
+                 ///< found-target lists; cost O(N·k·FoV), independent of how much was searched
 };
 
 /// Which point of its Voronoi cell a UAV heads for.
@@ -76,7 +82,7 @@ struct SwarmParams {
   int density_side = 0;               ///< density cells per side of Q̂ (0 = probability cells along
                                       ///< the longer side of bbox(Q))
   double comm_range_km = 5.0;         ///< R_C: UAVs closer than this exchange maps and positions
-  FusionRule fusion = FusionRule::consensus;  ///< eq. 19-20 or observation sharing
+  FusionRule fusion = FusionRule::observations;  ///< observation sharing or eq. 19-20
   PriorKind prior = PriorKind::paper; ///< targets.prior
   std::vector<Point2> target_means;   ///< μ_k of eq. 38, km
   double sigma_km = 1.0;              ///< σ of eq. 38, km
