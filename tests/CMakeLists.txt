@@ -15,6 +15,7 @@ function(diffeomap_add_test name)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ${T_LIBS})
   target_compile_definitions(${name} PRIVATE
     DIFFEOMAP_TEST_DATA="${DIFFEOMAP_TESTS_ROOT}/data"
+    DIFFEOMAP_BAD_DATA="${DIFFEOMAP_TESTS_ROOT}/data/bad"
     DIFFEOMAP_TESTS_DIR="${DIFFEOMAP_TESTS_ROOT}"
     DIFFEOMAP_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
     DIFFEOMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -45,6 +45,19 @@ struct Tracked {
 /// @param label "path: feature F ring R" for messages
 /// @param dropped incremented by the number of vertices removed
 Tracked clean(const std::vector<Point2>& in, const std::string& label, int& dropped) {
+  const std::string zero_area = label + ": fewer than three distinct, non-collinear vertices (zero area)";
+  // A ring whose vertices all lie on one line has zero area, whatever its order: say so before
+  // the pass below, which would otherwise report a spike or zero area depending on the start
+  // vertex and the winding.
+  {
+    size_t j = 1;
+    while (j < in.size() && kp(in[j]) == kp(in[0])) ++j;
+    bool all_collinear = true;
+    for (size_t k = j + 1; k < in.size() && all_collinear; ++k) {
+      all_collinear = CGAL::orientation(kp(in[0]), kp(in[j]), kp(in[k])) == CGAL::COLLINEAR;
+    }
+    if (all_collinear) throw Error(zero_area);
+  }
   // One pass with a stack, then the wrap-around: linear in the ring size (restarting a scan after
   // every removal was quadratic, seconds for a 100k-vertex coastline). The vertices left are the
   // same whatever the removal order: exactly the corners of the ring.
@@ -83,9 +96,7 @@ Tracked clean(const std::vector<Point2>& in, const std::string& label, int& drop
       changed = true;
     }
   }
-  if (st.size() < 3) {
-    throw Error(label + ": fewer than three distinct, non-collinear vertices (zero area)");
-  }
+  if (st.size() < 3) throw Error(zero_area);
   Tracked t;
   for (size_t i : st) {
     t.pts.push_back(in[i]);

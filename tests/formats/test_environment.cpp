@@ -23,9 +23,9 @@ using Catch::Matchers::StartsWith;
 namespace {
 
 const std::string kGood = std::string(DIFFEOMAP_TEST_DATA) + "/env/good/";
-const std::string kBad = std::string(DIFFEOMAP_TEST_DATA) + "/env/bad/";
+const std::string kBad = std::string(DIFFEOMAP_BAD_DATA) + "/env/";
 
-/// The message read_environment throws for tests/data/env/bad/<name> ("" when it is accepted).
+/// The message read_environment throws for tests/data/bad/env/<name> ("" when it is accepted).
 std::string reader_error(const std::string& name) {
   return diffeomap::test::error_of([&] { read_environment(kBad + name); });
 }

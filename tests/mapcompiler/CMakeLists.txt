@@ -12,7 +12,7 @@ diffeomap_add_test(test_transformation_elementary
 
 # environment validation and normalisation, `mapcompiler validate` (issue 2)
 diffeomap_add_test(test_normalize
-  SOURCES test_normalize.cpp test_normalize_property.cpp
+  SOURCES test_normalize.cpp test_normalize_property.cpp test_bad_variants.cpp
   LIBS diffeomap::mapcompiler CGAL::CGAL nlohmann_json::nlohmann_json)
 add_dependencies(test_normalize mapcompiler)  # the cli tests run the built tool
 diffeomap_add_test(test_transformation

@@ -1,5 +1,5 @@
 // Geometric validation and normalisation (mapcompiler::normalize_environment / load_environment)
-// on the named files of tests/data/env, and the `mapcompiler validate` command on every one of
+// on the named files of tests/data/env/good and tests/data/bad/env, and the `mapcompiler validate` command on every one of
 // them: exit code, exactly one line on stderr for a bad file, and no output file left behind.
 #include <catch2/catch.hpp>
 
@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::string kGood = std::string(DIFFEOMAP_TEST_DATA) + "/env/good/";
-const std::string kBad = std::string(DIFFEOMAP_TEST_DATA) + "/env/bad/";
+const std::string kBad = std::string(DIFFEOMAP_BAD_DATA) + "/env/";
 
 Environment load_good(const std::string& name) { return mapcompiler::load_environment(kGood + name); }
 
