@@ -169,11 +169,31 @@ std::vector<double> read_tuple(const json& v, const std::string& file, const std
 
 Scenario parse_scenario(const std::string& text, const std::string& path) {
   const std::string file = std::filesystem::path(path).filename().string();
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) throw Error(file + ": file is empty");
   json doc;
   try {
     doc = json::parse(text);
   } catch (const json::parse_error& e) {
-    throw Error(file + ": byte " + std::to_string(e.byte) + ": not valid JSON");
+    // nlohmann's reason sits between " - " and the next ';' ("invalid literal", "ill-formed
+    // UTF-8 byte"...): kept, the rest (its exception id, line and column) dropped.
+    const std::string what = e.what();
+    const auto dash = what.find(" - ");
+    const std::string reason = dash == std::string::npos ? "" : what.substr(dash + 3, what.find(';', dash) - dash - 3);
+    if (what.find("unexpected end of input") != std::string::npos)
+      throw Error(file + ": byte " + std::to_string(e.byte) + ": truncated JSON (unexpected end of input)");
+    throw Error(file + ": byte " + std::to_string(e.byte) + ": not valid JSON" +
+                (reason.empty() ? std::string() : " (" + reason + ")"));
+  } catch (const json::out_of_range& e) {
+    // nlohmann reports a number beyond the double range (1e400) as out_of_range.406 with the
+    // token but no position: find the token in the text.
+    const std::string what = e.what();
+    const auto a = what.find('\''), b = what.rfind('\'');
+    const std::string token = a != std::string::npos && b > a + 1 ? what.substr(a + 1, b - a - 1) : "";
+    const size_t at = token.empty() ? std::string::npos : text.find(token);
+    throw Error(file + ": " + (at == std::string::npos ? std::string() : "byte " + std::to_string(at) + ": ") +
+                "number " + (token.empty() ? std::string() : "'" + token + "' ") + "overflows a double");
+  } catch (const json::exception&) {
+    throw Error(file + ": not valid JSON");
   }
   if (!doc.is_object()) throw Error(file + ": (top level): must be a JSON object");
 

@@ -77,9 +77,25 @@ diffeomap::formats::Scenario read_with_overrides(const std::string& path, const 
 std::unique_ptr<World> load_world(const std::string& scenario_path, const std::string& map_opt, bool quiet,
                                   const std::vector<std::string>& sets = {}) {
   const auto scenario = read_with_overrides(scenario_path, sets);
+  {
+    // Named here, with the scenario file and its field, before any map is looked for.
+    std::error_code ec;
+    const std::string file = fs::path(scenario_path).filename().string();
+    if (!fs::exists(scenario.environment_path, ec))
+      throw diffeomap::Error(file + ": environment: file not found (" + scenario.environment_path + ")");
+    if (!fs::is_regular_file(scenario.environment_path, ec))
+      throw diffeomap::Error(file + ": environment: not a regular file (" + scenario.environment_path + ")");
+  }
   std::string map_path = map_opt;
-  if (map_opt == "auto") map_path = ensure_map(scenario.environment_path, quiet);
-  auto transform = load_transform(map_path, scenario.environment_path);
+  std::shared_ptr<const diffeomap::runtime::Transform> transform;
+  try {
+    if (map_opt == "auto") map_path = ensure_map(scenario.environment_path, quiet);
+    if (map_path == "identity") transform = load_transform(map_path, scenario.environment_path);
+  } catch (const diffeomap::Error& e) {
+    // The environment's own message (file, place, problem), said to belong to this scenario.
+    throw diffeomap::Error(fs::path(scenario_path).filename().string() + ": environment: " + e.what());
+  }
+  if (!transform) transform = load_transform(map_path, scenario.environment_path);
   return make_world(scenario, transform, map_path == "identity" ? "" : map_path);
 }
 

@@ -3,10 +3,13 @@
 
 #include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 #include <vector>
 
 #include "diffeomap/error.hpp"
@@ -38,31 +41,85 @@ std::string mapcompiler_path() {
   return "mapcompiler";
 }
 
+namespace {
+
+/// The message of a failed `mapcompiler` run: its last "mapcompiler: " line without that prefix
+/// (it names the environment file, the place and the problem), else its last line.
+std::string compiler_message(const std::string& output) {
+  std::string last, last_tagged;
+  size_t start = 0;
+  while (start < output.size()) {
+    size_t end = output.find('\n', start);
+    if (end == std::string::npos) end = output.size();
+    std::string line = output.substr(start, end - start);
+    const size_t cr = line.find_last_of('\r');  // progress lines are redrawn with \r
+    if (cr != std::string::npos) line = line.substr(cr + 1);
+    if (!line.empty()) {
+      last = line;
+      if (line.rfind("mapcompiler: ", 0) == 0) last_tagged = line.substr(13);
+    }
+    start = end + 1;
+  }
+  return last_tagged.empty() ? last : last_tagged;
+}
+
+}  // namespace
+
 std::string ensure_map(const std::string& environment_path, bool quiet) {
   const std::string map = cached_map_path(environment_path);
+  const std::string file = fs::path(environment_path).filename().string();
   std::error_code ec;
   if (!fs::exists(environment_path, ec))
-    throw diffeomap::Error(fs::path(environment_path).filename().string() + ": environment file not found (" +
-                           environment_path + ")");
+    throw diffeomap::Error(file + ": environment file not found (" + environment_path + ")");
+  if (!fs::is_regular_file(environment_path, ec))
+    throw diffeomap::Error(file + ": environment is not a regular file (" + environment_path + ")");
   if (fs::exists(map, ec) && fs::last_write_time(map, ec) >= fs::last_write_time(environment_path, ec)) return map;
   const std::string tool = mapcompiler_path();
-  if (!quiet) std::cerr << "searchsim: compiling " << environment_path << " -> " << map << "\n";
-  std::vector<std::string> args{tool, "compile", environment_path, "-o", map};
+  // A notice for a person watching (the compile takes seconds); logs and scripts get exactly one
+  // line when the compile fails.
+  if (!quiet && ::isatty(2)) std::cerr << "searchsim: compiling " << environment_path << " -> " << map << "\n";
+  std::vector<std::string> args{tool, "compile", environment_path, "-o", map, "-q"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  // The compiler's stdout and stderr are collected: its warnings are passed on to stderr (stdout
+  // carries searchsim's own, maybe JSON, output), its error becomes searchsim's one-line message.
+  int fds[2];
+  if (::pipe(fds) != 0) throw diffeomap::Error(file + ": cannot run the map compiler (pipe failed)");
   pid_t pid = 0;
-  // The compiler's report goes to stderr: stdout carries searchsim's own (JSON) output.
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_adddup2(&fa, 2, 1);
+  posix_spawn_file_actions_addclose(&fa, fds[0]);
+  posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
+  posix_spawn_file_actions_adddup2(&fa, fds[1], 2);
+  posix_spawn_file_actions_addclose(&fa, fds[1]);
   const int rc = posix_spawnp(&pid, tool.c_str(), &fa, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw diffeomap::Error(tool + ": cannot run the map compiler (set DIFFEOMAP_MAPCOMPILER)");
+  ::close(fds[1]);
+  if (rc != 0) {
+    ::close(fds[0]);
+    throw diffeomap::Error(tool + ": cannot run the map compiler (set DIFFEOMAP_MAPCOMPILER)");
+  }
+  std::string output;
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n > 0) output.append(buf, static_cast<size_t>(n));
+    else if (n == 0 || errno != EINTR) break;
+  }
+  ::close(fds[0]);
   int status = 0;
-  if (waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw diffeomap::Error(fs::path(environment_path).filename().string() +
-                           ": mapcompiler compile failed (see its message above)");
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    const std::string why = compiler_message(output);
+    throw diffeomap::Error(why.empty() ? file + ": mapcompiler compile failed" : why);
+  }
+  if (!quiet) {
+    std::istringstream lines(output);
+    for (std::string line; std::getline(lines, line);)
+      if (line.rfind("warning: ", 0) == 0 || line.rfind("note: ", 0) == 0) std::cerr << line << "\n";
+  }
   return map;
 }
 

@@ -19,10 +19,13 @@ std::string cached_map_path(const std::string& environment_path);
 std::string mapcompiler_path();
 
 /// Makes sure the cached map exists and is not older than the environment; compiles it otherwise
-/// (`mapcompiler compile ENV -o MAP`, which writes atomically).
-/// @param quiet do not print "compiling ..." on stderr
+/// (`mapcompiler compile ENV -o MAP -q`, which writes atomically).
+/// @param quiet do not print the "compiling ..." notice (shown only when stderr is a terminal)
+///              nor the compiler's warnings on stderr
 /// @return the map's path
-/// @throws diffeomap::Error when the compiler fails (its stderr is passed through)
+/// @throws diffeomap::Error when the environment file is missing or not a regular file, or when
+///         the compiler fails: then the message is the compiler's one-line message (file, place,
+///         problem)
 std::string ensure_map(const std::string& environment_path, bool quiet);
 
 /// Loads a transformation: "identity" (φ = id on the environment's region with its obstacles

@@ -43,9 +43,13 @@ struct World {
   std::unique_ptr<PathPlanner> planner;                     ///< baselines' path planner
 };
 
+/// Most probability-map cells a scenario may ask for (grid.cell_km over the environment).
+inline constexpr double kMaxCells = 1.0e7;
+
 /// Builds the world: free space and φ from `map`, grids, limits, planner.
 /// @param scenario the scenario; @param map φ (its free_space() gives the polygons)
 /// @param map_path for reports
+/// @throws diffeomap::Error "FILE: grid.cell_km: ..." when the grid would exceed kMaxCells
 std::unique_ptr<World> make_world(const Scenario& scenario,
                                   std::shared_ptr<const diffeomap::runtime::Transform> map,
                                   const std::string& map_path);
