@@ -102,8 +102,23 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
   {  // close to every obstacle, where the maps stretch most
     std::vector<Point2> near;
     for (const auto& ob : map.obstacles) edge_samples(ob, 40, {1e-7 * diam, 1e-4 * diam, 1e-2 * diam}, near);
+    // A sample offset from one obstacle can land on the boundary of another (a gap of exactly
+    // that offset). The boundary of an obstacle is not in the open free space: φ collapses it
+    // with the obstacle, so it has no round trip and no Jacobian there. Such samples are left out.
+    std::vector<Box2> boxes;
+    for (const auto& ob : map.obstacles) boxes.push_back(box_of(ob));
+    const double on = 1e-12 * diam;
+    auto on_obstacle_boundary = [&](const Point2& p) {
+      for (std::size_t k = 0; k < map.obstacles.size(); ++k) {
+        const Box2& b = boxes[k];
+        if (p.x() < b.min.x() - on || p.x() > b.max.x() + on || p.y() < b.min.y() - on || p.y() > b.max.y() + on)
+          continue;
+        if (runtime::distance_to_ring(map.obstacles[k], p) <= on) return true;
+      }
+      return false;
+    };
     for (const auto& p : near)
-      if (ev.in_free_space(p)) free_pts.push_back(p);
+      if (ev.in_free_space(p) && !on_obstacle_boundary(p)) free_pts.push_back(p);
     // around every collapse point, where φ⁻¹ blows up
     for (const auto& k : map.collapse_points)
       for (double r : {1e-7, 1e-5, 1e-3, 1e-2})
@@ -191,19 +206,31 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
       }
       if (s < grid_free) conds.push_back(cond(J));
       const std::uint64_t sig = chain.signature(p);
-      bool smooth = true;
+      // Fourth-order central differences with step `step`; false when a stencil point leaves F
+      // or the piece of the chain that p lies in.
+      auto differences = [&](double step, Matrix2& fd) {
+        for (int k = 0; k < 2; ++k) {
+          Vector2 e = Vector2::Zero();
+          e[k] = step;
+          const Point2 a = p + e, b = p - e, a2 = p + 2 * e, b2 = p - 2 * e;
+          for (const Point2* s : {&a, &b, &a2, &b2})
+            if (!ev.in_free_space(*s) || chain.signature(*s) != sig) return false;
+          fd.col(k) = (8.0 * (chain.phi(a) - chain.phi(b)) - (chain.phi(a2) - chain.phi(b2))) / (12 * step);
+        }
+        return true;
+      };
       Matrix2 fd;
-      for (int k = 0; k < 2 && smooth; ++k) {  // fourth-order central differences
-        Vector2 e = Vector2::Zero();
-        e[k] = h;
-        const Point2 a = p + e, b = p - e, a2 = p + 2 * e, b2 = p - 2 * e;
-        for (const Point2* s : {&a, &b, &a2, &b2})
-          smooth = smooth && ev.in_free_space(*s) && chain.signature(*s) == sig;
-        fd.col(k) = (8.0 * (chain.phi(a) - chain.phi(b)) - (chain.phi(a2) - chain.phi(b2))) / (12 * h);
-      }
-      if (!smooth) continue;
+      if (!differences(h, fd)) continue;
       ++compared;
-      const double rel = (fd - J).norm() / std::max(J.norm(), 1.0);
+      double rel = (fd - J).norm() / std::max(J.norm(), 1.0);
+      // Next to a thin feature φ bends on a scale not far above h, and the truncation error of
+      // the differences (∝ h⁴) alone can pass the limit. A right J is then matched by a smaller
+      // step; a wrong one by none (the differences converge to the true derivative).
+      for (double shrink : {4.0, 16.0}) {
+        if (rel <= 1e-6) break;
+        Matrix2 fine;
+        if (differences(h / shrink, fine)) rel = std::min(rel, (fine - J).norm() / std::max(J.norm(), 1.0));
+      }
       if (rel > worst_rel) {
         worst_rel = rel;
         at = p;

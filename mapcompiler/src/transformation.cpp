@@ -365,6 +365,7 @@ class Builder {
  private:
   std::string name(int polygon) const {
     const auto& P = polys_[static_cast<std::size_t>(polygon)];
+    if (!P.label.empty()) return P.label;
     return P.bay >= 0 ? "bay " + std::to_string(P.bay) : "obstacle " + std::to_string(P.obstacle);
   }
 
@@ -582,10 +583,20 @@ class Builder {
       }
     }
     if (!best || !std::isfinite(best_score)) {
-      throw Error(name(pieces_[static_cast<std::size_t>(self)].polygon) + ": piece " +
-                  std::to_string(pieces_[static_cast<std::size_t>(self)].original) +
-                  ": no convex cell around it keeps a clearance of " + std::to_string(clear_) +
-                  " from the other obstacles and the boundary; cannot collapse it to a point");
+      // Say which clearance failed: the centre's inside the piece, or the cell's around it.
+      bool centre_inside = false;
+      for (const auto& c : centres) centre_inside |= violation(P, c) <= -clear_;
+      std::ostringstream msg;
+      msg << name(pieces_[static_cast<std::size_t>(self)].polygon) << ": piece "
+          << pieces_[static_cast<std::size_t>(self)].original;
+      if (!centre_inside) {
+        msg << " is too thin: no centre lies " << clear_ << " (" << opt_.min_clearance
+            << " of the diameter) inside it; cannot collapse it to a point";
+      } else {
+        msg << ": no convex cell around it keeps a clearance of " << clear_ << " (" << opt_.min_clearance
+            << " of the diameter) from the other obstacles and the boundary; cannot collapse it to a point";
+      }
+      throw Error(msg.str());
     }
     commit(*best, self, best_score, "point");
   }
@@ -677,9 +688,16 @@ class Builder {
     if (!best || !std::isfinite(best_score)) {
       std::ostringstream msg;
       msg << name(pieces_[static_cast<std::size_t>(self)].polygon) << ": piece "
-          << pieces_[static_cast<std::size_t>(self)].original << ": no cell collapses it onto its shared edge ("
-          << a.x() << ", " << a.y() << ")-(" << b.x() << ", " << b.y()
-          << ") without touching other obstacle material (too close to another obstacle or the boundary)";
+          << pieces_[static_cast<std::size_t>(self)].original;
+      if (fard < clear_) {
+        // Every vertex must lie the clearance inside the cell, whose side is the shared edge.
+        msg << " is too thin: it reaches only " << fard << " from its shared edge (" << a.x() << ", " << a.y()
+            << ")-(" << b.x() << ", " << b.y() << "), less than the clearance " << clear_ << " ("
+            << opt_.min_clearance << " of the diameter); cannot collapse it onto that edge";
+      } else {
+        msg << ": no cell collapses it onto its shared edge (" << a.x() << ", " << a.y() << ")-(" << b.x() << ", "
+            << b.y() << ") without touching other obstacle material (too close to another obstacle or the boundary)";
+      }
       throw Error(msg.str());
     }
     commit(*best, self, best_score, "edge");

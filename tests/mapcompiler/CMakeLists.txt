@@ -29,3 +29,10 @@ endif()
 diffeomap_add_test(test_render_map
   SOURCES test_render_map.cpp
   LIBS diffeomap::mapcompiler)
+
+# numerical robustness: nearly degenerate environments compile and pass check, or are rejected
+# with one clear line (issue 7 item 5)
+diffeomap_add_test(test_degenerate
+  SOURCES test_degenerate.cpp
+  LIBS diffeomap::mapcompiler nlohmann_json::nlohmann_json)
+add_dependencies(test_degenerate mapcompiler)

@@ -39,6 +39,7 @@ struct CollapsePolygon {
   int obstacle = -1;         ///< index into Environment::obstacles, or -1
   int bay = -1;              ///< index of the bay (conv(Q) \ Q component), or -1
   std::vector<int> situations;  ///< per piece: Situation of its partition cell (0 = unknown)
+  std::string label;  ///< name in messages, e.g. "obstacle (feature 2)"; "" = "obstacle N" / "bay N"
 };
 
 /// Builds φ for a convex region.
