@@ -12,6 +12,9 @@
 namespace diffeomap::formats {
 
 std::string read_file(const std::string& path) {
+  // A directory opens like a file on Linux and then reads as nothing: say what it is.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a directory, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open file");
   std::ostringstream ss;

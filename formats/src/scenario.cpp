@@ -319,6 +319,8 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
 
 Scenario read_scenario(const std::string& path) {
   const std::string file = std::filesystem::path(path).filename().string();
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error(file + ": is a directory, not a file (" + path + ")");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(file + ": cannot open (" + path + ")");
   std::ostringstream os;

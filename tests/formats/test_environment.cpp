@@ -432,3 +432,9 @@ TEST_CASE("every rejection message is a single line", "[environment][reject]") {
     CHECK(m.find('\n') == std::string::npos);
   }
 }
+
+TEST_CASE("a directory given as the environment is named as one", "[environment]") {
+  // It opens like a file on Linux and reads as nothing: it was reported as "file is empty".
+  const std::string dir = std::string(DIFFEOMAP_TEST_DATA) + "/env";
+  CHECK(diffeomap::test::error_of([&] { read_environment(dir); }) == dir + ": is a directory, not a file");
+}

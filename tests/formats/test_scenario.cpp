@@ -137,3 +137,9 @@ TEST_CASE("the optional coverage block is read and checked", "[scenario]") {
   CHECK(error_after_edit("\"comms\": {\"range_km\": 5.0}", "\"comms\": {\"range_km\": 5.0}, \"coverage\": {\"gian\": 1}") ==
         "scenario1.json: coverage.gian: unknown field");
 }
+
+TEST_CASE("a directory given as the scenario is named as one", "[scenario]") {
+  // It opens like a file on Linux and reads as nothing: it was reported as "file is empty".
+  const std::string dir = std::string(DIFFEOMAP_TEST_DATA) + "/scenarios";
+  CHECK_THROWS_WITH(read_scenario(dir), "scenarios: is a directory, not a file (" + dir + ")");
+}

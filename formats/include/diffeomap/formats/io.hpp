@@ -10,7 +10,8 @@ namespace diffeomap::formats {
 /// Reads a whole file as bytes.
 /// @param path file to read
 /// @return its content
-/// @throws diffeomap::Error "PATH: cannot open file" or "PATH: read failed"
+/// @throws diffeomap::Error "PATH: is a directory, not a file", "PATH: cannot open file" or
+///         "PATH: read failed"
 std::string read_file(const std::string& path);
 
 /// Writes `content` to `path` atomically: a temporary file beside it (PATH.tmpPID), then rename.
