@@ -8,6 +8,7 @@ add_library(diffeomap_runtime
   src/free_space.cpp
   src/map.cpp
   src/probability_map.cpp
+  src/roadmap.cpp
   src/sensor.cpp
   src/swarm.cpp
   src/transform.cpp

@@ -60,7 +60,11 @@ void params(Ar& ar, SwarmParams& p) {
   enumv(ar, p.stage_switch);
   ar& p.stop_tolerance_km& p.stop_steps& p.stagnation_change& p.stagnation_steps;
   enumv(ar, p.goal);
+  ar& p.look_speed_fraction;
   enumv(ar, p.pick);
+  ar& p.commit_ratio;
+  enumv(ar, p.route);
+  ar& p.route_margin_km& p.route_release_km;
   ar& p.seed;
 }
 template <class Ar>
@@ -73,6 +77,7 @@ void uav(Ar& ar, UavState& u) {
   enumv(ar, u.stage);
   ar& u.still_steps;
   point(ar, u.goal);
+  ar& u.detour& u.goal_node;
   ar& u.cell_mass& u.recent_change;
 }
 }  // namespace

@@ -112,7 +112,10 @@ CellMoments gather_moments(const ResamplingTable& table, const Ring& cell, const
   }
   r.mass = mass;
   r.peak_density = best;
-  if (best > 0.0f) r.peak = g.center(static_cast<int>(best_node));
+  if (best > 0.0f) {
+    r.peak = g.center(static_cast<int>(best_node));
+    r.peak_node = static_cast<long>(best_node);
+  }
   r.nodes = visited;
   if (mass > 0.0)
     r.centroid = Point2(g.origin.x() + (sx / mass + 0.5) * g.dx, g.origin.y() + (sy / mass + 0.5) * g.dy);

@@ -9,7 +9,8 @@
 namespace diffeomap::runtime {
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
 
 // Uniform double in [0, 1) from 53 random bits (portable across standard libraries, unlike
 // std::uniform_real_distribution).
@@ -36,6 +37,11 @@ Swarm::Swarm(std::shared_ptr<const Transform> map, SwarmParams params, std::vect
   const int side = params_.density_side > 0 ? params_.density_side
                                             : std::max(grid->grid.nx, grid->grid.ny);
   table_ = std::make_shared<ResamplingTable>(map_->resampling_table(grid->grid, grid->blocked, side));
+  if (params_.route == RouteMode::roadmap) {
+    DIFFEOMAP_ASSERT(params_.route_margin_km > params_.control.clearance_km,
+                     "the roadmap margin must exceed the safety clearance");
+    roadmap_ = std::make_shared<Roadmap>(free, params_.route_margin_km, params_.control.clearance_km);
+  }
   maps_.reserve(uavs_.size());
   for (std::size_t i = 0; i < uavs_.size(); ++i) {
     DIFFEOMAP_ASSERT(free.contains(uavs_[i].position), "every UAV must start in the free space");
@@ -225,8 +231,17 @@ void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport&
     u.cell_mass = mom.mass;
     Vector2 desired(0.0, 0.0);
     bool have_goal = valid[i] && mom.mass > 0.0;
-    const Point2 target_q =
-        params_.pick == GoalPick::greedy && mom.peak_density > 0.0 ? mom.peak : mom.centroid;
+    Point2 target_q = mom.centroid;
+    if (params_.pick == GoalPick::greedy && mom.peak_density > 0.0) {
+      long node = mom.peak_node;
+      if (u.goal_node >= 0 && u.goal_node != node) {  // hysteresis: stay with a goal still worth it
+        const std::int32_t s = table_->source[static_cast<std::size_t>(u.goal_node)];
+        const double kept = s >= 0 ? maps_[i].density()[s] : 0.0;
+        if (kept > 0.0 && kept >= params_.commit_ratio * mom.peak_density) node = u.goal_node;
+      }
+      u.goal_node = node;
+      target_q = table_->nodes.center(static_cast<int>(node));
+    }
     if (have_goal) {
       if (const auto g = map_->phi_inv(target_q)) u.goal = *g;
       Point2 aim_q = target_q;
@@ -241,6 +256,16 @@ void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport&
       }
       desired = control_velocity(jac[i], q[i], aim_q, cp.gain);
       if (!desired.allFinite()) desired.setZero();
+      // Detour (RouteMode::roadmap): fly the roadmap's first leg in F at full speed.
+      if (roadmap_) {
+        const bool hidden = !roadmap_->visible(u.position, u.goal);
+        if (hidden) u.detour = true;
+        else if ((u.goal - u.position).norm() < params_.route_release_km) u.detour = false;
+        if (u.detour) {
+          const Vector2 leg = roadmap_->waypoint(u.position, u.goal) - u.position;
+          if (leg.norm() > 0.0) desired = cp.v_max_km_s * leg.normalized();
+        }
+      }
     } else {
       u.goal = u.position;
     }
@@ -252,8 +277,10 @@ void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport&
     const SafeMove mv = safety_step(map_->free_space(), u.position, cmd * cp.dt_s, prev_dir,
                                     theta_max, cp);
     report.safety[i] = mv.action;
+    if (roadmap_ && mv.action != SafetyAction::none) u.detour = true;
     report.moves[i] = Segment2{u.position, mv.next};
     const Vector2 applied = (mv.next - u.position) / cp.dt_s;
+    const double heading_before = u.heading_rad;
     // A step shorter than a millionth of the largest step (a UAV held against a wall moves by
     // rounding noise) carries no direction: keep the heading, so the turn limit stays exact.
     if (applied.norm() * cp.dt_s > 1e-6 * cp.v_max_km_s * cp.dt_s) {
@@ -261,6 +288,17 @@ void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport&
       u.heading_rad = std::atan2(applied.y(), applied.x());
     } else {
       u.velocity.setZero();
+    }
+    // Footprint mode: a UAV that (almost) hovers yaws towards its goal, by at most θ_max, so that
+    // its sensor, which looks ahead, comes to bear on it.
+    if (params_.goal == GoalMode::footprint && have_goal &&
+        applied.norm() < params_.look_speed_fraction * cp.v_max_km_s) {
+      const Vector2 to_goal = u.goal - mv.next;
+      if (to_goal.norm() > 1e-9) {
+        const double psi = std::remainder(std::atan2(to_goal.y(), to_goal.x()) - heading_before, 2.0 * kPi);
+        u.heading_rad = heading_before + std::clamp(psi, -theta_max, theta_max);
+        u.velocity.setZero();  // the next turn limit is measured from this heading
+      }
     }
     u.position = mv.next;
 

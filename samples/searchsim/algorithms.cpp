@@ -85,10 +85,11 @@ class Coverage final : public Algorithm {
     p.control.dt_s = s.dt_s;
     p.control.v_max_km_s = s.speed;
     p.control.max_turn_deg = s.max_turn_rad * 180.0 / M_PI;
-    // Engineered gain k = 0.1/s: the speed −k·J⁻¹(φ(f) − C̄) then falls off within 1 km of the goal
-    // and the footprint settles on it; with k·Δt = 1 a UAV flies turn-limited hexagons around its
-    // goal at full speed and its footprint, 73-273 m ahead, never covers the goal.
-    p.control.gain = o.gain.value_or(paper ? p.control.gain : 0.1);
+    // Engineered gain k = 0.3/s: the speed −k·J⁻¹(φ(f) − C̄) then falls off within 330 m of the
+    // goal and the footprint settles on it; with k·Δt = 1 a UAV flies turn-limited hexagons around
+    // its goal at full speed and its footprint, 73-273 m ahead, never covers the goal
+    // (docs/results.md, ablation).
+    p.control.gain = o.gain.value_or(paper ? p.control.gain : 0.3);
     if (o.clearance) p.control.clearance_km = *o.clearance;
     p.cell_km = s.cell;
     if (o.density_side) p.density_side = *o.density_side;
@@ -98,14 +99,20 @@ class Coverage final : public Algorithm {
     p.sigma_km = s.sigma;
     const std::string sw = o.stage_switch.value_or(paper ? "position" : "information");
     p.stage_switch = sw == "information" ? rt::StageSwitch::information : rt::StageSwitch::position;
-    // The footprint goal (search.md's suggestion) measured worse than the airframe goal with the
-    // runtime's stand-off footprint mode at k = 0.1/s (58 % vs 82 % on scenario1): airframe.
-    const std::string goal = o.goal.value_or("airframe");
+    // The footprint goal (search.md's suggestion): stand off d̄ short of the goal and yaw onto it
+    // when slow, so the sensor, not the airframe, is on the goal.
+    const std::string goal = o.goal.value_or(paper ? "airframe" : "footprint");
     p.goal = goal == "footprint" ? rt::GoalMode::footprint : rt::GoalMode::airframe;
     const std::string fusion = o.fusion.value_or(paper ? "consensus" : "observations");
     p.fusion = fusion == "observations" ? rt::FusionRule::observations : rt::FusionRule::consensus;
     const std::string pick = o.pick.value_or(paper ? "centroid" : "greedy");
     p.pick = pick == "greedy" ? rt::GoalPick::greedy : rt::GoalPick::centroid;
+    // Detour around obstacles on a visibility roadmap when the goal is hidden or a wall holds the
+    // UAV (most failed runs ended with a UAV pressed against a wall before it).
+    const std::string route = o.route.value_or(paper ? "direct" : "roadmap");
+    p.route = route == "roadmap" ? rt::RouteMode::roadmap : rt::RouteMode::direct;
+    p.look_speed_fraction = o.look_speed.value_or(0.5);
+    p.commit_ratio = o.commit_ratio.value_or(1.0);
     if (o.stop_tolerance) p.stop_tolerance_km = *o.stop_tolerance;
     if (o.stop_steps) p.stop_steps = *o.stop_steps;
     if (o.stagnation_change) p.stagnation_change = *o.stagnation_change;

@@ -1,7 +1,7 @@
 # Runtime tests. Nothing here may use CGAL: every executable links diffeomap::runtime only.
 diffeomap_add_test(test_runtime_search
   SOURCES test_probability_map.cpp test_fusion.cpp test_coverage.cpp test_control.cpp
-          test_swarm.cpp test_checkpoint.cpp test_map.cpp test_scenario_map.cpp
+          test_swarm.cpp test_checkpoint.cpp test_map.cpp test_scenario_map.cpp test_roadmap.cpp
   LIBS diffeomap::runtime)
 
 # The runtime never depends on CGAL: its sources and headers do not mention it and its link

@@ -39,6 +39,8 @@ void require_same(const Swarm& a, const Swarm& b) {
     REQUIRE(std::memcmp(x.velocity.data(), y.velocity.data(), sizeof(double) * 2) == 0);
     REQUIRE(std::memcmp(&x.heading_rad, &y.heading_rad, sizeof(double)) == 0);
     REQUIRE(x.stage == y.stage);
+    REQUIRE(x.detour == y.detour);
+    REQUIRE(x.goal_node == y.goal_node);
     REQUIRE(same_bits(a.map(i).tp(), b.map(i).tp()));
     REQUIRE(same_bits(a.map(i).density(), b.map(i).density()));
     REQUIRE(same_bits(a.map(i).flags(), b.map(i).flags()));
@@ -56,6 +58,12 @@ TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]"
     p.goal = GoalMode::footprint;
     p.pick = GoalPick::greedy;
     p.map.found_clear_radius_km = 0.3;
+  }
+  SECTION("roadmap detours, footprint yaw, goal hysteresis") {
+    p.route = RouteMode::roadmap;
+    p.goal = GoalMode::footprint;
+    p.pick = GoalPick::greedy;
+    p.commit_ratio = 0.8;
   }
   Swarm a(map, p, uavs());
   for (int k = 0; k < 40; ++k) a.step_simulated(p.target_means);

@@ -19,6 +19,7 @@ struct CellMoments {
   long nodes = 0;                   ///< density nodes visited
   Point2 peak{0.0, 0.0};            ///< centre of the visited node with the largest γ (first on ties)
   double peak_density = 0.0;        ///< that largest γ (0 when no node has positive density)
+  long peak_node = -1;              ///< that node's index in the resampling table (−1: none)
 };
 
 /// The Voronoi cell of `self` among `others`, clipped to `box`: a convex CCW polygon (empty when

@@ -32,6 +32,7 @@
 #include "diffeomap/runtime/control.hpp"
 #include "diffeomap/runtime/coverage.hpp"
 #include "diffeomap/runtime/probability_map.hpp"
+#include "diffeomap/runtime/roadmap.hpp"
 #include "diffeomap/runtime/sensor.hpp"
 #include "diffeomap/runtime/transform.hpp"
 
@@ -50,7 +51,9 @@ enum class GoalMode : std::uint8_t {
   footprint,  ///< engineering option: the airframe aims at the point d̄ = (d_x1 + d_x2)/2 short
               ///< of the goal g = φ⁻¹(C̄) on its line of approach, so it arrives facing g with the
               ///< sensor footprint (not the airframe) on it; falls back to g when that point is not
-              ///< in F. The position stage rule then measures the footprint centre's distance to g
+              ///< in F. A UAV slower than look_speed_fraction·v_max yaws towards g (by at most
+              ///< θ_max a step), so a hovering UAV looks at its goal. The position stage rule then
+              ///< measures the footprint centre's distance to g
 };
 
 /// How neighbours fuse their maps.
@@ -70,7 +73,20 @@ enum class GoalPick : std::uint8_t {
   centroid,  ///< default, the paper: the centroid C̄ of eq. 29-30
   greedy,    ///< engineering option: the density node with the largest γ in the cell (the cell's
              ///< most likely target), which avoids the stall of a centroid that sits between
-             ///< truncated Gaussians (search.md); mass and Voronoi cell are unchanged
+             ///< truncated Gaussians (search.md); mass and Voronoi cell are unchanged. The UAV
+             ///< keeps its previous goal node while that node's γ is at least commit_ratio × the
+             ///< cell's peak (hysteresis: no flip-flop between peaks as the Voronoi cells move)
+};
+
+/// How a UAV heads for a goal hidden behind an obstacle.
+enum class RouteMode : std::uint8_t {
+  direct,   ///< default, the paper: the control law towards the goal, whatever lies between
+  roadmap,  ///< engineering option: a UAV whose goal is hidden behind an obstacle, or whose last
+            ///< step the safety step had to cut (pressed against a wall), detours: it flies at
+            ///< full speed, in F, towards the farthest visible vertex of the shortest path on a
+            ///< visibility roadmap (the goal itself once in sight), until the goal is in sight
+            ///< and closer than route_release_km; then the control law resumes (roadmap.hpp
+            ///< says why the law alone gets stuck)
 };
 
 /// Everything that parameterises a search (a scenario file maps onto it).
@@ -92,7 +108,13 @@ struct SwarmParams {
   double stagnation_change = 0.05;    ///< information rule: Σ|ΔTP| threshold over the window
   int stagnation_steps = 20;          ///< information rule: window length, steps
   GoalMode goal = GoalMode::airframe; ///< which point is steered onto the centroid
+  double look_speed_fraction = 0.5;   ///< footprint mode: below this share of v_max a UAV yaws to g
   GoalPick pick = GoalPick::centroid; ///< centroid (paper) or greedy goal in Q̂
+  double commit_ratio = 1.0;          ///< greedy: keep the goal while γ(goal) ≥ this × peak γ
+                                      ///< (1: move on only to a strictly higher peak)
+  RouteMode route = RouteMode::direct;  ///< direct (paper) or around obstacles on a roadmap
+  double route_margin_km = 0.1;       ///< roadmap: how far its nodes sit off the boundary, km
+  double route_release_km = 1.0;      ///< roadmap: a detour ends this close to a visible goal, km
   std::uint64_t seed = 1;             ///< seed of the swarm's generator (built-in sensor)
 };
 
@@ -104,6 +126,8 @@ struct UavState {
   Stage stage = Stage::T1;      ///< search stage
   int still_steps = 0;          ///< position rule: consecutive steps at the goal
   Point2 goal{0.0, 0.0};        ///< φ⁻¹(C̄) of the last step, km (where the UAV is heading)
+  bool detour = false;          ///< RouteMode::roadmap: flying the roadmap instead of the law
+  long goal_node = -1;          ///< GoalPick::greedy: the density node it is committed to (−1: none)
   double cell_mass = 0.0;       ///< mass of its Voronoi cell at the last step
   std::vector<double> recent_change;  ///< information rule: Σ|ΔTP| of the last steps (ring)
 };
@@ -207,6 +231,7 @@ class Swarm {
   FovShape fov_;
   std::shared_ptr<SearchGrid> grid_;
   std::shared_ptr<const ResamplingTable> table_;
+  std::shared_ptr<const Roadmap> roadmap_;  // RouteMode::roadmap only
   std::vector<UavState> uavs_;
   std::vector<ProbabilityMap> maps_;
   std::vector<Declaration> declarations_;

@@ -1,0 +1,56 @@
+#pragma once
+/// @file roadmap.hpp
+/// A visibility roadmap of the free space: shortest admissible polylines between free points,
+/// for a UAV whose goal is hidden behind an obstacle (SwarmParams::route). Lengths in the map's
+/// unit (km).
+///
+/// Why the search needs it: Q̂ = conv(Q) \ K is convex only up to the collapse set K (points and
+/// segments the obstacles were collapsed onto). A straight line in Q̂ from φ(p) to a goal on the
+/// far side of an obstacle meets K, and its preimage runs into the obstacle wall, where the
+/// safety step holds the UAV (measured: most failed searchsim runs end with a UAV pressed against
+/// a wall). Steering onto the first visible vertex of the shortest path instead keeps it moving.
+
+#include <vector>
+
+#include "diffeomap/runtime/free_space.hpp"
+#include "diffeomap/types.hpp"
+
+namespace diffeomap::runtime {
+
+/// Nodes near the boundary vertices of F and the admissible legs between them. Immutable after
+/// construction (concurrent queries are safe); holds a pointer to the FreeSpace, which must
+/// outlive it.
+class Roadmap {
+ public:
+  /// An empty roadmap (no free space; every query finds no path).
+  Roadmap() = default;
+  /// Builds the nodes (every vertex of the region and of the obstacles pushed `margin` into F
+  /// along its bisector, kept when it lies in F at least `margin`/2 from ∂F) and the legs between
+  /// mutually visible nodes. O(V²·E) once.
+  /// @param free      the free space (must outlive the roadmap)
+  /// @param margin    how far the nodes sit off the boundary, unit; > clearance
+  /// @param clearance a leg is admissible when it keeps clearance/2 from ∂F (as in safety_step)
+  Roadmap(const FreeSpace& free, double margin, double clearance);
+
+  /// True when the segment a→b keeps at least clearance/2 from ∂F.
+  bool visible(const Point2& a, const Point2& b) const;
+
+  /// The shortest admissible polyline from a to b, a first and b last ({a, b} when b is
+  /// visible from a); empty when there is none (or a, b are not in F). O((V + 2)·E + V²).
+  std::vector<Point2> path(const Point2& a, const Point2& b) const;
+
+  /// Where to steer from a towards b: b itself when it is visible, else the last vertex of
+  /// path(a, b) that is visible from a (the path pulled taut); b when there is no path.
+  Point2 waypoint(const Point2& a, const Point2& b) const;
+
+  /// The nodes, unit.
+  const std::vector<Point2>& nodes() const { return nodes_; }
+
+ private:
+  const FreeSpace* free_ = nullptr;
+  double half_ = 0.0;
+  std::vector<Point2> nodes_;
+  std::vector<std::vector<std::pair<int, double>>> legs_;  // per node: (other node, length)
+};
+
+}  // namespace diffeomap::runtime

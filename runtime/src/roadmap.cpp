@@ -1,0 +1,114 @@
+#include "diffeomap/runtime/roadmap.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+
+#include "diffeomap/error.hpp"
+
+namespace diffeomap::runtime {
+
+namespace {
+// Pushes every vertex of `ring` by `margin` into the side of F (left of each edge when
+// `free_left`), along the bisector of the two edges' inward normals, far enough to be `margin`
+// from both edge lines (capped for very sharp vertices).
+void push_vertices(const Ring& ring, bool free_left, double margin, std::vector<Point2>& out) {
+  const std::size_t n = ring.size();
+  auto inward = [&](const Point2& a, const Point2& b) {
+    Vector2 t = b - a;
+    const double len = t.norm();
+    if (!(len > 0.0)) return Vector2(0.0, 0.0);
+    t /= len;
+    const Vector2 left(-t.y(), t.x());
+    return free_left ? left : Vector2(-left);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point2& prev = ring[(i + n - 1) % n];
+    const Point2& v = ring[i];
+    const Point2& next = ring[(i + 1) % n];
+    const Vector2 n1 = inward(prev, v), n2 = inward(v, next);
+    const Vector2 s = n1 + n2;
+    if (s.norm() < 1e-9) continue;  // a spike: no bisector
+    const Vector2 dir = s.normalized();
+    const double c = std::max(0.25, dir.dot(n1));  // distance to each edge line per unit along dir
+    out.push_back(v + (margin / c) * dir);
+  }
+}
+}  // namespace
+
+Roadmap::Roadmap(const FreeSpace& free, double margin, double clearance)
+    : free_(&free), half_(0.5 * clearance) {
+  DIFFEOMAP_ASSERT(margin > clearance && clearance >= 0.0, "roadmap margin must exceed the clearance");
+  std::vector<Point2> cand;
+  push_vertices(free.region(), ring_area(free.region()) > 0, margin, cand);
+  for (const Ring& o : free.obstacles()) push_vertices(o, ring_area(o) < 0, margin, cand);
+  for (const Point2& c : cand)
+    if (free.contains(c) && free.clearance(c) >= 0.5 * margin) nodes_.push_back(c);
+  const int n = static_cast<int>(nodes_.size());
+  legs_.assign(static_cast<std::size_t>(n), {});
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      if (visible(nodes_[i], nodes_[j])) {
+        const double d = (nodes_[i] - nodes_[j]).norm();
+        legs_[i].push_back({j, d});
+        legs_[j].push_back({i, d});
+      }
+}
+
+bool Roadmap::visible(const Point2& a, const Point2& b) const {
+  if (free_ == nullptr) return false;
+  return free_->segment_clearance_at_least(a, b, half_) >= half_;
+}
+
+std::vector<Point2> Roadmap::path(const Point2& a, const Point2& b) const {
+  if (free_ == nullptr || !free_->contains(a) || !free_->contains(b)) return {};
+  if (visible(a, b)) return {a, b};
+  // Dijkstra over the nodes, with a as source (index n) and b as sink (index n + 1).
+  const int n = static_cast<int>(nodes_.size());
+  const int src = n, dst = n + 1;
+  std::vector<double> to_b(static_cast<std::size_t>(n), -1.0);
+  for (int i = 0; i < n; ++i)
+    if (visible(nodes_[i], b)) to_b[i] = (nodes_[i] - b).norm();
+  std::vector<double> dist(static_cast<std::size_t>(n + 2), std::numeric_limits<double>::infinity());
+  std::vector<int> from(static_cast<std::size_t>(n + 2), -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+  for (int i = 0; i < n; ++i)
+    if (visible(a, nodes_[i])) {
+      dist[i] = (a - nodes_[i]).norm();
+      from[i] = src;
+      open.push({dist[i], i});
+    }
+  while (!open.empty()) {
+    const auto [d, i] = open.top();
+    open.pop();
+    if (d > dist[i]) continue;
+    if (i == dst) break;
+    auto relax = [&](int j, double len) {
+      if (d + len < dist[j]) {
+        dist[j] = d + len;
+        from[j] = i;
+        open.push({dist[j], j});
+      }
+    };
+    for (const auto& [j, len] : legs_[i]) relax(j, len);
+    if (to_b[i] >= 0.0) relax(dst, to_b[i]);
+  }
+  if (from[dst] < 0) return {};
+  std::vector<Point2> out{b};
+  for (int i = from[dst]; i != src; i = from[i]) out.push_back(nodes_[i]);
+  out.push_back(a);
+  std::reverse(out.begin(), out.end());
+  return out;
+}
+
+Point2 Roadmap::waypoint(const Point2& a, const Point2& b) const {
+  const std::vector<Point2> p = path(a, b);
+  if (p.size() < 2) return b;
+  for (std::size_t k = p.size() - 1; k >= 2; --k)
+    if (visible(a, p[k])) return p[k];
+  return p[1];
+}
+
+}  // namespace diffeomap::runtime

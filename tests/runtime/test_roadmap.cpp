@@ -1,0 +1,169 @@
+// The visibility roadmap (runtime/roadmap.hpp) and the swarm options built on it: detours around
+// obstacles (RouteMode::roadmap), the footprint mode's yaw onto the goal, greedy-goal hysteresis.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <memory>
+#include <random>
+
+#include "diffeomap/runtime/roadmap.hpp"
+#include "diffeomap/runtime/swarm.hpp"
+
+using namespace diffeomap;
+using namespace diffeomap::runtime;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+const Ring kSquare{{0, 0}, {10, 0}, {10, 10}, {0, 10}};
+// scenario1's U (the notch opens upwards) and a clockwise triangle.
+const Ring kU{{3, 3}, {7, 3}, {7, 7}, {6, 7}, {6, 4.5}, {4, 4.5}, {4, 7}, {3, 7}};
+const Ring kTriangle{{8, 8}, {8.5, 9.5}, {9.2, 8.2}};
+
+double length(const std::vector<Point2>& path) {
+  double s = 0.0;
+  for (std::size_t k = 1; k < path.size(); ++k) s += (path[k] - path[k - 1]).norm();
+  return s;
+}
+// Independent of the roadmap's own test: dense samples along the leg are in F.
+bool leg_free(const FreeSpace& f, const Point2& a, const Point2& b) {
+  for (int k = 0; k <= 400; ++k)
+    if (!f.contains(a + (b - a) * (k / 400.0))) return false;
+  return true;
+}
+Point2 random_free(const FreeSpace& f, std::mt19937_64& rng, double clearance) {
+  std::uniform_real_distribution<double> u(0.0, 10.0);
+  for (;;) {
+    const Point2 p(u(rng), u(rng));
+    if (f.contains(p) && f.clearance(p) >= clearance) return p;
+  }
+}
+double wrap(double a) { return std::remainder(a, 2.0 * kPi); }
+}  // namespace
+
+TEST_CASE("roadmap: every path is admissible, from a to b, no shorter than the straight line",
+          "[runtime][roadmap]") {
+  const FreeSpace free(kSquare, {kU, kTriangle});
+  const double clearance = 1e-4;
+  const Roadmap map(free, 0.1, clearance);
+  REQUIRE(map.nodes().size() >= 8);
+  for (const Point2& n : map.nodes()) REQUIRE(free.clearance(n) >= 0.05);
+  std::mt19937_64 rng(7);
+  int detours = 0;
+  for (int k = 0; k < 300; ++k) {
+    const Point2 a = random_free(free, rng, 0.01), b = random_free(free, rng, 0.01);
+    const std::vector<Point2> path = map.path(a, b);
+    INFO("a = (" << a.x() << ", " << a.y() << "), b = (" << b.x() << ", " << b.y() << ")");
+    REQUIRE(path.size() >= 2);
+    REQUIRE(path.front() == a);
+    REQUIRE(path.back() == b);
+    REQUIRE(length(path) >= (b - a).norm() - 1e-12);
+    for (std::size_t s = 1; s < path.size(); ++s) {
+      REQUIRE(free.segment_clearance(path[s - 1], path[s]) >= 0.5 * clearance);
+      REQUIRE(leg_free(free, path[s - 1], path[s]));
+    }
+    if (map.visible(a, b)) REQUIRE(path.size() == 2);
+    else ++detours;
+    const Point2 w = map.waypoint(a, b);
+    REQUIRE(map.visible(a, w));
+  }
+  CHECK(detours > 30);  // the sample really exercises detours
+}
+
+TEST_CASE("roadmap: from below the U into its notch goes over an arm", "[runtime][roadmap]") {
+  const FreeSpace free(kSquare, {kU});
+  const Roadmap map(free, 0.1, 1e-4);
+  const Point2 a(5, 2), b(5, 5.5);
+  REQUIRE_FALSE(map.visible(a, b));
+  const std::vector<Point2> path = map.path(a, b);
+  REQUIRE(path.size() >= 4);
+  double top = 0.0;
+  for (const Point2& p : path) top = std::max(top, p.y());
+  CHECK(top > 7.0);  // around an arm's end, the only way in
+  // Shortest: (5,2) → below a bottom corner → up the side → over the arm's end → down to b.
+  const double expected = (Point2(3, 3) - a).norm() + 4.0 + (b - Point2(4, 7)).norm() + 1.0;
+  CHECK(length(path) == Approx(expected).margin(0.5));
+  CHECK(map.waypoint(a, b) != b);
+  CHECK(map.waypoint(a, Point2(8, 2)) == Point2(8, 2));  // in sight: the goal itself
+}
+
+TEST_CASE("roadmap: an empty roadmap finds nothing, points outside F have no path",
+          "[runtime][roadmap]") {
+  const Roadmap none;
+  CHECK(none.path({1, 1}, {2, 2}).empty());
+  CHECK(none.waypoint({1, 1}, {2, 2}) == Point2(2, 2));
+  const FreeSpace free(kSquare, {kU});
+  const Roadmap map(free, 0.1, 1e-4);
+  CHECK(map.path({5, 3.5}, {1, 1}).empty());  // inside the U
+  CHECK(map.path({1, 1}, {11, 1}).empty());   // outside Q
+}
+
+namespace {
+// One UAV below the U whose only target mean lies in the notch: the straight pull drives it into
+// the U's bottom wall.
+struct WallCase {
+  std::shared_ptr<IdentityTransform> map = std::make_shared<IdentityTransform>(kSquare, std::vector<Ring>{kU});
+  SwarmParams params(RouteMode route) const {
+    SwarmParams p;
+    p.target_means = {{5.05, 5.55}};
+    p.pick = GoalPick::greedy;
+    p.control.gain = 0.3;
+    p.route = route;
+    p.map.confirm_looks = 100;  // nothing is declared: the goal stays
+    p.seed = 5;
+    return p;
+  }
+  double closest_approach(RouteMode route, int steps, int* violations) const {
+    UavState u;
+    u.position = {5.0, 2.0};
+    u.heading_rad = kPi / 2;
+    Swarm s(map, params(route), {u});
+    double best = 1e9;
+    const double theta = s.params().control.max_turn_deg * kPi / 180.0;
+    for (int k = 0; k < steps; ++k) {
+      const double before = s.uavs()[0].heading_rad;
+      const StepReport r = s.step(Sensor{});
+      const Segment2& m = r.moves[0];
+      if (map->free_space().segment_clearance(m.a, m.b) <= 0.0) ++*violations;
+      if (std::abs(wrap(s.uavs()[0].heading_rad - before)) > theta + 1e-9) ++*violations;
+      best = std::min(best, (s.uavs()[0].position - Point2(5.05, 5.55)).norm());
+    }
+    return best;
+  }
+};
+}  // namespace
+
+TEST_CASE("route = roadmap: a UAV held by a wall detours round the obstacle to its goal",
+          "[runtime][roadmap][swarm]") {
+  const WallCase c;
+  int violations = 0;
+  // Regression: the direct law presses the UAV against the U's bottom wall (y = 3) for good.
+  CHECK(c.closest_approach(RouteMode::direct, 200, &violations) > 2.0);
+  CHECK(c.closest_approach(RouteMode::roadmap, 200, &violations) < 0.5);
+  CHECK(violations == 0);  // no segment into an obstacle, no turn beyond θ_max
+}
+
+TEST_CASE("goal = footprint: a hovering UAV yaws onto its goal within the turn limit",
+          "[runtime][swarm]") {
+  auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
+  SwarmParams p;
+  p.target_means = {{4.85, 5.05}};  // a cell centre
+  p.pick = GoalPick::greedy;
+  p.goal = GoalMode::footprint;
+  p.control.gain = 0.3;
+  p.map.confirm_looks = 100;
+  const double d = FovShape::from(p.sensor).center_offset();
+  UavState u;
+  u.position = {4.85 + d, 5.05};  // at the stand-off distance, but facing away from the goal
+  u.heading_rad = 0.0;
+  Swarm s(map, p, {u});
+  const double theta = p.control.max_turn_deg * kPi / 180.0;
+  const std::int32_t goal_cell = *s.search_grid().grid.cell_of(Point2(4.85, 5.05));
+  bool seen = false;
+  for (int k = 0; k < 6 && !seen; ++k) {
+    const double before = s.uavs()[0].heading_rad;
+    s.step(Sensor{});
+    REQUIRE(std::abs(wrap(s.uavs()[0].heading_rad - before)) <= theta + 1e-9);
+    for (const FovCell& c : s.view(0)) seen = seen || c.cell == goal_cell;
+  }
+  CHECK(seen);
+  CHECK((s.uavs()[0].position - Point2(4.85 + d, 5.05)).norm() < 0.1);  // it turned, not flew
+}
