@@ -314,6 +314,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     if (c.has("route")) o.route = c.choice("route", {"direct", "roadmap"});
     if (c.has("look_speed")) o.look_speed = c.number_in("look_speed", 0.0, true, 1.0, true);
     if (c.has("commit_ratio")) o.commit_ratio = c.number_in("commit_ratio", 0.0, false, 1.0, true);
+    if (c.has("candidate_tp")) o.candidate_tp = c.number_in("candidate_tp", 0.0, true, 1.0, true);
     c.finish();
   }
   top.finish();

@@ -46,7 +46,7 @@ void params(Ar& ar, SwarmParams& p) {
   ar& s.height_km& s.alpha_deg& s.beta_deg& s.gamma_deg& s.p0& s.false_alarm& s.lambda& s.p_max;
   enumv(ar, s.orientation);
   enumv(ar, p.map.rule);
-  ar& p.map.confirm_looks& p.map.found_clear_radius_km;
+  ar& p.map.confirm_looks& p.map.found_clear_radius_km& p.map.candidate_tp;
   ControlParams& c = p.control;
   ar& c.gain& c.dt_s& c.v_max_km_s& c.max_turn_deg& c.clearance_km& c.reaim_directions;
   ar& p.cell_km& p.density_side& p.comm_range_km;

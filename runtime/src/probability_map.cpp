@@ -113,7 +113,8 @@ void ProbabilityMap::set_stage(Stage stage) {
   stage_ = stage;
   const std::vector<float>& cache =
       stage == Stage::T1 ? shared_->prior_density_t1 : shared_->prior_density_t2;
-  if (params_.rule == UpdateRule::cell && cache.size() == tp_.size()) {
+  // The cache holds eq. 8 on the prior; candidate_tp could lift an untouched prior cell.
+  if (params_.rule == UpdateRule::cell && cache.size() == tp_.size() && params_.candidate_tp == 0.0) {
     // Untouched cells still hold the prior (flags 0): copy their γ, recompute the touched ones.
     gamma_.assign(cache.begin(), cache.end());
     for (std::int32_t c : touched_) refresh(c);

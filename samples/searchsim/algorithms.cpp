@@ -24,6 +24,9 @@ rt::MapParams map_params(const Scenario& s) {
   // prior from attracting.
   m.confirm_looks = o.confirm_looks.value_or(paper ? 0 : 2);
   m.found_clear_radius_km = o.found_clear_radius.value_or(paper ? 0.0 : 1.0);
+  // In stage T2 a cell past P_max that still awaits its confirmation looks keeps γ = TP (eq. 7's
+  // −TP ln TP would make it the least attractive cell of all).
+  m.candidate_tp = o.candidate_tp.value_or(paper ? 0.0 : s.p_max);
   return m;
 }
 

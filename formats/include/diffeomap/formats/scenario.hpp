@@ -74,6 +74,7 @@ struct CoverageOptions {
   std::optional<std::string> route;           ///< `route`: "direct" or "roadmap" (detour around obstacles)
   std::optional<double> look_speed;           ///< `look_speed`: footprint mode yaws below this × v_max (0..1)
   std::optional<double> commit_ratio;         ///< `commit_ratio`: greedy goal hysteresis (0..1]
+  std::optional<double> candidate_tp;         ///< `candidate_tp`: in T2, TP ≥ this keeps γ = TP (0: off)
 };
 
 /// A validated scenario. Lengths are converted to the environment's unit (`units`), angles to

@@ -66,6 +66,10 @@ struct MapParams {
   UpdateRule rule = UpdateRule::cell;  ///< update rule
   int confirm_looks = 1;               ///< positive looks needed after TP > P_max (0 = paper)
   double found_clear_radius_km = 0.0;  ///< cells within this distance of a found cell are cleared
+  double candidate_tp = 0.0;           ///< engineering option (0 = off, the paper): in stage T2 a
+                                       ///< cell with TP ≥ this keeps γ = TP instead of eq. 7's
+                                       ///< −TP ln TP, so a likely target awaiting its confirmation
+                                       ///< looks keeps attracting (−TP ln TP → 0 as TP → 1)
 };
 
 /// The searchable cells shared by every UAV: the grid, the obstacle mask and the prior.
@@ -168,7 +172,12 @@ class ProbabilityMap {
   UpdateResult apply(Span<const FovCell> cells, Span<const std::uint8_t> outcomes,
                      const SensorParams& sensor, bool own);
   void touch(std::int32_t c);
-  void refresh(std::int32_t c) { gamma_[c] = shared_->blocked[c] ? 0.0f : density_float(tp_[c], flags_[c], stage_); }
+  void refresh(std::int32_t c) {
+    gamma_[c] = shared_->blocked[c] ? 0.0f : density_float(tp_[c], flags_[c], stage_);
+    if (stage_ == Stage::T2 && params_.candidate_tp > 0.0 && tp_[c] >= params_.candidate_tp &&
+        !(flags_[c] & cell_flags::kCleared))
+      gamma_[c] = static_cast<float>(tp_[c]);
+  }
   void clear_cell(std::int32_t c);
   void renormalise();
 
