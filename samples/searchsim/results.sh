@@ -46,7 +46,10 @@ ablate() {  # ablate NAME --set ...
 ablate engineered
 ablate paper-preset --set coverage.preset=paper
 ablate gain=1 --set coverage.gain=1
-ablate goal=footprint --set coverage.goal=footprint
+ablate goal=airframe --set coverage.goal=airframe
+ablate route=direct --set coverage.route=direct
+ablate candidate_tp=0 --set coverage.candidate_tp=0
+ablate gain=0.1 --set coverage.gain=0.1
 ablate pick=centroid --set coverage.pick=centroid
 ablate fusion=consensus --set coverage.fusion=consensus
 ablate stage_switch=position --set coverage.stage_switch=position
