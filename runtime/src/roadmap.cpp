@@ -81,7 +81,10 @@ std::vector<Point2> Roadmap::path(const Point2& a, const Point2& b) const {
       open.push({dist[i], i});
     }
   while (!open.empty()) {
-    const auto [d, i] = open.top();
+    // Not a structured binding: the lambda below captures d and i, which C++17 forbids for
+    // bindings (clang rejects it; the fuzz build uses clang).
+    const double d = open.top().first;
+    const int i = open.top().second;
     open.pop();
     if (d > dist[i]) continue;
     if (i == dst) break;
