@@ -14,6 +14,7 @@ add_library(searchsim_core STATIC
   report.cpp
   render.cpp
   mapcache.cpp
+  safety.cpp
 )
 target_include_directories(searchsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(searchsim_core

@@ -2,6 +2,7 @@
 //   searchsim run SCENARIO [--algorithm coverage|sweep|random] [--seed S] [--json] [--out DIR]
 //   searchsim bench SCENARIO --runs R [--json] [--threads T] [--shard i/n]
 //   searchsim merge SHARD.json... [--json]
+//   searchsim safety --dir DIR [--environments N] [--seeds S] [--horizon H] [--json]
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -24,6 +25,7 @@
 #include "mapcache.hpp"
 #include "render.hpp"
 #include "report.hpp"
+#include "safety.hpp"
 #include "sim.hpp"
 
 namespace fs = std::filesystem;
@@ -478,6 +480,23 @@ int main(int argc, char** argv) {
   bool merge_md = false;
   merge->add_flag("--markdown", merge_md, "Print the merged results as a Markdown table");
   merge->callback([&] { cmd_merge(merge_files, merge_json, merge_md, merge_out); });
+
+  SafetyOptions sa;
+  bool safety_json = false;
+  auto* safety = app.add_subcommand(
+      "safety", "Safety at scale: every algorithm over random environments, incursions counted by the referee");
+  safety->add_option("--dir,-d", sa.dir, "Directory for the environments, scenarios and compiled maps")->required();
+  safety->add_option("--environments,-e", sa.environments, "Random environments (default 30)")
+      ->check(CLI::Range(1, 100000));
+  safety->add_option("--seeds", sa.seeds, "Runs per algorithm and environment, seeds 1..S (default 5)")
+      ->check(CLI::Range(1, 100000));
+  safety->add_option("--suite-seed", sa.seed, "Seed of the environment generator (default 1)");
+  safety->add_option("--horizon", sa.horizon_s, "Seconds every run flies (default 500)")->check(CLI::Range(1.0, 1.0e6));
+  safety->add_option("--uavs", sa.uavs, "UAVs per run (default 5)")->check(CLI::Range(1, 1000));
+  safety->add_option("--algorithms", sa.algorithms, "Subset of coverage, sweep, random")->delimiter(',');
+  safety->add_option("--threads,-t", sa.threads, "Worker threads (default: hardware threads)")->check(CLI::Range(0, 256));
+  safety->add_flag("--json", safety_json, "Print the totals as JSON");
+  safety->callback([&] { safety_command(sa, safety_json); });
 
   try {
     app.parse(argc, argv);

@@ -1,10 +1,16 @@
 # searchsim: determinism, the incursion counter, metrics on hand-built cases, scenario errors,
-# the bad scenario corpus (tests/data/bad/scenario).
+# the bad scenario corpus (tests/data/bad/scenario); test_safety: the random environments of
+# `searchsim safety` and a small safety suite.
 if(TARGET searchsim_core)
   diffeomap_add_test(test_searchsim SOURCES test_searchsim.cpp test_bad_scenarios.cpp LIBS searchsim_core)
   target_compile_definitions(test_searchsim PRIVATE SEARCHSIM_EXE="$<TARGET_FILE:searchsim>")
   add_dependencies(test_searchsim searchsim)
   if(TARGET mapcompiler)
     add_dependencies(test_searchsim mapcompiler)  # the bad-scenario CLI tests compile a map
+  endif()
+  # Safety at scale, small: random environments compiled by mapcompiler, every algorithm.
+  diffeomap_add_test(test_safety SOURCES test_safety.cpp LIBS searchsim_core)
+  if(TARGET mapcompiler)
+    add_dependencies(test_safety mapcompiler)
   endif()
 endif()
