@@ -503,6 +503,9 @@ DmapFile parse_dmap(const std::string& bytes, const std::string& path) {
     if (it == by_tag.end()) fail_at(path, kHeaderSize, std::string("missing section ") + c.tag);
     const DmapSection& s = *it->second;
     const std::string payload = bytes.substr(s.offset, s.size);
+    // Every payload starts with the portable archive's endianness byte, which the archive reads
+    // when it is constructed (outside the try below): an empty section has none.
+    if (payload.empty()) fail_at(path, s.offset, "section " + s.tag + ": empty payload");
     Reader r(payload, s.offset, path, s.tag);
     try {
       c.decode(r, m);

@@ -6,6 +6,7 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/dmap.hpp"
+#include "diffeomap/formats/io.hpp"
 
 using namespace diffeomap;
 using namespace diffeomap::formats;
@@ -183,6 +184,34 @@ TEST_CASE("dmap never allocates from a corrupt length", "[dmap]") {
   const std::string msg = message_of(bytes);
   CHECK(msg.find("exceeds") != std::string::npos);
   CHECK(msg.find("section PHI") != std::string::npos);
+}
+
+TEST_CASE("dmap rejects an empty or one-byte section that has valid checksums", "[dmap]") {
+  // Found by fuzz_dmap (tests/fuzz/corpus/dmap/empty_steps_section.dmap): a section of size 0
+  // with a matching CRC made the payload archive throw a cereal::Exception while it was being
+  // constructed, outside the loader's handler, and the process was terminated.
+  for (const std::uint64_t size : {0u, 1u}) {
+    const std::string good = serialize_dmap(small_map());
+    const std::vector<DmapSection> secs = dmap_sections(good, "t.dmap");
+    for (std::size_t k = 0; k < secs.size(); ++k) {
+      INFO("section " << secs[k].tag << " cut to " << size << " bytes");
+      std::string bytes = good;
+      const std::size_t entry = 24 + 32 * k;
+      for (int i = 0; i < 8; ++i) bytes[entry + 16 + i] = static_cast<char>((size >> (8 * i)) & 0xff);
+      const std::uint32_t crc = crc32(bytes.data() + secs[k].offset, size);
+      for (int i = 0; i < 4; ++i) bytes[entry + 24 + i] = static_cast<char>((crc >> (8 * i)) & 0xff);
+      const std::uint32_t tcrc = crc32(bytes.data() + 24, secs.size() * 32);
+      for (int i = 0; i < 4; ++i) bytes[20 + i] = static_cast<char>((tcrc >> (8 * i)) & 0xff);
+      REQUIRE_NOTHROW(dmap_sections(bytes, "t.dmap"));  // only the payload is wrong
+      const std::string msg = message_of(bytes);
+      CHECK(msg.find("t.dmap: byte ") == 0);
+      CHECK(msg.find("section " + secs[k].tag + ":") != std::string::npos);
+      CHECK(msg.find(size == 0 ? "empty payload" : "truncated payload") != std::string::npos);
+    }
+  }
+  // The fuzzer's own file (a STEPS section of size 0) gets the same one line.
+  const std::string found = read_file(std::string(DIFFEOMAP_TESTS_DIR) + "/fuzz/corpus/dmap/empty_steps_section.dmap");
+  CHECK(message_of(found) == "t.dmap: byte 1072: section STEPS: empty payload");
 }
 
 TEST_CASE("dmap write is atomic and read back", "[dmap]") {
