@@ -21,8 +21,10 @@ option(DIFFEOMAP_FUZZ "Build the libFuzzer targets (clang++ only; ./run fuzz)" O
 
 # vptr is off: CGAL's arrangement DCEL (used by Boolean_set_operations_2) downcasts its base face
 # records to the derived Face type by design, which UBSan's vptr check reports in CGAL's headers.
+# -O1 (after the build type's -O3, so it wins): instrumented CGAL code compiles 2.6x faster than at
+# -O3 (transformation.cpp: 10 s vs 26 s), which keeps CI (normal + sanitized suite) under 30 min.
 if(DIFFEOMAP_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()

@@ -21,7 +21,11 @@ function(diffeomap_add_test name)
     DIFFEOMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     DIFFEOMAP_TEST_OUTPUT="${CMAKE_BINARY_DIR}/test-output"
     $<$<TARGET_EXISTS:mapcompiler>:DIFFEOMAP_MAPCOMPILER="$<TARGET_FILE:mapcompiler>">)
-  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
+  set(_env "")
+  if(DIFFEOMAP_SANITIZE)  # third-party caches LeakSanitizer would report (tests/lsan.supp)
+    set(_env ENVIRONMENT "LSAN_OPTIONS=suppressions=${DIFFEOMAP_TESTS_ROOT}/lsan.supp:print_suppressions=0")
+  endif()
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600 ${_env})
 endfunction()
 
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-output)
