@@ -9,8 +9,8 @@ if(TARGET searchsim_core)
     add_dependencies(test_searchsim mapcompiler)  # the bad-scenario CLI tests compile a map
   endif()
   # Safety at scale, small: random environments compiled by mapcompiler, every algorithm.
-  diffeomap_add_test(test_safety SOURCES test_safety.cpp LIBS searchsim_core)
   if(TARGET mapcompiler)
+    diffeomap_add_test(test_safety SOURCES test_safety.cpp LIBS searchsim_core)
     add_dependencies(test_safety mapcompiler)
   endif()
 endif()
