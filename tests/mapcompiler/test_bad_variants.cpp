@@ -19,6 +19,7 @@
 #include <sys/wait.h>
 #include <vector>
 
+#include "../common/cli_run.hpp"
 #include "../common/error_checks.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/environment.hpp"
@@ -208,24 +209,9 @@ bool same_points(const std::vector<Point2>& a, const std::vector<Point2>& b) {
 
 // ------------------------------------------------------------------------------ the CLI runner
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
+using test::Run;
 Run run_mapcompiler(const std::string& args, const fs::path& scratch) {
-  const fs::path out = scratch / "stdout.txt", err = scratch / "stderr.txt";
-  const std::string cmd = std::string("'") + DIFFEOMAP_MAPCOMPILER + "' " + args + " >'" + out.string() +
-                          "' 2>'" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+  return test::run_captured(DIFFEOMAP_MAPCOMPILER, args, scratch);
 }
 
 size_t line_count(const std::string& s) { return static_cast<size_t>(std::count(s.begin(), s.end(), '\n')); }

@@ -18,6 +18,7 @@
 #include <sys/wait.h>
 #include <vector>
 
+#include "../common/cli_run.hpp"
 #include "../common/error_checks.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
@@ -65,24 +66,11 @@ struct Case {
   std::vector<std::string> fragments;  ///< rejected: the message contains each
 };
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
+using test::Run;
+using test::slurp;
 Run run_mapcompiler(const std::string& args, const fs::path& dir) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string("'") + DIFFEOMAP_MAPCOMPILER + "' " + args + " >'" + out.string() +
-                          "' 2>'" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+  return test::run_captured(DIFFEOMAP_MAPCOMPILER, args, dir);
 }
 
 mapcompiler::CompileOptions options() {

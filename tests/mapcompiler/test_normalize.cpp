@@ -14,6 +14,7 @@
 #include <sys/wait.h>
 #include <vector>
 
+#include "../common/cli_run.hpp"
 #include "../common/error_checks.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/environment.hpp"
@@ -92,19 +93,16 @@ void check_normal_form(const Environment& env) {
   }
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // ------------------------------------------------------------------------------ the CLI runner
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
+
+using test::Run;
+using test::slurp;
+/// Runs `mapcompiler ARGS` with stdout and stderr captured in files under `scratch`.
+Run run_mapcompiler(const std::string& args, const fs::path& scratch) {
+  return test::run_captured(DIFFEOMAP_MAPCOMPILER, args, scratch);
+}
 
 /// A fresh, empty directory under the test output tree.
 fs::path fresh_dir(const std::string& name) {
@@ -114,19 +112,6 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-/// Runs `mapcompiler ARGS` with stdout and stderr captured in files under `scratch`.
-Run run_mapcompiler(const std::string& args, const fs::path& scratch) {
-  const fs::path out = scratch / "stdout.txt";
-  const fs::path err = scratch / "stderr.txt";
-  const std::string cmd = std::string("'") + DIFFEOMAP_MAPCOMPILER + "' " + args + " >'" +
-                          out.string() + "' 2>'" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out.string());
-  r.err = slurp(err.string());
-  return r;
-}
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> v;

@@ -21,6 +21,8 @@
 #include <unistd.h>
 #include <vector>
 
+#include "../common/cli_run.hpp"
+
 #include "../common/error_checks.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/scenario.hpp"
@@ -114,12 +116,6 @@ const std::map<std::string, Expected>& expected() {
   return m;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 /// Every file under `root` with its size and modification time: equal snapshots mean nothing
 /// was written, renamed or removed.
@@ -151,19 +147,17 @@ fs::path make_layout(const std::string& name) {
   return root;
 }
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
+
+using diffeomap::test::Run;
+using diffeomap::test::slurp;
 
 /// `searchsim run SCENARIO --out <root>/out`, stdout and stderr captured beside (not inside) root.
 Run run_searchsim(const fs::path& root, const std::string& file) {
   const fs::path out = root.string() + ".stdout", err = root.string() + ".stderr";
-  const std::string cmd = std::string("'") + SEARCHSIM_EXE + "' run '" +
-                          (root / "data" / "bad" / "scenario" / file).string() + "' --out '" +
-                          (root / "out").string() + "' >'" + out.string() + "' 2>'" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+  return diffeomap::test::run_captured(SEARCHSIM_EXE,
+                            "run '" + (root / "data" / "bad" / "scenario" / file).string() + "' --out '" +
+                                (root / "out").string() + "'",
+                            out, err);
 }
 
 /// Runs one file through the CLI on a fresh layout: exit 1, nothing on stdout, one line on
