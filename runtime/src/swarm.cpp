@@ -262,7 +262,9 @@ void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport&
         if (hidden) u.detour = true;
         else if ((u.goal - u.position).norm() < params_.route_release_km) u.detour = false;
         if (u.detour) {
-          const Vector2 leg = roadmap_->waypoint(u.position, u.goal) - u.position;
+          // In sight, the goal itself (what waypoint() would return after testing it again).
+          const Point2 w = hidden ? roadmap_->waypoint(u.position, u.goal) : u.goal;
+          const Vector2 leg = w - u.position;
           if (leg.norm() > 0.0) desired = cp.v_max_km_s * leg.normalized();
         }
       }
