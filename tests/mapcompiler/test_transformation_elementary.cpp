@@ -65,6 +65,33 @@ std::vector<Case> cases() {
           {"parallel (eq. 25)", parallel_step()}};
 }
 
+// The chain's contract on [0, 10]² around `obstacle`, whose last step collapses onto `centre`:
+// over 5000 random points, those outside the obstacle (and 1e-6 off it; more than 3000 of them)
+// have det J > 0 and round-trip; over 3000 random points of Q away from K, the preimage lies
+// outside the obstacle and maps back.
+void check_chain_on_square(const runtime::MapChain& chain, const Ring& obstacle, const Point2& centre,
+                           unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(0.0, 10.0);
+  int n = 0;
+  for (int t = 0; t < 5000; ++t) {
+    const Point2 p(U(rng), U(rng));
+    if (runtime::point_in_ring(obstacle, p) || runtime::distance_to_ring(obstacle, p) < 1e-6) continue;
+    Matrix2 J;
+    const Point2 q = chain.phi(p, &J);
+    CHECK(J.determinant() > 0.0);
+    CHECK((chain.phi_inv(q) - p).norm() < 1e-11);
+    ++n;
+  }
+  CHECK(n > 3000);
+  for (int t = 0; t < 3000; ++t) {
+    const Point2 q(U(rng), U(rng));
+    if ((q - centre).norm() < 1e-6) continue;
+    const Point2 p = chain.phi_inv(q);
+    CHECK(!runtime::point_in_ring(obstacle, p));
+    CHECK((chain.phi(p) - q).norm() < 1e-11);
+  }
+}
 }  // namespace
 
 TEST_CASE("elementary maps: round trip on the free part of the cell", "[elementary]") {
@@ -179,28 +206,8 @@ TEST_CASE("map chain: composition, inverse backwards, chain-rule Jacobian", "[el
   base.piece = rect(3, 3, 7, 4.5);
   base.cell = rect(0.5, 0.5, 9.5, 9.5);
   const runtime::MapChain chain({t1, t2, base});
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> U(0.0, 10.0);
   const Ring U_shape = {{3, 3}, {7, 3}, {7, 7}, {6, 7}, {6, 4.5}, {4, 4.5}, {4, 7}, {3, 7}};
-  int n = 0;
-  for (int t = 0; t < 5000; ++t) {
-    const Point2 p(U(rng), U(rng));
-    if (runtime::point_in_ring(U_shape, p) || runtime::distance_to_ring(U_shape, p) < 1e-6) continue;
-    Matrix2 J;
-    const Point2 q = chain.phi(p, &J);
-    CHECK(J.determinant() > 0.0);
-    CHECK((chain.phi_inv(q) - p).norm() < 1e-11);
-    ++n;
-  }
-  CHECK(n > 3000);
-  // every point of Q away from K has a preimage outside the obstacle
-  for (int t = 0; t < 3000; ++t) {
-    const Point2 q(U(rng), U(rng));
-    if ((q - base.centre).norm() < 1e-6) continue;
-    const Point2 p = chain.phi_inv(q);
-    CHECK(!runtime::point_in_ring(U_shape, p));
-    CHECK((chain.phi(p) - q).norm() < 1e-11);
-  }
+  check_chain_on_square(chain, U_shape, base.centre, 3);
 }
 
 TEST_CASE("map chain with a front collapse (eq. 24) then a point collapse", "[elementary]") {
@@ -217,24 +224,5 @@ TEST_CASE("map chain with a front collapse (eq. 24) then a point collapse", "[el
   body.cell = rect(0.5, 0.5, 9.5, 9.5);
   const runtime::MapChain chain({spike, body});
   const Ring shape = {{4, 4}, {6, 4}, {8, 5}, {6, 6}, {4, 6}};
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> U(0.0, 10.0);
-  int n = 0;
-  for (int t = 0; t < 5000; ++t) {
-    const Point2 p(U(rng), U(rng));
-    if (runtime::point_in_ring(shape, p) || runtime::distance_to_ring(shape, p) < 1e-6) continue;
-    Matrix2 J;
-    const Point2 q = chain.phi(p, &J);
-    CHECK(J.determinant() > 0.0);
-    CHECK((chain.phi_inv(q) - p).norm() < 1e-11);
-    ++n;
-  }
-  CHECK(n > 3000);
-  for (int t = 0; t < 3000; ++t) {
-    const Point2 q(U(rng), U(rng));
-    if ((q - body.centre).norm() < 1e-6) continue;
-    const Point2 p = chain.phi_inv(q);
-    CHECK(!runtime::point_in_ring(shape, p));
-    CHECK((chain.phi(p) - q).norm() < 1e-11);
-  }
+  check_chain_on_square(chain, shape, body.centre, 5);
 }
