@@ -311,6 +311,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     if (c.has("stagnation_change")) o.stagnation_change = c.non_negative("stagnation_change");
     if (c.has("stagnation_steps")) o.stagnation_steps = c.integer_in("stagnation_steps", 1, 1000000);
     if (c.has("clearance_km")) o.clearance = c.positive("clearance_km") * unit_per_km;
+    if (c.has("quadrature")) o.quadrature = c.choice("quadrature", {"pushforward", "pullback"});
     if (c.has("route")) o.route = c.choice("route", {"direct", "roadmap"});
     if (c.has("look_speed")) o.look_speed = c.number_in("look_speed", 0.0, true, 1.0, true);
     if (c.has("commit_ratio")) o.commit_ratio = c.number_in("commit_ratio", 0.0, false, 1.0, true);

@@ -17,7 +17,7 @@ namespace diffeomap::runtime {
 
 namespace {
 constexpr char kMagic[8] = {'D', 'M', 'C', 'K', 'P', 'T', '0', '1'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2: quadrature
 
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ull;
@@ -64,6 +64,7 @@ void params(Ar& ar, SwarmParams& p) {
   enumv(ar, p.pick);
   ar& p.commit_ratio;
   enumv(ar, p.route);
+  enumv(ar, p.quadrature);
   ar& p.route_margin_km& p.route_release_km;
   ar& p.seed;
 }
@@ -78,6 +79,7 @@ void uav(Ar& ar, UavState& u) {
   ar& u.still_steps;
   point(ar, u.goal);
   ar& u.detour& u.goal_node;
+  point(ar, u.approach);
   ar& u.cell_mass& u.recent_change;
 }
 }  // namespace

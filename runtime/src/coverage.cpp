@@ -51,10 +51,14 @@ Point2 polygon_centroid(const Ring& poly) {
   return {cx / (3.0 * a), cy / (3.0 * a)};
 }
 
-CellMoments gather_moments(const ResamplingTable& table, const Ring& cell, const float* density) {
-  CellMoments r;
-  if (cell.size() < 3) return r;
-  const CellGrid& g = table.nodes;
+namespace {
+
+// Calls row(j, i0, i1) for every row j of `g` whose centre line crosses the convex polygon `cell`,
+// with the nodes i0..i1 of that row whose centres lie inside (x and y half-open); returns the
+// number of nodes visited.
+template <class Row>
+long scan_nodes(const CellGrid& g, const Ring& cell, Row&& row) {
+  if (cell.size() < 3) return 0;
   double ymin = cell[0].y(), ymax = cell[0].y();
   for (const Point2& p : cell) {
     ymin = std::min(ymin, p.y());
@@ -63,13 +67,8 @@ CellMoments gather_moments(const ResamplingTable& table, const Ring& cell, const
   // Rows whose centre y_j = y0 + (j + 0.5)·dy lies in [ymin, ymax).
   const int j0 = std::max(0, static_cast<int>(std::ceil((ymin - g.origin.y()) / g.dy - 0.5)));
   const int j1 = std::min(g.ny - 1, static_cast<int>(std::ceil((ymax - g.origin.y()) / g.dy - 0.5)) - 1);
-  const std::int32_t* src = table.source.data();
-  const double* wgt = table.weight.data();
   const std::size_t m = cell.size();
-  double mass = 0.0, sx = 0.0, sy = 0.0;
   long visited = 0;
-  float best = 0.0f;
-  std::size_t best_node = 0;
   for (int j = j0; j <= j1; ++j) {
     const double y = g.origin.y() + (j + 0.5) * g.dy;
     double xl = INFINITY, xr = -INFINITY;
@@ -91,6 +90,23 @@ CellMoments gather_moments(const ResamplingTable& table, const Ring& cell, const
     const int i0 = std::max(0, static_cast<int>(std::ceil((xl - g.origin.x()) / g.dx - 0.5)));
     const int i1 = std::min(g.nx - 1, static_cast<int>(std::ceil((xr - g.origin.x()) / g.dx - 0.5)) - 1);
     if (i1 < i0) continue;
+    row(j, i0, i1);
+    visited += i1 - i0 + 1;
+  }
+  return visited;
+}
+
+}  // namespace
+
+CellMoments gather_moments(const ResamplingTable& table, const Ring& cell, const float* density) {
+  CellMoments r;
+  const CellGrid& g = table.nodes;
+  const std::int32_t* src = table.source.data();
+  const double* wgt = table.weight.data();
+  double mass = 0.0, sx = 0.0, sy = 0.0;
+  float best = 0.0f;
+  std::size_t best_node = 0;
+  r.nodes = scan_nodes(g, cell, [&](int j, int i0, int i1) {
     const std::size_t base = static_cast<std::size_t>(j) * g.nx;
     double rm = 0.0, rx = 0.0;
     for (int i = i0; i <= i1; ++i) {
@@ -105,20 +121,90 @@ CellMoments gather_moments(const ResamplingTable& table, const Ring& cell, const
       rm += w;
       rx += w * i;
     }
-    visited += i1 - i0 + 1;
     mass += rm;
     sx += rx;
     sy += rm * j;
-  }
+  });
   r.mass = mass;
   r.peak_density = best;
   if (best > 0.0f) {
     r.peak = g.center(static_cast<int>(best_node));
     r.peak_node = static_cast<long>(best_node);
+    r.peak_cell = src[best_node];
   }
-  r.nodes = visited;
   if (mass > 0.0)
     r.centroid = Point2(g.origin.x() + (sx / mass + 0.5) * g.dx, g.origin.y() + (sy / mass + 0.5) * g.dy);
+  return r;
+}
+
+PushforwardTable pushforward_table(const Transform& map, const CellGrid& cells,
+                                   const std::vector<std::uint8_t>& blocked, int side) {
+  DIFFEOMAP_ASSERT(side >= 1, "density grid needs at least one cell per side");
+  DIFFEOMAP_ASSERT(blocked.empty() || blocked.size() == static_cast<std::size_t>(cells.cells()),
+                   "blocked mask must match the probability grid");
+  PushforwardTable t;
+  t.nodes = CellGrid::over(map.image_box(), side, side);
+  t.cell_area = cells.cell_area();
+  const int n = cells.cells();
+  std::vector<std::int32_t> node_of;
+  std::vector<Point2> image;
+  std::vector<std::int32_t> cell;
+  for (int c = 0; c < n; ++c) {
+    if (!blocked.empty() && blocked[c]) continue;
+    const auto q = map.phi(cells.center(c));
+    if (!q) continue;
+    const auto k = t.nodes.cell_of(*q);
+    if (!k) continue;
+    cell.push_back(c);
+    image.push_back(*q);
+    node_of.push_back(*k);
+  }
+  // Counting sort by node: entries of a node stay in increasing cell order.
+  t.first.assign(static_cast<std::size_t>(t.nodes.cells()) + 1, 0);
+  for (std::int32_t k : node_of) ++t.first[static_cast<std::size_t>(k) + 1];
+  for (std::size_t k = 1; k < t.first.size(); ++k) t.first[k] += t.first[k - 1];
+  t.cell.resize(cell.size());
+  t.image.resize(cell.size());
+  std::vector<std::int32_t> next(t.first.begin(), t.first.end() - 1);
+  for (std::size_t e = 0; e < cell.size(); ++e) {
+    const std::int32_t at = next[static_cast<std::size_t>(node_of[e])]++;
+    t.cell[at] = cell[e];
+    t.image[at] = image[e];
+  }
+  return t;
+}
+
+CellMoments gather_moments(const PushforwardTable& table, const Ring& cell, const float* density) {
+  CellMoments r;
+  const CellGrid& g = table.nodes;
+  const std::int32_t* first = table.first.data();
+  const std::int32_t* cells = table.cell.data();
+  const Point2* image = table.image.data();
+  double mass = 0.0, sx = 0.0, sy = 0.0;
+  float best = 0.0f;
+  std::int32_t best_entry = -1;
+  r.nodes = scan_nodes(g, cell, [&](int j, int i0, int i1) {
+    const std::size_t base = static_cast<std::size_t>(j) * g.nx;
+    for (std::int32_t e = first[base + i0], end = first[base + i1 + 1]; e < end; ++e) {
+      const float d = density[cells[e]];
+      if (!(d > 0.0f)) continue;
+      if (d > best) {
+        best = d;
+        best_entry = e;
+      }
+      mass += d;
+      sx += d * image[e].x();
+      sy += d * image[e].y();
+    }
+  });
+  r.mass = mass * table.cell_area;
+  r.peak_density = best;
+  if (best_entry >= 0) {
+    r.peak = image[best_entry];
+    r.peak_node = best_entry;
+    r.peak_cell = cells[best_entry];
+  }
+  if (mass > 0.0) r.centroid = Point2(sx / mass, sy / mass);
   return r;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "diffeomap/error.hpp"
 
@@ -36,7 +37,10 @@ Swarm::Swarm(std::shared_ptr<const Transform> map, SwarmParams params, std::vect
   grid_ = grid;
   const int side = params_.density_side > 0 ? params_.density_side
                                             : std::max(grid->grid.nx, grid->grid.ny);
-  table_ = std::make_shared<ResamplingTable>(map_->resampling_table(grid->grid, grid->blocked, side));
+  if (params_.quadrature == Quadrature::pullback)
+    table_ = std::make_shared<ResamplingTable>(map_->resampling_table(grid->grid, grid->blocked, side));
+  else
+    push_ = std::make_shared<PushforwardTable>(runtime::pushforward_table(*map_, grid->grid, grid->blocked, side));
   if (params_.route == RouteMode::roadmap) {
     DIFFEOMAP_ASSERT(params_.route_margin_km > params_.control.clearance_km,
                      "the roadmap margin must exceed the safety clearance");
@@ -227,43 +231,67 @@ void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport&
     others.clear();
     for (int j : neighbours[i]) others.push_back(q[j]);
     const Ring cell = voronoi_cell(qbox, q[i], Span<const Point2>(others.data(), others.size()));
-    const CellMoments mom = gather_moments(*table_, cell, maps_[i].density().data());
+    const float* density = maps_[i].density().data();
+    const CellMoments mom = push_ ? gather_moments(*push_, cell, density) : gather_moments(*table_, cell, density);
     u.cell_mass = mom.mass;
     Vector2 desired(0.0, 0.0);
     bool have_goal = valid[i] && mom.mass > 0.0;
     Point2 target_q = mom.centroid;
+    std::optional<Point2> goal_p;  // the goal in F when known without φ⁻¹
     if (params_.pick == GoalPick::greedy && mom.peak_density > 0.0) {
       long node = mom.peak_node;
-      if (u.goal_node >= 0 && u.goal_node != node) {  // hysteresis: stay with a goal still worth it
-        const std::int32_t s = table_->source[static_cast<std::size_t>(u.goal_node)];
-        const double kept = s >= 0 ? maps_[i].density()[s] : 0.0;
+      const long samples = push_ ? static_cast<long>(push_->cell.size()) : static_cast<long>(table_->source.size());
+      auto cell_of_sample = [&](long k) {
+        return push_ ? push_->cell[static_cast<std::size_t>(k)] : table_->source[static_cast<std::size_t>(k)];
+      };
+      if (u.goal_node >= 0 && u.goal_node < samples && u.goal_node != node) {
+        // Hysteresis: stay with a goal still worth it.
+        const std::int32_t s = cell_of_sample(u.goal_node);
+        const double kept = s >= 0 ? density[s] : 0.0;
         if (kept > 0.0 && kept >= params_.commit_ratio * mom.peak_density) node = u.goal_node;
       }
       u.goal_node = node;
-      target_q = table_->nodes.center(static_cast<int>(node));
+      if (push_) {
+        target_q = push_->image[static_cast<std::size_t>(node)];
+        goal_p = grid_->grid.center(cell_of_sample(node));
+      } else {
+        target_q = table_->nodes.center(static_cast<int>(node));
+      }
     }
     if (have_goal) {
-      if (const auto g = map_->phi_inv(target_q)) u.goal = *g;
+      const Point2 previous_goal = u.goal;
+      if (goal_p) u.goal = *goal_p;
+      else if (const auto g = map_->phi_inv(target_q)) u.goal = *g;
       Point2 aim_q = target_q;
+      Point2 aim_p = u.goal;  // where the airframe steers for, in F
       if (params_.goal == GoalMode::footprint) {
         // Stand off: aim the airframe d̄ short of the goal on its line of approach, so that it
         // arrives facing the goal with the footprint centre on it.
+        // The line of approach is fixed once the UAV is within 2 d̄ of the goal: were it re-taken
+        // from the UAV's position, a UAV closer than the footprint's near edge (which cannot see
+        // the goal) would chase a stand-off point that turns with it, and hover by the goal.
         const double d = fov_.center_offset();
         const Vector2 to_goal = u.goal - u.position;
-        const Vector2 dir = to_goal.norm() > 1e-9 ? Vector2(to_goal.normalized())
-                                                  : Vector2(std::cos(u.heading_rad), std::sin(u.heading_rad));
-        if (const auto a = map_->phi(u.goal - d * dir)) aim_q = *a;
+        const bool moved = (u.goal - previous_goal).norm() > 0.5 * d;
+        if (moved || to_goal.norm() > 2.0 * d || !(u.approach.norm() > 0.0))
+          u.approach = to_goal.norm() > 1e-9 ? Vector2(to_goal.normalized())
+                                             : Vector2(std::cos(u.heading_rad), std::sin(u.heading_rad));
+        if (const auto a = map_->phi(u.goal - d * u.approach)) {
+          aim_q = *a;
+          aim_p = u.goal - d * u.approach;
+        }
       }
       desired = control_velocity(jac[i], q[i], aim_q, cp.gain);
       if (!desired.allFinite()) desired.setZero();
       // Detour (RouteMode::roadmap): fly the roadmap's first leg in F at full speed.
       if (roadmap_) {
-        const bool hidden = !roadmap_->visible(u.position, u.goal);
+        // The airframe's aim: the goal, or in footprint mode the stand-off point.
+        const bool hidden = !roadmap_->visible(u.position, aim_p);
         if (hidden) u.detour = true;
-        else if ((u.goal - u.position).norm() < params_.route_release_km) u.detour = false;
+        else if ((aim_p - u.position).norm() < params_.route_release_km) u.detour = false;
         if (u.detour) {
-          // In sight, the goal itself (what waypoint() would return after testing it again).
-          const Point2 w = hidden ? roadmap_->waypoint(u.position, u.goal) : u.goal;
+          // In sight, the aim itself (what waypoint() would return after testing it again).
+          const Point2 w = hidden ? roadmap_->waypoint(u.position, aim_p) : aim_p;
           const Vector2 leg = w - u.position;
           if (leg.norm() > 0.0) desired = cp.v_max_km_s * leg.normalized();
         }
@@ -283,24 +311,34 @@ void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport&
     report.moves[i] = Segment2{u.position, mv.next};
     const Vector2 applied = (mv.next - u.position) / cp.dt_s;
     const double heading_before = u.heading_rad;
+    // Yaw in place towards a direction, by at most θ_max; the next turn limit is measured from
+    // the new heading.
+    auto yaw_towards = [&](const Vector2& dir) {
+      const double psi = std::remainder(std::atan2(dir.y(), dir.x()) - heading_before, 2.0 * kPi);
+      u.heading_rad = heading_before + std::clamp(psi, -theta_max, theta_max);
+      u.velocity.setZero();
+    };
     // A step shorter than a millionth of the largest step (a UAV held against a wall moves by
     // rounding noise) carries no direction: keep the heading, so the turn limit stays exact.
-    if (applied.norm() * cp.dt_s > 1e-6 * cp.v_max_km_s * cp.dt_s) {
+    const bool held = !(applied.norm() * cp.dt_s > 1e-6 * cp.v_max_km_s * cp.dt_s);
+    if (!held) {
       u.velocity = applied;
       u.heading_rad = std::atan2(applied.y(), applied.x());
     } else {
       u.velocity.setZero();
     }
-    // Footprint mode: a UAV that (almost) hovers yaws towards its goal, by at most θ_max, so that
-    // its sensor, which looks ahead, comes to bear on it.
-    if (params_.goal == GoalMode::footprint && have_goal &&
-        applied.norm() < params_.look_speed_fraction * cp.v_max_km_s) {
-      const Vector2 to_goal = u.goal - mv.next;
-      if (to_goal.norm() > 1e-9) {
-        const double psi = std::remainder(std::atan2(to_goal.y(), to_goal.x()) - heading_before, 2.0 * kPi);
-        u.heading_rad = heading_before + std::clamp(psi, -theta_max, theta_max);
-        u.velocity.setZero();  // the next turn limit is measured from this heading
-      }
+    const Vector2 to_goal = u.goal - mv.next;
+    if (held && mv.action != SafetyAction::none && desired.norm() > 0.0) {
+      // Held by the safety step (e.g. facing the wall of a concave corner, where every direction
+      // the turn limit allows runs into a wall): hover and yaw towards the desired direction.
+      yaw_towards(desired);
+    } else if (params_.goal == GoalMode::footprint && have_goal &&
+               applied.norm() < params_.look_speed_fraction * cp.v_max_km_s &&
+               to_goal.norm() >= fov_.dx1 && to_goal.norm() <= fov_.dx2) {
+      // Footprint mode: a UAV that (almost) hovers within the footprint's reach of its goal yaws
+      // towards it, so that its sensor, which looks ahead, comes to bear on it. Closer than the
+      // near edge it does not: it flies its loop back to the stand-off point.
+      yaw_towards(to_goal);
     }
     u.position = mv.next;
 

@@ -19,10 +19,11 @@ rt::MapParams map_params(const Scenario& s) {
   const bool paper = o.preset == "paper";
   rt::MapParams m;
   m.rule = s.update == diffeomap::formats::MapUpdate::fov ? rt::UpdateRule::fov : rt::UpdateRule::cell;
-  // Engineered defaults, measured on scenario1 (docs/results.md, ablation): two confirmation looks
-  // keep false declarations rare, and clearing 1 km (= σ) around a declared target stops its
-  // prior from attracting.
-  m.confirm_looks = o.confirm_looks.value_or(paper ? 0 : 2);
+  // Engineered defaults (docs/results.md, ablation): five confirmation looks make a false
+  // declaration rare (most failed runs with two had declared a cell next to a target and cleared
+  // the target with it), and clearing 1 km (= σ) around a declared target stops its prior from
+  // attracting.
+  m.confirm_looks = o.confirm_looks.value_or(paper ? 0 : 5);
   m.found_clear_radius_km = o.found_clear_radius.value_or(paper ? 0.0 : 1.0);
   // In stage T2 a cell past P_max that still awaits its confirmation looks keeps γ = TP (eq. 7's
   // −TP ln TP would make it the least attractive cell of all).
@@ -114,6 +115,9 @@ class Coverage final : public Algorithm {
     // UAV (most failed runs ended with a UAV pressed against a wall before it).
     const std::string route = o.route.value_or(paper ? "direct" : "roadmap");
     p.route = route == "roadmap" ? rt::RouteMode::roadmap : rt::RouteMode::direct;
+    // Both presets: every probability cell counts once in the Lloyd sums (swarm.hpp, Quadrature).
+    const std::string quadrature = o.quadrature.value_or("pushforward");
+    p.quadrature = quadrature == "pullback" ? rt::Quadrature::pullback : rt::Quadrature::pushforward;
     p.look_speed_fraction = o.look_speed.value_or(0.5);
     p.commit_ratio = o.commit_ratio.value_or(1.0);
     if (o.stop_tolerance) p.stop_tolerance_km = *o.stop_tolerance;

@@ -164,11 +164,16 @@ TEST_CASE("map: a swarm on the real transform never enters the obstacle", "[runt
   SwarmParams p;
   p.target_means = {{5, 6.5}, {3.5, 5}, {8, 8}};
   p.seed = 5;
+  p.quadrature = GENERATE(Quadrature::pushforward, Quadrature::pullback);
   std::vector<UavState> u(5);
   const Point2 start[5] = {{1, 1}, {9, 1}, {1, 9}, {9, 9}, {5, 2}};
   for (int i = 0; i < 5; ++i) u[i].position = start[i];
   Swarm swarm(m, p, u);
-  CHECK(swarm.resampling_table().total_weight() == Approx(96.0).epsilon(0.005));
+  // Both tables weigh area(F) = 100 − 4: the push-forward one exactly (9600 free cells of 0.01).
+  if (p.quadrature == Quadrature::pushforward)
+    CHECK(swarm.pushforward_table().total_weight() == Approx(96.0).epsilon(1e-12));
+  else
+    CHECK(swarm.resampling_table().total_weight() == Approx(96.0).epsilon(0.005));
   const Ring block = fixture::square(4, 4, 6, 6);
   for (int k = 0; k < 300; ++k) {
     const StepReport r = swarm.step_simulated(p.target_means);

@@ -71,6 +71,7 @@ struct CoverageOptions {
   std::optional<double> stagnation_change;    ///< `stagnation_change`: Σ|ΔTP| threshold (≥ 0)
   std::optional<int> stagnation_steps;        ///< `stagnation_steps` (≥ 1)
   std::optional<double> clearance;            ///< `clearance_km`: safety margin δ, environment unit (> 0)
+  std::optional<std::string> quadrature;      ///< `quadrature`: "pushforward" or "pullback" (eq. 29 sum)
   std::optional<std::string> route;           ///< `route`: "direct" or "roadmap" (detour around obstacles)
   std::optional<double> look_speed;           ///< `look_speed`: footprint mode yaws below this × v_max (0..1)
   std::optional<double> commit_ratio;         ///< `commit_ratio`: greedy goal hysteresis (0..1]

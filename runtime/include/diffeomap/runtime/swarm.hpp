@@ -89,6 +89,16 @@ enum class RouteMode : std::uint8_t {
             ///< says why the law alone gets stuck)
 };
 
+/// How the Lloyd step integrates the transformed density over a Voronoi cell of Q̂ (eq. 29).
+enum class Quadrature : std::uint8_t {
+  pushforward,  ///< default: every free probability-map cell is one sample at φ(centre), weight
+                ///< ΔA_P (PushforwardTable): each cell counts exactly once, and a greedy goal is
+                ///< a cell centre in F
+  pullback,     ///< samples at the density-node centres ω_n, weight |det Jφ⁻¹(ω_n)|·ΔA_Q
+                ///< (ResamplingTable, tabulated offline in the .dmap); misses cells where φ
+                ///< squeezes F between two node preimages (next to collapsed obstacles)
+};
+
 /// Everything that parameterises a search (a scenario file maps onto it).
 struct SwarmParams {
   SensorParams sensor;                ///< field of view and detection model (Table 1)
@@ -97,6 +107,7 @@ struct SwarmParams {
   double cell_km = 0.1;               ///< probability-map cell size over bbox(Q), km
   int density_side = 0;               ///< density cells per side of Q̂ (0 = probability cells along
                                       ///< the longer side of bbox(Q))
+  Quadrature quadrature = Quadrature::pushforward;  ///< how eq. 29 is summed over a cell
   double comm_range_km = 5.0;         ///< R_C: UAVs closer than this exchange maps and positions
   FusionRule fusion = FusionRule::observations;  ///< observation sharing or eq. 19-20
   PriorKind prior = PriorKind::paper; ///< targets.prior
@@ -126,8 +137,11 @@ struct UavState {
   Stage stage = Stage::T1;      ///< search stage
   int still_steps = 0;          ///< position rule: consecutive steps at the goal
   Point2 goal{0.0, 0.0};        ///< φ⁻¹(C̄) of the last step, km (where the UAV is heading)
+  Vector2 approach{0.0, 0.0};   ///< GoalMode::footprint: unit direction the goal is approached
+                                ///< along (fixed within 2 d̄ of the goal; 0: not yet chosen)
   bool detour = false;          ///< RouteMode::roadmap: flying the roadmap instead of the law
-  long goal_node = -1;          ///< GoalPick::greedy: the density node it is committed to (−1: none)
+  long goal_node = -1;          ///< GoalPick::greedy: the sample it is committed to (−1: none), a
+                                ///< density node (pullback) or a table entry (pushforward)
   double cell_mass = 0.0;       ///< mass of its Voronoi cell at the last step
   std::vector<double> recent_change;  ///< information rule: Σ|ΔTP| of the last steps (ring)
 };
@@ -187,8 +201,18 @@ class Swarm {
   const ProbabilityMap& map(int uav) const { return maps_[uav]; }
   /// The shared grid, blocked mask and prior.
   const SearchGrid& search_grid() const { return *grid_; }
-  /// The Lloyd-step gather table.
-  const ResamplingTable& resampling_table() const { return *table_; }
+  /// The Lloyd-step gather table of Quadrature::pullback.
+  /// Requires params().quadrature == Quadrature::pullback.
+  const ResamplingTable& resampling_table() const {
+    DIFFEOMAP_ASSERT(table_ != nullptr, "the swarm uses the push-forward quadrature");
+    return *table_;
+  }
+  /// The Lloyd-step gather table of Quadrature::pushforward.
+  /// Requires params().quadrature == Quadrature::pushforward.
+  const PushforwardTable& pushforward_table() const {
+    DIFFEOMAP_ASSERT(push_ != nullptr, "the swarm uses the pull-back quadrature");
+    return *push_;
+  }
   /// The transformation.
   const Transform& transform() const { return *map_; }
   /// Parameters.
@@ -230,7 +254,8 @@ class Swarm {
   SwarmParams params_;
   FovShape fov_;
   std::shared_ptr<SearchGrid> grid_;
-  std::shared_ptr<const ResamplingTable> table_;
+  std::shared_ptr<const ResamplingTable> table_;   // Quadrature::pullback only
+  std::shared_ptr<const PushforwardTable> push_;   // Quadrature::pushforward only
   std::shared_ptr<const Roadmap> roadmap_;  // RouteMode::roadmap only
   std::vector<UavState> uavs_;
   std::vector<ProbabilityMap> maps_;
