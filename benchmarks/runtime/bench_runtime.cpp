@@ -143,6 +143,9 @@ void BM_ControlStep(benchmark::State& state) {
   // The default fusion (observations); DIFFEOMAP_BENCH_FUSION=consensus measures eq. 19-20.
   if (const char* f = std::getenv("DIFFEOMAP_BENCH_FUSION"); f && std::string(f) == "consensus")
     p.fusion = FusionRule::consensus;
+  // The default quadrature (push-forward); DIFFEOMAP_BENCH_QUADRATURE=pullback measures the other.
+  if (const char* q = std::getenv("DIFFEOMAP_BENCH_QUADRATURE"); q && std::string(q) == "pullback")
+    p.quadrature = Quadrature::pullback;
   std::vector<UavState> u(uavs);
   const auto starts = random_free_points(*m, uavs, 17);
   for (int i = 0; i < uavs; ++i) {

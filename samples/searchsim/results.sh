@@ -34,16 +34,20 @@ bench scenario3_mean "$SC/scenario3.json"
 bench scenario1_long "$ROOT/samples/scenario1.json" --algorithms sweep,random --horizon 3000
 bench scenario2_long "$ROOT/samples/scenario2.json" --algorithms sweep,random --horizon 3000
 
-# Ablation on scenario1: the engineered defaults with one change each, and the paper's preset.
+# Ablation: the engineered defaults with one change each, and the paper's preset (scenario1; the
+# options that matter most next to the comb also on scenario2).
+ABLATE_ON=$ROOT/samples/scenario1.json
 ablate() {  # ablate NAME --set ...
   local name=$1; shift
   echo "== ablation $name" >&2
   printf '%s ' "$name" >> "$OUT/ablation.md"
-  "$SIM" bench "$ROOT/samples/scenario1.json" --runs "$RUNS" --threads 2 --algorithms coverage "$@" --markdown \
+  "$SIM" bench "$ABLATE_ON" --runs "$RUNS" --threads 2 --algorithms coverage "$@" --markdown \
     | tail -1 >> "$OUT/ablation.md"
 }
 : > "$OUT/ablation.md"
 ablate engineered
+ablate quadrature=pullback --set coverage.quadrature=pullback
+ablate confirm_looks=2 --set coverage.confirm_looks=2
 ablate paper-preset --set coverage.preset=paper
 ablate gain=1 --set coverage.gain=1
 ablate goal=airframe --set coverage.goal=airframe
@@ -57,6 +61,12 @@ ablate confirm_looks=0 --set coverage.confirm_looks=0
 ablate found_clear_radius=0 --set coverage.found_clear_radius_km=0
 ablate prior=mass --set targets.prior=mass
 ablate update=fov --set sensor.update=fov
+ABLATE_ON=$ROOT/samples/scenario2.json
+echo >> "$OUT/ablation.md"
+ablate scenario2:engineered
+ablate scenario2:quadrature=pullback --set coverage.quadrature=pullback
+ablate scenario2:confirm_looks=2 --set coverage.confirm_looks=2
+ablate scenario2:route=direct --set coverage.route=direct
 
 # Pictures of one run per scenario (Fig. 7-10): seed 1, the cooperative search.
 for s in "$ROOT/samples/scenario1.json" "$ROOT/samples/scenario2.json"; do

@@ -1,7 +1,9 @@
 #pragma once
 /// @file coverage.hpp
 /// Voronoi cells in the transformed domain Q̂ and their mass and centroid under the transformed
-/// density γ(φ⁻¹(ω))·|det Jφ⁻¹(ω)| (paper eq. 29), by one gather over the resampling table.
+/// density γ(φ⁻¹(ω))·|det Jφ⁻¹(ω)| (paper eq. 29), by one gather over a table: the probability
+/// cells pushed forward by φ (PushforwardTable, the default) or the density nodes pulled back by
+/// φ⁻¹ (ResamplingTable).
 /// No obstacle geometry at run time: the only geometry is the Voronoi polygon of the generators,
 /// O(k²) for k known neighbours, and a scan-line walk over the density grid rows it covers.
 
