@@ -1,5 +1,6 @@
 // Checkpoints: a restored run continues bit for bit; damage is rejected with diffeomap::Error.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -41,17 +42,49 @@ void require_same(const Swarm& a, const Swarm& b) {
     REQUIRE(x.stage == y.stage);
     REQUIRE(x.detour == y.detour);
     REQUIRE(x.goal_node == y.goal_node);
+    REQUIRE(x.still_steps == y.still_steps);
+    REQUIRE(std::memcmp(x.goal.data(), y.goal.data(), sizeof(double) * 2) == 0);
+    REQUIRE(std::memcmp(x.approach.data(), y.approach.data(), sizeof(double) * 2) == 0);
+    REQUIRE(std::memcmp(&x.cell_mass, &y.cell_mass, sizeof(double)) == 0);
     REQUIRE(same_bits(a.map(i).tp(), b.map(i).tp()));
     REQUIRE(same_bits(a.map(i).density(), b.map(i).density()));
     REQUIRE(same_bits(a.map(i).flags(), b.map(i).flags()));
     REQUIRE(same_bits(a.map(i).touched(), b.map(i).touched()));
   }
 }
+
+// Footprint mode: true when some UAV within 2 d̄ of its goal, slower than 0.9 v_max (not in a
+// full-speed turn, whose step the turn limit fixes whatever the aim), holds a line of approach
+// more than 5° off the direction to its goal (what it would be re-taken as were it lost) and keeps
+// it through the next step (its goal stays): then the saved approach decides the continuation.
+bool approach_held(const Swarm& s, const std::vector<Point2>& targets) {
+  const double d = s.fov_shape().center_offset();
+  Swarm next = s;
+  next.step_simulated(targets);
+  for (int i = 0; i < s.size(); ++i) {
+    const UavState& u = s.uavs()[i];
+    const Vector2 to_goal = u.goal - u.position;
+    if (!(u.approach.norm() > 0.0) || to_goal.norm() > 2.0 * d || to_goal.norm() < 1e-9) continue;
+    if (u.approach.normalized().dot(to_goal.normalized()) > std::cos(5.0 * 3.14159265358979 / 180.0)) continue;
+    if (u.velocity.norm() >= 0.9 * s.params().control.v_max_km_s) continue;
+    if (next.uavs()[i].approach == u.approach) return true;
+  }
+  return false;
+}
 }  // namespace
 
+/// A swarm saved after 40 steps and restored continues exactly as the original for 60 more steps,
+/// for both quadratures (the restored swarm rebuilds the table the saved one used; 80 density
+/// nodes per side for 100 cells, so that the two differ) and in every goal mode. In footprint mode
+/// the save waits (from step 40) for a UAV that holds its line of approach near its goal, off the
+/// direction to it (approach_held): the restored UavState::approach equals the saved one, and a
+/// restore that lost it would not continue bit for bit.
 TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]") {
   auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
   SwarmParams p = params();
+  p.quadrature = GENERATE(Quadrature::pushforward, Quadrature::pullback);
+  p.density_side = 80;
+  INFO((p.quadrature == Quadrature::pushforward ? "pushforward" : "pullback"));
   SECTION("consensus fusion") { p.fusion = FusionRule::consensus; }
   SECTION("observation fusion, greedy footprint goal") {
     p.fusion = FusionRule::observations;
@@ -67,12 +100,30 @@ TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]"
   }
   Swarm a(map, p, uavs());
   for (int k = 0; k < 40; ++k) a.step_simulated(p.target_means);
+  if (p.goal == GoalMode::footprint) {
+    while (!approach_held(a, p.target_means) && a.steps() < 400) a.step_simulated(p.target_means);
+    REQUIRE(approach_held(a, p.target_means));
+  }
+  const int saved_at = a.steps();
+  const std::vector<UavState> saved_uavs = a.uavs();
   std::stringstream saved;
   a.save(saved);
   for (int k = 0; k < 60; ++k) a.step_simulated(p.target_means);
 
   Swarm b = Swarm::restore(map, saved);
-  CHECK(b.steps() == 40);
+  CHECK(b.steps() == saved_at);
+  REQUIRE(b.params().quadrature == p.quadrature);
+  for (int i = 0; i < b.size(); ++i) {
+    const UavState& x = saved_uavs[i];
+    const UavState& y = b.uavs()[i];
+    REQUIRE(std::memcmp(x.approach.data(), y.approach.data(), sizeof(double) * 2) == 0);
+    REQUIRE(std::memcmp(x.goal.data(), y.goal.data(), sizeof(double) * 2) == 0);
+    REQUIRE(x.goal_node == y.goal_node);
+  }
+  if (p.quadrature == Quadrature::pushforward)
+    CHECK(b.pushforward_table().cell == a.pushforward_table().cell);
+  else
+    CHECK(same_bits(b.resampling_table().weight, a.resampling_table().weight));
   for (int k = 0; k < 60; ++k) b.step_simulated(p.target_means);
   require_same(a, b);
   bool any_t2 = false;

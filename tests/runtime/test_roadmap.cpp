@@ -167,3 +167,115 @@ TEST_CASE("goal = footprint: a hovering UAV yaws onto its goal within the turn l
   CHECK(seen);
   CHECK((s.uavs()[0].position - Point2(4.85 + d, 5.05)).norm() < 0.1);  // it turned, not flew
 }
+
+namespace {
+// A UAV wedged into the inner corner (4, 4.5) of the U's notch, a hair over δ/2 from both walls
+// (where the safety step's bisection leaves a UAV pressed into a corner), facing into the corner:
+// every direction within ±θ_max of its heading (165°..285°) meets a wall after ~1e-9 km. Its goal
+// (the single target mean, in the notch) lies behind it.
+struct CornerCase {
+  std::shared_ptr<IdentityTransform> map = std::make_shared<IdentityTransform>(kSquare, std::vector<Ring>{kU});
+  Point2 goal{5.05, 6.05};  // a cell centre: the greedy goal
+  SwarmParams params(RouteMode route) const {
+    SwarmParams p;
+    p.target_means = {goal};
+    p.pick = GoalPick::greedy;
+    p.control.gain = 0.3;
+    p.route = route;
+    p.map.confirm_looks = 100;
+    p.seed = 5;
+    return p;
+  }
+  UavState uav(const SwarmParams& p) const {
+    UavState u;
+    const double h = 0.5 * p.control.clearance_km + 1e-9;
+    u.position = {4.0 + h, 4.5 + h};
+    u.heading_rad = -3.0 * kPi / 4.0;  // 225°: into the corner
+    return u;
+  }
+};
+}  // namespace
+
+/// Regression: a UAV held in a concave corner by the safety step (no admissible step within the
+/// turn limit) yaws in place by θ_max towards its desired direction and leaves the corner, on both
+/// routes (the goal is in sight, so the direct law escapes as well once it faces the goal): it is
+/// more than 0.5 km away within 60 steps, never turns by more than θ_max, never leaves F. Before
+/// the held-UAV yaw it kept heading into the corner and stayed there for good.
+TEST_CASE("a UAV held in a concave corner yaws in place and leaves it", "[runtime][roadmap][swarm]") {
+  const CornerCase c;
+  const RouteMode route = GENERATE(RouteMode::direct, RouteMode::roadmap);
+  INFO((route == RouteMode::direct ? "direct" : "roadmap"));
+  const SwarmParams p = c.params(route);
+  const UavState u0 = c.uav(p);
+  const FreeSpace& free = c.map->free_space();
+  // The setting: every direction the turn limit allows runs into a wall within 1e-3 km.
+  const double theta = p.control.max_turn_deg * kPi / 180.0;
+  for (int k = -12; k <= 12; ++k) {
+    const double a = u0.heading_rad + theta * k / 12.0;
+    CHECK_FALSE(leg_free(free, u0.position, u0.position + 1e-3 * Vector2(std::cos(a), std::sin(a))));
+  }
+  Swarm s(c.map, p, {u0});
+  // The first step is the held one: the safety step finds no admissible move (or one of rounding
+  // size), the UAV stays and turns by exactly θ_max towards the goal side (clockwise from 225°).
+  {
+    const StepReport r = s.step(Sensor{});
+    CHECK(r.safety[0] != SafetyAction::none);
+    CHECK((s.uavs()[0].position - u0.position).norm() < 1e-6 * p.control.v_max_km_s * p.control.dt_s);
+    CHECK(wrap(s.uavs()[0].heading_rad - u0.heading_rad) == Approx(-theta).margin(1e-12));
+    CHECK((s.uavs()[0].goal - c.goal).norm() < 1e-12);
+  }
+  int violations = 0;
+  double farthest = 0.0;
+  for (int k = 1; k < 60; ++k) {
+    const double before = s.uavs()[0].heading_rad;
+    const StepReport r = s.step(Sensor{});
+    const Segment2& m = r.moves[0];
+    if (free.segment_clearance(m.a, m.b) <= 0.0 || !leg_free(free, m.a, m.b)) ++violations;
+    if (std::abs(wrap(s.uavs()[0].heading_rad - before)) > theta + 1e-9) ++violations;
+    farthest = std::max(farthest, (s.uavs()[0].position - u0.position).norm());
+  }
+  CHECK(farthest > 0.5);
+  CHECK(violations == 0);
+}
+
+/// Footprint mode: a UAV 0.03 km from its greedy goal (closer than the footprint's near edge
+/// d_x1 ≈ 0.073 km, so it cannot see it from there, whichever way it faces) brings the goal into
+/// its footprint within 30 steps, within the turn limit, for start positions on four sides of the
+/// goal and four headings. Regression: with the line of approach re-taken from the position every
+/// step and the yaw onto the goal at any distance (before the fix), a UAV facing its goal from
+/// there chased a stand-off point that turned with it and hovered by the goal for good.
+TEST_CASE("goal = footprint: a UAV next to its goal backs off until it sees it",
+          "[runtime][swarm]") {
+  auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
+  const Point2 goal(4.85, 5.05);  // a cell centre: the single-cell density peak
+  SwarmParams p;
+  p.target_means = {goal};
+  p.pick = GoalPick::greedy;
+  p.goal = GoalMode::footprint;
+  p.control.gain = 0.3;
+  p.map.confirm_looks = 100;
+  const int side = GENERATE(0, 1, 2, 3);     // the UAV east, north, west, south of the goal
+  const int facing = GENERATE(0, 1, 2, 3);   // heading 0°, 90°, 180°, 270°
+  INFO("side " << side << ", facing " << facing);
+  const double a = side * kPi / 2.0;
+  UavState u;
+  u.position = goal + 0.03 * Vector2(std::cos(a), std::sin(a));
+  u.heading_rad = facing * kPi / 2.0;
+  Swarm s(map, p, {u});
+  const FovShape& fov = s.fov_shape();
+  REQUIRE(fov.dx1 > 0.03);  // the goal is not in view from the start
+  REQUIRE_FALSE(in_fov(fov, p.sensor.orientation, u.position, u.heading_rad, goal));
+  const double theta = p.control.max_turn_deg * kPi / 180.0;
+  const FreeSpace& free = map->free_space();
+  int steps = -1;
+  for (int k = 0; k < 30 && steps < 0; ++k) {
+    const double before = s.uavs()[0].heading_rad;
+    const StepReport r = s.step(Sensor{});
+    INFO("step " << k);
+    REQUIRE((s.uavs()[0].goal - goal).norm() < 1e-12);  // the goal stays the peak until seen
+    REQUIRE(std::abs(wrap(s.uavs()[0].heading_rad - before)) <= theta + 1e-9);
+    REQUIRE(free.segment_clearance(r.moves[0].a, r.moves[0].b) > 0.0);
+    if (in_fov(fov, p.sensor.orientation, s.uavs()[0].position, s.uavs()[0].heading_rad, goal)) steps = k + 1;
+  }
+  CHECK(steps > 0);
+}
