@@ -34,37 +34,41 @@ void point(Ar& ar, Point2& p) {
   ar& x& y;
   p = Point2(x, y);
 }
+/// An enumeration as an int; on load a value past `last` (a crafted or damaged archive whose
+/// checksum still matches) is refused rather than cast into an enumerator that does not exist.
 template <class Ar, class E>
-void enumv(Ar& ar, E& e) {
+void enumv(Ar& ar, E& e, E last) {
   int v = static_cast<int>(e);
   ar& v;
+  if (v < 0 || v > static_cast<int>(last))
+    throw Error("checkpoint: enumeration value " + std::to_string(v) + " out of range");
   e = static_cast<E>(v);
 }
 template <class Ar>
 void params(Ar& ar, SwarmParams& p) {
   SensorParams& s = p.sensor;
   ar& s.height_km& s.alpha_deg& s.beta_deg& s.gamma_deg& s.p0& s.false_alarm& s.lambda& s.p_max;
-  enumv(ar, s.orientation);
-  enumv(ar, p.map.rule);
+  enumv(ar, s.orientation, FovOrientation::axis);
+  enumv(ar, p.map.rule, UpdateRule::fov);
   ar& p.map.confirm_looks& p.map.found_clear_radius_km& p.map.candidate_tp;
   ControlParams& c = p.control;
   ar& c.gain& c.dt_s& c.v_max_km_s& c.max_turn_deg& c.clearance_km& c.reaim_directions;
   ar& p.cell_km& p.density_side& p.comm_range_km;
-  enumv(ar, p.fusion);
-  enumv(ar, p.prior);
+  enumv(ar, p.fusion, FusionRule::observations);
+  enumv(ar, p.prior, PriorKind::mass);
   std::size_t n = p.target_means.size();
   ar& n;
   p.target_means.resize(n);
   for (Point2& m : p.target_means) point(ar, m);
   ar& p.sigma_km;
-  enumv(ar, p.stage_switch);
+  enumv(ar, p.stage_switch, StageSwitch::information);
   ar& p.stop_tolerance_km& p.stop_steps& p.stagnation_change& p.stagnation_steps;
-  enumv(ar, p.goal);
+  enumv(ar, p.goal, GoalMode::footprint);
   ar& p.look_speed_fraction;
-  enumv(ar, p.pick);
+  enumv(ar, p.pick, GoalPick::greedy);
   ar& p.commit_ratio;
-  enumv(ar, p.route);
-  enumv(ar, p.quadrature);
+  enumv(ar, p.route, RouteMode::roadmap);
+  enumv(ar, p.quadrature, Quadrature::pullback);
   ar& p.route_margin_km& p.route_release_km;
   ar& p.seed;
 }
@@ -75,7 +79,7 @@ void uav(Ar& ar, UavState& u) {
   Point2 v = u.velocity;
   point(ar, v);
   u.velocity = v;
-  enumv(ar, u.stage);
+  enumv(ar, u.stage, Stage::T2);
   ar& u.still_steps;
   point(ar, u.goal);
   ar& u.detour& u.goal_node;
@@ -88,7 +92,7 @@ void uav(Ar& ar, UavState& u) {
 struct CheckpointAccess {
   template <class Ar>
   static void map_state(Ar& ar, ProbabilityMap& m) {
-    enumv(ar, m.stage_);
+    enumv(ar, m.stage_, Stage::T2);
     ar& m.tp_& m.flags_& m.confirm_& m.touched_;
   }
   static void save(const Swarm& s, std::ostream& out);

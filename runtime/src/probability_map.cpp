@@ -10,6 +10,7 @@ namespace diffeomap::runtime {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kMaxPaperPrior = 1.0 - 1e-6;
 double normal_cdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
 }  // namespace
 
@@ -29,6 +30,9 @@ std::vector<double> make_prior(const CellGrid& grid, const std::vector<std::uint
       if (kind == PriorKind::paper) {
         for (const Point2& m : means)
           v = std::max(v, peak * std::exp(-(c - m).squaredNorm() / (2.0 * sigma_km * sigma_km)));
+        // Eq. 38's density exceeds 1 near a mean when σ < 1/√(2π) ≈ 0.4 km; as a probability it is
+        // capped below 1, so that a look that sees nothing still lowers it.
+        v = std::min(v, kMaxPaperPrior);
       } else {
         const double x0 = grid.origin.x() + i * grid.dx, x1 = x0 + grid.dx;
         const double y0 = grid.origin.y() + j * grid.dy, y1 = y0 + grid.dy;

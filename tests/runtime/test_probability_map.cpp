@@ -171,6 +171,26 @@ TEST_CASE("priors of eq. 38: paper peak and Gaussian mass", "[runtime][map]") {
   CHECK(make_prior(grid, blocked, PriorKind::paper, means, 1.0)[grid.index(50, 50)] == 0.0);
 }
 
+TEST_CASE("paper prior with a small sigma stays a probability: a miss still lowers it",
+          "[runtime][map]") {
+  // σ = 0.2 km: eq. 38's density is 1/(0.2·√(2π)) ≈ 2 at the mean; as TP it is capped below 1.
+  SearchGrid g;
+  g.grid = CellGrid::over(Box2{{0, 0}, {10, 10}}, 100, 100);
+  g.blocked.assign(static_cast<std::size_t>(g.grid.cells()), 0);
+  g.prior = make_prior(g.grid, g.blocked, PriorKind::paper, {{5.05, 5.05}}, 0.2);
+  const int at_mean = g.grid.index(50, 50);
+  for (double v : g.prior) REQUIRE((v >= 0.0 && v < 1.0));
+  CHECK(g.prior[at_mean] > 0.99);
+  g.prepare();
+  MapParams mp;
+  mp.confirm_looks = 0;
+  ProbabilityMap m(g, mp);
+  const std::vector<FovCell> seen{{at_mean, 0.8}};
+  const std::vector<std::uint8_t> miss{0};
+  m.update(seen, miss, sensor());
+  CHECK(m.tp()[at_mean] < g.prior[at_mean]);
+}
+
 TEST_CASE("found-clear radius clears the neighbourhood", "[runtime][map]") {
   SearchGrid g;
   g.grid = CellGrid::over(Box2{{0, 0}, {1, 1}}, 10, 10);

@@ -89,7 +89,8 @@ struct SearchGrid {
 /// @param blocked per cell, nonzero for obstacle cells (their prior is 0); may be empty
 /// @param kind    paper or mass reading
 /// @param means   expected target positions μ_k, km
-/// @param sigma_km σ (eq. 38; 1 km in the paper)
+/// @param sigma_km σ (eq. 38; 1 km in the paper). The paper reading's density exceeds 1 near a
+///        mean when σ < 1/√(2π) ≈ 0.4 km; it is then capped at 1 − 10⁻⁶.
 std::vector<double> make_prior(const CellGrid& grid, const std::vector<std::uint8_t>& blocked,
                                PriorKind kind, const std::vector<Point2>& means, double sigma_km);
 

@@ -71,11 +71,12 @@ enum class FusionRule : std::uint8_t {
 /// Which point of its Voronoi cell a UAV heads for.
 enum class GoalPick : std::uint8_t {
   centroid,  ///< default, the paper: the centroid C̄ of eq. 29-30
-  greedy,    ///< engineering option: the density node with the largest γ in the cell (the cell's
-             ///< most likely target), which avoids the stall of a centroid that sits between
-             ///< truncated Gaussians (search.md); mass and Voronoi cell are unchanged. The UAV
-             ///< keeps its previous goal node while that node's γ is at least commit_ratio × the
-             ///< cell's peak (hysteresis: no flip-flop between peaks as the Voronoi cells move)
+  greedy,    ///< engineering option: the sample with the largest γ in the cell (a probability
+             ///< cell with the push-forward quadrature, a density node with the pull-back one:
+             ///< the cell's most likely target), which avoids the stall of a centroid that sits
+             ///< between truncated Gaussians (search.md); mass and Voronoi cell are unchanged.
+             ///< The UAV keeps its previous goal sample while its γ is at least commit_ratio ×
+             ///< the cell's peak (hysteresis: no flip-flop between peaks as the cells move)
 };
 
 /// How a UAV heads for a goal hidden behind an obstacle.
