@@ -30,6 +30,7 @@ bench scenario2_sampled "$SC/scenario2_sampled.json"
 bench scenario1_random20 "$SC/scenario1_random20.json"
 bench scenario2_random20 "$SC/scenario2_random20.json"
 bench scenario3_mean "$SC/scenario3.json"
+bench scenario4_mean "$SC/scenario4.json"
 # Baselines beyond the horizon: how long they need to find all six (for the 1/5 comparison).
 bench scenario1_long "$ROOT/samples/scenario1.json" --algorithms sweep,random --horizon 3000
 bench scenario2_long "$ROOT/samples/scenario2.json" --algorithms sweep,random --horizon 3000

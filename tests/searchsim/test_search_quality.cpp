@@ -1,9 +1,10 @@
 // The cooperative search still finds its targets: seeds 1-20 of the cooperative algorithm on the
-// two samples and on scenario3 (an environment no other test uses), each on its map compiled into
-// the test output folder. A regression guard, not the measurement (docs/results.md has that, over
-// 50 and 200 runs): at the commit that added it every scenario found all targets in all 20 runs;
-// the bound is 18. With the pull-back quadrature, whose blind cells hide the target in the comb's
-// right bay, scenario2 succeeds in 7 of these 20 runs and scenario3 in 17.
+// two samples, each on its map compiled into the test output folder. (scenario3 and scenario4 of
+// samples/searchsim/scenarios/ stay out of every test: they measure environments the
+// engineering was not tuned on.) A regression guard, not the measurement (docs/results.md has that, over
+// 50 and 200 runs): at the commit that added it both found all targets in all 20 runs; the bound
+// is 18. With the pull-back quadrature, whose blind cells hide the target in the comb's right bay,
+// scenario2 succeeds in 7 of these 20 runs.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -41,8 +42,7 @@ TEST_CASE("search quality: the cooperative search finds every target in at least
           "with no incursion and no kinematic violation",
           "[searchsim][quality]") {
   const fs::path samples(DIFFEOMAP_SAMPLES_DIR);
-  const fs::path scenario = GENERATE_COPY(samples / "scenario1.json", samples / "scenario2.json",
-                                          samples / "searchsim" / "scenarios" / "scenario3.json");
+  const fs::path scenario = GENERATE_COPY(samples / "scenario1.json", samples / "scenario2.json");
   INFO(scenario.string());
   const auto world = world_of(scenario);
   int successes = 0;
