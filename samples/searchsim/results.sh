@@ -76,6 +76,12 @@ for s in "$ROOT/samples/scenario1.json" "$ROOT/samples/scenario2.json"; do
   "$SIM" run "$s" --seed 1 --out "$OUT/$n-run" >&2
   for f in "$OUT/$n-run/"*.png; do cp "$f" "$IMG/"; done
 done
+# The unseen scenario4, seed 1: the last trajectory pictures (original and transformed domain).
+rm -rf "$OUT/scenario4-run"
+"$SIM" run "$SC/scenario4.json" --seed 1 --out "$OUT/scenario4-run" >&2
+last=$(ls "$OUT/scenario4-run/"scenario4_coverage_traj_t*.png | sed 's/.*_t\([0-9]*\)\.png/\1/' | sort -n | tail -1)
+cp "$OUT/scenario4-run/scenario4_coverage_traj_t$last.png" "$IMG/scenario4_coverage_traj_last.png"
+cp "$OUT/scenario4-run/scenario4_coverage_transformed_t$last.png" "$IMG/scenario4_coverage_transformed_last.png"
 rm -rf "$OUT/scenario1-sweep" "$OUT/scenario1-random"
 "$SIM" run "$ROOT/samples/scenario1.json" --algorithm sweep --seed 1 --out "$OUT/scenario1-sweep" >&2
 cp "$OUT/scenario1-sweep/scenario1_sweep_traj_t500.png" "$IMG/"
