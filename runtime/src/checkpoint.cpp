@@ -3,8 +3,11 @@
 
 #include <boost/archive/binary_iarchive.hpp>
 #include <boost/archive/binary_oarchive.hpp>
-#include <boost/serialization/string.hpp>
-#include <boost/serialization/vector.hpp>
+#include <boost/serialization/binary_object.hpp>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -28,6 +31,21 @@ std::uint64_t fnv1a(const std::string& s) {
   return h;
 }
 
+/// A string or a vector of trivially copyable elements as (count, raw bytes). On load a count whose
+/// bytes exceed `limit` (the payload's size: a crafted count with a valid checksum) is refused
+/// before anything is allocated.
+template <class Ar, class C>
+void seq(Ar& ar, C& v, std::size_t limit) {
+  using T = typename C::value_type;
+  static_assert(std::is_trivially_copyable_v<T>, "raw sequences only");
+  std::uint64_t n = v.size();
+  ar& n;
+  if constexpr (Ar::is_loading::value) {
+    if (n > limit / sizeof(T)) throw Error("checkpoint: implausible sequence length " + std::to_string(n));
+    v.resize(static_cast<std::size_t>(n));
+  }
+  if (n > 0) ar& boost::serialization::make_binary_object(&v[0], static_cast<std::size_t>(n) * sizeof(T));
+}
 template <class Ar>
 void point(Ar& ar, Point2& p) {
   double x = p.x(), y = p.y();
@@ -45,7 +63,7 @@ void enumv(Ar& ar, E& e, E last) {
   e = static_cast<E>(v);
 }
 template <class Ar>
-void params(Ar& ar, SwarmParams& p) {
+void params(Ar& ar, SwarmParams& p, std::size_t limit) {
   SensorParams& s = p.sensor;
   ar& s.height_km& s.alpha_deg& s.beta_deg& s.gamma_deg& s.p0& s.false_alarm& s.lambda& s.p_max;
   enumv(ar, s.orientation, FovOrientation::axis);
@@ -56,9 +74,10 @@ void params(Ar& ar, SwarmParams& p) {
   ar& p.cell_km& p.density_side& p.comm_range_km;
   enumv(ar, p.fusion, FusionRule::observations);
   enumv(ar, p.prior, PriorKind::mass);
-  std::size_t n = p.target_means.size();
+  std::uint64_t n = p.target_means.size();
   ar& n;
-  p.target_means.resize(n);
+  if (n > limit / (2 * sizeof(double))) throw Error("checkpoint: implausible target count");
+  p.target_means.resize(static_cast<std::size_t>(n));
   for (Point2& m : p.target_means) point(ar, m);
   ar& p.sigma_km;
   enumv(ar, p.stage_switch, StageSwitch::information);
@@ -73,7 +92,7 @@ void params(Ar& ar, SwarmParams& p) {
   ar& p.seed;
 }
 template <class Ar>
-void uav(Ar& ar, UavState& u) {
+void uav(Ar& ar, UavState& u, std::size_t limit) {
   point(ar, u.position);
   ar& u.heading_rad;
   Point2 v = u.velocity;
@@ -84,16 +103,20 @@ void uav(Ar& ar, UavState& u) {
   point(ar, u.goal);
   ar& u.detour& u.goal_node;
   point(ar, u.approach);
-  ar& u.cell_mass& u.recent_change;
+  ar& u.cell_mass;
+  seq(ar, u.recent_change, limit);
 }
 }  // namespace
 
 /// Private access for the checkpoint code (declared friend in swarm.hpp / probability_map.hpp).
 struct CheckpointAccess {
   template <class Ar>
-  static void map_state(Ar& ar, ProbabilityMap& m) {
+  static void map_state(Ar& ar, ProbabilityMap& m, std::size_t limit) {
     enumv(ar, m.stage_, Stage::T2);
-    ar& m.tp_& m.flags_& m.confirm_& m.touched_;
+    seq(ar, m.tp_, limit);
+    seq(ar, m.flags_, limit);
+    seq(ar, m.confirm_, limit);
+    seq(ar, m.touched_, limit);
   }
   static void save(const Swarm& s, std::ostream& out);
   static Swarm restore(std::shared_ptr<const Transform> map, std::istream& in);
@@ -103,22 +126,22 @@ void CheckpointAccess::save(const Swarm& s, std::ostream& out) {
   std::ostringstream payload;
   {
     boost::archive::binary_oarchive ar(payload, boost::archive::no_header);
+    constexpr std::size_t kAny = std::numeric_limits<std::size_t>::max();
     std::string fp = s.map_->fingerprint();
-    ar& fp;
+    seq(ar, fp, kAny);
     SwarmParams p = s.params_;
-    params(ar, p);
+    params(ar, p, kAny);
     int step = s.step_;
     ar& step;
     std::ostringstream rng;
     rng << s.rng_;
     std::string rs = rng.str();
-    ar& rs;
+    seq(ar, rs, kAny);
     std::size_t n = s.uavs_.size();
     ar& n;
-    for (UavState u : s.uavs_) uav(ar, u);
-    for (const ProbabilityMap& m : s.maps_) map_state(ar, const_cast<ProbabilityMap&>(m));
-    std::vector<std::vector<std::int32_t>> found = s.found_;
-    ar& found;
+    for (UavState u : s.uavs_) uav(ar, u, kAny);
+    for (const ProbabilityMap& m : s.maps_) map_state(ar, const_cast<ProbabilityMap&>(m), kAny);
+    for (std::vector<std::int32_t> f : s.found_) seq(ar, f, kAny);
     std::size_t nd = s.declarations_.size();
     ar& nd;
     for (Declaration d : s.declarations_) {
@@ -134,6 +157,53 @@ void CheckpointAccess::save(const Swarm& s, std::ostream& out) {
   out.write(reinterpret_cast<const char*>(&sum), sizeof sum);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
+
+namespace {
+
+/// Refuses, with diffeomap::Error, a restored state that the Swarm constructor or a later step
+/// would only assert on: the archive's checksum guards against damage, not against a crafted file.
+void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, const Transform& map) {
+  auto bad = [](const std::string& what) { throw Error("checkpoint: implausible " + what); };
+  auto finite_positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  const SensorParams& s = p.sensor;
+  for (double v : {s.height_km, s.alpha_deg, s.beta_deg, s.gamma_deg, s.lambda})
+    if (!std::isfinite(v)) bad("sensor parameter");
+  for (double v : {s.p0, s.false_alarm, s.p_max})
+    if (!(v >= 0.0 && v <= 1.0)) bad("sensor probability");
+  if (!(p.map.confirm_looks >= 0 && p.map.confirm_looks <= 250)) bad("confirmation look count");
+  if (!(p.map.found_clear_radius_km >= 0.0 && p.map.found_clear_radius_km < 1e6)) bad("clear radius");
+  if (!(p.map.candidate_tp >= 0.0 && p.map.candidate_tp <= 1.0)) bad("candidate_tp");
+  const ControlParams& c = p.control;
+  if (!finite_positive(c.gain) || !finite_positive(c.dt_s) || !finite_positive(c.v_max_km_s))
+    bad("control gain, time step or speed");
+  if (!(c.max_turn_deg >= 0.0 && c.max_turn_deg <= 180.0)) bad("turn limit");
+  if (!(c.clearance_km >= 0.0 && c.clearance_km < 1e6)) bad("clearance");
+  if (!(c.reaim_directions >= 0 && c.reaim_directions <= 10000)) bad("re-aim direction count");
+  if (!finite_positive(p.cell_km) || !finite_positive(p.sigma_km)) bad("cell size or sigma");
+  const Vector2 e = map.free_space().box().extent();
+  if (!((e.x() / p.cell_km + 1.0) * (e.y() / p.cell_km + 1.0) <= 1e8)) bad("grid size");
+  if (!(p.density_side >= 0 && p.density_side <= 100000)) bad("density side");
+  if (!(p.comm_range_km >= 0.0)) bad("communication range");
+  if (p.target_means.size() > 1000000) bad("target count");
+  for (const Point2& m : p.target_means)
+    if (!m.allFinite()) bad("target mean");
+  if (!(p.stop_tolerance_km >= 0.0) || p.stop_steps < 0 || !(p.stagnation_change >= 0.0) ||
+      p.stagnation_steps < 0 || p.stagnation_steps > 1000000)
+    bad("stage switch parameter");
+  if (!(p.look_speed_fraction >= 0.0 && p.look_speed_fraction <= 1.0)) bad("look speed fraction");
+  if (!(p.commit_ratio >= 0.0 && p.commit_ratio <= 1.0)) bad("commit ratio");
+  if (p.route == RouteMode::roadmap && !(p.route_margin_km > c.clearance_km && p.route_margin_km < 1e6))
+    bad("roadmap margin");
+  if (!(p.route_release_km >= 0.0)) bad("roadmap release distance");
+  for (const UavState& u : uavs) {
+    if (!u.position.allFinite() || !map.free_space().contains(u.position)) bad("UAV position");
+    if (!std::isfinite(u.heading_rad) || !u.velocity.allFinite() || !u.goal.allFinite() ||
+        !u.approach.allFinite())
+      bad("UAV state");
+  }
+}
+
+}  // namespace
 
 Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istream& in) {
   char magic[8] = {};
@@ -162,21 +232,24 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
   try {
     std::istringstream payload(bytes);
     boost::archive::binary_iarchive ar(payload, boost::archive::no_header);
+    const std::size_t limit = bytes.size();
     std::string fp;
-    ar& fp;
+    seq(ar, fp, limit);
     if (fp != map->fingerprint())
       throw Error("checkpoint: saved on map '" + fp + "', not on '" + map->fingerprint() + "'");
     SwarmParams p;
-    params(ar, p);
+    params(ar, p, limit);
     int step = 0;
     ar& step;
     std::string rs;
-    ar& rs;
+    seq(ar, rs, limit);
     std::size_t n = 0;
     ar& n;
-    if (n == 0 || n > 1000000) throw Error("checkpoint: implausible UAV count " + std::to_string(n));
+    if (n == 0 || n > 1000000 || n > limit / 64)  // a UAV state takes more than 64 bytes
+      throw Error("checkpoint: implausible UAV count " + std::to_string(n));
     std::vector<UavState> uavs(n);
-    for (UavState& u : uavs) uav(ar, u);
+    for (UavState& u : uavs) uav(ar, u, limit);
+    check_restored(p, uavs, *map);
     // Construct with T1 stages, then overwrite every piece of state.
     std::vector<UavState> init = uavs;
     for (UavState& u : init) u.stage = Stage::T1;
@@ -187,15 +260,15 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
     rng >> s.rng_;
     const std::size_t cells = static_cast<std::size_t>(s.grid_->grid.cells());
     for (ProbabilityMap& m : s.maps_) {
-      map_state(ar, m);
+      map_state(ar, m, limit);
       if (m.tp_.size() != cells || m.flags_.size() != cells || m.confirm_.size() != cells)
         throw Error("checkpoint: map size does not match the grid");
       for (std::int32_t c : m.touched_)
         if (c < 0 || static_cast<std::size_t>(c) >= cells) throw Error("checkpoint: bad cell index");
       m.set_stage(m.stage_);  // recompute γ from TP, flags and stage
     }
-    ar& s.found_;
-    if (s.found_.size() != n) throw Error("checkpoint: found lists do not match the UAV count");
+    s.found_.assign(n, {});
+    for (std::vector<std::int32_t>& f : s.found_) seq(ar, f, limit);
     for (const auto& f : s.found_)
       for (std::int32_t c : f)
         if (c < 0 || static_cast<std::size_t>(c) >= cells) throw Error("checkpoint: bad cell index");

@@ -168,3 +168,68 @@ TEST_CASE("checkpoint files: atomic save, damaged and foreign files rejected",
     CHECK_THROWS_AS(Swarm::restore_file(map, path + ".missing"), Error);
   }
 }
+
+namespace {
+// The checkpoint's payload checksum (64-bit FNV-1a, as documented in checkpoint.cpp), so that a
+// test can craft a payload that passes it.
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+}  // namespace
+
+/// A crafted checkpoint (any byte of the first 700 payload bytes, which hold the map fingerprint,
+/// the parameters and the UAV states, set to one of three values, with the checksum recomputed) is either restored into
+/// a swarm whose parameters are all in range, or refused with diffeomap::Error: never an assertion,
+/// never an enumerator that does not exist. Under the sanitizers this also covers memory errors.
+TEST_CASE("checkpoint: crafted payloads with a valid checksum are restored in range or refused",
+          "[runtime][checkpoint]") {
+  auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
+  SwarmParams p = params();
+  p.cell_km = 0.5;  // 400 cells: a restore is cheap, so every byte can be tried
+  p.route = RouteMode::roadmap;
+  p.goal = GoalMode::footprint;
+  p.pick = GoalPick::greedy;
+  Swarm a(map, p, uavs());
+  for (int k = 0; k < 5; ++k) a.step_simulated({});
+  std::stringstream s;
+  a.save(s);
+  const std::string bytes = s.str();
+  constexpr std::size_t kHeader = 28;  // magic, version, size, checksum
+  REQUIRE(bytes.size() > kHeader + 700);
+  int restored = 0, refused = 0;
+  for (std::size_t k = kHeader; k < kHeader + 700; ++k) {
+    for (unsigned char v : {0x00, 0x07, 0xff}) {
+      std::string bad = bytes;
+      if (static_cast<unsigned char>(bad[k]) == v) continue;
+      bad[k] = static_cast<char>(v);
+      const std::uint64_t sum = fnv1a(bad.substr(kHeader));
+      std::memcpy(&bad[20], &sum, sizeof sum);
+      std::stringstream in(bad);
+      INFO("byte " << k << " set to " << int(v));
+      try {
+        const Swarm b = Swarm::restore(map, in);
+        const SwarmParams& q = b.params();
+        REQUIRE(static_cast<int>(q.quadrature) <= static_cast<int>(Quadrature::pullback));
+        REQUIRE(static_cast<int>(q.route) <= static_cast<int>(RouteMode::roadmap));
+        REQUIRE(static_cast<int>(q.fusion) <= static_cast<int>(FusionRule::observations));
+        REQUIRE(static_cast<int>(q.goal) <= static_cast<int>(GoalMode::footprint));
+        REQUIRE(static_cast<int>(q.pick) <= static_cast<int>(GoalPick::greedy));
+        REQUIRE(static_cast<int>(q.stage_switch) <= static_cast<int>(StageSwitch::information));
+        REQUIRE(q.cell_km > 0.0);
+        REQUIRE(q.control.v_max_km_s > 0.0);
+        for (const UavState& u : b.uavs()) REQUIRE(map->free_space().contains(u.position));
+        ++restored;
+      } catch (const Error&) {
+        ++refused;
+      }
+    }
+  }
+  // Both outcomes occur: many bytes are doubles whose change is harmless, many are refused.
+  CHECK(restored > 0);
+  CHECK(refused > 0);
+}
