@@ -46,6 +46,14 @@ void seq(Ar& ar, C& v, std::size_t limit) {
   }
   if (n > 0) ar& boost::serialization::make_binary_object(&v[0], static_cast<std::size_t>(n) * sizeof(T));
 }
+/// A bool as one byte; on load anything but 0 or 1 is refused (loading it into a bool is UB).
+template <class Ar>
+void flag(Ar& ar, bool& b) {
+  std::uint8_t v = b ? 1 : 0;
+  ar& v;
+  if (v > 1) throw Error("checkpoint: flag value " + std::to_string(v) + " is not 0 or 1");
+  b = v == 1;
+}
 template <class Ar>
 void point(Ar& ar, Point2& p) {
   double x = p.x(), y = p.y();
@@ -101,7 +109,8 @@ void uav(Ar& ar, UavState& u, std::size_t limit) {
   enumv(ar, u.stage, Stage::T2);
   ar& u.still_steps;
   point(ar, u.goal);
-  ar& u.detour& u.goal_node;
+  flag(ar, u.detour);
+  ar& u.goal_node;
   point(ar, u.approach);
   ar& u.cell_mass;
   seq(ar, u.recent_change, limit);
@@ -162,7 +171,8 @@ namespace {
 
 /// Refuses, with diffeomap::Error, a restored state that the Swarm constructor or a later step
 /// would only assert on: the archive's checksum guards against damage, not against a crafted file.
-void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, const Transform& map) {
+void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, const Transform& map,
+                    std::size_t payload) {
   auto bad = [](const std::string& what) { throw Error("checkpoint: implausible " + what); };
   auto finite_positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   const SensorParams& s = p.sensor;
@@ -181,8 +191,13 @@ void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, con
   if (!(c.reaim_directions >= 0 && c.reaim_directions <= 10000)) bad("re-aim direction count");
   if (!finite_positive(p.cell_km) || !finite_positive(p.sigma_km)) bad("cell size or sigma");
   const Vector2 e = map.free_space().box().extent();
+  // Every UAV's map stores TP (8 bytes), flags and a confirmation counter (1 byte each) per cell,
+  // so the payload bounds the grid before any of it is allocated.
   if (!((e.x() / p.cell_km + 1.0) * (e.y() / p.cell_km + 1.0) <= 1e8)) bad("grid size");
-  if (!(p.density_side >= 0 && p.density_side <= 100000)) bad("density side");
+  const double cells = CellGrid::with_cell_size(map.free_space().box(), p.cell_km).cells();
+  if (!(cells * 10.0 * static_cast<double>(uavs.size()) <= static_cast<double>(payload)))
+    bad("grid size for the payload");
+  if (!(p.density_side >= 0 && p.density_side <= 4096)) bad("density side");
   if (!(p.comm_range_km >= 0.0)) bad("communication range");
   if (p.target_means.size() > 1000000) bad("target count");
   for (const Point2& m : p.target_means)
@@ -249,7 +264,7 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
       throw Error("checkpoint: implausible UAV count " + std::to_string(n));
     std::vector<UavState> uavs(n);
     for (UavState& u : uavs) uav(ar, u, limit);
-    check_restored(p, uavs, *map);
+    check_restored(p, uavs, *map, limit);
     // Construct with T1 stages, then overwrite every piece of state.
     std::vector<UavState> init = uavs;
     for (UavState& u : init) u.stage = Stage::T1;

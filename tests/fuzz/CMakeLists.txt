@@ -12,3 +12,4 @@ diffeomap_add_fuzzer(fuzz_scenario fuzz_scenario.cpp diffeomap::formats)
 # Scenarios name their environment relative to themselves: parse as if beside the samples.
 target_compile_definitions(fuzz_scenario PRIVATE DIFFEOMAP_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
 diffeomap_add_fuzzer(fuzz_dmap fuzz_dmap.cpp diffeomap::formats)
+diffeomap_add_fuzzer(fuzz_checkpoint fuzz_checkpoint.cpp diffeomap::runtime)

@@ -182,8 +182,8 @@ std::uint64_t fnv1a(const std::string& s) {
 }
 }  // namespace
 
-/// A crafted checkpoint (any byte of the first 700 payload bytes, which hold the map fingerprint,
-/// the parameters and the UAV states, set to one of three values, with the checksum recomputed) is either restored into
+/// A crafted checkpoint (any byte of the map fingerprint, the parameters and the four UAV states
+/// set to one of three values, with the checksum recomputed) is either restored into
 /// a swarm whose parameters are all in range, or refused with diffeomap::Error: never an assertion,
 /// never an enumerator that does not exist. Under the sanitizers this also covers memory errors.
 TEST_CASE("checkpoint: crafted payloads with a valid checksum are restored in range or refused",
@@ -200,9 +200,18 @@ TEST_CASE("checkpoint: crafted payloads with a valid checksum are restored in ra
   a.save(s);
   const std::string bytes = s.str();
   constexpr std::size_t kHeader = 28;  // magic, version, size, checksum
-  REQUIRE(bytes.size() > kHeader + 700);
+  // The payload: fingerprint, parameters, step, the generator's state (≈ 6 kB of text), the UAV
+  // states, the maps. Mutate the bytes before the generator's state and those of the UAV states,
+  // which start with UAV 0's position.
+  const double x0 = a.uavs()[0].position.x();
+  const std::size_t uav0 = bytes.find(std::string(reinterpret_cast<const char*>(&x0), sizeof x0));
+  REQUIRE(uav0 != std::string::npos);
+  REQUIRE(uav0 > kHeader + 400);
+  std::vector<std::size_t> offsets;
+  for (std::size_t k = kHeader; k < kHeader + 400; ++k) offsets.push_back(k);
+  for (std::size_t k = uav0; k < uav0 + 4 * 130 && k < bytes.size(); ++k) offsets.push_back(k);
   int restored = 0, refused = 0;
-  for (std::size_t k = kHeader; k < kHeader + 700; ++k) {
+  for (std::size_t k : offsets) {
     for (unsigned char v : {0x00, 0x07, 0xff}) {
       std::string bad = bytes;
       if (static_cast<unsigned char>(bad[k]) == v) continue;
