@@ -307,6 +307,8 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
 
 void Swarm::save(std::ostream& out) const { CheckpointAccess::save(*this, out); }
 
+std::uint64_t Swarm::checkpoint_checksum(const std::string& payload) { return fnv1a(payload); }
+
 Swarm Swarm::restore(std::shared_ptr<const Transform> map, std::istream& in) {
   return CheckpointAccess::restore(std::move(map), in);
 }

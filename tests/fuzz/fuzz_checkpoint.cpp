@@ -12,26 +12,13 @@
 #include "diffeomap/error.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 
-namespace {
-
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-}  // namespace
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const auto map = std::make_shared<diffeomap::runtime::IdentityTransform>(
       diffeomap::runtime::IdentityTransform::square(10.0));
   const std::string payload(reinterpret_cast<const char*>(data), size);
   std::string file("DMCKPT01", 8);
   const std::uint32_t version = 2;
-  const std::uint64_t n = payload.size(), sum = fnv1a(payload);
+  const std::uint64_t n = payload.size(), sum = diffeomap::runtime::Swarm::checkpoint_checksum(payload);
   file.append(reinterpret_cast<const char*>(&version), sizeof version);
   file.append(reinterpret_cast<const char*>(&n), sizeof n);
   file.append(reinterpret_cast<const char*>(&sum), sizeof sum);

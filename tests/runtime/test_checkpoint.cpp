@@ -169,19 +169,6 @@ TEST_CASE("checkpoint files: atomic save, damaged and foreign files rejected",
   }
 }
 
-namespace {
-// The checkpoint's payload checksum (64-bit FNV-1a, as documented in checkpoint.cpp), so that a
-// test can craft a payload that passes it.
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-}  // namespace
-
 /// A crafted checkpoint (any byte of the map fingerprint, the parameters and the four UAV states
 /// set to one of three values, with the checksum recomputed) is either restored into
 /// a swarm whose parameters are all in range, or refused with diffeomap::Error: never an assertion,
@@ -216,7 +203,7 @@ TEST_CASE("checkpoint: crafted payloads with a valid checksum are restored in ra
       std::string bad = bytes;
       if (static_cast<unsigned char>(bad[k]) == v) continue;
       bad[k] = static_cast<char>(v);
-      const std::uint64_t sum = fnv1a(bad.substr(kHeader));
+      const std::uint64_t sum = Swarm::checkpoint_checksum(bad.substr(kHeader));
       std::memcpy(&bad[20], &sum, sizeof sum);
       std::stringstream in(bad);
       INFO("byte " << k << " set to " << int(v));

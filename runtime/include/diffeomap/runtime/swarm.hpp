@@ -233,6 +233,11 @@ class Swarm {
   /// Rebuilds a swarm from save()'s output on the same map; it continues bit for bit.
   /// @throws diffeomap::Error when the archive is damaged or was saved on another map
   static Swarm restore(std::shared_ptr<const Transform> map, std::istream& in);
+  /// The checksum of a checkpoint payload (64-bit FNV-1a), as save() stores it in bytes 20-27 of
+  /// the envelope (after the 8-byte magic, the 4-byte version and the 8-byte payload size); for
+  /// tools, tests and fuzzers that write or repair checkpoints.
+  /// @param payload the bytes after the 28-byte envelope
+  static std::uint64_t checkpoint_checksum(const std::string& payload);
   /// save() to a file, atomically (temporary file, then rename).
   /// @throws diffeomap::Error when the file cannot be written
   void save_file(const std::string& path) const;
