@@ -257,6 +257,9 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     Node n = top.child("sensor");
     s.alpha_rad = n.number_in("alpha_deg", 0.0, true, 90.0, false) * kDeg;
     s.beta_rad = n.number_in("beta_deg", 0.0, false, 90.0, false) * kDeg;
+    if (s.alpha_rad + s.beta_rad >= 90.0 * kDeg)
+      n.fail("beta_deg", "alpha_deg + beta_deg must be below 90 (the far edge of the field of view "
+                         "would lie at or beyond the horizon)");
     s.gamma_rad = n.number_in("gamma_deg", 0.0, false, 90.0, false) * kDeg;
     s.p0 = n.number_in("p0", 0.0, false, 1.0, true);
     s.false_alarm = n.number_in("false_alarm", 0.0, true, 1.0, false);

@@ -63,10 +63,10 @@ void point(Ar& ar, Point2& p) {
 /// An enumeration as an int; on load a value past `last` (a crafted or damaged archive whose
 /// checksum still matches) is refused rather than cast into an enumerator that does not exist.
 template <class Ar, class E>
-void enumv(Ar& ar, E& e, E last) {
+void enumv(Ar& ar, E& e, E last, E first = E{}) {
   int v = static_cast<int>(e);
   ar& v;
-  if (v < 0 || v > static_cast<int>(last))
+  if (v < static_cast<int>(first) || v > static_cast<int>(last))
     throw Error("checkpoint: enumeration value " + std::to_string(v) + " out of range");
   e = static_cast<E>(v);
 }
@@ -106,7 +106,7 @@ void uav(Ar& ar, UavState& u, std::size_t limit) {
   Point2 v = u.velocity;
   point(ar, v);
   u.velocity = v;
-  enumv(ar, u.stage, Stage::T2);
+  enumv(ar, u.stage, Stage::T2, Stage::T1);
   ar& u.still_steps;
   point(ar, u.goal);
   flag(ar, u.detour);
@@ -121,7 +121,7 @@ void uav(Ar& ar, UavState& u, std::size_t limit) {
 struct CheckpointAccess {
   template <class Ar>
   static void map_state(Ar& ar, ProbabilityMap& m, std::size_t limit) {
-    enumv(ar, m.stage_, Stage::T2);
+    enumv(ar, m.stage_, Stage::T2, Stage::T1);
     seq(ar, m.tp_, limit);
     seq(ar, m.flags_, limit);
     seq(ar, m.confirm_, limit);
@@ -178,6 +178,10 @@ void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, con
   const SensorParams& s = p.sensor;
   for (double v : {s.height_km, s.alpha_deg, s.beta_deg, s.gamma_deg, s.lambda})
     if (!std::isfinite(v)) bad("sensor parameter");
+  // The field of view must be a finite rectangle no larger than the map's unit can index.
+  const FovShape fov = FovShape::from(s);
+  for (double v : {fov.dx1, fov.dx2, fov.dy})
+    if (!(std::isfinite(v) && std::abs(v) <= 1e6)) bad("sensor geometry");
   for (double v : {s.p0, s.false_alarm, s.p_max})
     if (!(v >= 0.0 && v <= 1.0)) bad("sensor probability");
   if (!(p.map.confirm_looks >= 0 && p.map.confirm_looks <= 250)) bad("confirmation look count");
@@ -186,7 +190,7 @@ void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, con
   const ControlParams& c = p.control;
   if (!finite_positive(c.gain) || !finite_positive(c.dt_s) || !finite_positive(c.v_max_km_s))
     bad("control gain, time step or speed");
-  if (!(c.max_turn_deg >= 0.0 && c.max_turn_deg <= 180.0)) bad("turn limit");
+  if (!(std::isfinite(c.max_turn_deg) && c.max_turn_deg >= 0.0)) bad("turn limit");
   if (!(c.clearance_km >= 0.0 && c.clearance_km < 1e6)) bad("clearance");
   if (!(c.reaim_directions >= 0 && c.reaim_directions <= 10000)) bad("re-aim direction count");
   if (!finite_positive(p.cell_km) || !finite_positive(p.sigma_km)) bad("cell size or sigma");
@@ -197,7 +201,11 @@ void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, con
   const double cells = CellGrid::with_cell_size(map.free_space().box(), p.cell_km).cells();
   if (!(cells * 10.0 * static_cast<double>(uavs.size()) <= static_cast<double>(payload)))
     bad("grid size for the payload");
-  if (!(p.density_side >= 0 && p.density_side <= 4096)) bad("density side");
+  // The density grid is not stored: bound it by the probability grid (which the payload bounds),
+  // with room for any density grid up to 4096² and for one 8× finer per side than the cells.
+  if (p.density_side > 0 &&
+      !(static_cast<double>(p.density_side) * p.density_side <= std::max(64.0 * cells, 4096.0 * 4096.0)))
+    bad("density side");
   if (!(p.comm_range_km >= 0.0)) bad("communication range");
   if (p.target_means.size() > 1000000) bad("target count");
   for (const Point2& m : p.target_means)
@@ -205,13 +213,14 @@ void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, con
   if (!(p.stop_tolerance_km >= 0.0) || p.stop_steps < 0 || !(p.stagnation_change >= 0.0) ||
       p.stagnation_steps < 0 || p.stagnation_steps > 1000000)
     bad("stage switch parameter");
-  if (!(p.look_speed_fraction >= 0.0 && p.look_speed_fraction <= 1.0)) bad("look speed fraction");
-  if (!(p.commit_ratio >= 0.0 && p.commit_ratio <= 1.0)) bad("commit ratio");
+  if (!(std::isfinite(p.look_speed_fraction) && p.look_speed_fraction >= 0.0)) bad("look speed fraction");
+  if (!std::isfinite(p.commit_ratio)) bad("commit ratio");
   if (p.route == RouteMode::roadmap && !(p.route_margin_km > c.clearance_km && p.route_margin_km < 1e6))
     bad("roadmap margin");
   if (!(p.route_release_km >= 0.0)) bad("roadmap release distance");
   for (const UavState& u : uavs) {
     if (!u.position.allFinite() || !map.free_space().contains(u.position)) bad("UAV position");
+    if (u.still_steps < 0 || u.still_steps > 1000000000) bad("UAV step counter");
     if (!std::isfinite(u.heading_rad) || !u.velocity.allFinite() || !u.goal.allFinite() ||
         !u.approach.allFinite())
       bad("UAV state");
@@ -265,6 +274,7 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
     std::vector<UavState> uavs(n);
     for (UavState& u : uavs) uav(ar, u, limit);
     check_restored(p, uavs, *map, limit);
+    if (step < 0 || step > 1000000000) throw Error("checkpoint: implausible step count");
     // Construct with T1 stages, then overwrite every piece of state.
     std::vector<UavState> init = uavs;
     for (UavState& u : init) u.stage = Stage::T1;

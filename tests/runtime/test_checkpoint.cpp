@@ -229,3 +229,23 @@ TEST_CASE("checkpoint: crafted payloads with a valid checksum are restored in ra
   CHECK(restored > 0);
   CHECK(refused > 0);
 }
+
+/// Unusual but legal parameters that the constructor accepts are restored too (found in review:
+/// restore refused them): a negative density side (means "as many as the cells"), a turn limit
+/// past 180°, a look-speed fraction above 1, no stop steps.
+TEST_CASE("checkpoint: unusual legal parameters round-trip", "[runtime][checkpoint]") {
+  auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
+  SwarmParams p = params();
+  p.density_side = GENERATE(-1, 0, 1024);
+  p.control.max_turn_deg = 270.0;
+  p.look_speed_fraction = 1.5;
+  p.stop_steps = 0;
+  Swarm a(map, p, uavs());
+  for (int k = 0; k < 3; ++k) a.step_simulated({});
+  std::stringstream s;
+  a.save(s);
+  Swarm b = Swarm::restore(map, s);
+  require_same(a, b);
+  CHECK(b.params().density_side == p.density_side);
+  CHECK(b.params().control.max_turn_deg == 270.0);
+}

@@ -1,6 +1,7 @@
 // The visibility roadmap (runtime/roadmap.hpp) and the swarm options built on it: detours around
 // obstacles (RouteMode::roadmap), the footprint mode's yaw onto the goal, greedy-goal hysteresis.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -278,4 +279,47 @@ TEST_CASE("goal = footprint: a UAV next to its goal backs off until it sees it",
     if (in_fov(fov, p.sensor.orientation, s.uavs()[0].position, s.uavs()[0].heading_rad, goal)) steps = k + 1;
   }
   CHECK(steps > 0);
+}
+
+/// Footprint mode, regression (found in review): when the stand-off point d̄ short of the goal on
+/// the fixed line of approach falls inside an obstacle, the line is turned until its stand-off
+/// point is in F. Before, the UAV aimed at the goal itself, sat on it (closer than the footprint's
+/// near edge, so the yaw never fired and the line was never re-chosen) and never saw it again: here
+/// from step 3 to the end of a 300-step run. Now no goal stays out of view for 60 steps.
+TEST_CASE("goal = footprint: a stand-off point inside an obstacle turns the line of approach",
+          "[runtime][swarm]") {
+  const Ring block{{4.99, 4.82}, {5.11, 4.82}, {5.11, 4.94}, {4.99, 4.94}};
+  auto map = std::make_shared<IdentityTransform>(kSquare, std::vector<Ring>{block});
+  SwarmParams p;
+  p.target_means = {{5.05, 5.05}};
+  p.pick = GoalPick::greedy;
+  p.goal = GoalMode::footprint;
+  p.control.gain = 0.3;
+  p.map.confirm_looks = 100;
+  // Roadmap only: with the direct law this UAV first runs into the block's underside, desired
+  // direction straight into it, and stays there (the limitation RouteMode::roadmap exists for).
+  p.route = RouteMode::roadmap;
+  UavState u;
+  u.position = {5.05, 4.75};
+  u.heading_rad = kPi / 2.0;
+  Swarm s(map, p, {u});
+  const double theta = p.control.max_turn_deg * kPi / 180.0;
+  // The longest run of steps with one goal that is not in view (a new goal, or a look, ends it).
+  int longest = 0, run = 0;
+  Point2 held_goal = s.uavs()[0].goal;
+  for (int k = 0; k < 300; ++k) {
+    const double before = s.uavs()[0].heading_rad;
+    const StepReport r = s.step(Sensor{});
+    REQUIRE(map->free_space().segment_clearance(r.moves[0].a, r.moves[0].b) > 0.0);
+    REQUIRE(std::abs(wrap(s.uavs()[0].heading_rad - before)) <= theta + 1e-9);
+    const Point2 goal = s.uavs()[0].goal;
+    const auto goal_cell = s.search_grid().grid.cell_of(goal);
+    REQUIRE(goal_cell);
+    bool seen = false;
+    for (const FovCell& c : s.view(0)) seen = seen || c.cell == *goal_cell;
+    run = (seen || (goal - held_goal).norm() > 1e-12) ? 0 : run + 1;
+    held_goal = goal;
+    longest = std::max(longest, run);
+  }
+  CHECK(longest < 60);
 }

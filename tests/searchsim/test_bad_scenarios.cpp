@@ -50,6 +50,7 @@ const std::map<std::string, Expected>& expected() {
   static const std::map<std::string, Expected> m = {
       {"alpha_90.json", {Stage::parse, "alpha_90.json: sensor.alpha_deg: must be in [0,90)"}},
       {"beta_zero.json", {Stage::parse, "beta_zero.json: sensor.beta_deg: must be in (0,90)"}},
+      {"fov_past_horizon.json", {Stage::parse, "fov_past_horizon.json: sensor.beta_deg: alpha_deg + beta_deg must be below 90 (the far edge of the field of view would lie at or beyond the horizon)"}},
       {"blank.json", {Stage::parse, "blank.json: file is empty"}},
       {"cell_too_small.json", {Stage::world, "cell_too_small.json: grid.cell_km: cells of 1e-06 km give 4e+12 cells over the environment (at most 1e+07)"}},
       {"cell_zero.json", {Stage::parse, "cell_zero.json: grid.cell_km: must be > 0"}},
@@ -261,6 +262,7 @@ BAD_SCENARIO_TEST("max_turn_above_180.json", "turn limit above 180 degrees")
 BAD_SCENARIO_TEST("height_zero.json", "zero flight height")
 BAD_SCENARIO_TEST("alpha_90.json", "camera tilt of 90 degrees")
 BAD_SCENARIO_TEST("beta_zero.json", "zero beta")
+BAD_SCENARIO_TEST("fov_past_horizon.json", "alpha + beta of 90 degrees: the far edge at the horizon")
 BAD_SCENARIO_TEST("p0_zero.json", "zero detection probability")
 BAD_SCENARIO_TEST("false_alarm_above_p0.json", "false alarms above p0")
 BAD_SCENARIO_TEST("lambda_negative.json", "negative lambda")

@@ -20,7 +20,9 @@ struct CellMoments {
   double mass = 0.0;                ///< ∫_V γ(φ⁻¹(ω))|det Jφ⁻¹(ω)| dω (γ·unit²)
   Point2 centroid{0.0, 0.0};        ///< C̄ in Q̂ (unit); meaningful only when mass > 0
   long nodes = 0;                   ///< density nodes visited
-  Point2 peak{0.0, 0.0};            ///< centre of the visited node with the largest γ (first on ties)
+  Point2 peak{0.0, 0.0};            ///< the sample with the largest γ (first on ties) in Q̂: a node's
+                                    ///< centre (ResamplingTable) or an entry's image φ(o_c)
+                                    ///< (PushforwardTable)
   double peak_density = 0.0;        ///< that largest γ (0 when no node has positive density)
   long peak_node = -1;              ///< that sample's index in the table (−1: none): the density
                                     ///< node (ResamplingTable) or the entry (PushforwardTable)

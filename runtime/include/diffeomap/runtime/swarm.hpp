@@ -12,7 +12,8 @@
 ///     eq. 19-20 over the maps as they were at the start of the exchange, ω_ii = 1 − |ζ_i|/N,
 ///     ω_ij = 1/N;
 ///  3. the Voronoi cell of q_i = φ(p_i) in Q̂ among the neighbours it knows, its mass and centroid
-///     C̄_i under γ_i(φ⁻¹(ω))|det Jφ⁻¹(ω)| by one gather over the resampling table (eq. 29);
+///     C̄_i under γ_i(φ⁻¹(ω))|det Jφ⁻¹(ω)| by one gather over the push-forward (default) or
+///     the pull-back table (eq. 29, Quadrature);
 ///  4. control: u = −k·Jφ(p)⁻¹(φ(p) − C̄) (eq. 31-33), speed saturation (eq. 34), turn limit
 ///     (eq. 35-37), safety step (no segment ever enters an obstacle), and the stage switch T1→T2
 ///     (eq. 8).
@@ -50,10 +51,13 @@ enum class GoalMode : std::uint8_t {
   airframe,   ///< default, the paper: the UAV position p
   footprint,  ///< engineering option: the airframe aims at the point d̄ = (d_x1 + d_x2)/2 short
               ///< of the goal g = φ⁻¹(C̄) on its line of approach, so it arrives facing g with the
-              ///< sensor footprint (not the airframe) on it; falls back to g when that point is not
-              ///< in F. A UAV slower than look_speed_fraction·v_max yaws towards g (by at most
-              ///< θ_max a step), so a hovering UAV looks at its goal. The position stage rule then
-              ///< measures the footprint centre's distance to g
+              ///< sensor footprint (not the airframe) on it. The line of approach is fixed within
+              ///< 2 d̄ of g (UavState::approach) and turned, in steps of 22.5°, while that point
+              ///< lies outside F; if no turn helps, the airframe aims at g. A UAV slower than
+              ///< look_speed_fraction·v_max whose goal is within the footprint's reach
+              ///< [d_x1, d_x2] yaws towards g (by at most θ_max a step), so a hovering UAV looks at
+              ///< its goal. The position stage rule then measures the footprint centre's distance
+              ///< to g
 };
 
 /// How neighbours fuse their maps.
@@ -106,8 +110,9 @@ struct SwarmParams {
   MapParams map;                      ///< update rule, confirmation looks, clear radius
   ControlParams control;              ///< gain, Δt, v_max, θ_max, safety margin
   double cell_km = 0.1;               ///< probability-map cell size over bbox(Q), km
-  int density_side = 0;               ///< density cells per side of Q̂ (0 = probability cells along
-                                      ///< the longer side of bbox(Q))
+  int density_side = 0;               ///< density cells per side of Q̂ (≤ 0 = probability cells
+                                      ///< along the longer side of bbox(Q)); a checkpoint is only
+                                      ///< restored with side² ≤ max(64 × cells, 4096²)
   Quadrature quadrature = Quadrature::pushforward;  ///< how eq. 29 is summed over a cell
   double comm_range_km = 5.0;         ///< R_C: UAVs closer than this exchange maps and positions
   FusionRule fusion = FusionRule::observations;  ///< observation sharing or eq. 19-20
@@ -120,7 +125,8 @@ struct SwarmParams {
   double stagnation_change = 0.05;    ///< information rule: Σ|ΔTP| threshold over the window
   int stagnation_steps = 20;          ///< information rule: window length, steps
   GoalMode goal = GoalMode::airframe; ///< which point is steered onto the centroid
-  double look_speed_fraction = 0.5;   ///< footprint mode: below this share of v_max a UAV yaws to g
+  double look_speed_fraction = 0.5;   ///< footprint mode: below this share of v_max a UAV within
+                                      ///< [d_x1, d_x2] of its goal g yaws towards g
   GoalPick pick = GoalPick::centroid; ///< centroid (paper) or greedy goal in Q̂
   double commit_ratio = 1.0;          ///< greedy: keep the goal while γ(goal) ≥ this × peak γ
                                       ///< (1: move on only to a strictly higher peak)
@@ -133,7 +139,9 @@ struct SwarmParams {
 /// The state of one UAV.
 struct UavState {
   Point2 position{0.0, 0.0};    ///< p, km (must be in F)
-  double heading_rad = 0.0;     ///< θ, radians from +x (direction of the last motion)
+  double heading_rad = 0.0;     ///< θ, radians from +x: the direction of the last motion, or
+                                ///< where a UAV that hovers (held by the safety step, or in
+                                ///< footprint mode looking at its goal) has yawed to
   Vector2 velocity{0.0, 0.0};   ///< last applied input u_{k−1}, km/s
   Stage stage = Stage::T1;      ///< search stage
   int still_steps = 0;          ///< position rule: consecutive steps at the goal
@@ -174,7 +182,7 @@ using Sensor = std::function<void(int uav, Span<const FovCell> cells, Span<std::
 class Swarm {
  public:
   /// Builds the search: the probability grid over bbox(Q) (cells whose centre is not in F are
-  /// blocked), the prior, the resampling table (once), and one map per UAV.
+  /// blocked), the prior, the Lloyd gather table of the quadrature (once), and one map per UAV.
   /// @param map     the transformation (shared, immutable)
   /// @param params  search parameters
   /// @param uavs    initial states (position in F, heading); at least one
