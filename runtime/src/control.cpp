@@ -6,12 +6,13 @@
 
 namespace diffeomap::runtime {
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
 Vector2 rotate(const Vector2& v, double a) {
   const double c = std::cos(a), s = std::sin(a);
   return {c * v.x() - s * v.y(), s * v.x() + c * v.y()};
 }
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
 double signed_angle(const Vector2& from, const Vector2& to) {
   return std::atan2(from.x() * to.y() - from.y() * to.x(), from.dot(to));
 }

@@ -278,16 +278,16 @@ void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport&
                                              : Vector2(std::cos(u.heading_rad), std::sin(u.heading_rad));
         // A stand-off point inside an obstacle: turn the line of approach, alternately either
         // way by 22.5°, to the nearest one whose stand-off point is in F (else aim at the goal).
-        std::optional<Point2> a = map_->phi(u.goal - d * u.approach);
+        Point2 standoff = u.goal - d * u.approach;
+        std::optional<Point2> a = map_->phi(standoff);
         for (int k = 1; !a && k <= 15; ++k) {
-          const double turn = (k % 2 ? 1.0 : -1.0) * ((k + 1) / 2) * (kPi / 8.0);
-          const Vector2 dir(std::cos(turn) * u.approach.x() - std::sin(turn) * u.approach.y(),
-                            std::sin(turn) * u.approach.x() + std::cos(turn) * u.approach.y());
-          if ((a = map_->phi(u.goal - d * dir))) u.approach = dir;
+          const Vector2 dir = rotate(u.approach, (k % 2 ? 1.0 : -1.0) * ((k + 1) / 2) * (kPi / 8.0));
+          standoff = u.goal - d * dir;
+          if ((a = map_->phi(standoff))) u.approach = dir;
         }
         if (a) {
           aim_q = *a;
-          aim_p = u.goal - d * u.approach;
+          aim_p = standoff;
         }
       }
       desired = control_velocity(jac[i], q[i], aim_q, cp.gain);

@@ -20,6 +20,9 @@ struct ControlParams {
   int reaim_directions = 12;      ///< directions tried (within ±θ_max) when a step is blocked
 };
 
+/// v rotated counter-clockwise by `a` radians.
+Vector2 rotate(const Vector2& v, double a);
+
 /// The continuous control law ṗ = −k·Jφ(p)⁻¹·(φ(p) − C̄), km/s.
 /// @param jacobian Jφ(p) (must be invertible)
 /// @param q        φ(p), in Q̂
