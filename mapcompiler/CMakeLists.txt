@@ -29,6 +29,7 @@ target_compile_definitions(diffeomap_mapcompiler PRIVATE CGAL_DISABLE_ROUNDING_M
 # The command-line tool: one file per subcommand, registered in app/main.cpp.
 add_executable(mapcompiler
   app/main.cpp
+  app/common.cpp
   app/cmd_validate.cpp
   app/cmd_decompose.cpp
   app/cmd_render.cpp

@@ -387,10 +387,37 @@ void decode_resample(Reader& r, ResampleTable& t) {
   check_count(r, t.weight, n, "resample weight");
 }
 
+std::string encode_methods(const DmapFile& m) {
+  Writer w;
+  w.scalar<std::uint64_t>(m.decompositions.size());
+  for (const auto& d : m.decompositions) {
+    w.scalar<std::uint8_t>(d.bay ? 1 : 0);
+    w.scalar<std::int32_t>(d.polygon);
+    w.str(d.method);
+  }
+  return w.bytes();
+}
+void decode_methods(Reader& r, DmapFile& m) {
+  const auto n = r.scalar<std::uint64_t>();
+  if (n > r.left() / 13) r.fail("decomposition count " + std::to_string(n) + " exceeds the section");
+  m.decompositions.resize(static_cast<std::size_t>(n));
+  for (auto& d : m.decompositions) {
+    const auto bay = r.scalar<std::uint8_t>();
+    if (bay > 1) r.fail("bay flag " + std::to_string(bay) + " is not 0 or 1");
+    d.bay = bay == 1;
+    d.polygon = r.scalar<std::int32_t>();
+    const std::size_t count = d.bay ? m.bays.size() : m.obstacles.size();
+    if (d.polygon < 0 || static_cast<std::size_t>(d.polygon) >= count)
+      r.fail(std::string(d.bay ? "bay" : "obstacle") + " index " + std::to_string(d.polygon) + " out of range");
+    d.method = r.str();
+  }
+}
+
 struct SectionCodec {
   const char* tag;
   std::function<std::string(const DmapFile&)> encode;
   std::function<void(Reader&, DmapFile&)> decode;
+  bool optional = false;  ///< added after version 1 first shipped: older files lack it
 };
 
 const std::vector<SectionCodec>& codecs() {
@@ -405,6 +432,7 @@ const std::vector<SectionCodec>& codecs() {
        [](Reader& r, DmapFile& m) { decode_phi_inv(r, m.phi_inv); }},
       {"RESAMPLE", [](const DmapFile& m) { return encode_resample(m.resample); },
        [](Reader& r, DmapFile& m) { decode_resample(r, m.resample); }},
+      {"METHODS", encode_methods, decode_methods, true},
   };
   return c;
 }
@@ -500,7 +528,10 @@ DmapFile parse_dmap(const std::string& bytes, const std::string& path) {
   m.version = get_u32(bytes, 8);
   for (const auto& c : codecs()) {
     auto it = by_tag.find(c.tag);
-    if (it == by_tag.end()) fail_at(path, kHeaderSize, std::string("missing section ") + c.tag);
+    if (it == by_tag.end()) {
+      if (c.optional) continue;
+      fail_at(path, kHeaderSize, std::string("missing section ") + c.tag);
+    }
     const DmapSection& s = *it->second;
     const std::string payload = bytes.substr(s.offset, s.size);
     // Every payload starts with the portable archive's endianness byte, which the archive reads

@@ -2,8 +2,10 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <unistd.h>
 
 #include "commands.hpp"
 #include "diffeomap/error.hpp"
@@ -15,11 +17,12 @@ namespace diffeomap::app {
 namespace {
 
 struct CompileCmd {
-  std::string input, output, method = "paper";
+  std::string input, output, method = "auto";
   int grid = 512;
   int density = 0;
   int threads = 0;
   bool quiet = false;
+  bool progress = false;
   bool json = false;
   bool no_verify = false;
 };
@@ -35,18 +38,12 @@ void run_compile(const CompileCmd& o) {
   co.tabulate.density_n = o.density;
   co.verify = !o.no_verify;
   co.tabulate.threads = o.threads > 0 ? o.threads : std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
-  if (!o.quiet) {
-    auto last = std::make_shared<std::string>();
-    co.tabulate.progress = [last](const std::string& stage, double f) {
-      if (stage != *last && !last->empty()) std::fprintf(stderr, "\n");
-      *last = stage;
-      std::fprintf(stderr, "\rcompile: %-15s %3.0f%%", stage.c_str(), 100.0 * f);
-      std::fflush(stderr);
-    };
-  }
+  auto line = std::make_shared<ProgressLine>(o.progress && !o.quiet);
+  if (!o.quiet && (o.progress || ::isatty(2)))
+    co.tabulate.progress = [line](const std::string& stage, double f) { line->report("compile", stage, f); };
   std::vector<std::string> notes;
   const formats::DmapFile m = mapcompiler::compile_environment(env, co, &notes);
-  if (!o.quiet) std::fprintf(stderr, "\n");
+  line->finish();
   for (const auto& n : notes) std::cerr << "note: " << n << "\n";
   const std::string bytes = formats::serialize_dmap(m);
   write_file_atomically(o.output, bytes);
@@ -65,6 +62,7 @@ void run_compile(const CompileCmd& o) {
     j["phi_inv_grid"] = {m.phi_inv.grid.size.x(), m.phi_inv.grid.size.y()};
     j["resample_grid"] = {m.resample.grid.size.x(), m.resample.grid.size.y()};
     j["seconds"] = m.stats.compile_seconds;
+    j["methods"] = method_list(m);
     j["notes"] = notes;
     std::cout << j.dump(2) << "\n";
     return;
@@ -74,6 +72,7 @@ void run_compile(const CompileCmd& o) {
               point, m.collapse_points.size());
   std::printf("  grids: phi %dx%d, phi-inv %dx%d, resample %dx%d\n", m.phi.grid.size.x(), m.phi.grid.size.y(),
               m.phi_inv.grid.size.x(), m.phi_inv.grid.size.y(), m.resample.grid.size.x(), m.resample.grid.size.y());
+  std::printf("  decompositions: %s\n", method_summary(m).c_str());
   std::printf("  %zu bytes in %.3f s\n", bytes.size(), m.stats.compile_seconds);
 }
 
@@ -90,9 +89,10 @@ void register_compile(CLI::App& app) {
   sub->add_option("-o,--output", o->output, "output .dmap file")->required();
   sub->add_option("--grid", o->grid, "table nodes on the longer side of the bounding box (default 512)");
   sub->add_option("--density", o->density, "resampling cells on the longer side (default grid/2)");
-  sub->add_option("--method", o->method, "obstacle decomposition: paper (default), optimal, approx");
+  add_method_option(sub, o->method);
   sub->add_option("--threads", o->threads, "worker threads (default: hardware, at most 8)");
   sub->add_flag("-q,--quiet", o->quiet, "no progress on stderr");
+  sub->add_flag("--progress", o->progress, "draw progress on stderr even when it is not a terminal");
   sub->add_flag("--json", o->json, "print the summary as JSON");
   sub->add_flag("--no-verify", o->no_verify,
                 "skip the built-in contract check of the result (by default a map that fails any\n"

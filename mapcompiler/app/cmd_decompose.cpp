@@ -1,4 +1,4 @@
-// `mapcompiler decompose ENV [--json] [--method paper|optimal|approx]`: convex pieces of every
+// `mapcompiler decompose ENV [--json] [--method auto|paper|optimal|approx|triangulation]`: convex pieces of every
 // obstacle and bay, the global partition into convex cells, and their Situations.
 #include <algorithm>
 #include <chrono>
@@ -9,13 +9,14 @@
 #include "commands.hpp"
 #include "diffeomap/mapcompiler/decomposition.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
+#include "diffeomap/mapcompiler/tabulate.hpp"
 
 namespace diffeomap::app {
 namespace {
 
 struct DecomposeOptions {
   std::string input;
-  std::string method = "paper";
+  std::string method = "auto";
   bool json = false;
 };
 
@@ -36,6 +37,7 @@ nlohmann::json decomposition_json(const Ring& ring, const mapcompiler::PolygonDe
   for (const auto& p : d.pieces) o["pieces"].push_back(ring_json(p));
   o["decomposing_lines"] = nlohmann::json::array();
   for (const auto& s : d.decomposing_lines) o["decomposing_lines"].push_back(segment_json(s));
+  o["method"] = mapcompiler::to_string(d.method);
   o["steiner_points"] = d.steiner_points;
   if (d.fallback) o["fallback"] = true;
   return o;
@@ -46,7 +48,7 @@ void run_decompose(const DecomposeOptions& o) {
   const formats::Environment env = mapcompiler::load_environment(o.input);
   for (const auto& w : env.warnings) std::cerr << "warning: " << w << "\n";
   const auto t0 = std::chrono::steady_clock::now();
-  const mapcompiler::Partition part = mapcompiler::decompose(env, method);
+  const mapcompiler::Partition part = mapcompiler::decompose_as_compiled(env, method);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
   int pieces = 0, bay_pieces = 0, steiner = 0, fallbacks = 0;
@@ -77,6 +79,11 @@ void run_decompose(const DecomposeOptions& o) {
     j["file"] = o.input;
     j["units"] = formats::to_string(env.units);
     j["method"] = mapcompiler::to_string(method);
+    j["methods"] = nlohmann::json::array();
+    for (std::size_t i = 0; i < part.obstacles.size(); ++i)
+      j["methods"].push_back({{"obstacle", i}, {"method", mapcompiler::to_string(part.obstacles[i].method)}});
+    for (std::size_t i = 0; i < part.bay_pieces.size(); ++i)
+      j["methods"].push_back({{"bay", i}, {"method", mapcompiler::to_string(part.bay_pieces[i].method)}});
     j["region"] = {{"ring", ring_json(env.region)}};
     j["hull"] = {{"ring", ring_json(part.hull)}};
     j["obstacles"] = nlohmann::json::array();
@@ -126,7 +133,7 @@ void run_decompose(const DecomposeOptions& o) {
     const auto& d = part.obstacles[i];
     std::cout << "  obstacle " << i << (env.obstacles[i].name.empty() ? "" : " \"" + env.obstacles[i].name + "\"")
               << ": " << env.obstacles[i].ring.size() << " vertices -> " << d.pieces.size() << " convex piece(s), "
-              << d.decomposing_lines.size() << " decomposing line(s)";
+              << d.decomposing_lines.size() << " decomposing line(s), " << mapcompiler::to_string(d.method);
     if (d.steiner_points) std::cout << ", " << d.steiner_points << " Steiner point(s)";
     if (d.fallback) std::cout << " (CGAL result invalid, fell back)";
     std::cout << "\n";
@@ -149,8 +156,7 @@ void register_decompose(CLI::App& app) {
       "decompose", "Convex decomposition of every obstacle and bay and the partition of conv(Q) into cells");
   cmd->add_option("ENV", opts->input, "environment file (GeoJSON or WKT)")->required();
   cmd->add_flag("--json", opts->json, "print pieces, cells and statistics as JSON");
-  cmd->add_option("--method", opts->method, "paper (default), optimal or approx")
-      ->check(CLI::IsMember({"paper", "optimal", "approx"}));
+  add_method_option(cmd, opts->method);
   cmd->callback([opts] { run_decompose(*opts); });
 }
 

@@ -7,13 +7,14 @@
 #include "diffeomap/mapcompiler/decomposition.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
 #include "diffeomap/mapcompiler/render.hpp"
+#include "diffeomap/mapcompiler/tabulate.hpp"
 
 namespace diffeomap::app {
 namespace {
 
 struct DiffOptions {
   std::string a, b, output;
-  std::string method = "paper";
+  std::string method = "auto";
   std::string method_a, method_b;
   bool json = false;
 };
@@ -23,8 +24,8 @@ void run_diff(const DiffOptions& o) {
   const auto mb = mapcompiler::parse_method(o.method_b.empty() ? o.method : o.method_b);
   const formats::Environment ea = mapcompiler::load_environment(o.a);
   const formats::Environment eb = mapcompiler::load_environment(o.b);
-  const auto pa = mapcompiler::decompose(ea, ma);
-  const auto pb = mapcompiler::decompose(eb, mb);
+  const auto pa = mapcompiler::decompose_as_compiled(ea, ma);
+  const auto pb = mapcompiler::decompose_as_compiled(eb, mb);
   const std::string la = o.a + " (" + mapcompiler::to_string(ma) + ")";
   const std::string lb = o.b + " (" + mapcompiler::to_string(mb) + ")";
   const auto d = mapcompiler::diff_partitions(ea, pa, eb, pb, o.output, la, lb);
@@ -59,10 +60,9 @@ void register_diff(CLI::App& app) {
   cmd->add_option("A", opts->a, "first environment file")->required();
   cmd->add_option("B", opts->b, "second environment file (may be the same file)")->required();
   cmd->add_option("-o,--output", opts->output, "FILE.png (or .svg) overlay picture; omit for numbers only");
-  const auto methods = CLI::IsMember({"paper", "optimal", "approx"});
-  cmd->add_option("--method", opts->method, "method for both (default paper)")->check(methods);
-  cmd->add_option("--method-a", opts->method_a, "method for A")->check(methods);
-  cmd->add_option("--method-b", opts->method_b, "method for B")->check(methods);
+  add_method_option(cmd, opts->method, "--method", "decomposition of both");
+  add_method_option(cmd, opts->method_a, "--method-a", "decomposition of A (default: --method)");
+  add_method_option(cmd, opts->method_b, "--method-b", "decomposition of B (default: --method)");
   cmd->add_flag("--json", opts->json, "print the summary as JSON");
   cmd->callback([opts] { run_diff(*opts); });
 }

@@ -50,6 +50,7 @@ void run_inspect(const InspectCmd& o) {
     j["units"] = formats::to_string(m.units);
     j["source"] = m.source;
     j["generator"] = m.generator;
+    j["methods"] = method_list(m);
     j["sections"] = nlohmann::json::array();
     for (const auto& s : sections) {
       char crc[16];
@@ -135,6 +136,8 @@ void run_inspect(const InspectCmd& o) {
     std::printf("    cell %3zu: %s %d piece %d, Situation %d (%d common edges), %zu vertices\n", i,
                 c.bay ? "bay" : "obstacle", c.polygon, c.piece, c.situation, c.common_edges, c.ring.size());
   }
+  std::printf("  decompositions: %s\n", m.decompositions.empty() ? "not recorded (file written before METHODS)"
+                                                                  : method_summary(m).c_str());
   std::printf("  elementary maps (applied in this order): %zu\n", m.steps.size());
   for (std::size_t i = 0; i < m.steps.size(); ++i) {
     const auto& s = m.steps[i];

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "diffeomap/mapcompiler/tabulate.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/mapcompiler/decomposition.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
@@ -17,7 +18,7 @@ struct RenderCmdOptions {
   std::string input;
   std::string output;
   std::string layers = "all";
-  std::string method = "paper";
+  std::string method = "auto";
   std::string title;
   int width = 900;
   int height = 900;
@@ -44,7 +45,7 @@ void run_render(const RenderCmdOptions& o) {
     throw Error("--width/--height: between 16 and 20000 pixels");
   const formats::Environment env = mapcompiler::load_environment(o.input);
   for (const auto& w : env.warnings) std::cerr << "warning: " << w << "\n";
-  const mapcompiler::Partition part = mapcompiler::decompose(env, method);
+  const mapcompiler::Partition part = mapcompiler::decompose_as_compiled(env, method);
   mapcompiler::RenderOptions ro;
   ro.width = o.width;
   ro.height = o.height;
@@ -68,8 +69,7 @@ void register_render(CLI::App& app) {
   cmd->add_option("--layers", opts->layers,
                   "comma-separated. Environment: region, obstacles, pieces, cells, situations, legend, "
                   "scale, all, notext. Map (.dmap): warp, points, cond, text, all, notext (default all)");
-  cmd->add_option("--method", opts->method, "paper (default), optimal or approx")
-      ->check(CLI::IsMember({"paper", "optimal", "approx"}));
+  add_method_option(cmd, opts->method);
   cmd->add_option("--width", opts->width, "picture width in pixels (default 900; 1600 for a .dmap)")
       ->each([opts](const std::string&) { opts->width_set = true; });
   cmd->add_option("--height", opts->height, "picture height in pixels (default 900; 800 for a .dmap)")

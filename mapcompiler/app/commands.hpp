@@ -4,7 +4,10 @@
 /// CLI11 app; its callback throws diffeomap::Error on bad input, which main() reports.
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 #include <string>
+
+#include "diffeomap/formats/dmap.hpp"
 
 #include "diffeomap/formats/io.hpp"
 
@@ -22,12 +25,46 @@ void register_check(CLI::App& app);
 /// `query OUT.dmap --fn phi|phi-inv|jacobian [--exact]`: evaluates a map on stdin points.
 void register_query(CLI::App& app);
 
-/// `decompose ENV [--json] [--method paper|optimal|approx]`: convex pieces, cells, Situations.
+/// `decompose ENV [--json] [--method auto|paper|optimal|approx|triangulation]`: convex pieces, cells, Situations.
 void register_decompose(CLI::App& app);
 /// `render ENV -o FILE.svg|FILE.png [--layers ...] [--method M]`: draws the partition.
 void register_render(CLI::App& app);
 /// `diff A B -o FILE.png`: overlays two decompositions and prints how they differ.
 void register_diff(CLI::App& app);
+
+/// Adds `--method` (the obstacle decomposition, default auto) to a subcommand, checked against
+/// the names parse_method accepts. @param what what the option sets, for the help text
+CLI::Option* add_method_option(CLI::App* cmd, std::string& method, const std::string& name = "--method",
+                               const std::string& what = "obstacle decomposition");
+
+/// A progress line on stderr ("\rTASK: stage NN%"), drawn only when stderr is a terminal or
+/// when forced (--progress). Errors and notes start on a line of their own: end_progress_line().
+class ProgressLine {
+ public:
+  /// @param forced draw even when stderr is not a terminal
+  explicit ProgressLine(bool forced);
+  ~ProgressLine();
+  ProgressLine(const ProgressLine&) = delete;
+  ProgressLine& operator=(const ProgressLine&) = delete;
+  /// Redraws the line; a new stage starts a new line. @param fraction of the stage done, 0..1
+  void report(const std::string& task, const std::string& stage, double fraction);
+  /// Ends the line (newline) if one is open.
+  void finish();
+
+ private:
+  bool enabled_;
+  std::string stage_;
+};
+
+/// Ends an open progress line, so that what follows on stderr starts on its own line.
+void end_progress_line();
+
+/// The decomposition of every obstacle and bay of a map, for --json:
+/// [{"obstacle": i, "method": m}, {"bay": j, "method": m}, ...] (empty for files without METHODS).
+nlohmann::json method_list(const formats::DmapFile& map);
+/// One line: how many polygons each method served, and which ones a method other than the
+/// paper's served, e.g. "approx x1, paper x3 (obstacle 2 approx)".
+std::string method_summary(const formats::DmapFile& map);
 
 /// Atomic file writes for every subcommand (temporary file, then rename).
 using formats::write_file_atomically;

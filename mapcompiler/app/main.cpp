@@ -27,9 +27,11 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   } catch (const diffeomap::Error& e) {
+    diffeomap::app::end_progress_line();
     std::cerr << "mapcompiler: " << e.what() << "\n";
     return 1;
   } catch (const std::exception& e) {
+    diffeomap::app::end_progress_line();
     std::cerr << "mapcompiler: internal error: " << e.what() << "\n";
     return 1;
   }

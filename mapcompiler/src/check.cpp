@@ -13,6 +13,50 @@
 namespace diffeomap::mapcompiler {
 namespace {
 
+using contract::kBackwardLimit;
+using contract::kBackwardMinDistance;
+using contract::kForwardFarDistance;
+using contract::kForwardLimit;
+using contract::kForwardNearFraction;
+
+Box2 box_of(const Ring& r);
+
+std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+double distance_to_collapse_points(const std::vector<Point2>& points, const Point2& q) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const auto& k : points) d = std::min(d, (q - k).norm());
+  return d;
+}
+
+/// dist(p, ∂F): the distance to the region's boundary and to every obstacle's, with each
+/// obstacle's box skipped when it lies further than the best distance so far.
+class FreeBoundary {
+ public:
+  explicit FreeBoundary(const formats::DmapFile& map) : map_(map) {
+    for (const auto& ob : map.obstacles) boxes_.push_back(box_of(ob));
+  }
+  double distance(const Point2& p) const {
+    double d = runtime::distance_to_ring(map_.region, p);
+    for (std::size_t k = 0; k < map_.obstacles.size(); ++k) {
+      const Box2& b = boxes_[k];
+      const double dx = std::max({b.min.x() - p.x(), 0.0, p.x() - b.max.x()});
+      const double dy = std::max({b.min.y() - p.y(), 0.0, p.y() - b.max.y()});
+      if (std::hypot(dx, dy) >= d) continue;
+      d = std::min(d, runtime::distance_to_ring(map_.obstacles[k], p));
+    }
+    return d;
+  }
+
+ private:
+  const formats::DmapFile& map_;
+  std::vector<Box2> boxes_;
+};
+
 Box2 box_of(const Ring& r) {
   Box2 b;
   b.min = b.max = r[0];
@@ -154,18 +198,59 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
                       : worst);
   }
 
-  // ---- 2. exact round trip ----
+  // ---- 2. exact round trip, measured where double precision can meet it (§6 item 2) ----
   {
-    double worst = 0.0;
+    // a. backward error |φ(φ⁻¹(q)) − q| at sampled q of conv(Q) at least kBackwardMinDistance·diam
+    //    from K: φ⁻¹ may amplify rounding next to a puncture, φ then lands back on q.
+    double worst_back = 0.0;
+    Point2 at_back(0, 0);
+    int tested_back = 0;
+    for (const auto& q : target_pts) {
+      if (distance_to_collapse_points(map.collapse_points, q) < kBackwardMinDistance * diam) continue;
+      ++tested_back;
+      const double e = (chain.phi(chain.phi_inv(q)) - q).norm() / diam;
+      if (!(e <= worst_back)) {
+        worst_back = std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
+        at_back = q;
+      }
+    }
+    add("2.backward", "backward error |phi(phi_inv(q)) - q| / diam(Q), exact maps", worst_back, kBackwardLimit,
+        std::to_string(tested_back) + " samples of conv(Q) at least " + num(kBackwardMinDistance) +
+            "·diam from K; worst at " + pt(at_back));
+    // b. forward round trip |φ⁻¹(φ(p)) − p|: ≤ kForwardLimit·diam where c(p) = dist(p, ∂F) is at
+    //    least kForwardFarDistance·diam; closer to ∂F, ≤ kForwardNearFraction·c(p) and back in F.
+    //    The ratio to the allowed error is what is reported (≤ 1 passes).
+    const FreeBoundary boundary(map);
+    double worst_ratio = 0.0, worst_far = 0.0;
     Point2 at(0, 0);
+    int near = 0, outside = 0;
     for (const auto& p : free_pts) {
-      const double e = (chain.phi_inv(chain.phi(p)) - p).norm() / diam;
-      if (!(e <= worst)) {
-        worst = std::isfinite(e) ? std::max(worst, e) : std::numeric_limits<double>::infinity();
+      const Point2 back = chain.phi_inv(chain.phi(p));
+      const double e = (back - p).norm();
+      const double c = boundary.distance(p);
+      const bool far = c >= kForwardFarDistance * diam;
+      const double allowed = far ? kForwardLimit * diam : kForwardNearFraction * c;
+      if (!far) {
+        ++near;
+        if (!ev.in_free_space(back)) ++outside;
+      } else if (std::isfinite(e)) {
+        worst_far = std::max(worst_far, e / diam);
+      }
+      const double ratio = std::isfinite(e) ? (!far && !ev.in_free_space(back) ? std::max(1.5, e / allowed)
+                                                                                 : e / allowed)
+                                            : std::numeric_limits<double>::infinity();
+      if (!(ratio <= worst_ratio)) {
+        worst_ratio = ratio;
         at = p;
       }
     }
-    add("2", "round trip |phi_inv(phi(p)) - p| / diam(Q), exact maps", worst, 1e-9, "worst at " + pt(at));
+    std::ostringstream d;
+    d << "error over its bound (" << kForwardLimit << "·diam where dist(p, dF) >= " << kForwardFarDistance
+      << "·diam, else " << kForwardNearFraction << "·dist(p, dF) and back in F); " << free_pts.size()
+      << " samples, " << near << " near dF (" << outside << " back outside F); worst far error "
+      << worst_far << "·diam; worst at " << pt(at);
+    add("2.forward", "forward round trip |phi_inv(phi(p)) - p| over its bound, exact maps", worst_ratio, 1.0,
+        d.str());
   }
 
   // ---- 3. table vs exact ----

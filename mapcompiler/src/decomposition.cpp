@@ -279,6 +279,63 @@ PolygonDecomposition decompose_paper(const Poly& input) {
   return out;
 }
 
+/// Smallest angle (radians) of triangle abc; for ranking ears only.
+double min_angle(const P& a, const P& b, const P& c) {
+  auto angle = [](const P& o, const P& u, const P& v) {
+    const double ux = u.x() - o.x(), uy = u.y() - o.y(), vx = v.x() - o.x(), vy = v.y() - o.y();
+    return std::atan2(std::abs(ux * vy - uy * vx), ux * vx + uy * vy);
+  };
+  return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
+}
+
+/// True when vertex i of q is an ear: a left turn whose triangle holds no other vertex of q
+/// (closed triangle, exact predicates), so that the diagonal prev→next lies inside q.
+bool is_ear(const Poly& q, std::size_t i) {
+  const std::size_t n = q.size();
+  const P& a = q[prv(i, n)];
+  const P& v = q[i];
+  const P& b = q[nxt(i, n)];
+  if (CGAL::orientation(a, v, b) != CGAL::LEFT_TURN) return false;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (k == i || k == prv(i, n) || k == nxt(i, n)) continue;
+    if (q[k] == a || q[k] == v || q[k] == b) continue;
+    if (CGAL::orientation(a, v, q[k]) != CGAL::RIGHT_TURN && CGAL::orientation(v, b, q[k]) != CGAL::RIGHT_TURN &&
+        CGAL::orientation(b, a, q[k]) != CGAL::RIGHT_TURN)
+      return false;
+  }
+  return true;
+}
+
+/// A triangulation of the polygon by ear clipping, taking at every step the ear whose smallest
+/// angle is largest. Its pieces meet along whole diagonals and their adjacency is always a tree
+/// (the dual graph of a triangulation of a simple polygon), which is what the construction of φ
+/// needs when other decompositions leave T-junctions or cycles.
+PolygonDecomposition decompose_triangulation(const Poly& input) {
+  PolygonDecomposition out;
+  Poly q = input;
+  while (q.size() > 3) {
+    std::size_t best = q.size();
+    double best_angle = -1.0;
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      if (!is_ear(q, i)) continue;
+      const double a = min_angle(q[prv(i, q.size())], q[i], q[nxt(i, q.size())]);
+      if (a > best_angle) {
+        best_angle = a;
+        best = i;
+      }
+    }
+    if (best == q.size())  // cannot happen for a simple polygon (two ears theorem)
+      throw Error("convex decomposition: no ear to clip: the polygon is not simple");
+    const P& a = q[prv(best, q.size())];
+    const P& b = q[nxt(best, q.size())];
+    out.pieces.push_back({to_eigen(a), to_eigen(q[best]), to_eigen(b)});
+    out.decomposing_lines.push_back({to_eigen(a), to_eigen(b)});
+    q.erase(q.begin() + static_cast<std::ptrdiff_t>(best));
+  }
+  out.pieces.push_back({to_eigen(q[0]), to_eigen(q[1]), to_eigen(q[2])});
+  return out;
+}
+
 /// CGAL's optimal (Greene) or approximate (Hertel-Mehlhorn) convex partition, or nothing when
 /// CGAL returned an invalid piece.
 std::optional<PolygonDecomposition> decompose_cgal(const Poly& input, DecompositionMethod method) {
@@ -329,11 +386,35 @@ std::optional<PolygonDecomposition> decompose_cgal(const Poly& input, Decomposit
 
 }  // namespace
 
+namespace {
+PolygonDecomposition decompose_concave(const Poly& q, DecompositionMethod method) {
+  switch (method) {
+    case DecompositionMethod::automatic:  // compile_plan chooses per polygon; alone it is the first of kAutoOrder
+    case DecompositionMethod::paper: return decompose_paper(q);
+    case DecompositionMethod::triangulation: return decompose_triangulation(q);
+    case DecompositionMethod::optimal:
+    case DecompositionMethod::approx: break;
+  }
+  if (auto d = decompose_cgal(q, method)) return *d;
+  if (method == DecompositionMethod::optimal)
+    if (auto d = decompose_cgal(q, DecompositionMethod::approx)) {
+      d->fallback = true;
+      return *d;
+    }
+  PolygonDecomposition d = decompose_paper(q);
+  d.fallback = true;
+  return d;
+}
+}  // namespace
+
 DecompositionMethod parse_method(const std::string& name) {
   if (name == "paper") return DecompositionMethod::paper;
   if (name == "optimal") return DecompositionMethod::optimal;
   if (name == "approx") return DecompositionMethod::approx;
-  throw Error("unknown decomposition method '" + name + "' (expected paper, optimal or approx)");
+  if (name == "triangulation") return DecompositionMethod::triangulation;
+  if (name == "auto") return DecompositionMethod::automatic;
+  throw Error("unknown decomposition method '" + name +
+              "' (expected auto, paper, optimal, approx or triangulation)");
 }
 
 const char* to_string(DecompositionMethod method) {
@@ -341,6 +422,8 @@ const char* to_string(DecompositionMethod method) {
     case DecompositionMethod::paper: return "paper";
     case DecompositionMethod::optimal: return "optimal";
     case DecompositionMethod::approx: return "approx";
+    case DecompositionMethod::triangulation: return "triangulation";
+    case DecompositionMethod::automatic: return "auto";
   }
   return "paper";
 }
@@ -354,20 +437,14 @@ PolygonDecomposition decompose_polygon(const Ring& polygon, DecompositionMethod 
                    "decompose_polygon needs a counter-clockwise ring");
   bool convex = true;
   for (std::size_t i = 0; i < q.size() && convex; ++i) convex = !is_reflex(q, i);
-  if (convex) {
+  if (convex && method != DecompositionMethod::triangulation) {
     PolygonDecomposition out;
     out.pieces.push_back(polygon);
+    out.method = method == DecompositionMethod::automatic ? DecompositionMethod::paper : method;
     return out;
   }
-  if (method == DecompositionMethod::paper) return decompose_paper(q);
-  if (auto d = decompose_cgal(q, method)) return *d;
-  if (method == DecompositionMethod::optimal)
-    if (auto d = decompose_cgal(q, DecompositionMethod::approx)) {
-      d->fallback = true;
-      return *d;
-    }
-  PolygonDecomposition d = decompose_paper(q);
-  d.fallback = true;
+  PolygonDecomposition d = decompose_concave(q, method);
+  d.method = method == DecompositionMethod::automatic ? DecompositionMethod::paper : method;
   return d;
 }
 

@@ -291,34 +291,28 @@ std::vector<std::pair<EP, EP>> sides(const Ring& r) {
 
 }  // namespace
 
-Partition decompose(const formats::Environment& env, DecompositionMethod method) {
-  Partition out;
-  const Ring& q = env.region;
+HullAndBays hull_and_bays(const Ring& q) {
+  HullAndBays out;
   const std::size_t n = q.size();
-  if (n < 3) throw Error(env.path + ": region: fewer than three vertices");
-
-  // ---- 1. hull and bays ----
+  DIFFEOMAP_ASSERT(n >= 3, "hull_and_bays needs a region of at least three vertices");
   std::vector<EP> qp;
   for (const auto& p : q) qp.push_back(ep(p));
   std::vector<EP> extreme;
   CGAL::convex_hull_2(qp.begin(), qp.end(), std::back_inserter(extreme), EK());
   for (const EP& p : extreme) out.hull.push_back(to_point(p));
-  std::vector<std::size_t> on_hull;  // indices of Q's vertices on ∂conv(Q), in Q's order
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t k = 0; k < extreme.size(); ++k) {
       const EP& a = extreme[k];
       const EP& b = extreme[(k + 1) % extreme.size()];
       if (CGAL::collinear(a, b, qp[i]) && CGAL::collinear_are_ordered_along_line(a, qp[i], b)) {
-        on_hull.push_back(i);
+        out.on_hull.push_back(i);
         break;
       }
     }
   }
-  std::vector<char> vertex_on_hull(n, 0);
-  for (std::size_t i : on_hull) vertex_on_hull[i] = 1;
-  for (std::size_t k = 0; k < on_hull.size(); ++k) {
-    const std::size_t a = on_hull[k];
-    const std::size_t b = on_hull[(k + 1) % on_hull.size()];
+  for (std::size_t k = 0; k < out.on_hull.size(); ++k) {
+    const std::size_t a = out.on_hull[k];
+    const std::size_t b = out.on_hull[(k + 1) % out.on_hull.size()];
     if ((a + 1) % n == b) continue;
     Ring bay;  // Q's chain a..b reversed: counter-clockwise
     for (std::size_t i = b;; i = (i + n - 1) % n) {
@@ -327,10 +321,32 @@ Partition decompose(const formats::Environment& env, DecompositionMethod method)
     }
     out.bays.push_back(std::move(bay));
   }
+  return out;
+}
 
-  // ---- 2. convex pieces ----
-  for (const auto& ob : env.obstacles) out.obstacles.push_back(decompose_polygon(ob.ring, method));
-  for (const auto& bay : out.bays) out.bay_pieces.push_back(decompose_polygon(bay, method));
+Partition decompose(const formats::Environment& env, DecompositionMethod method) {
+  if (env.region.size() < 3) throw Error(env.path + ": region: fewer than three vertices");
+  const HullAndBays hb = hull_and_bays(env.region);
+  std::vector<PolygonDecomposition> obstacles, bays;
+  for (const auto& ob : env.obstacles) obstacles.push_back(decompose_polygon(ob.ring, method));
+  for (const auto& bay : hb.bays) bays.push_back(decompose_polygon(bay, method));
+  return decompose(env, hb, std::move(obstacles), std::move(bays));
+}
+
+Partition decompose(const formats::Environment& env, const HullAndBays& hb,
+                    std::vector<PolygonDecomposition> obstacles, std::vector<PolygonDecomposition> bays) {
+  DIFFEOMAP_ASSERT(obstacles.size() == env.obstacles.size() && bays.size() == hb.bays.size(),
+                   "decompose needs one decomposition per obstacle and per bay");
+  Partition out;
+  const Ring& q = env.region;
+  if (q.size() < 3) throw Error(env.path + ": region: fewer than three vertices");
+  std::vector<EP> qp;
+  for (const auto& p : q) qp.push_back(ep(p));
+  out.hull = hb.hull;
+  out.bays = hb.bays;
+  out.obstacles = std::move(obstacles);
+  out.bay_pieces = std::move(bays);
+  const std::vector<std::size_t>& on_hull = hb.on_hull;
   std::vector<Material> material;
   for (std::size_t i = 0; i < env.obstacles.size(); ++i)
     material.push_back({&env.obstacles[i].ring, &out.obstacles[i], false, static_cast<int>(i)});

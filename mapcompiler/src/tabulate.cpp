@@ -229,6 +229,26 @@ void mark_points(const GridSpec& g, const std::vector<Point2>& points, int radiu
   }
 }
 
+/// Flags every cell that an edge of one of `rings` crosses: an obstacle thinner than a cell (a
+/// spike, a sliver) can leave all of a cell's corners and probes free while φ folds across it.
+/// The edges are walked in steps of a quarter cell, so the cost is their length, not the grid.
+void mark_edges(const GridSpec& g, const std::vector<const Ring*>& rings, std::vector<std::uint8_t>& flags) {
+  const double step = 0.25 * std::min(g.spacing.x(), g.spacing.y());
+  for (const Ring* r : rings) {
+    for (std::size_t e = 0; e < r->size(); ++e) {
+      const Point2& a = (*r)[e];
+      const Point2& b = (*r)[(e + 1) % r->size()];
+      const int samples = 1 + static_cast<int>(std::ceil((b - a).norm() / step));
+      for (int k = 0; k <= samples; ++k) {
+        int i, j;
+        double fx, fy;
+        if (locate(g, a + (static_cast<double>(k) / samples) * (b - a), i, j, fx, fy))
+          flags[g.index(i, j)] |= nf::kStraddle;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -276,6 +296,9 @@ void tabulate(formats::DmapFile& map, const TabulateOptions& o) {
     for (const auto& ob : map.obstacles) verts.insert(verts.end(), ob.begin(), ob.end());
     verts.insert(verts.end(), map.region.begin(), map.region.end());
     mark_points(P.grid, verts, 1, P.flags);
+    std::vector<const Ring*> boundary{&map.region};
+    for (const auto& ob : map.obstacles) boundary.push_back(&ob);
+    mark_edges(P.grid, boundary, P.flags);
   }
 
   // ---- φ⁻¹ over bbox(conv(Q)) ----

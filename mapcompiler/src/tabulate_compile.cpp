@@ -3,7 +3,9 @@
 #include <chrono>
 #include <limits>
 #include <optional>
+#include <map>
 #include <sstream>
+#include <tuple>
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/mapcompiler/tabulate.hpp"
@@ -129,14 +131,6 @@ std::string close_features(const formats::Environment& env, double limit, double
   return found;
 }
 
-bool is_convex(const Ring& r) {
-  const std::size_t n = r.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vector2 a = r[(i + 1) % n] - r[i], b = r[(i + 2) % n] - r[(i + 1) % n];
-    if (a.x() * b.y() - a.y() * b.x() < 0.0) return false;
-  }
-  return true;
-}
 }  // namespace
 
 namespace {
@@ -167,62 +161,102 @@ formats::DmapFile compile_environment(const formats::Environment& env, const Com
 }
 
 namespace {
+
+/// The polygon to collapse for one obstacle or bay, with the decompositions `method` allows:
+/// one for a named method, kAutoOrder's for `automatic` (the later ones made only when tried).
+CollapsePolygon collapse_polygon(const Ring& ring, DecompositionMethod method) {
+  const bool automatic = method == DecompositionMethod::automatic;
+  const DecompositionMethod first = automatic ? kAutoOrder[0] : method;
+  CollapsePolygon cp;
+  cp.method = to_string(first);
+  cp.pieces = decompose_polygon(ring, first).pieces;
+  cp.situations.assign(cp.pieces.size(), 0);
+  if (!automatic || cp.pieces.size() == 1) return cp;  // a convex polygon is its own decomposition
+  for (std::size_t k = 1; k < std::size(kAutoOrder); ++k) {
+    const DecompositionMethod m = kAutoOrder[k];
+    cp.fallbacks.push_back({to_string(m), [ring, m]() { return decompose_polygon(ring, m).pieces; }});
+  }
+  return cp;
+}
+
+/// Situation of every step's piece, from the partition cell that holds it.
+void set_situations(const Partition& part, std::vector<formats::MapStep>& steps) {
+  std::map<std::tuple<bool, int, int>, int> situation;
+  for (const auto& c : part.cells)
+    if (c.piece) situation[{c.piece->bay, c.piece->polygon, c.piece->piece}] = c.situation;
+  for (auto& s : steps) {
+    const bool bay = s.bay >= 0;
+    const auto it = situation.find({bay, bay ? s.bay : s.obstacle, s.piece_index});
+    s.situation = it == situation.end() ? 0 : it->second;
+  }
+}
+
+}  // namespace
+
+CompilePlan compile_plan(const formats::Environment& env, DecompositionMethod method,
+                         const TransformOptions& transform) {
+  if (env.region.size() < 3) throw Error(env.path + ": region: fewer than three vertices");
+  CompilePlan plan;
+  plan.hull_bays = hull_and_bays(env.region);
+  for (std::size_t i = 0; i < env.obstacles.size(); ++i) {
+    CollapsePolygon cp = collapse_polygon(env.obstacles[i].ring, method);
+    cp.obstacle = static_cast<int>(i);
+    cp.label = obstacle_label(env.obstacles[i]);
+    plan.polygons.push_back(std::move(cp));
+  }
+  for (std::size_t b = 0; b < plan.hull_bays.bays.size(); ++b) {
+    const Ring& bay = plan.hull_bays.bays[b];
+    CollapsePolygon cp = collapse_polygon(bay, method);
+    cp.bay = static_cast<int>(b);
+    Point2 c(0.0, 0.0);
+    for (const auto& q : bay) c += q;
+    cp.label = "bay " + std::to_string(b) + " of the region (near " + fmt_point(c / static_cast<double>(bay.size())) + ")";
+    plan.polygons.push_back(std::move(cp));
+  }
+  plan.transformation = build_transformation(plan.hull_bays.hull, plan.polygons, transform);
+  plan.notes = plan.transformation.notes;
+  // The partition is drawn around the pieces that were collapsed.
+  std::vector<PolygonDecomposition> obstacles, bays;
+  for (std::size_t p = 0; p < plan.polygons.size(); ++p) {
+    const CollapsePolygon& cp = plan.polygons[p];
+    const int k = plan.transformation.chosen[p];
+    const DecompositionMethod m = parse_method(k == 0 ? cp.method : cp.fallbacks[static_cast<std::size_t>(k - 1)].method);
+    plan.methods.push_back(m);
+    const Ring& ring = cp.bay >= 0 ? plan.hull_bays.bays[static_cast<std::size_t>(cp.bay)]
+                                   : env.obstacles[static_cast<std::size_t>(cp.obstacle)].ring;
+    (cp.bay >= 0 ? bays : obstacles).push_back(decompose_polygon(ring, m));
+  }
+  try {
+    plan.partition = decompose(env, plan.hull_bays, std::move(obstacles), std::move(bays));
+    set_situations(*plan.partition, plan.transformation.steps);
+  } catch (const Error& e) {
+    plan.notes.push_back(std::string("partition into cells unavailable (") + e.what() +
+                         "); Situations are not reported");
+  }
+  return plan;
+}
+
+Partition decompose_as_compiled(const formats::Environment& env, DecompositionMethod method) {
+  if (method != DecompositionMethod::automatic) return decompose(env, method);
+  CompilePlan plan = compile_plan(env, method);
+  if (!plan.partition) throw Error(env.path + ": " + plan.notes.back());
+  return std::move(*plan.partition);
+}
+
+namespace {
 formats::DmapFile compile_unlabelled(const formats::Environment& env, const CompileOptions& o,
                                      std::vector<std::string>* notes) {
   const auto t0 = std::chrono::steady_clock::now();
   auto note = [&](const std::string& s) {
     if (notes) notes->push_back(s);
   };
-  if (o.tabulate.progress) o.tabulate.progress("decompose", 0.0);
-  std::optional<Partition> part;
-  try {
-    part = decompose(env, o.method);
-  } catch (const Error& e) {
-    if (!is_convex(env.region)) throw;
-    note(std::string("partition into cells unavailable (") + e.what() +
-         "); Situations are not reported");
-  }
-  if (!part && !is_convex(env.region))
-    throw Error(env.path + ": the region is not convex and its bays could not be decomposed");
-  std::vector<CollapsePolygon> polys;
-  for (std::size_t i = 0; i < env.obstacles.size(); ++i) {
-    CollapsePolygon cp;
-    cp.obstacle = static_cast<int>(i);
-    cp.label = obstacle_label(env.obstacles[i]);
-    cp.pieces = part ? part->obstacles[i].pieces : decompose_polygon(env.obstacles[i].ring, o.method).pieces;
-    cp.situations.assign(cp.pieces.size(), 0);
-    polys.push_back(cp);
-  }
-  Ring hull = env.region;
-  std::vector<Ring> bays;
-  if (part) {
-    hull = part->hull;
-    bays = part->bays;
-    for (std::size_t b = 0; b < part->bays.size(); ++b) {
-      CollapsePolygon cp;
-      cp.bay = static_cast<int>(b);
-      {
-        Point2 c(0.0, 0.0);
-        for (const auto& q : part->bays[b]) c += q;
-        cp.label = "bay " + std::to_string(b) + " of the region (near " +
-                   fmt_point(c / static_cast<double>(part->bays[b].size())) + ")";
-      }
-      cp.pieces = part->bay_pieces[b].pieces;
-      cp.situations.assign(cp.pieces.size(), 0);
-      polys.push_back(cp);
-    }
-    for (const auto& c : part->cells) {
-      if (!c.piece) continue;
-      for (auto& cp : polys) {
-        const bool match = c.piece->bay ? cp.bay == c.piece->polygon : cp.obstacle == c.piece->polygon;
-        if (match && c.piece->piece >= 0 && c.piece->piece < static_cast<int>(cp.situations.size()))
-          cp.situations[static_cast<std::size_t>(c.piece->piece)] = c.situation;
-      }
-    }
-  }
   if (o.tabulate.progress) o.tabulate.progress("transformation", 0.0);
-  const Transformation T = build_transformation(hull, polys, o.transform);
-  for (const auto& s : T.notes) note(s);
+  CompilePlan plan = compile_plan(env, o.method, o.transform);
+  for (const auto& s : plan.notes) note(s);
+  const Transformation& T = plan.transformation;
+  const Ring& hull = plan.hull_bays.hull;
+  const std::vector<Ring>& bays = plan.hull_bays.bays;
+  const std::optional<Partition>& part = plan.partition;
 
   formats::DmapFile m;
   m.units = env.units;
@@ -234,6 +268,10 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
   m.bays = bays;
   m.collapse_points = T.collapse_points;
   m.steps = T.steps;
+  for (std::size_t k = 0; k < plan.polygons.size(); ++k) {
+    const CollapsePolygon& cp = plan.polygons[k];
+    m.decompositions.push_back({cp.bay >= 0, cp.bay >= 0 ? cp.bay : cp.obstacle, to_string(plan.methods[k])});
+  }
   if (part) {
     for (const auto& c : part->cells) {
       formats::CellRecord r;

@@ -25,6 +25,9 @@ using formats::MapStep;
 using formats::StepKind;
 
 constexpr double kPi = 3.14159265358979323846;
+/// Roots of one piece tree whose collapse is tried before the next decomposition: the largest
+/// pieces first (a big root keeps the point collapse's cell gentle).
+constexpr std::size_t kMaxRootsTried = 4;
 
 double cross(const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); }
 Vector2 perp(const Vector2& v) { return Vector2(-v.y(), v.x()); }
@@ -351,6 +354,7 @@ class Builder {
   }
 
   Transformation run() {
+    out_.chosen.assign(polys_.size(), 0);
     for (std::size_t p = 0; p < polys_.size(); ++p) collapse_polygon(static_cast<int>(p));
     // K: each point-collapse centre moved along by the maps that follow it.
     for (std::size_t i = 0; i < out_.steps.size(); ++i) {
@@ -394,7 +398,72 @@ class Builder {
     return out;
   }
 
+  /// Collapses a polygon with the first of its decompositions that can be collapsed; each failed
+  /// one is undone before the next is installed.
   void collapse_polygon(int polygon) {
+    const CollapsePolygon& P = polys_[static_cast<std::size_t>(polygon)];
+    std::optional<Error> first;
+    for (std::size_t k = 0; k <= P.fallbacks.size(); ++k) {
+      if (k > 0) install_pieces(polygon, P.fallbacks[k - 1].make());
+      const Snapshot before = snapshot(polygon);
+      try {
+        collapse_decomposition(polygon);
+        out_.chosen[static_cast<std::size_t>(polygon)] = static_cast<int>(k);
+        if (k > 0)
+          out_.notes.push_back(name(polygon) + ": collapsed with the " + P.fallbacks[k - 1].method +
+                               " decomposition (" + P.method + ": " + first->what() + ")");
+        return;
+      } catch (const Error& e) {
+        if (!first) first = e;
+        restore(before);
+      }
+    }
+    if (P.fallbacks.empty()) throw *first;
+    std::string tried;
+    for (const auto& f : P.fallbacks) tried += ", " + f.method;
+    throw Error(std::string(first->what()) + " (also tried the " + tried.substr(2) + " decompositions)");
+  }
+
+  /// What collapsing one polygon changes: its own pieces, pieces appended by splits, the steps
+  /// and notes.
+  struct Snapshot {
+    std::size_t pieces = 0, steps = 0, notes = 0;
+    double worst_cond = 0.0;
+    std::vector<std::pair<int, Piece>> own;
+  };
+
+  Snapshot snapshot(int polygon) const {
+    Snapshot s{pieces_.size(), out_.steps.size(), out_.notes.size(), out_.worst_cond, {}};
+    for (int i : members(polygon)) s.own.emplace_back(i, pieces_[static_cast<std::size_t>(i)]);
+    return s;
+  }
+
+  void restore(const Snapshot& s) {
+    pieces_.resize(s.pieces);
+    for (const auto& [i, pc] : s.own) pieces_[static_cast<std::size_t>(i)] = pc;
+    out_.steps.resize(s.steps);
+    out_.notes.resize(s.notes);
+    out_.worst_cond = s.worst_cond;
+  }
+
+  /// Replaces a polygon's pieces by another decomposition of it.
+  void install_pieces(int polygon, const std::vector<Ring>& rings) {
+    for (int i : members(polygon)) {
+      pieces_[static_cast<std::size_t>(i)].alive = false;
+      pieces_[static_cast<std::size_t>(i)].polygon = -1;
+    }
+    for (std::size_t k = 0; k < rings.size(); ++k) {
+      Piece pc;
+      pc.ring = rings[k];
+      pc.polygon = polygon;
+      pc.original = static_cast<int>(k);
+      pieces_.push_back(pc);
+    }
+  }
+
+  /// Collapses the polygon's current pieces along their adjacency tree, trying up to
+  /// kMaxRootsTried roots; splits pieces at flat corners where no root fits.
+  void collapse_decomposition(int polygon) {
     const double gap = opt_.min_corner_gap_deg * kPi / 180.0;
     const bool is_bay = polys_[static_cast<std::size_t>(polygon)].bay >= 0;
     for (int attempt = 0; attempt < 64; ++attempt) {
@@ -466,17 +535,20 @@ class Builder {
         }
         return seq;
       };
+      std::vector<std::vector<std::tuple<int, int, int>>> plans;
       if (is_bay) {
         if (roots_edges.empty())
           throw Error(name(polygon) + ": no piece edge lies on the convex hull; cannot collapse it");
         plan = try_root(roots_edges, -1);
+        if (plan) plans.push_back(*plan);
       } else {
         for (int r : order) {
           plan = try_root({}, r);
-          if (plan) break;
+          if (plan) plans.push_back(*plan);
+          if (plans.size() >= kMaxRootsTried) break;
         }
       }
-      if (!plan) {
+      if (plans.empty()) {
         if (bad.first < 0) {
           throw Error(name(polygon) +
                       ": the convex pieces do not form a tree of whole shared edges (cyclic or "
@@ -497,17 +569,32 @@ class Builder {
         pieces_.push_back(other);
         continue;
       }
-      for (const auto& [piece, par, edge] : *plan) {
-        if (par == -1) {
-          collapse_point(piece);
-        } else {
-          collapse_edge(piece, edge);
+      std::optional<Error> first;
+      for (const auto& p : plans) {
+        const Snapshot before = snapshot(polygon);
+        try {
+          execute(p);
+          return;
+        } catch (const Error& e) {
+          if (!first) first = e;
+          restore(before);
         }
-        pieces_[static_cast<std::size_t>(piece)].alive = false;
       }
-      return;
+      throw *first;
     }
     throw Error(name(polygon) + ": too many splits needed; this construction cannot collapse it");
+  }
+
+  /// Collapses pieces in plan order: (piece, parent or -1 for the root, edge shared with the parent).
+  void execute(const std::vector<std::tuple<int, int, int>>& plan) {
+    for (const auto& [piece, par, edge] : plan) {
+      if (par == -1) {
+        collapse_point(piece);
+      } else {
+        collapse_edge(piece, edge);
+      }
+      pieces_[static_cast<std::size_t>(piece)].alive = false;
+    }
   }
 
   /// Alive material other than `self` (and the parent, which the caller excludes by a half-plane).

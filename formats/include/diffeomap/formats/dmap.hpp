@@ -131,6 +131,14 @@ struct DmapStats {
   std::int32_t grid_n = 0;    ///< --grid N used (nodes on the longer side)
 };
 
+/// Which decomposition method was collapsed for one obstacle or bay (section METHODS, optional:
+/// files written before it have none).
+struct DecompositionRecord {
+  bool bay = false;    ///< true: a bay of conv(Q) \ Q; false: an obstacle
+  int polygon = 0;     ///< obstacle or bay index
+  std::string method;  ///< "paper", "optimal", "approx" or "triangulation"
+};
+
 /// A whole compiled map, in memory.
 struct DmapFile {
   std::uint32_t version = kDmapFormatVersion; ///< format version read or to be written
@@ -148,6 +156,7 @@ struct DmapFile {
   PhiInvTable phi_inv;                        ///< φ⁻¹, |det Jφ⁻¹| grid over bbox(conv(Q))
   ResampleTable resample;                     ///< Lloyd-step gather table
   DmapStats stats;                            ///< summary numbers
+  std::vector<DecompositionRecord> decompositions; ///< per obstacle and bay; empty when unknown
 };
 
 /// One entry of a .dmap section table, as stored in the file (for `inspect`).

@@ -15,12 +15,22 @@ namespace diffeomap::mapcompiler {
 
 /// Which convex decomposition to run on each concave obstacle.
 enum class DecompositionMethod {
-  paper,    ///< visibility-based, minimal |cos α − cos β| cut from each reflex vertex (default)
-  optimal,  ///< CGAL optimal_convex_partition_2 (Greene): fewest pieces
-  approx,   ///< CGAL approx_convex_partition_2 (Hertel-Mehlhorn): at most 4x optimal
+  paper,          ///< visibility-based, minimal |cos α − cos β| cut from each reflex vertex
+  optimal,        ///< CGAL optimal_convex_partition_2 (Greene): fewest pieces
+  approx,         ///< CGAL approx_convex_partition_2 (Hertel-Mehlhorn): at most 4x optimal
+  triangulation,  ///< ear clipping, fattest ear first: pieces always form a tree of whole edges
+  automatic,      ///< per polygon, the first method of kAutoOrder whose pieces the construction
+                  ///< of φ can collapse (compile_plan decides; decompose_polygon alone: paper)
 };
 
-/// Parses "paper" | "optimal" | "approx". @throws diffeomap::Error on anything else.
+/// The methods `automatic` tries, in order: the paper's first, so that an environment the paper's
+/// method handles compiles exactly as with `paper`.
+inline constexpr DecompositionMethod kAutoOrder[] = {DecompositionMethod::paper, DecompositionMethod::optimal,
+                                                     DecompositionMethod::approx,
+                                                     DecompositionMethod::triangulation};
+
+/// Parses "auto" | "paper" | "optimal" | "approx" | "triangulation".
+/// @throws diffeomap::Error on anything else.
 DecompositionMethod parse_method(const std::string& name);
 /// The name of a method, as parse_method accepts it.
 const char* to_string(DecompositionMethod method);
@@ -38,6 +48,7 @@ struct PolygonDecomposition {
   bool fallback = false;                   ///< optimal/approx: CGAL 5.5 returned an invalid piece
                                            ///< (it happens with many collinear vertex triples), so
                                            ///< approx (for optimal) or the paper method was used
+  DecompositionMethod method = DecompositionMethod::paper;  ///< the method asked for (never automatic)
 };
 
 /// Decomposes a simple counter-clockwise polygon into convex pieces.
@@ -84,8 +95,27 @@ struct Partition {
   std::vector<Segment2> dividing_lines;        ///< extensions and radial lines (black in Fig. 5)
 };
 
-/// Decomposes every obstacle and bay and partitions conv(Q) into convex cells.
+/// conv(Q) and the bays conv(Q) \ Q of a region.
+struct HullAndBays {
+  Ring hull;                         ///< conv(Q), counter-clockwise
+  std::vector<Ring> bays;            ///< components of conv(Q) \ Q, counter-clockwise
+  std::vector<std::size_t> on_hull;  ///< indices of Q's vertices on ∂conv(Q), in Q's order
+};
+
+/// Computes conv(Q) and its bays (exact predicates). @param region Q, normalised, ≥ 3 vertices
+HullAndBays hull_and_bays(const Ring& region);
+
+/// Decomposes every obstacle and bay with `method` and partitions conv(Q) into convex cells.
+/// `automatic` here means the first of kAutoOrder for every polygon; compile_plan chooses per
+/// polygon what the construction of φ can collapse.
 /// @throws diffeomap::Error when the environment cannot be partitioned (with the reason)
 Partition decompose(const formats::Environment& env, DecompositionMethod method);
+
+/// Partitions conv(Q) into convex cells around given convex pieces.
+/// @param env normalised environment @param hull_bays hull_and_bays(env.region)
+/// @param obstacles one decomposition per obstacle @param bays one decomposition per bay
+/// @throws diffeomap::Error when the environment cannot be partitioned (with the reason)
+Partition decompose(const formats::Environment& env, const HullAndBays& hull_bays,
+                    std::vector<PolygonDecomposition> obstacles, std::vector<PolygonDecomposition> bays);
 
 }  // namespace diffeomap::mapcompiler

@@ -37,9 +37,34 @@ struct TabulateOptions {
 /// @param options grid sizes and threads
 void tabulate(formats::DmapFile& map, const TabulateOptions& options);
 
+/// What compile builds before tabulating: the convex pieces of every obstacle and bay, the
+/// partition around them (the Situations report) and φ.
+struct CompilePlan {
+  HullAndBays hull_bays;                 ///< conv(Q) and its bays
+  std::vector<CollapsePolygon> polygons; ///< every obstacle, then every bay, with the pieces collapsed
+  std::optional<Partition> partition;    ///< around the collapsed pieces; empty when it failed (see notes)
+  Transformation transformation;         ///< φ
+  /// Per polygon (obstacles, then bays): the decomposition method that was collapsed.
+  std::vector<DecompositionMethod> methods;
+  std::vector<std::string> notes;        ///< one line per notable decision
+};
+
+/// Decomposes, partitions and builds φ. With DecompositionMethod::automatic every polygon is
+/// tried with the methods of kAutoOrder in turn until its pieces can be collapsed; any other
+/// method is used alone, as asked.
+/// @param env normalised environment @param method decomposition @param transform construction
+/// @throws diffeomap::Error when some polygon cannot be collapsed (naming it and the reason)
+CompilePlan compile_plan(const formats::Environment& env, DecompositionMethod method,
+                         const TransformOptions& transform = {});
+
+/// The partition that `compile` with this method builds: decompose(env, method) for a named
+/// method, compile_plan's choice per polygon for `automatic`.
+/// @throws diffeomap::Error when the environment cannot be decomposed or partitioned
+Partition decompose_as_compiled(const formats::Environment& env, DecompositionMethod method);
+
 /// Whole-compilation parameters.
 struct CompileOptions {
-  DecompositionMethod method = DecompositionMethod::paper; ///< obstacle decomposition
+  DecompositionMethod method = DecompositionMethod::automatic; ///< obstacle decomposition
   TabulateOptions tabulate;                                ///< grids
   TransformOptions transform;                              ///< construction of φ
   /// Run the contract check (check_map with `verify_samples` per side) on the result and reject

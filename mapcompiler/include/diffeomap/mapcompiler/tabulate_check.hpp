@@ -12,9 +12,25 @@
 
 namespace diffeomap::mapcompiler {
 
+/// The bounds of contract item 2 (transformation.md §6, revised 2026-12-16), as fractions of
+/// diam(Q). Next to an obstacle that ends as a puncture cond(Jφ) grows like 1/dist, and φ⁻¹
+/// amplifies the rounding of φ(p) by that factor: the bounds ask for what double precision can give.
+namespace contract {
+/// 2a: the backward error |φ(φ⁻¹(q)) − q| is bounded by this fraction of diam(Q) …
+inline constexpr double kBackwardLimit = 1e-10;
+/// … at sampled q of conv(Q) at least this fraction of diam(Q) from every collapse point.
+inline constexpr double kBackwardMinDistance = 1e-6;
+/// 2b: the forward round trip |φ⁻¹(φ(p)) − p| is bounded by this fraction of diam(Q) …
+inline constexpr double kForwardLimit = 1e-9;
+/// … where dist(p, ∂F) is at least this fraction of diam(Q);
+inline constexpr double kForwardFarDistance = 1e-4;
+/// closer to ∂F, by this fraction of dist(p, ∂F), and φ⁻¹(φ(p)) must lie in F.
+inline constexpr double kForwardNearFraction = 0.5;
+}  // namespace contract
+
 /// One measured property.
 struct CheckMetric {
-  std::string id;        ///< contract item, e.g. "2" or "3.phi.max"
+  std::string id;        ///< contract item, e.g. "2.forward" or "3.phi.max"
   std::string name;      ///< human-readable name
   double value = 0.0;    ///< measured value (unit given in `name`)
   double limit = 0.0;    ///< bound the value is compared with (value ≤ limit passes)

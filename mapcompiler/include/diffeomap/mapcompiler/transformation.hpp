@@ -7,6 +7,7 @@
 /// cell avoids all material that is still an obstacle at its turn, so the maps glue into one
 /// continuous bijection. The evaluation itself is runtime::MapChain (no CGAL).
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,17 @@ struct Transformation {
   std::vector<Point2> collapse_points;  ///< K: final images of the point-collapse centres
   std::vector<std::string> notes;       ///< one line each: splits, re-rootings, choices
   double worst_cond = 0.0;              ///< largest cond(Jφ_i) sampled while choosing cells
+  /// Per input polygon: which decomposition was collapsed, 0 = CollapsePolygon::pieces, k ≥ 1 =
+  /// CollapsePolygon::fallbacks[k − 1].
+  std::vector<int> chosen;
+};
+
+/// Another decomposition of a polygon, tried when the ones before it cannot be collapsed.
+struct PieceSet {
+  std::string method;  ///< its name in notes and reports, e.g. "optimal"
+  /// Makes the convex CCW pieces tiling the polygon (shared boundaries exact); called only when
+  /// the decomposition is tried, so that a fallback costs nothing where the first one works.
+  std::function<std::vector<Ring>()> make;
 };
 
 /// Convex pieces of one polygon that is collapsed by the construction.
@@ -40,6 +52,8 @@ struct CollapsePolygon {
   int bay = -1;              ///< index of the bay (conv(Q) \ Q component), or -1
   std::vector<int> situations;  ///< per piece: Situation of its partition cell (0 = unknown)
   std::string label;  ///< name in messages, e.g. "obstacle (feature 2)"; "" = "obstacle N" / "bay N"
+  std::string method = "paper";     ///< name of the decomposition in `pieces`
+  std::vector<PieceSet> fallbacks;  ///< tried in order when `pieces` cannot be collapsed
 };
 
 /// Builds φ for a convex region.
@@ -47,8 +61,12 @@ struct CollapsePolygon {
 /// @param polygons the obstacles (and bays) with their convex decompositions
 /// @param options tuning
 /// @return the elementary maps, in application order, and K
-/// @throws diffeomap::Error (naming the obstacle and piece) when no valid cell exists for some
-///         piece: the environment is rejected rather than compiled into a wrong map
+/// A polygon whose pieces cannot be collapsed (a piece too thin, a cycle, no valid cell) is tried
+/// again with other roots of its piece tree, then with each of its fallbacks; only that polygon's
+/// work is redone, so the retries cost nothing where the first try works.
+/// @throws diffeomap::Error (naming the obstacle and piece of its first decomposition) when no
+///         decomposition can be collapsed: the environment is rejected rather than compiled into
+///         a wrong map
 Transformation build_transformation(const Ring& region, const std::vector<CollapsePolygon>& polygons,
                                     const TransformOptions& options = {});
 
