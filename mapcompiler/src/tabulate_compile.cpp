@@ -168,6 +168,7 @@ CollapsePolygon collapse_polygon(const Ring& ring, DecompositionMethod method) {
   const bool automatic = method == DecompositionMethod::automatic;
   const DecompositionMethod first = automatic ? kAutoOrder[0] : method;
   CollapsePolygon cp;
+  cp.ring = ring;
   cp.method = to_string(first);
   cp.pieces = decompose_polygon(ring, first).pieces;
   cp.situations.assign(cp.pieces.size(), 0);

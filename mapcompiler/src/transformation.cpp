@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "diffeomap/runtime/elementary.hpp"
 
 namespace diffeomap::mapcompiler {
@@ -28,6 +29,14 @@ constexpr double kPi = 3.14159265358979323846;
 /// Roots of one piece tree whose collapse is tried before the next decomposition: the largest
 /// pieces first (a big root keeps the point collapse's cell gentle).
 constexpr std::size_t kMaxRootsTried = 4;
+/// Offsets (fractions of diam(Q)) outside a polygon's edges at which its own maps are round-tripped
+/// right after they are built: from the nearest that `check` samples to well inside the free space.
+constexpr double kLocalOffsets[] = {1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2};
+/// Points per polygon edge of that local round trip (as many as `check` takes).
+constexpr int kLocalPointsPerEdge = 40;
+/// The local round trip must keep this fraction of contract item 2b's bound: the maps of the
+/// polygons collapsed later stretch the same points again.
+constexpr double kLocalMargin = 0.02;
 
 double cross(const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); }
 Vector2 perp(const Vector2& v) { return Vector2(-v.y(), v.x()); }
@@ -398,14 +407,48 @@ class Builder {
     return out;
   }
 
+  /// What collapsing one polygon changes: its own pieces, pieces appended by splits, the steps
+  /// and notes.
+  struct Snapshot {
+    std::size_t pieces = 0, steps = 0, notes = 0;
+    double worst_cond = 0.0;
+    std::vector<std::pair<int, Piece>> own;
+  };
+
   /// Collapses a polygon with the first of its decompositions that can be collapsed; each failed
   /// one is undone before the next is installed.
   void collapse_polygon(int polygon) {
+    best_attempt_.reset();
+    try {
+      collapse_polygon_once(polygon);
+      return;
+    } catch (const Error&) {
+      if (!best_attempt_) throw;
+    }
+    // Some attempts could be built but none kept its round trip within the margin: rebuild the
+    // one that came closest, and let the contract check of the whole map decide.
     const CollapsePolygon& P = polys_[static_cast<std::size_t>(polygon)];
+    forced_ = best_attempt_;
+    if (forced_->decomposition > 0) install_pieces(polygon, P.fallbacks[forced_->decomposition - 1].make());
+    collapse_decomposition(polygon);
+    out_.chosen[static_cast<std::size_t>(polygon)] = static_cast<int>(forced_->decomposition);
+    std::ostringstream note;
+    note << name(polygon) << ": no decomposition keeps the local round trip within " << kLocalMargin
+         << " of contract item 2b; the closest (" << forced_->ratio << " times) is used";
+    out_.notes.push_back(note.str());
+    forced_.reset();
+  }
+
+  /// Tries the polygon's decompositions in order; each failed one is undone before the next is
+  /// installed.
+  void collapse_polygon_once(int polygon) {
+    const CollapsePolygon& P = polys_[static_cast<std::size_t>(polygon)];
+    const std::vector<int> initial = members(polygon);
     std::optional<Error> first;
     for (std::size_t k = 0; k <= P.fallbacks.size(); ++k) {
       if (k > 0) install_pieces(polygon, P.fallbacks[k - 1].make());
       const Snapshot before = snapshot(polygon);
+      decomposition_ = k;
       try {
         collapse_decomposition(polygon);
         out_.chosen[static_cast<std::size_t>(polygon)] = static_cast<int>(k);
@@ -418,19 +461,77 @@ class Builder {
         restore(before);
       }
     }
+    if (P.fallbacks.size() > 0) reinstate(polygon, initial);  // a forced rebuild starts from the first again
     if (P.fallbacks.empty()) throw *first;
     std::string tried;
     for (const auto& f : P.fallbacks) tried += ", " + f.method;
     throw Error(std::string(first->what()) + " (also tried the " + tried.substr(2) + " decompositions)");
   }
 
-  /// What collapsing one polygon changes: its own pieces, pieces appended by splits, the steps
-  /// and notes.
-  struct Snapshot {
-    std::size_t pieces = 0, steps = 0, notes = 0;
-    double worst_cond = 0.0;
-    std::vector<std::pair<int, Piece>> own;
-  };
+  /// Makes `pieces` (indices) the polygon's pieces again, as they were first installed.
+  void reinstate(int polygon, const std::vector<int>& pieces) {
+    for (int i : members(polygon)) {
+      pieces_[static_cast<std::size_t>(i)].alive = false;
+      pieces_[static_cast<std::size_t>(i)].polygon = -1;
+    }
+    for (int i : pieces) {
+      pieces_[static_cast<std::size_t>(i)].alive = true;
+      pieces_[static_cast<std::size_t>(i)].polygon = polygon;
+    }
+  }
+
+  /// Round-trips the maps just built for a polygon (steps since `before`) at points just
+  /// outside its edges (kLocalOffsets) and returns the worst error over kLocalMargin of contract
+  /// item 2b's bound (≤ 1 passes): stacked compressions (spiral arms, comb teeth) can make the
+  /// inverse lose far more than rounding, and another root or decomposition often does not.
+  double local_round_trip(int polygon, const Snapshot& before) const {
+    std::vector<runtime::ElementaryMap> maps;
+    for (std::size_t i = before.steps; i < out_.steps.size(); ++i) maps.emplace_back(out_.steps[i]);
+    std::vector<runtime::ConvexPolygon> own;
+    for (const auto& [i, pc] : before.own) own.emplace_back(pc.ring);
+    for (std::size_t i = before.pieces; i < pieces_.size(); ++i) own.emplace_back(pieces_[i].ring);
+    const runtime::ConvexPolygon region(region_);
+    std::vector<const Ring*> outlines;
+    const Ring& ring = polys_[static_cast<std::size_t>(polygon)].ring;
+    if (!ring.empty()) {
+      outlines.push_back(&ring);
+    } else {
+      for (const auto& piece : own) outlines.push_back(&piece.ring());
+    }
+    double worst = 0.0;
+    Point2 at(0, 0);
+    for (const Ring* outline : outlines) {
+      const Ring& r = *outline;
+      for (std::size_t e = 0; e < r.size(); ++e) {
+        const Point2 a = r[e], b = r[(e + 1) % r.size()];
+        const Vector2 d = b - a;
+        if (d.norm() <= tol_) continue;
+        const Vector2 out = Vector2(d.y(), -d.x()).normalized();
+        for (int k = 0; k < kLocalPointsPerEdge; ++k) {
+          const Point2 on = a + ((k + 0.5) / kLocalPointsPerEdge) * d;
+          for (double offset : kLocalOffsets) {
+            const Point2 p = on + offset * diam_ * out;
+            if (!region.contains(p, -clear_)) continue;
+            bool inside = false;
+            for (const auto& q : own) inside |= q.contains(p);
+            if (inside) continue;
+            Point2 y = p;
+            for (const auto& m : maps) y = m.forward(y);
+            for (auto it = maps.rbegin(); it != maps.rend(); ++it) y = it->inverse(y);
+            const double c = offset * diam_;
+            const double bound = c >= contract::kForwardFarDistance * diam_ ? contract::kForwardLimit * diam_
+                                                                             : contract::kForwardNearFraction * c;
+            const double ratio = (y - p).norm() / (kLocalMargin * bound);
+            if (!(ratio <= worst)) {
+              worst = std::isfinite(ratio) ? ratio : std::numeric_limits<double>::infinity();
+              at = p;
+            }
+          }
+        }
+      }
+    }
+    return worst;
+  }
 
   Snapshot snapshot(int polygon) const {
     Snapshot s{pieces_.size(), out_.steps.size(), out_.notes.size(), out_.worst_cond, {}};
@@ -570,11 +671,19 @@ class Builder {
         continue;
       }
       std::optional<Error> first;
-      for (const auto& p : plans) {
+      for (std::size_t j = 0; j < plans.size(); ++j) {
+        if (forced_ && j != forced_->plan) continue;
         const Snapshot before = snapshot(polygon);
         try {
-          execute(p);
-          return;
+          execute(plans[j]);
+          if (forced_) return;
+          const double ratio = local_round_trip(polygon, before);
+          if (ratio <= 1.0) return;
+          if (!best_attempt_ || ratio < best_attempt_->ratio) best_attempt_ = Attempt{decomposition_, j, ratio};
+          std::ostringstream msg;
+          msg << name(polygon) << ": the round trip of its maps misses " << kLocalMargin
+              << " of contract item 2b's bound " << ratio << " times";
+          throw Error(msg.str());
         } catch (const Error& e) {
           if (!first) first = e;
           restore(before);
@@ -796,6 +905,15 @@ class Builder {
   std::vector<Piece> pieces_;
   Transformation out_;
   double diam_ = 1.0, tol_ = 1e-10, clear_ = 1e-5;
+  /// One way of collapsing a polygon: its decomposition (0 = pieces, k = fallbacks[k − 1]), the
+  /// plan (root) within it, and its local round trip over the margin.
+  struct Attempt {
+    std::size_t decomposition = 0, plan = 0;
+    double ratio = 0.0;
+  };
+  std::size_t decomposition_ = 0;       // decomposition being tried
+  std::optional<Attempt> best_attempt_;  // the built attempt with the best local round trip
+  std::optional<Attempt> forced_;        // rebuild exactly this attempt, unchecked
 };
 
 }  // namespace

@@ -1,5 +1,6 @@
 # searchsim — the paper's Section 5 experiments on the runtime. Embeds diffeomap::runtime only:
-# no CGAL (the compiled map is produced by calling the mapcompiler executable).
+# no CGAL (the compiled map is produced by calling the mapcompiler executable). Its random
+# environments and plain polygon geometry come from envgen (samples/envgen).
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -18,7 +19,7 @@ add_library(searchsim_core STATIC
 )
 target_include_directories(searchsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(searchsim_core
-  PUBLIC diffeomap::runtime diffeomap::formats nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC envgen diffeomap::runtime diffeomap::formats nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::SEARCHSIM_CAIRO)
 target_compile_options(searchsim_core PRIVATE -Wall -Wextra)
 if(TARGET mapcompiler)

@@ -14,20 +14,8 @@ namespace {
 
 double cross(const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-Box2 ring_box(const Ring& r) {
-  Box2 b;
-  b.min = b.max = r.front();
-  for (const Point2& p : r) {
-    b.min = b.min.cwiseMin(p);
-    b.max = b.max.cwiseMax(p);
-  }
-  return b;
-}
-
-bool boxes_overlap(const Box2& a, const Box2& b, double pad) {
-  return a.min.x() <= b.max.x() + pad && b.min.x() <= a.max.x() + pad &&
-         a.min.y() <= b.max.y() + pad && b.min.y() <= a.max.y() + pad;
-}
+using envgen::boxes_overlap;
+using envgen::ring_box;
 
 /// Parameters t ∈ [0, 1] along [a, b] where it meets the ring's edges (crossings, touches and the
 /// ends of collinear overlaps), plus 0 and 1, sorted.
@@ -68,39 +56,6 @@ double ring_area(const Ring& ring) {
   double a = 0.0;
   for (size_t i = 0; i < ring.size(); ++i) a += cross(ring[i], ring[(i + 1) % ring.size()]);
   return 0.5 * a;
-}
-
-double point_segment_distance(const Point2& p, const Point2& a, const Point2& b) {
-  const Vector2 ab = b - a;
-  const double l2 = ab.squaredNorm();
-  if (l2 == 0.0) return (p - a).norm();
-  const double t = std::clamp((p - a).dot(ab) / l2, 0.0, 1.0);
-  return (p - (a + t * ab)).norm();
-}
-
-double segment_segment_distance(const Point2& a, const Point2& b, const Point2& c, const Point2& d) {
-  const Vector2 r = b - a, s = d - c;
-  const double denom = cross(r, s);
-  if (denom != 0.0) {
-    const double t = cross(c - a, s) / denom;
-    const double u = cross(c - a, r) / denom;
-    if (t >= 0.0 && t <= 1.0 && u >= 0.0 && u <= 1.0) return 0.0;
-  }
-  return std::min({point_segment_distance(a, c, d), point_segment_distance(b, c, d),
-                   point_segment_distance(c, a, b), point_segment_distance(d, a, b)});
-}
-
-bool point_in_ring(const Point2& p, const Ring& ring) {
-  bool inside = false;
-  for (size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
-    const Point2& a = ring[i];
-    const Point2& b = ring[j];
-    if ((a.y() > p.y()) != (b.y() > p.y())) {
-      const double x = a.x() + (p.y() - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
-      if (p.x() < x) inside = !inside;
-    }
-  }
-  return inside;
 }
 
 double distance_to_ring(const Point2& p, const Ring& ring) {
@@ -196,8 +151,6 @@ bool FreeSpace::segment_clear(const Point2& a, const Point2& b, double clearance
   }
   return true;
 }
-
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 double standard_normal(std::mt19937_64& rng) {
   double u1 = uniform01(rng);

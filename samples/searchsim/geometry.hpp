@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "diffeomap/types.hpp"
+#include "envgen/shapes.hpp"
 
 namespace searchsim {
 
@@ -21,14 +22,11 @@ using diffeomap::Vector2;
 /// Signed area of a ring (> 0 when counter-clockwise), unit².
 double ring_area(const Ring& ring);
 
-/// Distance from p to the segment [a, b].
-double point_segment_distance(const Point2& p, const Point2& a, const Point2& b);
-
-/// Distance between the segments [a, b] and [c, d] (0 when they intersect).
-double segment_segment_distance(const Point2& a, const Point2& b, const Point2& c, const Point2& d);
-
-/// Even-odd point-in-polygon test (boundary points may go either way; callers use tolerances).
-bool point_in_ring(const Point2& p, const Ring& ring);
+// Distance from a point to a segment, between two segments, and the even-odd point-in-polygon
+// test: one implementation, shared with the environment generator (envgen/shapes.hpp).
+using envgen::point_in_ring;
+using envgen::point_segment_distance;
+using envgen::segment_segment_distance;
 
 /// Distance from p to the boundary of a ring.
 double distance_to_ring(const Point2& p, const Ring& ring);
@@ -85,8 +83,8 @@ class FreeSpace {
 /// @return a point, or nullopt after 100000 rejections
 std::optional<Point2> random_free_point(const FreeSpace& free, std::mt19937_64& rng, double clearance);
 
-/// A uniform double in [0, 1) from 53 random bits (identical on every platform).
-double uniform01(std::mt19937_64& rng);
+// A uniform double in [0, 1) from 53 random bits (identical on every platform): envgen's.
+using envgen::uniform01;
 /// A standard normal draw by Box-Muller on uniform01 (identical on every platform).
 double standard_normal(std::mt19937_64& rng);
 

@@ -20,6 +20,7 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/scenario.hpp"
+#include "envgen/shapes.hpp"
 #include "geometry.hpp"
 #include "mapcache.hpp"
 #include "report.hpp"
@@ -32,167 +33,20 @@ using nlohmann::json;
 
 namespace {
 
-constexpr double kSide = 10.0;  // region bounding box, km
-constexpr int kSlots = 3;       // obstacle slots per side
+constexpr int kSlots = 3;  // obstacle slots per side
 
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
-double uniform(std::mt19937_64& rng, double lo, double hi) { return lo + (hi - lo) * uniform01(rng); }
-int uniform_int(std::mt19937_64& rng, int lo, int hi) {  // [lo, hi]
-  return lo + static_cast<int>(uniform01(rng) * (hi - lo + 1));
-}
-
-double round_mm(double v) { return std::round(v * 1000.0) / 1000.0; }  // 1 m grid, km
-
-Ring rounded_ccw(Ring r) {
-  for (Point2& p : r) p = Point2(round_mm(p.x()), round_mm(p.y()));
-  if (ring_area(r) < 0) std::reverse(r.begin(), r.end());
-  return r;
-}
-
-/// True when the ring is simple: non-adjacent edges keep apart, adjacent ones do not fold back.
-bool simple(const Ring& r) {
-  const size_t n = r.size();
-  if (n < 3 || std::abs(ring_area(r)) < 1e-6) return false;
-  for (size_t i = 0; i < n; ++i) {
-    const Point2 &a = r[i], &b = r[(i + 1) % n];
-    if ((b - a).norm() < 1e-3) return false;
-    for (size_t j = i + 1; j < n; ++j) {
-      const Point2 &c = r[j], &d = r[(j + 1) % n];
-      const bool adjacent = j == i + 1 || (i == 0 && j == n - 1);
-      if (adjacent) {
-        // Folding back: the shared vertex's neighbours on the same line, on the same side.
-        const Point2& shared = j == i + 1 ? b : a;
-        const Point2& p = j == i + 1 ? a : b;
-        const Point2& q = j == i + 1 ? d : c;
-        const Vector2 u = p - shared, v = q - shared;
-        if (std::abs(u.x() * v.y() - u.y() * v.x()) < 1e-9 * u.norm() * v.norm() && u.dot(v) > 0) return false;
-        continue;
-      }
-      if (segment_segment_distance(a, b, c, d) < 1e-3) return false;
-    }
-  }
-  return true;
-}
-
-/// Star-shaped polygon with `n` vertices at jittered angles around the centre of the unit square,
-/// radii in [rmin, 1]·0.5 (concave unless rmin = 1).
-Ring star_unit(std::mt19937_64& rng, int n, double rmin) {
-  Ring r;
-  const double step = 2.0 * M_PI / n, phase = uniform(rng, 0.0, step);
-  for (int k = 0; k < n; ++k) {
-    const double a = phase + step * (k + uniform(rng, -0.35, 0.35));
-    const double rho = 0.5 * uniform(rng, rmin, 1.0);
-    r.emplace_back(0.5 + rho * std::cos(a), 0.5 + rho * std::sin(a));
-  }
-  return r;
-}
-
-/// Convex polygon: n points on the ellipse inscribed in the unit square, at jittered angles.
-Ring convex_unit(std::mt19937_64& rng, int n) {
-  Ring r;
-  const double step = 2.0 * M_PI / n, phase = uniform(rng, 0.0, step);
-  for (int k = 0; k < n; ++k) {
-    const double a = phase + step * (k + uniform(rng, -0.3, 0.3));
-    r.emplace_back(0.5 + 0.5 * std::cos(a), 0.5 + 0.5 * std::sin(a));
-  }
-  return r;
-}
-
-/// Orthogonal histogram over the unit square: columns of distinct heights on a common base, then
-/// turned by a random multiple of 90° (L, U, ⊥/T, E and comb shapes).
-Ring orthogonal_unit(std::mt19937_64& rng) {
-  const int shape = uniform_int(rng, 0, 3);
-  std::vector<double> heights;
-  switch (shape) {
-    case 0: heights = {1.0, uniform(rng, 0.25, 0.45)}; break;                               // L
-    case 1: heights = {1.0, uniform(rng, 0.25, 0.45), uniform(rng, 0.7, 0.95)}; break;       // U
-    case 2: heights = {uniform(rng, 0.25, 0.4), 1.0, uniform(rng, 0.45, 0.6)}; break;        // ⊥ / T
-    default: {                                                                               // comb
-      const int teeth = uniform_int(rng, 3, 5);
-      for (int k = 0; k < 2 * teeth - 1; ++k)
-        heights.push_back(k % 2 == 0 ? uniform(rng, 0.75, 1.0) : uniform(rng, 0.2, 0.35));
-    }
-  }
-  const int cols = static_cast<int>(heights.size());
-  std::vector<double> xs{0.0};
-  for (int k = 1; k < cols; ++k) xs.push_back((k + uniform(rng, -0.2, 0.2)) / cols);
-  xs.push_back(1.0);
-  Ring r{{0.0, 0.0}, {1.0, 0.0}};
-  for (int k = cols - 1; k >= 0; --k) {
-    r.emplace_back(xs[k + 1], heights[k]);
-    r.emplace_back(xs[k], heights[k]);
-  }
-  // Drop the repeated corner where a column edge meets the base line (x = 1 and x = 0 edges).
-  Ring out;
-  for (const Point2& p : r)
-    if (out.empty() || (p - out.back()).norm() > 1e-12) out.push_back(p);
-  if ((out.front() - out.back()).norm() < 1e-12) out.pop_back();
-  const int quarter = uniform_int(rng, 0, 3);
-  for (Point2& p : out) {
-    for (int q = 0; q < quarter; ++q) p = Point2(1.0 - p.y(), p.x());
-  }
-  return out;
-}
-
-/// A square with rectangular notches cut into some of its sides (a concave region with bays).
-Ring notched_square(std::mt19937_64& rng) {
-  // Sides in CCW order: bottom (left→right), right (bottom→top), top, left. A notch on a side is
-  // centred in [3.2, 6.8], 1-2 km wide and 1-2 km deep, so notches of different sides never meet.
-  const Point2 corners[4] = {{0, 0}, {kSide, 0}, {kSide, kSide}, {0, kSide}};
-  const Vector2 along[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
-  const Vector2 inward[4] = {{0, 1}, {-1, 0}, {0, -1}, {1, 0}};
-  Ring r;
-  int notches = 0;
-  for (int s = 0; s < 4; ++s) {
-    r.push_back(corners[s]);
-    const bool cut = uniform01(rng) < 0.6 || (s == 3 && notches == 0);
-    if (!cut) continue;
-    ++notches;
-    const double c = uniform(rng, 3.2, 6.8), w = uniform(rng, 1.0, 2.0), d = uniform(rng, 1.0, 2.0);
-    const Point2 a = corners[s] + (c - 0.5 * w) * along[s], b = corners[s] + (c + 0.5 * w) * along[s];
-    r.push_back(a);
-    r.push_back(a + d * inward[s]);
-    r.push_back(b + d * inward[s]);
-    r.push_back(b);
-  }
-  return r;
-}
-
-/// Random star-shaped region around the centre of the 10 km box (bays between its spikes).
-Ring star_region(std::mt19937_64& rng) {
-  const int n = uniform_int(rng, 10, 18);
-  Ring r;
-  const double step = 2.0 * M_PI / n, phase = uniform(rng, 0.0, step);
-  for (int k = 0; k < n; ++k) {
-    const double a = phase + step * (k + uniform(rng, -0.25, 0.25));
-    const double rho = 0.5 * kSide * uniform(rng, 0.8, 1.0);
-    r.emplace_back(0.5 * kSide + rho * std::cos(a), 0.5 * kSide + rho * std::sin(a));
-  }
-  return r;
-}
-
-/// True when the box [lo, hi] lies inside the region with at least `gap` to its boundary.
-bool box_inside(const Ring& region, const Point2& lo, const Point2& hi, double gap) {
-  const Ring box{lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}};
-  for (const Point2& p : box)
-    if (!point_in_ring(p, region)) return false;
-  for (size_t i = 0; i < region.size(); ++i)
-    for (size_t k = 0; k < 4; ++k)
-      if (segment_segment_distance(region[i], region[(i + 1) % region.size()], box[k], box[(k + 1) % 4]) < gap)
-        return false;
-  return true;
-}
-
-std::string three_digits(int v) {
-  const std::string s = std::to_string(v);
-  return s.size() < 3 ? std::string(3 - s.size(), '0') + s : s;
-}
+using envgen::box_inside;
+using envgen::convex_unit;
+using envgen::kSide;
+using envgen::mix;
+using envgen::notched_square;
+using envgen::orthogonal_unit;
+using envgen::rounded_ccw;
+using envgen::simple;
+using envgen::star_region;
+using envgen::star_unit;
+using envgen::uniform;
+using envgen::uniform_int;
 
 void write_if_changed(const std::string& path, const std::string& text) {
   {
@@ -228,7 +82,7 @@ std::string scenario_json(const SafetyEnvironment& env, const SafetyOptions& o) 
 SafetyEnvironment safety_environment(std::uint64_t seed, int index) {
   std::mt19937_64 rng(mix(mix(seed) ^ static_cast<std::uint64_t>(index)));
   SafetyEnvironment env;
-  env.name = "safety-" + three_digits(index);
+  env.name = envgen::indexed_name("safety", index);
   switch (index % 3) {
     case 0: env.region = Ring{{0, 0}, {kSide, 0}, {kSide, kSide}, {0, kSide}}; break;
     case 1: env.region = rounded_ccw(star_region(rng)); break;
@@ -258,22 +112,7 @@ SafetyEnvironment safety_environment(std::uint64_t seed, int index) {
 }
 
 std::string safety_geojson(const SafetyEnvironment& env) {
-  auto coords = [](const Ring& r) {
-    json ring = json::array();
-    for (const Point2& p : r) ring.push_back({p.x(), p.y()});
-    ring.push_back({r.front().x(), r.front().y()});
-    return json::array({ring});
-  };
-  json features = json::array();
-  features.push_back({{"type", "Feature"},
-                      {"properties", {{"role", "region"}}},
-                      {"geometry", {{"type", "Polygon"}, {"coordinates", coords(env.region)}}}});
-  for (const Ring& o : env.obstacles)
-    features.push_back({{"type", "Feature"},
-                        {"properties", {{"role", "obstacle"}}},
-                        {"geometry", {{"type", "Polygon"}, {"coordinates", coords(o)}}}});
-  json fc = {{"type", "FeatureCollection"}, {"name", env.name}, {"units", "km"}, {"features", features}};
-  return fc.dump() + "\n";
+  return envgen::geojson(env.name, env.region, env.obstacles);
 }
 
 SafetyReport run_safety(const SafetyOptions& o, const std::function<void(int, int)>& progress) {

@@ -10,7 +10,8 @@
 /// polygons), each inside its own slot of a 3 × 3 grid so that they never overlap; gaps between
 /// obstacles and to the region's boundary vary from 0.3 km up. It is written as GeoJSON with
 /// its scenario, compiled by `mapcompiler compile` into the map cache beside it, and every run
-/// can be replayed with `searchsim run DIR/safety-EEE.json -a ALG --seed S --full`.
+/// can be replayed with `searchsim run DIR/safety-EEE.json -a ALG --seed S --full`. The shapes,
+/// random draws and GeoJSON writer are envgen's (envgen/shapes.hpp).
 
 #include <cstdint>
 #include <functional>

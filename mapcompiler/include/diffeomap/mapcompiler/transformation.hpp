@@ -53,6 +53,7 @@ struct CollapsePolygon {
   std::vector<int> situations;  ///< per piece: Situation of its partition cell (0 = unknown)
   std::string label;  ///< name in messages, e.g. "obstacle (feature 2)"; "" = "obstacle N" / "bay N"
   std::string method = "paper";     ///< name of the decomposition in `pieces`
+  Ring ring;  ///< the polygon itself (CCW), where its maps are round-tripped; empty: its pieces' edges
   std::vector<PieceSet> fallbacks;  ///< tried in order when `pieces` cannot be collapsed
 };
 
