@@ -42,7 +42,14 @@ void run_compile(const CompileCmd& o) {
   if (!o.quiet && (o.progress || ::isatty(2)))
     co.tabulate.progress = [line](const std::string& stage, double f) { line->report("compile", stage, f); };
   std::vector<std::string> notes;
-  const formats::DmapFile m = mapcompiler::compile_environment(env, co, &notes);
+  formats::DmapFile m;
+  try {
+    m = mapcompiler::compile_environment(env, co, &notes);
+  } catch (const Error&) {
+    line->finish();
+    for (const auto& n : notes) std::cerr << "note: " << n << "\n";  // what was tried before giving up
+    throw;
+  }
   line->finish();
   for (const auto& n : notes) std::cerr << "note: " << n << "\n";
   const std::string bytes = formats::serialize_dmap(m);

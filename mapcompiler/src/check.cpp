@@ -251,6 +251,7 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
       << worst_far << "·diam; worst at " << pt(at);
     add("2.forward", "forward round trip |phi_inv(phi(p)) - p| over its bound, exact maps", worst_ratio, 1.0,
         d.str());
+    rep.metrics.back().where = at;
   }
 
   // ---- 3. table vs exact ----
@@ -323,8 +324,10 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
     }
     add("4.det", "sampled free points with det J_phi <= 0 (count)", nonpos, 0,
         nonpos ? "first at " + pt(at_det) : "all " + std::to_string(free_pts.size()) + " positive");
+    if (nonpos) rep.metrics.back().where = at_det;
     add("4.fd", "analytic J vs central differences, max relative error", worst_rel, 1e-6,
         std::to_string(compared) + " smooth points compared; worst at " + pt(at));
+    rep.metrics.back().where = at;
   }
 
   // ---- 5. continuity across every cell edge (and random close pairs) ----
@@ -366,6 +369,7 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
     d << tested << " pairs " << delta << " apart; largest local Lipschitz bound L = " << Lmax
       << "; worst ratio at " << pt(at);
     add("5", "continuity: max |phi(p)-phi(q)| / (1.5 L |p-q|) across cell edges", worst, 1.0, d.str());
+    rep.metrics.back().where = at;
   }
 
   // ---- 6. coverage and ∫|det J_phi_inv| = area(F) ----

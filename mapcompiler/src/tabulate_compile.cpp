@@ -3,6 +3,7 @@
 #include <chrono>
 #include <limits>
 #include <optional>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <tuple>
@@ -136,6 +137,8 @@ std::string close_features(const formats::Environment& env, double limit, double
 namespace {
 formats::DmapFile compile_unlabelled(const formats::Environment& env, const CompileOptions& o,
                                      std::vector<std::string>* notes);
+/// Compiles after a failed verification, each time with the blamed polygon built another way.
+constexpr int kMaxVerificationRetries = 4;
 }  // namespace
 
 formats::DmapFile compile_environment(const formats::Environment& env, const CompileOptions& o,
@@ -220,7 +223,7 @@ CompilePlan compile_plan(const formats::Environment& env, DecompositionMethod me
   std::vector<PolygonDecomposition> obstacles, bays;
   for (std::size_t p = 0; p < plan.polygons.size(); ++p) {
     const CollapsePolygon& cp = plan.polygons[p];
-    const int k = plan.transformation.chosen[p];
+    const int k = plan.transformation.chosen[p].decomposition;
     const DecompositionMethod m = parse_method(k == 0 ? cp.method : cp.fallbacks[static_cast<std::size_t>(k - 1)].method);
     plan.methods.push_back(m);
     const Ring& ring = cp.bay >= 0 ? plan.hull_bays.bays[static_cast<std::size_t>(cp.bay)]
@@ -245,20 +248,12 @@ Partition decompose_as_compiled(const formats::Environment& env, DecompositionMe
 }
 
 namespace {
-formats::DmapFile compile_unlabelled(const formats::Environment& env, const CompileOptions& o,
-                                     std::vector<std::string>* notes) {
-  const auto t0 = std::chrono::steady_clock::now();
-  auto note = [&](const std::string& s) {
-    if (notes) notes->push_back(s);
-  };
-  if (o.tabulate.progress) o.tabulate.progress("transformation", 0.0);
-  CompilePlan plan = compile_plan(env, o.method, o.transform);
-  for (const auto& s : plan.notes) note(s);
+/// The map of a plan: geometry, steps, decompositions, cells, stats and tables.
+formats::DmapFile assemble_map(const formats::Environment& env, const CompilePlan& plan, const CompileOptions& o) {
   const Transformation& T = plan.transformation;
   const Ring& hull = plan.hull_bays.hull;
   const std::vector<Ring>& bays = plan.hull_bays.bays;
   const std::optional<Partition>& part = plan.partition;
-
   formats::DmapFile m;
   m.units = env.units;
   m.source = env.path;
@@ -298,34 +293,100 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
   m.stats.area_free = m.stats.area_region - obst;
   m.stats.grid_n = o.tabulate.grid_n;
   tabulate(m, o.tabulate);
-  if (o.verify) {
-    if (o.tabulate.progress) o.tabulate.progress("verify", 0.0);
-    CheckOptions co;
-    co.samples_per_side = o.verify_samples;
-    co.quadrature_n = std::max(100, 3 * o.verify_samples);
-    const CheckReport rep = check_map(m, co);
-    // Table-resolution metrics depend on the requested grid; they are part of the verification
-    // from 256 nodes on (the default is 512), below that `check` still reports them.
-    const bool coarse = o.tabulate.grid_n < 256;
-    for (const auto& x : rep.metrics) {
-      if (x.pass || x.informational) continue;
-      const bool table_metric = x.id.rfind("3.", 0) == 0 || x.id == "6.table";
-      if (coarse && table_metric) {
-        note("grid " + std::to_string(o.tabulate.grid_n) + " is too coarse for contract item " + x.id + " (" +
-             std::to_string(x.value) + " > " + std::to_string(x.limit) + "); see `mapcompiler check`");
-        continue;
-      }
-      std::ostringstream msg;
-      msg << env.path << ": the compiled map fails contract item " << x.id << " (" << x.name << " = "
-          << x.value << ", limit " << x.limit << "; " << x.detail
-          << "): this construction cannot handle the environment, no map written";
-      throw Error(msg.str());
-    }
-    if (o.tabulate.progress) o.tabulate.progress("verify", 1.0);
-  }
-  m.stats.compile_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return m;
+}
+
+/// Compile's built-in verification: the first contract metric the map fails, if any. Below grid
+/// 256 the table-resolution metrics are only noted.
+std::optional<CheckMetric> verification_failure(const formats::DmapFile& m, const CompileOptions& o,
+                                                const std::function<void(const std::string&)>& note) {
+  CheckOptions co;
+  co.samples_per_side = o.verify_samples;
+  co.quadrature_n = std::max(100, 3 * o.verify_samples);
+  const CheckReport rep = check_map(m, co);
+  const bool coarse = o.tabulate.grid_n < 256;
+  for (const auto& x : rep.metrics) {
+    if (x.pass || x.informational) continue;
+    const bool table_metric = x.id.rfind("3.", 0) == 0 || x.id == "6.table";
+    if (coarse && table_metric) {
+      note("grid " + std::to_string(o.tabulate.grid_n) + " is too coarse for contract item " + x.id + " (" +
+           std::to_string(x.value) + " > " + std::to_string(x.limit) + "); see `mapcompiler check`");
+      continue;
+    }
+    return x;
+  }
+  return std::nullopt;
+}
+
+/// The polygon (index into plan.polygons) whose maps compress most along the path of a point
+/// of F through the chain: the sum over its steps of log(1/σmin(Jφ_i)). That polygon's inverse
+/// amplifies the rounding of everything after it, so it is the one to build another way.
+int most_compressing_polygon(const CompilePlan& plan, const Point2& p) {
+  std::map<std::pair<bool, int>, int> index;
+  for (std::size_t k = 0; k < plan.polygons.size(); ++k) {
+    const CollapsePolygon& cp = plan.polygons[k];
+    index[{cp.bay >= 0, cp.bay >= 0 ? cp.bay : cp.obstacle}] = static_cast<int>(k);
+  }
+  std::vector<double> log_compression(plan.polygons.size(), 0.0);
+  Point2 y = p;
+  for (const auto& step : plan.transformation.steps) {
+    Matrix2 J;
+    const Point2 next = runtime::ElementaryMap(step).forward(y, &J);
+    y = next;
+    const double t = J.squaredNorm(), d = std::abs(J.determinant());
+    const double smax = std::sqrt(0.5 * (t + std::sqrt(std::max(t * t - 4.0 * d * d, 0.0))));
+    if (!(d > 0.0) || !(smax > 0.0)) continue;
+    const auto it = index.find({step.bay >= 0, step.bay >= 0 ? step.bay : step.obstacle});
+    if (it != index.end()) log_compression[static_cast<std::size_t>(it->second)] += std::log(smax / d);
+  }
+  const auto worst = std::max_element(log_compression.begin(), log_compression.end());
+  return worst == log_compression.end() || !(*worst > 0.0) ? -1 : static_cast<int>(worst - log_compression.begin());
+}
+
+formats::DmapFile compile_unlabelled(const formats::Environment& env, const CompileOptions& o,
+                                     std::vector<std::string>* notes) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto note = [&](const std::string& s) {
+    if (notes) notes->push_back(s);
+  };
+  TransformOptions transform = o.transform;
+  std::optional<std::string> first_failure;
+  for (int retry = 0;; ++retry) {
+    if (o.tabulate.progress) o.tabulate.progress("transformation", 0.0);
+    std::optional<CompilePlan> plan;
+    try {
+      plan = compile_plan(env, o.method, transform);
+    } catch (const Error&) {
+      if (!first_failure) throw;
+      throw Error(*first_failure);  // the retry ran out of ways: the verification's reason stands
+    }
+    formats::DmapFile m = assemble_map(env, *plan, o);
+    std::optional<CheckMetric> failed;
+    if (o.verify) {
+      if (o.tabulate.progress) o.tabulate.progress("verify", 0.0);
+      failed = verification_failure(m, o, note);
+      if (o.tabulate.progress) o.tabulate.progress("verify", 1.0);
+    }
+    if (!failed) {
+      for (const auto& s : plan->notes) note(s);
+      m.stats.compile_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return m;
+    }
+    std::ostringstream msg;
+    msg << env.path << ": the compiled map fails contract item " << failed->id << " (" << failed->name << " = "
+        << failed->value << ", limit " << failed->limit << "; " << failed->detail
+        << "): this construction cannot handle the environment, no map written";
+    if (!first_failure) first_failure = msg.str();
+    // Blame the polygon next to the worst sample and build it another way, a few times at most.
+    const int blamed = failed->where ? most_compressing_polygon(*plan, *failed->where) : -1;
+    if (blamed < 0 || retry + 1 >= kMaxVerificationRetries || o.method != DecompositionMethod::automatic)
+      throw Error(*first_failure);
+    transform.avoid.resize(plan->polygons.size());
+    transform.avoid[static_cast<std::size_t>(blamed)].push_back(
+        plan->transformation.chosen[static_cast<std::size_t>(blamed)]);
+    note(plan->polygons[static_cast<std::size_t>(blamed)].label + ": rebuilt another way after the map failed contract item " +
+         failed->id + " next to it");
+  }
 }
 
 }  // namespace

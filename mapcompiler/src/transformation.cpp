@@ -363,7 +363,7 @@ class Builder {
   }
 
   Transformation run() {
-    out_.chosen.assign(polys_.size(), 0);
+    out_.chosen.assign(polys_.size(), Attempt{});
     for (std::size_t p = 0; p < polys_.size(); ++p) collapse_polygon(static_cast<int>(p));
     // K: each point-collapse centre moved along by the maps that follow it.
     for (std::size_t i = 0; i < out_.steps.size(); ++i) {
@@ -428,13 +428,15 @@ class Builder {
     // Some attempts could be built but none kept its round trip within the margin: rebuild the
     // one that came closest, and let the contract check of the whole map decide.
     const CollapsePolygon& P = polys_[static_cast<std::size_t>(polygon)];
-    forced_ = best_attempt_;
-    if (forced_->decomposition > 0) install_pieces(polygon, P.fallbacks[forced_->decomposition - 1].make());
+    forced_ = best_attempt_->attempt;
+    decomposition_ = static_cast<std::size_t>(forced_->decomposition);
+    if (forced_->decomposition > 0)
+      install_pieces(polygon, P.fallbacks[static_cast<std::size_t>(forced_->decomposition) - 1].make());
     collapse_decomposition(polygon);
-    out_.chosen[static_cast<std::size_t>(polygon)] = static_cast<int>(forced_->decomposition);
+    out_.chosen[static_cast<std::size_t>(polygon)] = *forced_;
     std::ostringstream note;
     note << name(polygon) << ": no decomposition keeps the local round trip within " << kLocalMargin
-         << " of contract item 2b; the closest (" << forced_->ratio << " times) is used";
+         << " of contract item 2b; the closest (" << best_attempt_->ratio << " times) is used";
     out_.notes.push_back(note.str());
     forced_.reset();
   }
@@ -451,7 +453,6 @@ class Builder {
       decomposition_ = k;
       try {
         collapse_decomposition(polygon);
-        out_.chosen[static_cast<std::size_t>(polygon)] = static_cast<int>(k);
         if (k > 0)
           out_.notes.push_back(name(polygon) + ": collapsed with the " + P.fallbacks[k - 1].method +
                                " decomposition (" + P.method + ": " + first->what() + ")");
@@ -466,6 +467,12 @@ class Builder {
     std::string tried;
     for (const auto& f : P.fallbacks) tried += ", " + f.method;
     throw Error(std::string(first->what()) + " (also tried the " + tried.substr(2) + " decompositions)");
+  }
+
+  bool avoided(int polygon, const Attempt& a) const {
+    if (static_cast<std::size_t>(polygon) >= opt_.avoid.size()) return false;
+    const auto& list = opt_.avoid[static_cast<std::size_t>(polygon)];
+    return std::find(list.begin(), list.end(), a) != list.end();
   }
 
   /// Makes `pieces` (indices) the polygon's pieces again, as they were first installed.
@@ -672,14 +679,18 @@ class Builder {
       }
       std::optional<Error> first;
       for (std::size_t j = 0; j < plans.size(); ++j) {
-        if (forced_ && j != forced_->plan) continue;
+        const Attempt attempt{static_cast<int>(decomposition_), static_cast<int>(j)};
+        if (forced_ ? !(attempt == *forced_) : avoided(polygon, attempt)) continue;
         const Snapshot before = snapshot(polygon);
         try {
           execute(plans[j]);
           if (forced_) return;
           const double ratio = local_round_trip(polygon, before);
-          if (ratio <= 1.0) return;
-          if (!best_attempt_ || ratio < best_attempt_->ratio) best_attempt_ = Attempt{decomposition_, j, ratio};
+          if (ratio <= 1.0) {
+            out_.chosen[static_cast<std::size_t>(polygon)] = attempt;
+            return;
+          }
+          if (!best_attempt_ || ratio < best_attempt_->ratio) best_attempt_ = Scored{attempt, ratio};
           std::ostringstream msg;
           msg << name(polygon) << ": the round trip of its maps misses " << kLocalMargin
               << " of contract item 2b's bound " << ratio << " times";
@@ -689,6 +700,7 @@ class Builder {
           restore(before);
         }
       }
+      if (!first) throw Error(name(polygon) + ": every way of collapsing it was tried and given up");
       throw *first;
     }
     throw Error(name(polygon) + ": too many splits needed; this construction cannot collapse it");
@@ -905,15 +917,14 @@ class Builder {
   std::vector<Piece> pieces_;
   Transformation out_;
   double diam_ = 1.0, tol_ = 1e-10, clear_ = 1e-5;
-  /// One way of collapsing a polygon: its decomposition (0 = pieces, k = fallbacks[k − 1]), the
-  /// plan (root) within it, and its local round trip over the margin.
-  struct Attempt {
-    std::size_t decomposition = 0, plan = 0;
+  /// An attempt that was built, with its local round trip over the margin.
+  struct Scored {
+    Attempt attempt;
     double ratio = 0.0;
   };
-  std::size_t decomposition_ = 0;       // decomposition being tried
-  std::optional<Attempt> best_attempt_;  // the built attempt with the best local round trip
-  std::optional<Attempt> forced_;        // rebuild exactly this attempt, unchecked
+  std::size_t decomposition_ = 0;      // decomposition being tried
+  std::optional<Scored> best_attempt_;  // the built attempt with the best local round trip
+  std::optional<Attempt> forced_;       // rebuild exactly this attempt, unchecked
 };
 
 }  // namespace

@@ -66,6 +66,7 @@ struct Compilation {
   std::string reason;            ///< the refusal message (refused only)
   std::string refusal;           ///< kInputClass or kConstructionClass (refused only)
   bool check_passed = false;     ///< every non-informational contract metric passes (accepted only)
+  std::string check_failures;    ///< ids of the metrics `check` fails, with values (accepted only)
   std::optional<double> cond_p99;  ///< metric kCondMetric (accepted only, when reported)
   double seconds = 0.0;          ///< wall time of load + compile (with its verification), s
 };
@@ -137,8 +138,11 @@ Compilation compile_one(const std::string& path, const std::string& method, int 
   c.accepted = true;
   const mc::CheckReport report = mc::check_map(*map);
   c.check_passed = report.passed();
-  for (const auto& m : report.metrics)
+  for (const auto& m : report.metrics) {
     if (m.id == kCondMetric) c.cond_p99 = m.value;
+    if (!m.pass && !m.informational)
+      c.check_failures += (c.check_failures.empty() ? "" : ", ") + m.id + " = " + std::to_string(m.value);
+  }
   return c;
 }
 
@@ -326,6 +330,11 @@ void print_markdown(std::ostream& os, const std::vector<TierReport>& tiers, cons
          << "- cond p99 median over the " << c.both << " maps both accept: " << o.method << " " << fmt(c.main_median)
          << ", " << o.compare << " " << fmt(c.compared_median) << ", ratio " << fmt(c.ratio, 3) << "\n";
     }
+    if (s.check_passed < s.accepted) {
+      os << "\nAccepted maps that `check` (default samples) fails:\n\n";
+      for (const Outcome* r : t.outcomes)
+        if (r->main.accepted && !r->main.check_passed) os << "- " << r->file << ": " << r->main.check_failures << "\n";
+    }
     if (s.accepted < s.total) print_refusals(os, t, o.method, false);
     if (t.compared && t.compared->accepted < t.compared->total) print_refusals(os, t, o.compare, true);
   }
@@ -350,6 +359,7 @@ json compilation_json(const Compilation& c) {
   json j = {{"accepted", c.accepted}, {"seconds", c.seconds}};
   if (c.accepted) {
     j["check_passed"] = c.check_passed;
+    if (!c.check_failures.empty()) j["check_failures"] = c.check_failures;
     j["cond_p99"] = c.cond_p99 ? json(*c.cond_p99) : json(nullptr);
   } else {
     j["class"] = c.refusal;

@@ -5,6 +5,7 @@
 /// prints it and exits 1 on a fail.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,7 @@ struct CheckMetric {
   bool pass = true;      ///< value within its limit
   bool informational = false;  ///< reported, never fails the check (contract item 8)
   std::string detail;    ///< worst sample or further numbers, one line
+  std::optional<Point2> where;  ///< the worst sample in F, for metrics measured on points of F
 };
 
 /// The whole report.

@@ -16,6 +16,14 @@
 
 namespace diffeomap::mapcompiler {
 
+/// One way of collapsing a polygon: which of its decompositions (0 = CollapsePolygon::pieces,
+/// k ≥ 1 = fallbacks[k − 1]) and which root plan of its piece tree (0 = the largest piece).
+struct Attempt {
+  int decomposition = 0;  ///< decomposition index
+  int plan = 0;           ///< root plan index within it
+  bool operator==(const Attempt& o) const { return decomposition == o.decomposition && plan == o.plan; }
+};
+
 /// Tuning of the construction.
 struct TransformOptions {
   /// Smallest accepted clearance between a collapsed piece and its cell boundary, as a fraction
@@ -24,6 +32,9 @@ struct TransformOptions {
   /// Angle (degrees) below π that a leaf's corners at the shared edge must keep; flatter corners
   /// are split off first.
   double min_corner_gap_deg = 8.0;
+  /// Per input polygon: attempts not to take again (compile's retry after its verification
+  /// blamed the polygon); missing entries avoid nothing.
+  std::vector<std::vector<Attempt>> avoid;
 };
 
 /// The composed transformation.
@@ -32,9 +43,8 @@ struct Transformation {
   std::vector<Point2> collapse_points;  ///< K: final images of the point-collapse centres
   std::vector<std::string> notes;       ///< one line each: splits, re-rootings, choices
   double worst_cond = 0.0;              ///< largest cond(Jφ_i) sampled while choosing cells
-  /// Per input polygon: which decomposition was collapsed, 0 = CollapsePolygon::pieces, k ≥ 1 =
-  /// CollapsePolygon::fallbacks[k − 1].
-  std::vector<int> chosen;
+  /// Per input polygon: the attempt that was collapsed.
+  std::vector<Attempt> chosen;
 };
 
 /// Another decomposition of a polygon, tried when the ones before it cannot be collapsed.
