@@ -318,16 +318,21 @@ std::optional<CheckMetric> verification_failure(const formats::DmapFile& m, cons
   return std::nullopt;
 }
 
-/// The polygon (index into plan.polygons) whose maps compress most along the path of a point
-/// of F through the chain: the sum over its steps of log(1/σmin(Jφ_i)). That polygon's inverse
-/// amplifies the rounding of everything after it, so it is the one to build another way.
-int most_compressing_polygon(const CompilePlan& plan, const Point2& p) {
+/// What a failed metric blames a polygon for, along the path of its worst point.
+enum class Distortion {
+  compression,  ///< Σ log(1/σmin(Jφ_i)): its inverse amplifies the rounding of everything after it
+  stretch,      ///< Σ log σmax(Jφ_i): steep maps fail continuity and the Jacobian checks
+};
+
+/// The polygon (index into plan.polygons) whose maps distort most along the path of a point of
+/// F through the chain, the one to build another way.
+int most_distorting_polygon(const CompilePlan& plan, const Point2& p, Distortion kind) {
   std::map<std::pair<bool, int>, int> index;
   for (std::size_t k = 0; k < plan.polygons.size(); ++k) {
     const CollapsePolygon& cp = plan.polygons[k];
     index[{cp.bay >= 0, cp.bay >= 0 ? cp.bay : cp.obstacle}] = static_cast<int>(k);
   }
-  std::vector<double> log_compression(plan.polygons.size(), 0.0);
+  std::vector<double> log_distortion(plan.polygons.size(), 0.0);
   Point2 y = p;
   for (const auto& step : plan.transformation.steps) {
     Matrix2 J;
@@ -337,10 +342,12 @@ int most_compressing_polygon(const CompilePlan& plan, const Point2& p) {
     const double smax = std::sqrt(0.5 * (t + std::sqrt(std::max(t * t - 4.0 * d * d, 0.0))));
     if (!(d > 0.0) || !(smax > 0.0)) continue;
     const auto it = index.find({step.bay >= 0, step.bay >= 0 ? step.bay : step.obstacle});
-    if (it != index.end()) log_compression[static_cast<std::size_t>(it->second)] += std::log(smax / d);
+    if (it != index.end())
+      log_distortion[static_cast<std::size_t>(it->second)] +=
+          kind == Distortion::compression ? std::log(smax / d) : std::log(smax);
   }
-  const auto worst = std::max_element(log_compression.begin(), log_compression.end());
-  return worst == log_compression.end() || !(*worst > 0.0) ? -1 : static_cast<int>(worst - log_compression.begin());
+  const auto worst = std::max_element(log_distortion.begin(), log_distortion.end());
+  return worst == log_distortion.end() || !(*worst > 0.0) ? -1 : static_cast<int>(worst - log_distortion.begin());
 }
 
 formats::DmapFile compile_unlabelled(const formats::Environment& env, const CompileOptions& o,
@@ -378,7 +385,8 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
         << "): this construction cannot handle the environment, no map written";
     if (!first_failure) first_failure = msg.str();
     // Blame the polygon next to the worst sample and build it another way, a few times at most.
-    const int blamed = failed->where ? most_compressing_polygon(*plan, *failed->where) : -1;
+    const Distortion kind = failed->id.rfind("2.", 0) == 0 ? Distortion::compression : Distortion::stretch;
+    const int blamed = failed->where ? most_distorting_polygon(*plan, *failed->where, kind) : -1;
     if (blamed < 0 || retry + 1 >= kMaxVerificationRetries || o.method != DecompositionMethod::automatic)
       throw Error(*first_failure);
     transform.avoid.resize(plan->polygons.size());

@@ -37,6 +37,7 @@ DmapFile small_map() {
   s.piece_index = 0;
   s.situation = 1;
   m.steps.push_back(s);
+  m.decompositions.push_back({false, 0, "triangulation"});
   auto fill = [](GridSpec& g, int n) {
     g.origin = {0, 0};
     g.spacing = {10.0 / (n - 1), 10.0 / (n - 1)};
@@ -99,6 +100,10 @@ TEST_CASE("dmap round trip preserves every field", "[dmap]") {
   CHECK(r.resample.weight == m.resample.weight);
   CHECK(r.stats.area_free == m.stats.area_free);
   CHECK((r.phi.grid.size == m.phi.grid.size).all());
+  REQUIRE(r.decompositions.size() == 1);
+  CHECK(r.decompositions[0].method == "triangulation");
+  CHECK(r.decompositions[0].polygon == 0);
+  CHECK_FALSE(r.decompositions[0].bay);
   // Serialising again gives the same bytes (deterministic writer).
   CHECK(serialize_dmap(r) == bytes);
 }
@@ -236,4 +241,20 @@ TEST_CASE("golden scenario1 v1 file stays loadable", "[dmap][golden]") {
   CHECK(m.collapse_points.size() == 1);
   CHECK(m.phi.u.size() == m.phi.grid.nodes());
   CHECK(m.stats.area_free == Approx(89.0).margin(1e-6));
+  CHECK(m.decompositions.empty());  // written before the optional METHODS section existed
+}
+
+TEST_CASE("dmap METHODS section: a polygon index out of range is refused", "[dmap]") {
+  DmapFile m = small_map();
+  m.decompositions = {{false, 5, "paper"}};
+  const std::string bytes = serialize_dmap(m);
+  try {
+    parse_dmap(bytes, "crafted.dmap");
+    FAIL("accepted an obstacle index beyond the obstacles");
+  } catch (const Error& e) {
+    CHECK_THAT(e.what(), Catch::Matchers::Contains("section METHODS: obstacle index 5 out of range"));
+    CHECK_THAT(e.what(), Catch::Matchers::StartsWith("crafted.dmap: byte "));
+  }
+  m.decompositions = {{true, 0, "paper"}};  // no bays
+  CHECK_THROWS_AS(parse_dmap(serialize_dmap(m), "crafted.dmap"), Error);
 }
