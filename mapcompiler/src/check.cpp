@@ -174,19 +174,28 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
   }
   rep.free_samples = static_cast<int>(free_pts.size());
   rep.target_samples = static_cast<int>(target_pts.size());
+  // The exact images every item below needs, evaluated once: φ of the free samples and φ⁻¹ of
+  // the target samples, and their round trips.
+  std::vector<Point2> phi_free, inv_target, back_free, back_target;
+  for (const auto& p : free_pts) phi_free.push_back(chain.phi(p));
+  for (const auto& q : target_pts) inv_target.push_back(chain.phi_inv(q));
+  for (const auto& q : phi_free) back_free.push_back(chain.phi_inv(q));
+  for (const auto& p : inv_target) back_target.push_back(chain.phi(p));
 
   // ---- 1. φ(F) ⊂ conv(Q), φ⁻¹(conv(Q) \ K) ⊂ F ----
   {
     int bad_fwd = 0, bad_inv = 0;
     std::string worst;
-    for (const auto& p : free_pts) {
-      const Point2 q = chain.phi(p);
+    for (std::size_t i = 0; i < free_pts.size(); ++i) {
+      const Point2& p = free_pts[i];
+      const Point2& q = phi_free[i];
       if (!(runtime::point_in_ring(map.hull, q) || runtime::distance_to_ring(map.hull, q) <= 1e-9 * diam)) {
         if (!bad_fwd++) worst = "phi" + pt(p) + " = " + pt(q) + " outside conv(Q)";
       }
     }
-    for (const auto& q : target_pts) {
-      const Point2 p = chain.phi_inv(q);
+    for (std::size_t j = 0; j < target_pts.size(); ++j) {
+      const Point2& q = target_pts[j];
+      const Point2& p = inv_target[j];
       bool ok = runtime::point_in_ring(map.region, p) || runtime::distance_to_ring(map.region, p) <= 1e-9 * diam;
       for (const auto& ob : map.obstacles)
         if (runtime::point_in_ring(ob, p) && runtime::distance_to_ring(ob, p) > 1e-9 * diam) ok = false;
@@ -205,10 +214,11 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
     double worst_back = 0.0;
     Point2 at_back(0, 0);
     int tested_back = 0;
-    for (const auto& q : target_pts) {
+    for (std::size_t j = 0; j < target_pts.size(); ++j) {
+      const Point2& q = target_pts[j];
       if (distance_to_collapse_points(map.collapse_points, q) < kBackwardMinDistance * diam) continue;
       ++tested_back;
-      const double e = (chain.phi(chain.phi_inv(q)) - q).norm() / diam;
+      const double e = (back_target[j] - q).norm() / diam;
       if (!(e <= worst_back)) {
         worst_back = std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
         at_back = q;
@@ -224,8 +234,9 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
     double worst_ratio = 0.0, worst_far = 0.0;
     Point2 at(0, 0);
     int near = 0, outside = 0;
-    for (const auto& p : free_pts) {
-      const Point2 back = chain.phi_inv(chain.phi(p));
+    for (std::size_t i = 0; i < free_pts.size(); ++i) {
+      const Point2& p = free_pts[i];
+      const Point2& back = back_free[i];
       const double e = (back - p).norm();
       const double c = boundary.distance(p);
       const bool far = c >= kForwardFarDistance * diam;
@@ -258,13 +269,13 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
   {
     std::vector<double> ef, ei;
     ef.reserve(free_pts.size());
-    for (const auto& p : free_pts) {
-      const auto t = ev.phi(p, false);
-      ef.push_back(t ? (*t - chain.phi(p)).norm() / diam : std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < free_pts.size(); ++i) {
+      const auto t = ev.phi(free_pts[i], false);
+      ef.push_back(t ? (*t - phi_free[i]).norm() / diam : std::numeric_limits<double>::infinity());
     }
-    for (const auto& q : target_pts) {
-      const auto t = ev.phi_inv(q, false);
-      ei.push_back(t ? (*t - chain.phi_inv(q)).norm() / diam : std::numeric_limits<double>::infinity());
+    for (std::size_t j = 0; j < target_pts.size(); ++j) {
+      const auto t = ev.phi_inv(target_pts[j], false);
+      ei.push_back(t ? (*t - inv_target[j]).norm() / diam : std::numeric_limits<double>::infinity());
     }
     const double mf = ef.empty() ? 0 : *std::max_element(ef.begin(), ef.end());
     const double mi = ei.empty() ? 0 : *std::max_element(ei.begin(), ei.end());
@@ -376,9 +387,10 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
   {
     int missing = 0;
     std::string first;
-    for (const auto& q : target_pts) {
-      const Point2 p = chain.phi_inv(q);
-      const bool ok = ev.in_free_space(p) && (chain.phi(p) - q).norm() <= 1e-9 * diam;
+    for (std::size_t j = 0; j < target_pts.size(); ++j) {
+      const Point2& q = target_pts[j];
+      const Point2& p = inv_target[j];
+      const bool ok = ev.in_free_space(p) && (back_target[j] - q).norm() <= 1e-9 * diam;
       if (!ok && !missing++) first = pt(q) + " -> " + pt(p);
     }
     add("6.cover", "sampled points of conv(Q)\\K without a preimage in F (count)", missing, 0,

@@ -36,3 +36,18 @@ diffeomap_add_test(test_degenerate
   SOURCES test_degenerate.cpp
   LIBS diffeomap::mapcompiler nlohmann_json::nlohmann_json)
 add_dependencies(test_degenerate mapcompiler)
+
+# acceptance property suite (issue 12): envgen's random environments of both tiers (suite seed 3)
+# compile at grid 129 with the default method and pass check, at the issue's rates; the named
+# cases l-in-l and square-spiral; --method paper still refuses what auto accepts (library, CLI).
+# Under DIFFEOMAP_SANITIZE only 5 environments per tier (DIFFEOMAP_TEST_SANITIZED).
+if(TARGET envgen)
+  find_package(Threads REQUIRED)
+  diffeomap_add_test(test_acceptance
+    SOURCES test_acceptance.cpp
+    LIBS diffeomap::mapcompiler envgen nlohmann_json::nlohmann_json Threads::Threads)
+  add_dependencies(test_acceptance mapcompiler)  # the cli case runs the built tool
+  if(DIFFEOMAP_SANITIZE)
+    target_compile_definitions(test_acceptance PRIVATE DIFFEOMAP_TEST_SANITIZED)
+  endif()
+endif()

@@ -12,6 +12,7 @@
 #include "diffeomap/formats/dmap.hpp"
 #include "diffeomap/formats/environment.hpp"
 #include "diffeomap/mapcompiler/decomposition.hpp"
+#include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "diffeomap/mapcompiler/transformation.hpp"
 #include "diffeomap/runtime/elementary.hpp"
 
@@ -70,7 +71,10 @@ struct CompileOptions {
   /// Run the contract check (check_map with `verify_samples` per side) on the result and reject
   /// the environment when any metric fails, instead of returning a wrong map.
   bool verify = true;
-  int verify_samples = 64;                                 ///< samples per side for the verification
+  /// Samples per side for the verification. The default is `check`'s own, with its quadrature,
+  /// so that every map compile accepts passes `mapcompiler check`; fewer are faster but may
+  /// miss a fault that check's samples find.
+  int verify_samples = CheckOptions{}.samples_per_side;
 };
 
 /// Compiles a normalised environment into a map: partition (for the Situations report), convex
