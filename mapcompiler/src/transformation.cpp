@@ -29,6 +29,8 @@ constexpr double kPi = 3.14159265358979323846;
 /// Roots of one piece tree whose collapse is tried before the next decomposition: the largest
 /// pieces first (a big root keeps the point collapse's cell gentle).
 constexpr std::size_t kMaxRootsTried = 4;
+/// The same for a polygon that compile's verification blamed, whose every attempt is scored.
+constexpr std::size_t kMaxRootsTriedBlamed = 8;
 /// Offsets (fractions of diam(Q)) outside a polygon's edges at which its own maps are round-tripped
 /// right after they are built: from the nearest that `check` samples to well inside the free space.
 constexpr double kLocalOffsets[] = {1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2};
@@ -435,8 +437,13 @@ class Builder {
     collapse_decomposition(polygon);
     out_.chosen[static_cast<std::size_t>(polygon)] = *forced_;
     std::ostringstream note;
-    note << name(polygon) << ": no decomposition keeps the local round trip within " << kLocalMargin
-         << " of contract item 2b; the closest (" << best_attempt_->ratio << " times) is used";
+    if (blamed(polygon)) {
+      note << name(polygon) << ": the attempt with the best local round trip (" << best_attempt_->ratio
+           << " times " << kLocalMargin << " of contract item 2b's bound) is used";
+    } else {
+      note << name(polygon) << ": no decomposition keeps the local round trip within " << kLocalMargin
+           << " of contract item 2b; the closest (" << best_attempt_->ratio << " times) is used";
+    }
     out_.notes.push_back(note.str());
     forced_.reset();
   }
@@ -467,6 +474,12 @@ class Builder {
     std::string tried;
     for (const auto& f : P.fallbacks) tried += ", " + f.method;
     throw Error(std::string(first->what()) + " (also tried the " + tried.substr(2) + " decompositions)");
+  }
+
+  /// A polygon that compile's verification blamed (it has attempts to avoid): every attempt is
+  /// scored and the best local round trip taken, not the first within the margin.
+  bool blamed(int polygon) const {
+    return static_cast<std::size_t>(polygon) < opt_.avoid.size() && !opt_.avoid[static_cast<std::size_t>(polygon)].empty();
   }
 
   bool avoided(int polygon, const Attempt& a) const {
@@ -653,7 +666,7 @@ class Builder {
         for (int r : order) {
           plan = try_root({}, r);
           if (plan) plans.push_back(*plan);
-          if (plans.size() >= kMaxRootsTried) break;
+          if (plans.size() >= (blamed(polygon) ? kMaxRootsTriedBlamed : kMaxRootsTried)) break;
         }
       }
       if (plans.empty()) {
@@ -686,7 +699,7 @@ class Builder {
           execute(plans[j]);
           if (forced_) return;
           const double ratio = local_round_trip(polygon, before);
-          if (ratio <= 1.0) {
+          if (ratio <= 1.0 && !blamed(polygon)) {
             out_.chosen[static_cast<std::size_t>(polygon)] = attempt;
             return;
           }

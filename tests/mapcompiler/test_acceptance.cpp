@@ -20,8 +20,8 @@
 // could only assert it by compiling every environment a second time. Catch2 is not thread-safe:
 // the workers only record outcomes, every assertion is made on the main thread afterwards.
 //
-// Under the sanitizer build (DIFFEOMAP_SANITIZE, DIFFEOMAP_TEST_SANITIZED here) only the first
-// 5 environments of each tier run (all three region kinds): instrumented at -O1 the compiler is
+// Under the sanitizer build (DIFFEOMAP_SANITIZE, DIFFEOMAP_TEST_SANITIZED here) only environments
+// 1-5 of each tier run (all three region kinds): instrumented at -O1 the compiler is
 // about 20 times slower, and 15 per tier took 570 s (wide) and over 600 s (narrow, the timeout)
 // on 2 shared cores; 5 per tier take about 300 s, most of it one environment (wide-000). The rate threshold is then relaxed to (count − 1) / count, i.e. one construction
 // failure per tier is allowed: 99 % or 95 % of 5 would allow none, a stricter test than the full
@@ -61,13 +61,15 @@ namespace {
 
 constexpr std::uint64_t kSuiteSeed = 3;  // not 1 (tuning set) nor 7 (measuring set)
 constexpr int kGrid = 129;               // table nodes on the longer side
-constexpr int kVerifySamples = 64;       // CompileOptions::verify_samples' default
+constexpr int kVerifySamples = 64;       // the issue: check --samples 64 (compile verifies with the same)
 constexpr int kWorkers = 2;              // environments compiled at once
 #ifdef DIFFEOMAP_TEST_SANITIZED
 constexpr int kPerTier = 5;
+constexpr int kFirstIndex = 1;  // wide-000 alone (three verification retries) took 268 s instrumented
 constexpr bool kSanitized = true;
 #else
 constexpr int kPerTier = 100;
+constexpr int kFirstIndex = 0;
 constexpr bool kSanitized = false;
 #endif
 // Phrases of the compiler's messages that blame the input (as samples/envgen/acceptance.cpp).
@@ -186,7 +188,7 @@ std::vector<Outcome> compile_tier(envgen::Tier tier, int count, const fs::path& 
   std::atomic<int> next{0};
   auto worker = [&]() {
     for (int i; (i = next++) < count;)
-      outcomes[i] = compile_one(envgen::random_environment(tier, kSuiteSeed, i), dir);
+      outcomes[i] = compile_one(envgen::random_environment(tier, kSuiteSeed, kFirstIndex + i), dir);
   };
   std::vector<std::thread> pool;
   for (int t = 0; t < std::min(kWorkers, count); ++t) pool.emplace_back(worker);
