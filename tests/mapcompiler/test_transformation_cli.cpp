@@ -293,3 +293,32 @@ TEST_CASE("bays: nonconvex regions and obstacles touching the boundary meet the 
   }
 }
 #endif
+
+TEST_CASE("progress is drawn on a terminal or with --progress, and an error starts on its own line",
+          "[cli][progress]") {
+  const std::string dmap = out_path("phi_progress.dmap");
+  // stderr is a file here: no progress unless asked for.
+  const Run quiet = run("compile " + sample("scenario1.geojson") + " -o " + dmap + " --grid 17");
+  REQUIRE(quiet.code == 0);
+  CHECK(quiet.err.find("compile:") == std::string::npos);
+  const Run drawn = run("compile " + sample("scenario1.geojson") + " -o " + dmap + " --grid 17 --progress");
+  REQUIRE(drawn.code == 0);
+  CHECK(drawn.err.find("compile: transformation") != std::string::npos);
+  CHECK(drawn.err.back() == '\n');  // the progress line is ended
+  // Two obstacles closer than the clearance: refused while the progress line is open.
+  const std::string env = out_path("phi_progress_close.geojson");
+  std::ofstream(env) << R"({"type": "FeatureCollection", "features": [
+    {"type": "Feature", "properties": {"role": "region"}, "geometry": {"type": "Polygon",
+     "coordinates": [[[0, 0], [10, 0], [10, 10], [0, 10], [0, 0]]]}},
+    {"type": "Feature", "properties": {"role": "obstacle"}, "geometry": {"type": "Polygon",
+     "coordinates": [[[1, 1], [2, 1], [2, 2], [1, 2], [1, 1]]]}},
+    {"type": "Feature", "properties": {"role": "obstacle"}, "geometry": {"type": "Polygon",
+     "coordinates": [[[2.00001, 1], [3, 1], [3, 2], [2.00001, 2], [2.00001, 1]]]}}]})";
+  const Run refused = run("compile " + env + " -o " + out_path("phi_progress_close.dmap") + " --progress");
+  CHECK(refused.code == 1);
+  const std::size_t at = refused.err.find("mapcompiler: ");
+  REQUIRE(at != std::string::npos);
+  REQUIRE(at > 0);
+  CHECK(refused.err[at - 1] == '\n');  // not glued to "compile: transformation   0%"
+  CHECK_FALSE(std::filesystem::exists(out_path("phi_progress_close.dmap")));
+}
