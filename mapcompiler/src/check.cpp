@@ -9,6 +9,8 @@
 #include "diffeomap/mapcompiler/tabulate.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "diffeomap/runtime/elementary.hpp"
+#include "diffeomap/runtime/free_space.hpp"
+#include "singular_values.hpp"
 
 namespace diffeomap::mapcompiler {
 namespace {
@@ -18,8 +20,6 @@ using contract::kBackwardMinDistance;
 using contract::kForwardFarDistance;
 using contract::kForwardLimit;
 using contract::kForwardNearFraction;
-
-Box2 box_of(const Ring& r);
 
 std::string num(double v) {
   std::ostringstream s;
@@ -33,29 +33,6 @@ double distance_to_collapse_points(const std::vector<Point2>& points, const Poin
   return d;
 }
 
-/// dist(p, ∂F): the distance to the region's boundary and to every obstacle's, with each
-/// obstacle's box skipped when it lies further than the best distance so far.
-class FreeBoundary {
- public:
-  explicit FreeBoundary(const formats::DmapFile& map) : map_(map) {
-    for (const auto& ob : map.obstacles) boxes_.push_back(box_of(ob));
-  }
-  double distance(const Point2& p) const {
-    double d = runtime::distance_to_ring(map_.region, p);
-    for (std::size_t k = 0; k < map_.obstacles.size(); ++k) {
-      const Box2& b = boxes_[k];
-      const double dx = std::max({b.min.x() - p.x(), 0.0, p.x() - b.max.x()});
-      const double dy = std::max({b.min.y() - p.y(), 0.0, p.y() - b.max.y()});
-      if (std::hypot(dx, dy) >= d) continue;
-      d = std::min(d, runtime::distance_to_ring(map_.obstacles[k], p));
-    }
-    return d;
-  }
-
- private:
-  const formats::DmapFile& map_;
-  std::vector<Box2> boxes_;
-};
 
 Box2 box_of(const Ring& r) {
   Box2 b;
@@ -74,20 +51,6 @@ double quantile(std::vector<double> v, double q) {
   return v[k];
 }
 
-double cond(const Matrix2& J) {
-  const double t = J.squaredNorm();
-  const double d = std::abs(J.determinant());
-  if (!(d > 0.0)) return std::numeric_limits<double>::infinity();
-  const double disc = std::sqrt(std::max(t * t - 4.0 * d * d, 0.0));
-  return 0.5 * (t + disc) / d;
-}
-
-double norm2(const Matrix2& J) {
-  const double t = J.squaredNorm();
-  const double d = std::abs(J.determinant());
-  const double disc = std::sqrt(std::max(t * t - 4.0 * d * d, 0.0));
-  return std::sqrt(0.5 * (t + disc));
-}
 
 std::string pt(const Point2& p) {
   std::ostringstream s;
@@ -230,7 +193,7 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
     // b. forward round trip |φ⁻¹(φ(p)) − p|: ≤ kForwardLimit·diam where c(p) = dist(p, ∂F) is at
     //    least kForwardFarDistance·diam; closer to ∂F, ≤ kForwardNearFraction·c(p) and back in F.
     //    The ratio to the allowed error is what is reported (≤ 1 passes).
-    const FreeBoundary boundary(map);
+    const runtime::FreeSpace free_space(map.region, map.obstacles);
     double worst_ratio = 0.0, worst_far = 0.0;
     Point2 at(0, 0);
     int near = 0, outside = 0;
@@ -238,17 +201,17 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
       const Point2& p = free_pts[i];
       const Point2& back = back_free[i];
       const double e = (back - p).norm();
-      const double c = boundary.distance(p);
+      const double c = free_space.clearance(p);
       const bool far = c >= kForwardFarDistance * diam;
-      const double allowed = far ? kForwardLimit * diam : kForwardNearFraction * c;
+      const double allowed = contract::forward_bound(c, diam);
+      const bool lost = !far && !ev.in_free_space(back);  // near ∂F, the round trip must stay in F
       if (!far) {
         ++near;
-        if (!ev.in_free_space(back)) ++outside;
+        if (lost) ++outside;
       } else if (std::isfinite(e)) {
         worst_far = std::max(worst_far, e / diam);
       }
-      const double ratio = std::isfinite(e) ? (!far && !ev.in_free_space(back) ? std::max(1.5, e / allowed)
-                                                                                 : e / allowed)
+      const double ratio = std::isfinite(e) ? (lost ? std::max(1.5, e / allowed) : e / allowed)
                                             : std::numeric_limits<double>::infinity();
       if (!(ratio <= worst_ratio)) {
         worst_ratio = ratio;
@@ -301,7 +264,7 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
         if (!nonpos++) at_det = p;
         continue;
       }
-      if (s < grid_free) conds.push_back(cond(J));
+      if (s < grid_free) conds.push_back(condition_number(J));
       const std::uint64_t sig = chain.signature(p);
       // Fourth-order central differences with step `step`; false when a stencil point leaves F
       // or the piece of the chain that p lies in.
@@ -367,7 +330,7 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
       if (!ev.in_free_space(a) || !ev.in_free_space(b)) continue;
       Matrix2 Ja, Jb;
       const Point2 fa = chain.phi(a, &Ja), fb = chain.phi(b, &Jb);
-      const double L = 1.5 * std::max(norm2(Ja), norm2(Jb)) + 1e-3;
+      const double L = 1.5 * std::max(sigma_max(Ja), sigma_max(Jb)) + 1e-3;
       Lmax = std::max(Lmax, L / 1.5);
       const double ratio = (fa - fb).norm() / (L * delta);
       ++tested;

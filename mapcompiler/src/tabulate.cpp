@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "diffeomap/error.hpp"
+#include "singular_values.hpp"
 
 namespace diffeomap::mapcompiler {
 /// Domain tests shared by the tabulation and the evaluator.
@@ -500,13 +501,7 @@ std::vector<double> cond_field(const MapEvaluator& ev, const formats::GridSpec& 
     for (int i = 0; i < grid.size.x(); ++i) {
       const auto J = ev.jacobian(grid.node(i, j), true);
       if (!J) continue;
-      const double t = J->squaredNorm(), d = std::abs(J->determinant());
-      if (!(d > 0.0)) {
-        out[grid.index(i, j)] = std::numeric_limits<double>::infinity();
-        continue;
-      }
-      const double disc = std::sqrt(std::max(t * t - 4.0 * d * d, 0.0));
-      out[grid.index(i, j)] = 0.5 * (t + disc) / d;
+      out[grid.index(i, j)] = condition_number(*J);
     }
   return out;
 }

@@ -11,6 +11,7 @@
 #include "diffeomap/error.hpp"
 #include "diffeomap/mapcompiler/tabulate.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
+#include "singular_values.hpp"
 
 namespace diffeomap::mapcompiler {
 
@@ -171,13 +172,18 @@ namespace {
 
 /// The polygon to collapse for one obstacle or bay, with the decompositions `method` allows:
 /// one for a named method, kAutoOrder's for `automatic` (the later ones made only when tried).
-CollapsePolygon collapse_polygon(const Ring& ring, DecompositionMethod method) {
+/// The decomposition a polygon is tried with first.
+DecompositionMethod first_method(DecompositionMethod method) {
+  return method == DecompositionMethod::automatic ? kAutoOrder[0] : method;
+}
+
+/// @param first the polygon's decomposition by first_method(method)
+CollapsePolygon collapse_polygon(const Ring& ring, DecompositionMethod method, const PolygonDecomposition& first) {
   const bool automatic = method == DecompositionMethod::automatic;
-  const DecompositionMethod first = automatic ? kAutoOrder[0] : method;
   CollapsePolygon cp;
   cp.ring = ring;
-  cp.method = to_string(first);
-  cp.pieces = decompose_polygon(ring, first).pieces;
+  cp.method = to_string(first_method(method));
+  cp.pieces = first.pieces;
   cp.situations.assign(cp.pieces.size(), 0);
   if (!automatic || cp.pieces.size() == 1) return cp;  // a convex polygon is its own decomposition
   for (std::size_t k = 1; k < std::size(kAutoOrder); ++k) {
@@ -206,15 +212,20 @@ CompilePlan compile_plan(const formats::Environment& env, DecompositionMethod me
   if (env.region.size() < 3) throw Error(env.path + ": region: fewer than three vertices");
   CompilePlan plan;
   plan.hull_bays = hull_and_bays(env.region);
+  std::vector<PolygonDecomposition> first;  // per polygon; the partition reuses it where it was kept
+  auto add_polygon = [&](const Ring& ring) {
+    first.push_back(decompose_polygon(ring, first_method(method)));
+    return collapse_polygon(ring, method, first.back());
+  };
   for (std::size_t i = 0; i < env.obstacles.size(); ++i) {
-    CollapsePolygon cp = collapse_polygon(env.obstacles[i].ring, method);
+    CollapsePolygon cp = add_polygon(env.obstacles[i].ring);
     cp.obstacle = static_cast<int>(i);
     cp.label = obstacle_label(env.obstacles[i]);
     plan.polygons.push_back(std::move(cp));
   }
   for (std::size_t b = 0; b < plan.hull_bays.bays.size(); ++b) {
     const Ring& bay = plan.hull_bays.bays[b];
-    CollapsePolygon cp = collapse_polygon(bay, method);
+    CollapsePolygon cp = add_polygon(bay);
     cp.bay = static_cast<int>(b);
     Point2 c(0.0, 0.0);
     for (const auto& q : bay) c += q;
@@ -230,9 +241,7 @@ CompilePlan compile_plan(const formats::Environment& env, DecompositionMethod me
     const int k = plan.transformation.chosen[p].decomposition;
     const DecompositionMethod m = parse_method(k == 0 ? cp.method : cp.fallbacks[static_cast<std::size_t>(k - 1)].method);
     plan.methods.push_back(m);
-    const Ring& ring = cp.bay >= 0 ? plan.hull_bays.bays[static_cast<std::size_t>(cp.bay)]
-                                   : env.obstacles[static_cast<std::size_t>(cp.obstacle)].ring;
-    (cp.bay >= 0 ? bays : obstacles).push_back(decompose_polygon(ring, m));
+    (cp.bay >= 0 ? bays : obstacles).push_back(k == 0 ? std::move(first[p]) : decompose_polygon(cp.ring, m));
   }
   try {
     plan.partition = decompose(env, plan.hull_bays, std::move(obstacles), std::move(bays));
@@ -342,8 +351,7 @@ int most_distorting_polygon(const CompilePlan& plan, const Point2& p, Distortion
     Matrix2 J;
     const Point2 next = runtime::ElementaryMap(step).forward(y, &J);
     y = next;
-    const double t = J.squaredNorm(), d = std::abs(J.determinant());
-    const double smax = std::sqrt(0.5 * (t + std::sqrt(std::max(t * t - 4.0 * d * d, 0.0))));
+    const double d = std::abs(J.determinant()), smax = sigma_max(J);
     if (!(d > 0.0) || !(smax > 0.0)) continue;
     const auto it = index.find({step.bay >= 0, step.bay >= 0 ? step.bay : step.obstacle});
     if (it != index.end())

@@ -18,6 +18,7 @@
 #include "diffeomap/error.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "diffeomap/runtime/elementary.hpp"
+#include "singular_values.hpp"
 
 namespace diffeomap::mapcompiler {
 namespace {
@@ -181,16 +182,6 @@ std::optional<HalfPlane> separator(const Ring& keep, const Ring& other,
   return best;
 }
 
-/// Condition number σmax/σmin of a 2x2 matrix (closed form).
-double cond(const Matrix2& J) {
-  const double t = J.squaredNorm();
-  const double d = std::abs(J.determinant());
-  if (!(d > 0.0)) return std::numeric_limits<double>::infinity();
-  const double disc = std::sqrt(std::max(t * t - 4.0 * d * d, 0.0));
-  const double s1 = std::sqrt(0.5 * (t + disc));
-  return s1 * s1 / d;  // σmax/σmin = σmax²/(σmax·σmin)
-}
-
 /// Worst cond(J) of a candidate elementary map on a sample of its free cell points.
 double score_step(const MapStep& step, double diam) {
   (void)diam;
@@ -209,7 +200,7 @@ double score_step(const MapStep& step, double diam) {
       m.forward(p, &J);
       const double d = J.determinant();
       if (!(d > 0.0)) return std::numeric_limits<double>::infinity();
-      const double c = cond(J);
+      const double c = condition_number(J);
       worst = std::max(worst, c);
       sum += c;
       ++count;
@@ -488,12 +479,17 @@ class Builder {
     return std::find(list.begin(), list.end(), a) != list.end();
   }
 
-  /// Makes `pieces` (indices) the polygon's pieces again, as they were first installed.
-  void reinstate(int polygon, const std::vector<int>& pieces) {
+  /// Takes the polygon's current pieces out of the construction (no longer material, no members).
+  void retire_pieces(int polygon) {
     for (int i : members(polygon)) {
       pieces_[static_cast<std::size_t>(i)].alive = false;
       pieces_[static_cast<std::size_t>(i)].polygon = -1;
     }
+  }
+
+  /// Makes `pieces` (indices) the polygon's pieces again, as they were first installed.
+  void reinstate(int polygon, const std::vector<int>& pieces) {
+    retire_pieces(polygon);
     for (int i : pieces) {
       pieces_[static_cast<std::size_t>(i)].alive = true;
       pieces_[static_cast<std::size_t>(i)].polygon = polygon;
@@ -538,10 +534,7 @@ class Builder {
             Point2 y = p;
             for (const auto& m : maps) y = m.forward(y);
             for (auto it = maps.rbegin(); it != maps.rend(); ++it) y = it->inverse(y);
-            const double c = offset * diam_;
-            const double bound = c >= contract::kForwardFarDistance * diam_ ? contract::kForwardLimit * diam_
-                                                                             : contract::kForwardNearFraction * c;
-            const double ratio = (y - p).norm() / (kLocalMargin * bound);
+            const double ratio = (y - p).norm() / (kLocalMargin * contract::forward_bound(offset * diam_, diam_));
             if (!(ratio <= worst)) {
               worst = std::isfinite(ratio) ? ratio : std::numeric_limits<double>::infinity();
               at = p;
@@ -569,10 +562,7 @@ class Builder {
 
   /// Replaces a polygon's pieces by another decomposition of it.
   void install_pieces(int polygon, const std::vector<Ring>& rings) {
-    for (int i : members(polygon)) {
-      pieces_[static_cast<std::size_t>(i)].alive = false;
-      pieces_[static_cast<std::size_t>(i)].polygon = -1;
-    }
+    retire_pieces(polygon);
     for (std::size_t k = 0; k < rings.size(); ++k) {
       Piece pc;
       pc.ring = rings[k];

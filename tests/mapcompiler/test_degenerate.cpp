@@ -104,12 +104,8 @@ int probe(const formats::DmapFile& map, const Point2& focus, double nearest) {
       CHECK(J.determinant() > 0.0);
       CHECK((runtime::point_in_ring(map.hull, q) || runtime::distance_to_ring(map.hull, q) <= 1e-9 * kD));
       const Point2 back = ev.chain().phi_inv(q);
-      if (clearance >= contract::kForwardFarDistance * kD) {
-        CHECK((back - p).norm() <= contract::kForwardLimit * kD);
-      } else {
-        CHECK((back - p).norm() <= contract::kForwardNearFraction * clearance);
-        CHECK(ev.in_free_space(back));
-      }
+      CHECK((back - p).norm() <= contract::forward_bound(clearance, kD));
+      if (clearance < contract::kForwardFarDistance * kD) CHECK(ev.in_free_space(back));
       ++probed;
     }
   }

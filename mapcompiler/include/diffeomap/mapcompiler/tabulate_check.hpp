@@ -27,6 +27,12 @@ inline constexpr double kForwardLimit = 1e-9;
 inline constexpr double kForwardFarDistance = 1e-4;
 /// closer to ∂F, by this fraction of dist(p, ∂F), and φ⁻¹(φ(p)) must lie in F.
 inline constexpr double kForwardNearFraction = 0.5;
+/// 2b's bound on |φ⁻¹(φ(p)) − p| for a point at `dist_to_boundary` = dist(p, ∂F) (unit) in a
+/// map of diameter `diam` (unit).
+inline constexpr double forward_bound(double dist_to_boundary, double diam) {
+  return dist_to_boundary >= kForwardFarDistance * diam ? kForwardLimit * diam
+                                                        : kForwardNearFraction * dist_to_boundary;
+}
 }  // namespace contract
 
 /// One measured property.
