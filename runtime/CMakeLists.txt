@@ -1,6 +1,7 @@
 # diffeomap::runtime — loads .dmap files and drives the search. Eigen, cereal and
 # Boost.Serialization only: never CGAL (checked by tests/runtime: no_cgal and the CGAL-free link).
 add_library(diffeomap_runtime
+  src/box_grid.cpp
   src/checkpoint.cpp
   src/control.cpp
   src/coverage.cpp

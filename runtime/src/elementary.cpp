@@ -273,24 +273,60 @@ std::uint64_t ElementaryMap::signature(const Point2& x) const {
 }
 
 // ---------------------------------------------------------------------------------------------
-MapChain::MapChain(const std::vector<formats::MapStep>& steps) {
-  maps_.reserve(steps.size());
-  for (const auto& s : steps) maps_.emplace_back(s);
-}
-
 namespace {
-bool in_box(const Box2& b, const Point2& p, double tol) {
+constexpr std::uint64_t kFnvOffset = 1469598103934665603ull;
+constexpr std::uint64_t kFnvPrime = 1099511628211ull;
+constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+
+double box_tolerance(const Box2& b) { return 1e-12 * (b.extent().norm() + 1.0); }
+
+bool in_box(const Box2& b, const Point2& p) {
+  const double tol = box_tolerance(b);
   return p.x() >= b.min.x() - tol && p.x() <= b.max.x() + tol && p.y() >= b.min.y() - tol &&
          p.y() <= b.max.y() + tol;
 }
 }  // namespace
 
+MapChain::MapChain(const std::vector<formats::MapStep>& steps) {
+  maps_.reserve(steps.size());
+  for (const auto& s : steps) maps_.emplace_back(s);
+  std::vector<Box2> supports;
+  supports.reserve(maps_.size());
+  for (const auto& m : maps_) supports.push_back(support(m));
+  index_ = BoxGrid(supports);
+  fnv_pow_.assign(maps_.size() + 1, 1);
+  for (std::size_t k = 1; k < fnv_pow_.size(); ++k) fnv_pow_[k] = fnv_pow_[k - 1] * kFnvPrime;
+}
+
+Box2 MapChain::support(const ElementaryMap& m) {
+  // Twice the box test's tolerance: the test can never pass outside the support.
+  const double tol = 2.0 * box_tolerance(m.cell_box());
+  return {m.cell_box().min - Vector2::Constant(tol), m.cell_box().max + Vector2::Constant(tol)};
+}
+
+std::size_t MapChain::next_map(const Point2& p, std::size_t after) const {
+  const BoxGrid::Items items = index_.at(p);
+  const std::int32_t first = after == kNone ? 0 : static_cast<std::int32_t>(after + 1);
+  const std::int32_t* it = std::lower_bound(items.begin(), items.end(), first);
+  return it == items.end() ? maps_.size() : static_cast<std::size_t>(*it);
+}
+
+std::size_t MapChain::previous_map(const Point2& p, std::size_t before) const {
+  const BoxGrid::Items items = index_.at(p);
+  const std::int32_t* it = std::lower_bound(items.begin(), items.end(), static_cast<std::int32_t>(before));
+  return it == items.begin() ? kNone : static_cast<std::size_t>(*(it - 1));
+}
+
+// The maps whose box does not contain the current point are the identity there and are skipped;
+// the index finds the others without looking at every box. After a map moves the point, the
+// next candidates are those of the point's new bucket.
 Point2 MapChain::phi(const Point2& x, Matrix2* jacobian) const {
   Point2 p = x;
   if (jacobian) jacobian->setIdentity();
   Matrix2 J;
-  for (const auto& m : maps_) {
-    if (!in_box(m.cell_box(), p, 1e-12 * (m.cell_box().extent().norm() + 1.0))) continue;
+  for (std::size_t i = next_map(p, kNone); i < maps_.size(); i = next_map(p, i)) {
+    const ElementaryMap& m = maps_[i];
+    if (!in_box(m.cell_box(), p)) continue;
     if (jacobian) {
       p = m.forward(p, &J);
       *jacobian = J * *jacobian;
@@ -303,9 +339,10 @@ Point2 MapChain::phi(const Point2& x, Matrix2* jacobian) const {
 
 Point2 MapChain::phi_inv(const Point2& y, Matrix2* jacobian) const {
   Point2 p = y;
-  for (auto it = maps_.rbegin(); it != maps_.rend(); ++it) {
-    if (!in_box(it->cell_box(), p, 1e-12 * (it->cell_box().extent().norm() + 1.0))) continue;
-    p = it->inverse(p);
+  for (std::size_t i = previous_map(p, maps_.size()); i != kNone; i = previous_map(p, i)) {
+    const ElementaryMap& m = maps_[i];
+    if (!in_box(m.cell_box(), p)) continue;
+    p = m.inverse(p);
   }
   if (jacobian) {
     Matrix2 J;
@@ -321,17 +358,23 @@ Point2 MapChain::phi_inv(const Point2& y, Matrix2* jacobian) const {
 }
 
 std::uint64_t MapChain::signature(const Point2& x) const {
+  // Every map whose box does not contain the point contributes (s ^ 0)·prime = s·prime: a run of
+  // skipped maps multiplies by the prime to the power of its length.
   Point2 p = x;
-  std::uint64_t s = 1469598103934665603ull;
-  for (const auto& m : maps_) {
-    if (!in_box(m.cell_box(), p, 1e-12 * (m.cell_box().extent().norm() + 1.0))) {
-      s = (s ^ 0u) * 1099511628211ull;
+  std::uint64_t s = kFnvOffset;
+  std::size_t done = 0;  // maps accounted for
+  for (std::size_t i = next_map(p, kNone); i < maps_.size(); i = next_map(p, i)) {
+    const ElementaryMap& m = maps_[i];
+    s *= fnv_pow_[i - done];
+    done = i + 1;
+    if (!in_box(m.cell_box(), p)) {
+      s *= kFnvPrime;
       continue;
     }
-    s = (s ^ m.signature(p)) * 1099511628211ull;
+    s = (s ^ m.signature(p)) * kFnvPrime;
     p = m.forward(p);
   }
-  return s;
+  return s * fnv_pow_[maps_.size() - done];
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -94,57 +94,78 @@ FreeSpace::FreeSpace(Ring region, std::vector<Ring> obstacles)
     area_ -= std::abs(a);
     add_ring(o, a < 0);
   }
+  std::vector<Box2> edge_boxes;
+  for (const Edge& e : edges_) edge_boxes.push_back(e.bbox);
+  edge_index_ = BoxGrid(edge_boxes, 2.0);
+  obstacle_index_ = ring_index(obstacles_);
 }
 
 bool FreeSpace::contains(const Point2& p) const {
   if (region_.empty() || !box_.contains(p)) return false;
   if (!point_in_polygon(p, region_)) return false;
-  for (const Ring& o : obstacles_)
-    if (point_in_polygon(p, o)) return false;
+  for (std::int32_t k : obstacle_index_.at(p))
+    if (point_in_polygon(p, obstacles_[static_cast<std::size_t>(k)])) return false;
   return true;
 }
 
+double FreeSpace::edge_distance(std::int32_t k, const Point2& a, const Point2& b) const {
+  const Edge& e = edges_[static_cast<std::size_t>(k)];
+  return segment_segment_distance(a, b, e.a, e.b);
+}
+
 double FreeSpace::clearance(const Point2& p) const {
-  double best = std::numeric_limits<double>::infinity();
-  for (const Edge& e : edges_) best = std::min(best, point_segment_distance(p, e.a, e.b));
-  return best;
+  return edge_index_.nearest(Box2{p, p}, [&](std::int32_t k) {
+    const Edge& e = edges_[static_cast<std::size_t>(k)];
+    return point_segment_distance(p, e.a, e.b);
+  });
 }
 
 double FreeSpace::segment_clearance(const Point2& a, const Point2& b) const {
-  double best = std::numeric_limits<double>::infinity();
-  const Box2 sb = bbox_of(a, b);
-  for (const Edge& e : edges_) {
-    if (box_distance(sb, e.bbox) >= best) continue;
-    best = std::min(best, segment_segment_distance(a, b, e.a, e.b));
-  }
-  return best;
+  return edge_index_.nearest(bbox_of(a, b), [&](std::int32_t k) { return edge_distance(k, a, b); });
 }
 
 double FreeSpace::segment_clearance_at_least(const Point2& a, const Point2& b,
                                              double threshold) const {
+  // Walk from a to b in pieces about one bucket long, so that a long segment that is blocked
+  // near a costs a few buckets, not the buckets of its whole bounding box.
   double best = std::numeric_limits<double>::infinity();
-  const Box2 sb = bbox_of(a, b);
-  for (const Edge& e : edges_) {
-    if (box_distance(sb, e.bbox) >= std::min(best, threshold)) continue;
-    best = std::min(best, segment_segment_distance(a, b, e.a, e.b));
-    if (best < threshold) return best;
+  const Vector2 d = b - a;
+  const double length = d.norm();
+  const double step = std::max(edge_index_.bucket_size(), 1e-300);
+  const int pieces = std::max(1, static_cast<int>(std::min(1e6, std::ceil(length / step))));
+  const Vector2 reach = Vector2::Constant(std::max(threshold, 0.0));
+  for (int k = 0; k < pieces && !(best < threshold); ++k) {
+    const Point2 p = a + (static_cast<double>(k) / pieces) * d;
+    const Point2 q = k + 1 == pieces ? b : Point2(a + (static_cast<double>(k + 1) / pieces) * d);
+    const Box2 near{p.cwiseMin(q) - reach, p.cwiseMax(q) + reach};
+    edge_index_.for_each_in(near, [&](std::int32_t e) {
+      // The box test has a hair of slack: hypot can round one ulp above the edge's distance.
+      if (best < threshold ||
+          box_distance(bbox_of(a, b), edges_[static_cast<std::size_t>(e)].bbox) > threshold * (1 + 1e-12)) return;
+      best = std::min(best, edge_distance(e, a, b));
+    });
   }
   return best;
 }
 
 Point2 FreeSpace::nearest_boundary_point(const Point2& p) const {
+  // The nearest edge, ties to the lowest index (as a scan in order would find it).
   double best = std::numeric_limits<double>::infinity();
+  std::int32_t best_edge = -1;
   Point2 q = p;
-  for (const Edge& e : edges_) {
+  edge_index_.nearest(Box2{p, p}, [&](std::int32_t k) {
+    const Edge& e = edges_[static_cast<std::size_t>(k)];
     const Vector2 ab = e.b - e.a;
-    double t = std::clamp((p - e.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    const double t = std::clamp((p - e.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
     const Point2 c = e.a + t * ab;
-    const double d = (p - c).norm();
-    if (d < best) {
-      best = d;
+    const double dist = (p - c).norm();
+    if (dist < best || (dist == best && k < best_edge)) {
+      best = dist;
+      best_edge = k;
       q = c;
     }
-  }
+    return dist;
+  });
   return q;
 }
 
@@ -155,9 +176,16 @@ Vector2 FreeSpace::escape_direction(const Point2& p) const {
     const Vector2 away = (p - nearest_boundary_point(p)).normalized();
     return contains(p) ? away : Vector2(-away);
   }
+  // The edges through p, summed in index order (a bucket may list an edge twice).
+  std::vector<std::int32_t> through;
+  edge_index_.for_each_in({p - Vector2::Constant(tiny), p + Vector2::Constant(tiny)}, [&](std::int32_t k) {
+    const Edge& e = edges_[static_cast<std::size_t>(k)];
+    if (point_segment_distance(p, e.a, e.b) <= tiny) through.push_back(k);
+  });
+  std::sort(through.begin(), through.end());
+  through.erase(std::unique(through.begin(), through.end()), through.end());
   Vector2 sum(0.0, 0.0);
-  for (const Edge& e : edges_)
-    if (point_segment_distance(p, e.a, e.b) <= tiny) sum += e.inward;
+  for (std::int32_t k : through) sum += edges_[static_cast<std::size_t>(k)].inward;
   if (sum.norm() < 1e-12) return Vector2(0.0, 0.0);
   return sum.normalized();
 }

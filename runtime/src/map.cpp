@@ -79,14 +79,6 @@ std::vector<std::uint64_t> fast_cells(const formats::GridSpec& g, const std::vec
   return fast;
 }
 
-Box2 ring_box(const Ring& r) {
-  Box2 b{r.front(), r.front()};
-  for (const Point2& p : r) {
-    b.min = b.min.cwiseMin(p);
-    b.max = b.max.cwiseMax(p);
-  }
-  return b;
-}
 }  // namespace
 
 std::shared_ptr<const Map> Map::load(const std::string& path, const MapOptions& options) {
@@ -96,16 +88,24 @@ std::shared_ptr<const Map> Map::load(const std::string& path, const MapOptions& 
   ss << in.rdbuf();
   const std::string bytes = ss.str();
   formats::DmapFile file = formats::parse_dmap(bytes, path);
-  auto map = std::make_shared<Map>(std::move(file), path, options);
   char buf[64];
   std::snprintf(buf, sizeof buf, "dmap:crc32=%08x:size=%zu", formats::crc32(bytes.data(), bytes.size()),
                 bytes.size());
-  const_cast<Map&>(*map).fingerprint_ = buf;
-  return map;
+  return std::shared_ptr<const Map>(new Map(std::move(file), path, options, buf));
 }
 
 Map::Map(formats::DmapFile file, const std::string& name, const MapOptions& options)
-    : file_(std::move(file)) {
+    : Map(std::move(file), name, options, std::string()) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "dmap:crc32=%08x:memory", [&] {
+    const std::string bytes = formats::serialize_dmap(file_);
+    return formats::crc32(bytes.data(), bytes.size());
+  }());
+  fingerprint_ = buf;
+}
+
+Map::Map(formats::DmapFile file, const std::string& name, const MapOptions& options, std::string fingerprint)
+    : file_(std::move(file)), fingerprint_(std::move(fingerprint)) {
   const formats::PhiTable& f = file_.phi;
   const formats::PhiInvTable& g = file_.phi_inv;
   const std::size_t fn = f.grid.nodes(), gn = g.grid.nodes();
@@ -122,6 +122,7 @@ Map::Map(formats::DmapFile file, const std::string& name, const MapOptions& opti
     throw Error(name + ": resample table: channel sizes do not match the grid");
   chain_ = MapChain(file_.steps);
   free_ = FreeSpace(file_.region, file_.obstacles);
+  collapse_index_ = point_index(file_.collapse_points);
   hull_box_ = ring_box(file_.hull);
   collapse_tol_ = 1e-9 * std::max(1.0, hull_box_.extent().norm());
   f_origin_ = f.grid.origin;
@@ -185,20 +186,18 @@ Map::Map(formats::DmapFile file, const std::string& name, const MapOptions& opti
   i_nx_ = g.grid.size.x();
   i_ny_ = g.grid.size.y();
   // φ⁻¹ lives on conv(Q) minus K: a re-qualified cell must be inside the hull, off the collapse points.
+
   auto clear_i = [&](int i, int j) {
     const Point2 c = g.grid.node(i, j) + 0.5 * g.grid.spacing;
     if (!point_in_polygon(c, file_.hull) || distance_to_ring(file_.hull, c) <= 0.5 * g.grid.spacing.norm()) return false;
-    for (const Point2& k : file_.collapse_points)
-      if ((k - c).norm() <= g.grid.spacing.norm()) return false;
-    return true;
+    bool near = false;
+    const double r = g.grid.spacing.norm();
+    collapse_index_.for_each_in({c - Vector2::Constant(r), c + Vector2::Constant(r)}, [&](std::int32_t k) {
+      near = near || (file_.collapse_points[static_cast<std::size_t>(k)] - c).norm() <= r;
+    });
+    return !near;
   };
   i_fast_ = fast_cells(g.grid, g.flags, g.x, g.y, tol, [&](const Point2& y) { return chain_.phi_inv(y); }, clear_i);
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "dmap:crc32=%08x:memory", [&] {
-    const std::string bytes = formats::serialize_dmap(file_);
-    return formats::crc32(bytes.data(), bytes.size());
-  }());
-  fingerprint_ = buf;
 }
 
 bool Map::in_hull(const Point2& q) const {
@@ -206,9 +205,12 @@ bool Map::in_hull(const Point2& q) const {
 }
 
 bool Map::near_collapse(const Point2& q) const {
-  for (const Point2& k : file_.collapse_points)
-    if ((q - k).norm() <= collapse_tol_) return true;
-  return false;
+  bool near = false;
+  const Vector2 r = Vector2::Constant(collapse_tol_);
+  collapse_index_.for_each_in({q - r, q + r}, [&](std::int32_t k) {
+    near = near || (q - file_.collapse_points[static_cast<std::size_t>(k)]).norm() <= collapse_tol_;
+  });
+  return near;
 }
 
 std::optional<Point2> Map::phi_exact(const Point2& p) const {

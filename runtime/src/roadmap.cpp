@@ -10,6 +10,11 @@
 namespace diffeomap::runtime {
 
 namespace {
+/// Roadmaps with more nodes than this get the raster (below it the exact tests are cheap).
+constexpr int kRasterMinNodes = 64;
+/// The raster's cells: at least a quarter of the margin, at most this many on the longer side.
+constexpr double kRasterMaxCellsPerSide = 1024;
+
 // Pushes every vertex of `ring` by `margin` into the side of F (left of each edge when
 // `free_left`), along the bisector of the two edges' inward normals, far enough to be `margin`
 // from both edge lines (capped for very sharp vertices).
@@ -46,6 +51,7 @@ Roadmap::Roadmap(const FreeSpace& free, double margin, double clearance)
   for (const Point2& c : cand)
     if (free.contains(c) && free.clearance(c) >= 0.5 * margin) nodes_.push_back(c);
   const int n = static_cast<int>(nodes_.size());
+  if (n > kRasterMinNodes) build_raster(free, margin);
   legs_.assign(static_cast<std::size_t>(n), {});
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j)
@@ -56,8 +62,39 @@ Roadmap::Roadmap(const FreeSpace& free, double margin, double clearance)
       }
 }
 
+void Roadmap::build_raster(const FreeSpace& free, double margin) {
+  const Box2 box = free.box();
+  const double side = std::max(box.extent().x(), box.extent().y());
+  raster_cell_ = std::max(margin / 4, side / kRasterMaxCellsPerSide);
+  raster_origin_ = box.min;
+  raster_nx_ = static_cast<int>(std::ceil(box.extent().x() / raster_cell_)) + 1;
+  raster_ny_ = static_cast<int>(std::ceil(box.extent().y() / raster_cell_)) + 1;
+  outside_.assign(static_cast<std::size_t>(raster_nx_) * static_cast<std::size_t>(raster_ny_), 0);
+  const double half_diagonal = std::sqrt(0.5) * raster_cell_;
+  for (int j = 0; j < raster_ny_; ++j)
+    for (int i = 0; i < raster_nx_; ++i) {
+      const Point2 c = raster_origin_ + Vector2((i + 0.5) * raster_cell_, (j + 0.5) * raster_cell_);
+      if (!free.contains(c) && free.clearance(c) > half_diagonal)
+        outside_[static_cast<std::size_t>(j) * raster_nx_ + i] = 1;
+    }
+}
+
+bool Roadmap::surely_blocked(const Point2& a, const Point2& b) const {
+  if (outside_.empty()) return false;
+  const Vector2 d = b - a;
+  const int samples = static_cast<int>(std::min(1e6, std::ceil(2.0 * d.norm() / raster_cell_))) + 1;
+  for (int k = 0; k <= samples; ++k) {
+    const Point2 p = a + (static_cast<double>(k) / samples) * d;
+    const double fx = (p.x() - raster_origin_.x()) / raster_cell_, fy = (p.y() - raster_origin_.y()) / raster_cell_;
+    if (!(fx >= 0.0 && fy >= 0.0)) continue;
+    const int i = static_cast<int>(fx), j = static_cast<int>(fy);
+    if (i < raster_nx_ && j < raster_ny_ && outside_[static_cast<std::size_t>(j) * raster_nx_ + i]) return true;
+  }
+  return false;
+}
+
 bool Roadmap::visible(const Point2& a, const Point2& b) const {
-  if (free_ == nullptr) return false;
+  if (free_ == nullptr || surely_blocked(a, b)) return false;
   return free_->segment_clearance_at_least(a, b, half_) >= half_;
 }
 

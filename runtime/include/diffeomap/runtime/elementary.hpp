@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "diffeomap/formats/dmap.hpp"
+#include "diffeomap/runtime/box_grid.hpp"
 #include "diffeomap/types.hpp"
 
 namespace diffeomap::runtime {
@@ -114,7 +115,18 @@ class MapChain {
   std::uint64_t signature(const Point2& x) const;
 
  private:
+  /// The box outside which map i is the identity: its cell's, widened by the tolerance of the
+  /// evaluation's box test.
+  static Box2 support(const ElementaryMap& m);
+  /// The first map after `after` (or the first, with after = npos) whose support can contain p;
+  /// size() when there is none.
+  std::size_t next_map(const Point2& p, std::size_t after) const;
+  /// The last map before `before` whose support can contain p; npos when there is none.
+  std::size_t previous_map(const Point2& p, std::size_t before) const;
+
   std::vector<ElementaryMap> maps_;
+  BoxGrid index_;                      // over the supports: evaluation cost independent of size()
+  std::vector<std::uint64_t> fnv_pow_; // signature(): the FNV prime to the power of a skip
 };
 
 /// Even-odd point-in-polygon test of a simple ring (double precision; boundary points may go

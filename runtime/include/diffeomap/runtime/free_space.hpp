@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "diffeomap/runtime/box_grid.hpp"
 #include "diffeomap/types.hpp"
 
 namespace diffeomap::runtime {
@@ -38,8 +39,9 @@ class FreeSpace {
   double clearance(const Point2& p) const;
   /// Smallest distance between the segment a→b and the boundary of F, unit (0 if they meet).
   double segment_clearance(const Point2& a, const Point2& b) const;
-  /// Smallest distance between segment a→b and the boundary, but stops early and returns a value
-  /// below `threshold` as soon as one edge is closer than it (faster for yes/no questions).
+  /// Smallest distance between segment a→b and the boundary when it is below `threshold`
+  /// (found walking from a to b, stopping at the first edge closer than it: faster for yes/no
+  /// questions); otherwise some value ≥ threshold (+∞ when no edge is within it).
   double segment_clearance_at_least(const Point2& a, const Point2& b, double threshold) const;
   /// The boundary point nearest to p.
   Point2 nearest_boundary_point(const Point2& p) const;
@@ -54,9 +56,14 @@ class FreeSpace {
     Box2 bbox;
     Vector2 inward;  // unit normal pointing into F
   };
+  /// Distance from segment a→b to edge k.
+  double edge_distance(std::int32_t k, const Point2& a, const Point2& b) const;
+
   Ring region_;
   std::vector<Ring> obstacles_;
   std::vector<Edge> edges_;
+  BoxGrid edge_index_;      // over the edges' boxes: queries near a point or a segment
+  BoxGrid obstacle_index_;  // over the obstacles' boxes: contains()
   Box2 box_;
   double area_ = 0.0;
 };

@@ -114,6 +114,10 @@ class Map final : public Transform {
   double exact_inverse_cell_fraction() const;
 
  private:
+  /// load(): the fingerprint of the bytes just read, instead of the in-memory one (which would
+  /// serialise the whole file again).
+  Map(formats::DmapFile file, const std::string& name, const MapOptions& options, std::string fingerprint);
+
   std::optional<Point2> phi_slow(const Point2& p) const;
   bool in_hull(const Point2& q) const;
   bool near_collapse(const Point2& q) const;
@@ -121,6 +125,7 @@ class Map final : public Transform {
   formats::DmapFile file_;
   MapChain chain_;
   FreeSpace free_;
+  BoxGrid collapse_index_;  // over K: near_collapse() whatever |K|
   Box2 hull_box_;
   std::string fingerprint_;
   double collapse_tol_ = 0.0;

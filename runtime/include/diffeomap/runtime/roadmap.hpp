@@ -10,6 +10,7 @@
 /// safety step holds the UAV (measured: most failed searchsim runs end with a UAV pressed against
 /// a wall). Steering onto the first visible vertex of the shortest path instead keeps it moving.
 
+#include <cstdint>
 #include <vector>
 
 #include "diffeomap/runtime/free_space.hpp"
@@ -26,7 +27,9 @@ class Roadmap {
   Roadmap() = default;
   /// Builds the nodes (every vertex of the region and of the obstacles pushed `margin` into F
   /// along its bisector, kept when it lies in F at least `margin`/2 from ∂F) and the legs between
-  /// mutually visible nodes. O(V²·E) once.
+  /// mutually visible nodes. O(V²) segment tests once; a raster of cells wholly outside F
+  /// rejects most hidden pairs after a few samples, and the exact test (an index over ∂F's edges)
+  /// decides the others.
   /// @param free      the free space (must outlive the roadmap)
   /// @param margin    how far the nodes sit off the boundary, unit; > clearance
   /// @param clearance a leg is admissible when it keeps clearance/2 from ∂F (as in safety_step)
@@ -47,8 +50,20 @@ class Roadmap {
   const std::vector<Point2>& nodes() const { return nodes_; }
 
  private:
+  /// Fills the raster of cells wholly outside F (cells of about margin / 4).
+  void build_raster(const FreeSpace& free, double margin);
+  /// True when a sample of a→b falls in a raster cell wholly outside F (then a→b leaves F and is
+  /// not admissible); false says nothing.
+  bool surely_blocked(const Point2& a, const Point2& b) const;
+
   const FreeSpace* free_ = nullptr;
   double half_ = 0.0;
+  // Raster over F's box: 1 where the closed cell lies wholly outside F (its centre is outside F
+  // and farther from ∂F than the cell's half diagonal). Empty for small roadmaps.
+  std::vector<std::uint8_t> outside_;
+  Point2 raster_origin_{0.0, 0.0};
+  double raster_cell_ = 0.0;
+  int raster_nx_ = 0, raster_ny_ = 0;
   std::vector<Point2> nodes_;
   std::vector<std::vector<std::pair<int, double>>> legs_;  // per node: (other node, length)
 };
