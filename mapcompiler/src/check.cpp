@@ -8,8 +8,10 @@
 
 #include "diffeomap/mapcompiler/tabulate.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
+#include "diffeomap/runtime/box_grid.hpp"
 #include "diffeomap/runtime/elementary.hpp"
 #include "diffeomap/runtime/free_space.hpp"
+#include "det_integral.hpp"
 #include "singular_values.hpp"
 
 namespace diffeomap::mapcompiler {
@@ -27,13 +29,6 @@ std::string num(double v) {
   return s.str();
 }
 
-double distance_to_collapse_points(const std::vector<Point2>& points, const Point2& q) {
-  double d = std::numeric_limits<double>::infinity();
-  for (const auto& k : points) d = std::min(d, (q - k).norm());
-  return d;
-}
-
-
 Box2 box_of(const Ring& r) {
   Box2 b;
   b.min = b.max = r[0];
@@ -41,8 +36,45 @@ Box2 box_of(const Ring& r) {
     b.min = b.min.cwiseMin(p);
     b.max = b.max.cwiseMax(p);
   }
+
+
   return b;
 }
+
+/// Indexes over the obstacles and K, so that each sample costs the same whatever their number.
+class Nearby {
+ public:
+  explicit Nearby(const formats::DmapFile& map)
+      : map_(map), obstacles_(runtime::ring_index(map.obstacles)), collapse_points_(runtime::point_index(map.collapse_points)) {}
+  /// True when some collapse point lies within r of q.
+  bool near_k(const Point2& q, double r) const {
+    bool near = false;
+    collapse_points_.for_each_in({q - Vector2::Constant(r), q + Vector2::Constant(r)}, [&](std::int32_t k) {
+      near = near || (q - map_.collapse_points[static_cast<std::size_t>(k)]).norm() <= r;
+    });
+    return near;
+  }
+  /// True when p lies within `on` of an obstacle's boundary.
+  bool on_obstacle_boundary(const Point2& p, double on) const {
+    bool hit = false;
+    obstacles_.for_each_in({p - Vector2::Constant(on), p + Vector2::Constant(on)}, [&](std::int32_t k) {
+      hit = hit || runtime::distance_to_ring(map_.obstacles[static_cast<std::size_t>(k)], p) <= on;
+    });
+    return hit;
+  }
+  /// True when p lies inside an obstacle farther than `tol` from its boundary.
+  bool deep_in_obstacle(const Point2& p, double tol) const {
+    for (std::int32_t k : obstacles_.at(p)) {
+      const Ring& ob = map_.obstacles[static_cast<std::size_t>(k)];
+      if (runtime::point_in_ring(ob, p) && runtime::distance_to_ring(ob, p) > tol) return true;
+    }
+    return false;
+  }
+
+ private:
+  const formats::DmapFile& map_;
+  runtime::BoxGrid obstacles_, collapse_points_;
+};
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -77,6 +109,7 @@ void edge_samples(const Ring& r, int per_edge, const std::vector<double>& offset
 CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
   CheckReport rep;
   const MapEvaluator ev(map);
+  const Nearby nearby(map);
   const runtime::MapChain& chain = ev.chain();
   const Box2 fbox = box_of(map.region), qbox = box_of(map.hull);
   const double diam = map.stats.diameter > 0 ? map.stats.diameter : qbox.extent().norm();
@@ -112,20 +145,8 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
     // A sample offset from one obstacle can land on the boundary of another (a gap of exactly
     // that offset). The boundary of an obstacle is not in the open free space: φ collapses it
     // with the obstacle, so it has no round trip and no Jacobian there. Such samples are left out.
-    std::vector<Box2> boxes;
-    for (const auto& ob : map.obstacles) boxes.push_back(box_of(ob));
-    const double on = 1e-12 * diam;
-    auto on_obstacle_boundary = [&](const Point2& p) {
-      for (std::size_t k = 0; k < map.obstacles.size(); ++k) {
-        const Box2& b = boxes[k];
-        if (p.x() < b.min.x() - on || p.x() > b.max.x() + on || p.y() < b.min.y() - on || p.y() > b.max.y() + on)
-          continue;
-        if (runtime::distance_to_ring(map.obstacles[k], p) <= on) return true;
-      }
-      return false;
-    };
     for (const auto& p : near)
-      if (ev.in_free_space(p) && !on_obstacle_boundary(p)) free_pts.push_back(p);
+      if (ev.in_free_space(p) && !nearby.on_obstacle_boundary(p, 1e-12 * diam)) free_pts.push_back(p);
     // around every collapse point, where φ⁻¹ blows up
     for (const auto& k : map.collapse_points)
       for (double r : {1e-7, 1e-5, 1e-3, 1e-2})
@@ -160,8 +181,7 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
       const Point2& q = target_pts[j];
       const Point2& p = inv_target[j];
       bool ok = runtime::point_in_ring(map.region, p) || runtime::distance_to_ring(map.region, p) <= 1e-9 * diam;
-      for (const auto& ob : map.obstacles)
-        if (runtime::point_in_ring(ob, p) && runtime::distance_to_ring(ob, p) > 1e-9 * diam) ok = false;
+      if (nearby.deep_in_obstacle(p, 1e-9 * diam)) ok = false;
       if (!ok && !bad_inv++) worst = "phi_inv" + pt(q) + " = " + pt(p) + " not in F";
     }
     add("1", "samples mapped outside the codomain / preimages outside F (count)", bad_fwd + bad_inv, 0,
@@ -179,7 +199,7 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
     int tested_back = 0;
     for (std::size_t j = 0; j < target_pts.size(); ++j) {
       const Point2& q = target_pts[j];
-      if (distance_to_collapse_points(map.collapse_points, q) < kBackwardMinDistance * diam) continue;
+      if (nearby.near_k(q, kBackwardMinDistance * diam)) continue;
       ++tested_back;
       const double e = (back_target[j] - q).norm() / diam;
       if (!(e <= worst_back)) {
@@ -364,26 +384,13 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
     for (int j = 0; j < m; ++j)
       for (int i = 0; i < m; ++i) {
         const Point2 q = qbox.min + Vector2((i + 0.5) * dx, (j + 0.5) * dy);
-        bool near_k = false;
-        for (const auto& k : map.collapse_points) near_k |= (q - k).norm() <= 2.5 * std::hypot(dx, dy);
-        {  // a sample exactly on a collapsed edge (a bay's lid): refine, skipping the edge itself
-          Matrix2 Jc;
-          chain.phi_inv(q, &Jc);
-          const double dc = std::abs(Jc.determinant());
-          near_k |= !std::isfinite(dc) || dc > 1e8;
-        }
-        const int sub = near_k ? 24 : 1;  // |det Jφ⁻¹| ~ 1/ρ next to K: refine there
-        double sum = 0.0;
-        for (int b = 0; b < sub; ++b)
-          for (int a = 0; a < sub; ++a) {
-            const Point2 qs = q + Vector2(((a + 0.5) / sub - 0.5) * dx, ((b + 0.5) / sub - 0.5) * dy);
-            if (!ev.in_target(qs)) continue;
-            Matrix2 Ji;
-            chain.phi_inv(qs, &Ji);
-            const double d = std::abs(Ji.determinant());
-            if (std::isfinite(d) && d <= 1e8) sum += d;
-          }
-        integral += sum / (sub * sub) * dx * dy;
+        // a sample exactly on a collapsed edge (a bay's lid) is refined too, skipping the edge
+        Matrix2 Jc;
+        chain.phi_inv(q, &Jc);
+        const double dc = std::abs(Jc.determinant());
+        const int sub = det_subdivision(!std::isfinite(dc) || dc > kDetSingular, std::hypot(dx, dy),
+                                        [&](double r) { return nearby.near_k(q, r); });
+        integral += det_integral(chain, q, dx, dy, sub, [&](const Point2& s) { return ev.in_target(s); });
       }
     const double area_f = map.stats.area_free;
     const double rel = area_f > 0 ? std::abs(integral - area_f) / area_f : 1.0;

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "diffeomap/error.hpp"
+#include "det_integral.hpp"
 #include "singular_values.hpp"
 
 namespace diffeomap::mapcompiler {
@@ -27,14 +28,16 @@ static Box2 bbox(const Ring& r) {
 struct MapDomain {
   const formats::DmapFile* map = nullptr;
   double tol = 0.0;
-  std::vector<Box2> obstacle_boxes;
   Box2 region_box, hull_box;
+  runtime::BoxGrid obstacles;        // over the obstacles' boxes
+  runtime::BoxGrid collapse_points;  // over K
 
   explicit MapDomain(const formats::DmapFile& m) : map(&m) {
     region_box = bbox(m.region);
     hull_box = bbox(m.hull);
     tol = 1e-12 * hull_box.extent().norm();
-    for (const auto& o : m.obstacles) obstacle_boxes.push_back(bbox(o));
+    obstacles = runtime::ring_index(m.obstacles);
+    collapse_points = runtime::point_index(m.collapse_points);
   }
   static bool in_box(const Box2& b, const Point2& p, double t) {
     return p.x() >= b.min.x() - t && p.x() <= b.max.x() + t && p.y() >= b.min.y() - t &&
@@ -48,19 +51,20 @@ struct MapDomain {
   bool in_hull(const Point2& p) const { return in_ring(map->hull, hull_box, p); }
   /// Strictly inside an obstacle (its boundary belongs to the closure of F).
   bool in_obstacle(const Point2& p) const {
-    for (std::size_t i = 0; i < map->obstacles.size(); ++i) {
-      if (!in_box(obstacle_boxes[i], p, 0.0)) continue;
-      if (runtime::point_in_ring(map->obstacles[i], p) &&
-          runtime::distance_to_ring(map->obstacles[i], p) > tol)
-        return true;
+    for (std::int32_t i : obstacles.at(p)) {
+      const Ring& o = map->obstacles[static_cast<std::size_t>(i)];
+      if (runtime::point_in_ring(o, p) && runtime::distance_to_ring(o, p) > tol) return true;
     }
     return false;
   }
   bool free(const Point2& p) const { return in_region(p) && !in_obstacle(p); }
+  /// Within r of a collapse point.
   bool near_k(const Point2& p, double r) const {
-    for (const auto& k : map->collapse_points)
-      if ((p - k).norm() <= r) return true;
-    return false;
+    bool near = false;
+    collapse_points.for_each_in({p - Vector2::Constant(r), p + Vector2::Constant(r)}, [&](std::int32_t k) {
+      near = near || (p - map->collapse_points[static_cast<std::size_t>(k)]).norm() <= r;
+    });
+    return near;
   }
 };
 
@@ -360,27 +364,14 @@ void tabulate(formats::DmapFile& map, const TabulateOptions& o) {
       const Point2 x = chain.phi_inv(w, &Ji);
       R.x[k] = x.x();
       R.y[k] = x.y();
-      // |det Jφ⁻¹| ~ 1/ρ next to a collapse point, and it is unbounded on a collapsed edge (the
-      // lid of a bay): integrate those cells on a fine sub-grid that skips the collapsed set
       const double dc = std::abs(Ji.determinant());
-      const bool singular = !std::isfinite(dc) || dc > 1e8;
-      if (singular || dom.near_k(w, 2.5 * R.grid.spacing.norm())) {
-        const int sub = 24;
-        double sum = 0.0;
-        for (int b = 0; b < sub; ++b)
-          for (int a = 0; a < sub; ++a) {
-            const Point2 q = w + Vector2(((a + 0.5) / sub - 0.5) * R.grid.spacing.x(),
-                                         ((b + 0.5) / sub - 0.5) * R.grid.spacing.y());
-            if (!dom.in_hull(q) || dom.near_k(q, dom.tol)) continue;
-            Matrix2 Jq;
-            chain.phi_inv(q, &Jq);
-            const double d = std::abs(Jq.determinant());
-            if (std::isfinite(d) && d <= 1e8) sum += d;
-          }
-        R.weight[k] = sum / (sub * sub) * dA;
+      const bool singular = !std::isfinite(dc) || dc > kDetSingular;
+      const int sub = det_subdivision(singular, R.grid.spacing.norm(), [&](double r) { return dom.near_k(w, r); });
+      if (sub > 1) {
+        R.weight[k] = det_integral(chain, w, R.grid.spacing.x(), R.grid.spacing.y(), sub,
+                                   [&](const Point2& q) { return dom.in_hull(q) && !dom.near_k(q, dom.tol); });
       } else {
-        const double d = std::abs(Ji.determinant());
-        R.weight[k] = std::isfinite(d) ? d * dA : 0.0;
+        R.weight[k] = std::isfinite(dc) ? dc * dA : 0.0;
       }
     }
   });

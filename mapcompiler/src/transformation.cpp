@@ -40,6 +40,10 @@ constexpr int kLocalPointsPerEdge = 40;
 /// The local round trip must keep this fraction of contract item 2b's bound: the maps of the
 /// polygons collapsed later stretch the same points again.
 constexpr double kLocalMargin = 0.02;
+/// A cell stays clear of another polygon's collapsed footprint only when the gap between them is
+/// at least this fraction of the piece's size (its bounding box's diagonal): far footprints keep
+/// the cells local, near ones would squeeze the cell and make its map steep.
+constexpr double kFootprintGapFraction = 0.5;
 
 double cross(const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); }
 Vector2 perp(const Vector2& v) { return Vector2(-v.y(), v.x()); }
@@ -150,6 +154,12 @@ bool interiors_disjoint(const Ring& a, const Ring& b, double tol) {
     }
   }
   return false;
+}
+
+
+/// Distance between two boxes along the axis that separates them most (0 when they overlap).
+double box_gap(const Box2& a, const Box2& b) {
+  return std::max({0.0, a.min.x() - b.max.x(), b.min.x() - a.max.x(), a.min.y() - b.max.y(), b.min.y() - a.max.y()});
 }
 
 /// A separating half-plane that keeps `keep` inside and `other` outside, maximising the clearance
@@ -358,11 +368,17 @@ class Builder {
   Transformation run() {
     out_.chosen.assign(polys_.size(), Attempt{});
     for (std::size_t p = 0; p < polys_.size(); ++p) collapse_polygon(static_cast<int>(p));
-    // K: each point-collapse centre moved along by the maps that follow it.
-    for (std::size_t i = 0; i < out_.steps.size(); ++i) {
+    // K: each point-collapse centre moved along by the maps that follow it (the identity
+    // outside their cell's box, which is tested first).
+    std::vector<runtime::ElementaryMap> maps(out_.steps.begin(), out_.steps.end());
+    for (std::size_t i = 0; i < maps.size(); ++i) {
       if (out_.steps[i].kind != StepKind::point_collapse) continue;
       Point2 c = out_.steps[i].centre;
-      for (std::size_t j = i + 1; j < out_.steps.size(); ++j) c = runtime::ElementaryMap(out_.steps[j]).forward(c);
+      for (std::size_t j = i + 1; j < maps.size(); ++j) {
+        const Box2& b = maps[j].cell_box();
+        const Vector2 margin = Vector2::Constant(tol_);
+        if (Box2{b.min - margin, b.max + margin}.contains(c)) c = maps[j].forward(c);
+      }
       out_.collapse_points.push_back(c);
     }
     return out_;
@@ -721,28 +737,56 @@ class Builder {
     }
   }
 
-  /// Alive material other than `self` (and the parent, which the caller excludes by a half-plane).
-  std::vector<const Piece*> others(int self) const {
-    std::vector<const Piece*> out;
-    for (std::size_t i = 0; i < pieces_.size(); ++i)
-      if (pieces_[i].alive && static_cast<int>(i) != self) out.push_back(&pieces_[i]);
+  /// A piece a cell must stay clear of, with its bounding box.
+  struct Neighbour {
+    const Piece* piece;
+    Box2 box;
+  };
+
+  /// What a cell of `self` must stay clear of, nearest first: the alive material other than
+  /// `self` (the parent is excluded by the caller's half-plane), and the footprint of every other
+  /// polygon's pieces that were collapsed before, unless their bounding boxes are nearer than
+  /// kFootprintGapFraction of the piece's. The footprints keep the cells local: a cell that may
+  /// spread over every polygon collapsed before it grows with their number, and so does the count
+  /// of elementary maps that act on a point (in a district of 1000 buildings, 53 on average
+  /// instead of about 2). Nearest first, so that the cell shrinks early and far pieces are
+  /// passed over by a box test.
+  std::vector<Neighbour> others(int self) const {
+    std::vector<std::pair<double, Neighbour>> near_first;
+    const Piece& me = pieces_[static_cast<std::size_t>(self)];
+    const Box2 box = runtime::ring_box(me.ring);
+    const double near = kFootprintGapFraction * box.extent().norm();
+    for (std::size_t i = 0; i < pieces_.size(); ++i) {
+      const Piece& X = pieces_[i];
+      if (static_cast<int>(i) == self || !(X.alive || (X.polygon >= 0 && X.polygon != me.polygon))) continue;
+      const Box2 xb = runtime::ring_box(X.ring);
+      const double gap = box_gap(box, xb);
+      if (X.alive || gap >= near) near_first.push_back({gap, {&X, xb}});
+    }
+    std::stable_sort(near_first.begin(), near_first.end(),
+                     [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::vector<Neighbour> out;
+    out.reserve(near_first.size());
+    for (const auto& [gap, n] : near_first) out.push_back(n);
     return out;
   }
 
-  /// Clips `cell` by separators from every other alive piece that overlaps it; false on failure.
-  bool separate(Ring& cell, int self, const std::vector<Point2>& exempt) const {
+  /// Clips `cell` by separators from every neighbour that overlaps it; false on failure.
+  bool separate(Ring& cell, int self, const std::vector<Point2>& exempt, const std::vector<Neighbour>& neighbours) const {
     const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
-    for (const Piece* X : others(self)) {
+    Box2 box = runtime::ring_box(cell);
+    for (const Neighbour& X : neighbours) {
       if (cell.size() < 3) return false;
-      if (interiors_disjoint(cell, X->ring, tol_)) continue;
-      const auto hp = separator(P, X->ring, exempt, tol_ * 100);
+      if (box_gap(box, X.box) > 0.0 || interiors_disjoint(cell, X.piece->ring, tol_)) continue;
+      const auto hp = separator(P, X.piece->ring, exempt, tol_ * 100);
       if (!hp) return false;
       cell = clip(cell, *hp, tol_);
+      if (cell.size() >= 3) box = runtime::ring_box(cell);
     }
     return cell.size() >= 3;
   }
 
-  bool valid(const MapStep& s, int self, const std::vector<Point2>& exempt) const {
+  bool valid(const MapStep& s, const std::vector<Point2>& exempt, const std::vector<Neighbour>& neighbours) const {
     if (s.cell.size() < 3 || area(s.cell) <= 0.0) return false;
     for (const auto& v : s.piece) {
       bool ex = false;
@@ -750,8 +794,9 @@ class Builder {
       const double viol = violation(s.cell, v);
       if (ex ? viol > tol_ * 100 : viol > -clear_) return false;
     }
-    for (const Piece* X : others(self))
-      if (!interiors_disjoint(s.cell, X->ring, tol_ * 10)) return false;
+    const Box2 box = runtime::ring_box(s.cell);
+    for (const Neighbour& X : neighbours)
+      if (box_gap(box, X.box) <= 0.0 && !interiors_disjoint(s.cell, X.piece->ring, tol_ * 10)) return false;
     return true;
   }
 
@@ -767,8 +812,6 @@ class Builder {
     out_.steps.push_back(s);
   }
 
-  Ring region_cell() const { return region_; }
-
   void collapse_point(int self) {
     const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
     std::vector<Point2> centres = {centroid(P)};
@@ -777,8 +820,9 @@ class Builder {
     centres.push_back(avg / static_cast<double>(P.size()));
     std::optional<MapStep> best;
     double best_score = std::numeric_limits<double>::infinity();
-    Ring cell = region_cell();
-    if (!separate(cell, self, {})) cell.clear();
+    const std::vector<Neighbour> neighbours = others(self);
+    Ring cell = region_;
+    if (!separate(cell, self, {}, neighbours)) cell.clear();
     for (const auto& c : centres) {
       if (cell.size() < 3) break;
       MapStep s;
@@ -786,7 +830,7 @@ class Builder {
       s.centre = c;
       s.cell = cell;
       s.piece = P;
-      if (violation(P, c) > -clear_ || !valid(s, self, {})) continue;
+      if (violation(P, c) > -clear_ || !valid(s, {}, neighbours)) continue;
       const double sc = score_step(s, diam_);
       if (sc < best_score) {
         best_score = sc;
@@ -821,13 +865,14 @@ class Builder {
     const Vector2 nin = perp(t);  // into the piece
     const Point2 m = 0.5 * (a + b);
     const std::vector<Point2> exempt = {a, b};
+    const std::vector<Neighbour> neighbours = others(self);
     std::optional<MapStep> best;
     double best_score = std::numeric_limits<double>::infinity();
     // --- mirror of eq. 24: centre behind the shared edge, truncated wedge through it ---
     for (double depth : {0.12, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5, 2.5, 4.0, 8.0}) {
       for (double shift : {0.0, -0.3, 0.3}) {
         const Point2 c = m + shift * len * t - depth * len * nin;
-        Ring cell = region_cell();
+        Ring cell = region_;
         // beyond the shared edge: nin·x ≥ nin·a
         cell = clip(cell, {-nin, -nin.dot(a)}, tol_);
         if (cell.size() < 3) continue;
@@ -842,13 +887,13 @@ class Builder {
           cell = clip(cell, {nb.normalized(), nb.normalized().dot(c)}, tol_);
           if (cell.size() < 3) continue;
         }
-        if (!separate(cell, self, exempt)) continue;
+        if (!separate(cell, self, exempt, neighbours)) continue;
         MapStep s;
         s.kind = StepKind::edge_back;
         s.centre = c;
         s.cell = cell;
         s.piece = P;
-        if (!valid(s, self, exempt)) continue;
+        if (!valid(s, exempt, neighbours)) continue;
         // the whole shared edge must be an edge of the cell
         if (violation(cell, a) > tol_ * 100 || violation(cell, b) > tol_ * 100) continue;
         const double sc = score_step(s, diam_);
@@ -888,7 +933,7 @@ class Builder {
         s.cell = {c, a, b};
         s.piece = P;
         if (area(s.cell) <= 0.0) continue;
-        if (!valid(s, self, exempt)) continue;
+        if (!valid(s, exempt, neighbours)) continue;
         const double sc = score_step(s, diam_);
         if (sc < best_score) {
           best_score = sc;
