@@ -1,10 +1,13 @@
 // Compilation speed: each sample at the default grid (target ≤ 2 s on 2 cores), time vs grid
-// nodes (tabulation only and the whole `compile` pipeline), and the .dmap size per grid.
+// nodes (tabulation only and the whole `compile` pipeline), the .dmap size per grid, and the
+// cost against the number of obstacles on the benchmarks' own districts (city.hpp).
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include <string>
 #include <thread>
 
+#include "city/city.hpp"
 #include "diffeomap/formats/dmap.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
 #include "diffeomap/mapcompiler/tabulate.hpp"
@@ -44,6 +47,45 @@ BENCHMARK(BM_Compile)
     ->ArgNames({"scenario", "grid"})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(2)
+    ->UseRealTime();
+
+/// Peak resident memory of the process so far, MB (getrusage: a high-water mark, so a family's
+/// arguments run in increasing size).
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
+/// The whole pipeline on a district of k buildings (city::district, seed 1) at grid 512: cost
+/// against the number of obstacles (issue 13: k = 200 within 10× scenario 2, k = 1000 within
+/// 25× k = 50, at most 2 GB). Run beside BM_Compile/scenario:2/grid:512 for the ratios.
+void BM_CompileCity(benchmark::State& state) {
+  const int buildings = static_cast<int>(state.range(0));
+  const formats::Environment env = mapcompiler::normalize_environment(city::district(buildings, 1));
+  mapcompiler::CompileOptions o;
+  o.tabulate.grid_n = 512;
+  o.tabulate.threads = threads();
+  formats::DmapFile m;
+  for (auto _ : state) {
+    m = mapcompiler::compile_environment(env, o);
+    benchmark::DoNotOptimize(m.steps.size());
+  }
+  state.counters["obstacles"] = static_cast<double>(env.obstacles.size());
+  state.counters["maps"] = static_cast<double>(m.steps.size());
+  state.counters["bytes"] = static_cast<double>(formats::serialize_dmap(m).size());
+  state.counters["peak_rss_mb"] = peak_rss_mb();
+  state.counters["threads"] = threads();
+}
+BENCHMARK(BM_CompileCity)
+    ->ArgName("k")
+    ->Arg(25)
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(200)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
     ->UseRealTime();
 
 /// Tabulation alone (φ, φ⁻¹, flags, resampling table) on a fixed chain: time per grid node.
