@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/dmap.hpp"
+#include "diffeomap/text.hpp"
 
 namespace diffeomap::app {
 namespace {
@@ -53,9 +54,10 @@ void run_inspect(const InspectCmd& o) {
     j["methods"] = method_list(m);
     j["sections"] = nlohmann::json::array();
     for (const auto& s : sections) {
-      char crc[16];
-      std::snprintf(crc, sizeof crc, "%08x", s.crc32);
-      j["sections"].push_back({{"tag", s.tag}, {"offset", s.offset}, {"size", s.size}, {"crc32", crc}});
+      j["sections"].push_back({{"tag", s.tag},
+                               {"offset", s.offset},
+                               {"size", s.size},
+                               {"crc32", printf_string("%08x", s.crc32)}});
     }
     j["stats"] = {{"diameter", m.stats.diameter},       {"area_region", m.stats.area_region},
                   {"area_free", m.stats.area_free},     {"area_hull", m.stats.area_hull},

@@ -1,12 +1,12 @@
 #include "diffeomap/runtime/map.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/text.hpp"
 
 namespace diffeomap::runtime {
 
@@ -97,10 +97,8 @@ std::shared_ptr<const Map> Map::load(const std::string& path, const MapOptions& 
   const std::string bytes = ss.str();
   formats::DmapFile file = formats::parse_dmap(bytes, path);
   auto map = std::make_shared<Map>(std::move(file), path, options);
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "dmap:crc32=%08x:size=%zu", formats::crc32(bytes.data(), bytes.size()),
-                bytes.size());
-  const_cast<Map&>(*map).fingerprint_ = buf;
+  const_cast<Map&>(*map).fingerprint_ = printf_string(
+      "dmap:crc32=%08x:size=%zu", formats::crc32(bytes.data(), bytes.size()), bytes.size());
   return map;
 }
 
@@ -193,12 +191,10 @@ Map::Map(formats::DmapFile file, const std::string& name, const MapOptions& opti
     return true;
   };
   i_fast_ = fast_cells(g.grid, g.flags, g.x, g.y, tol, [&](const Point2& y) { return chain_.phi_inv(y); }, clear_i);
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "dmap:crc32=%08x:memory", [&] {
+  fingerprint_ = printf_string("dmap:crc32=%08x:memory", [&] {
     const std::string bytes = formats::serialize_dmap(file_);
     return formats::crc32(bytes.data(), bytes.size());
   }());
-  fingerprint_ = buf;
 }
 
 bool Map::in_hull(const Point2& q) const {

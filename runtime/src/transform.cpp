@@ -1,7 +1,8 @@
 #include "diffeomap/runtime/transform.hpp"
 
 #include <cmath>
-#include <cstdio>
+
+#include "diffeomap/text.hpp"
 
 namespace diffeomap::runtime {
 
@@ -40,11 +41,9 @@ ResamplingTable Transform::resampling_table(const CellGrid& cells,
 
 IdentityTransform::IdentityTransform(Ring region, std::vector<Ring> obstacles)
     : free_(std::move(region), std::move(obstacles)) {
-  char buf[128];
   const Box2& b = free_.box();
-  std::snprintf(buf, sizeof buf, "identity:%.17g,%.17g,%.17g,%.17g:%zu", b.min.x(), b.min.y(),
-                b.max.x(), b.max.y(), free_.obstacles().size());
-  fingerprint_ = buf;
+  fingerprint_ = printf_string("identity:%.17g,%.17g,%.17g,%.17g:%zu", b.min.x(), b.min.y(),
+                               b.max.x(), b.max.y(), free_.obstacles().size());
 }
 
 IdentityTransform IdentityTransform::square(double side) {

@@ -33,6 +33,7 @@
 #include "diffeomap/mapcompiler/normalize.hpp"
 #include "diffeomap/mapcompiler/tabulate.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
+#include "diffeomap/text.hpp"
 #include "envgen/envgen.hpp"
 
 namespace {
@@ -286,9 +287,7 @@ double percent(int part, int whole) { return whole > 0 ? 100.0 * part / whole : 
 /// A number for Markdown: "n/a" for NaN, else with `digits` decimals.
 std::string fmt(double v, int digits = 2) {
   if (std::isnan(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
+  return diffeomap::printf_string("%.*f", digits, v);
 }
 
 /// A message fit for a Markdown table cell.

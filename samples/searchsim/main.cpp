@@ -22,6 +22,7 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/scenario.hpp"
+#include "diffeomap/text.hpp"
 #include "mapcache.hpp"
 #include "render.hpp"
 #include "report.hpp"
@@ -29,6 +30,7 @@
 #include "sim.hpp"
 
 namespace fs = std::filesystem;
+using diffeomap::printf_string;
 using nlohmann::json;
 using namespace searchsim;
 
@@ -99,12 +101,6 @@ std::unique_ptr<World> load_world(const std::string& scenario_path, const std::s
   }
   if (!transform) transform = load_transform(map_path, scenario.environment_path);
   return make_world(scenario, transform, map_path == "identity" ? "" : map_path);
-}
-
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
 }
 
 std::string dump(const json& j) { return j.dump(2) + "\n"; }
@@ -184,9 +180,10 @@ void cmd_run(const RunArgs& a) {
               << r.metrics.found() << "/" << r.truth.targets.size();
     if (r.metrics.time_all_s) std::cout << ", all in " << *r.metrics.time_all_s << " s";
     else std::cout << ", not all within " << horizon << " s";
-    std::cout << ", repeat rate " << fmt("%.2f", 100 * r.metrics.repeat_rate()) << " %, incursions "
-              << r.metrics.incursions << ", false targets " << r.metrics.false_targets
-              << ", kinematic violations " << r.metrics.kinematic_violations << "\n";
+    std::cout << ", repeat rate " << printf_string("%.2f", 100 * r.metrics.repeat_rate())
+              << " %, incursions " << r.metrics.incursions << ", false targets "
+              << r.metrics.false_targets << ", kinematic violations "
+              << r.metrics.kinematic_violations << "\n";
     if (!a.out.empty()) std::cout << "wrote log, metrics and pictures under " << a.out << "\n";
   }
 }
@@ -249,13 +246,14 @@ void print_markdown(const json& b) {
   std::cout << "|---|---|---|---|---|---|---|---|\n";
   for (auto it = b["algorithms"].begin(); it != b["algorithms"].end(); ++it) {
     const json& a = it.value();
-    const std::string t = a["mean_time_all_s"].is_null() ? "N/A" : fmt("%.1f", a["mean_time_all_s"].get<double>());
-    char line[256];
-    std::snprintf(line, sizeof line, "| %s | %.0f %% | %s | %.2f %% | %.2f %% | %d | %.2f | %d |\n", it.key().c_str(),
-                  100 * a["success_rate"].get<double>(), t.c_str(), 100 * a["repeat_rate"].get<double>(),
-                  100 * a["revisit_rate"].get<double>(),
-                  a["incursions"].get<int>(), a["false_targets"].get<double>(), a["kinematic_violations"].get<int>());
-    std::cout << line;
+    const std::string t = a["mean_time_all_s"].is_null()
+                              ? "N/A"
+                              : printf_string("%.1f", a["mean_time_all_s"].get<double>());
+    std::cout << printf_string(
+        "| %s | %.0f %% | %s | %.2f %% | %.2f %% | %d | %.2f | %d |\n", it.key().c_str(),
+        100 * a["success_rate"].get<double>(), t.c_str(), 100 * a["repeat_rate"].get<double>(),
+        100 * a["revisit_rate"].get<double>(), a["incursions"].get<int>(),
+        a["false_targets"].get<double>(), a["kinematic_violations"].get<int>());
   }
 }
 
@@ -264,13 +262,14 @@ void print_table(const json& b) {
   std::cout << "algorithm   success  mean time all (s)  repeat rate  revisits  incursions  false targets/run\n";
   for (auto it = b["algorithms"].begin(); it != b["algorithms"].end(); ++it) {
     const json& a = it.value();
-    char line[200];
-    const std::string t = a["mean_time_all_s"].is_null() ? "N/A" : fmt("%.1f", a["mean_time_all_s"].get<double>());
-    std::snprintf(line, sizeof line, "%-10s  %6.1f%%  %17s  %10.2f%%  %7.2f%%  %10d  %17.2f\n", it.key().c_str(),
-                  100 * a["success_rate"].get<double>(), t.c_str(), 100 * a["repeat_rate"].get<double>(),
-                  100 * a["revisit_rate"].get<double>(),
-                  a["incursions"].get<int>(), a["false_targets"].get<double>());
-    std::cout << line;
+    const std::string t = a["mean_time_all_s"].is_null()
+                              ? "N/A"
+                              : printf_string("%.1f", a["mean_time_all_s"].get<double>());
+    std::cout << printf_string("%-10s  %6.1f%%  %17s  %10.2f%%  %7.2f%%  %10d  %17.2f\n",
+                               it.key().c_str(), 100 * a["success_rate"].get<double>(), t.c_str(),
+                               100 * a["repeat_rate"].get<double>(),
+                               100 * a["revisit_rate"].get<double>(), a["incursions"].get<int>(),
+                               a["false_targets"].get<double>());
   }
 }
 

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/text.hpp"
 
 namespace searchsim {
 
@@ -181,11 +182,10 @@ void draw_paths(cairo_t* cr, const View& v, const RunResult& run, double t_s,
 std::string caption(const World& w, const RunResult& run, double t_s, const char* what) {
   const Trace& tr = *run.trace;
   const size_t k = step_at(tr, t_s);
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "%s  %s  %s  seed %llu  t = %.0f s  found %d/%zu", w.scenario.name.c_str(),
-                to_string(run.algorithm), what, static_cast<unsigned long long>(run.seed), tr.t_s[k],
-                tr.found[k], run.truth.targets.size());
-  return buf;
+  return diffeomap::printf_string("%s  %s  %s  seed %llu  t = %.0f s  found %d/%zu",
+                                  w.scenario.name.c_str(), to_string(run.algorithm), what,
+                                  static_cast<unsigned long long>(run.seed), tr.t_s[k], tr.found[k],
+                                  run.truth.targets.size());
 }
 
 /// Viridis-like colour ramp for v in [0, 1].
@@ -286,9 +286,11 @@ void draw_probability(const World& world, const RunResult& run, size_t k, const 
     cairo_arc(c.cr, v.x(p), v.y(p), 3.5, 0, 2 * M_PI);
     cairo_fill(c.cr);
   }
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "  probability map (max over UAVs), colour scale 0..%.3f", vmax);
-  text(c.cr, 10, 22, caption(world, run, tr.snapshot_t_s[k], "") + buf, 12.5);
+  text(
+      c.cr, 10, 22,
+      caption(world, run, tr.snapshot_t_s[k], "") +
+          diffeomap::printf_string("  probability map (max over UAVs), colour scale 0..%.3f", vmax),
+      12.5);
   c.finish(png);
 }
 

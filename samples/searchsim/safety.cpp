@@ -20,6 +20,7 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/scenario.hpp"
+#include "diffeomap/text.hpp"
 #include "envgen/shapes.hpp"
 #include "geometry.hpp"
 #include "mapcache.hpp"
@@ -246,16 +247,14 @@ void safety_command(const SafetyOptions& o, bool as_json) {
               << o.dir << "), " << r.runs << " runs of " << o.horizon_s << " s with " << o.uavs << " UAVs, "
               << r.seconds << " s\n";
     std::cout << "algorithm    UAV-steps  incursions  kinematic violations\n";
-    for (const auto& a : r.per_algorithm) {
-      char line[160];
-      std::snprintf(line, sizeof line, "%-10s %11lld  %10lld  %20lld\n", a.algorithm.c_str(), a.uav_steps,
-                    a.incursions, a.kinematic_violations);
-      std::cout << line;
-    }
-    char line[160];
-    std::snprintf(line, sizeof line, "%-10s %11lld  %10lld  %20lld\n", "total", r.uav_steps, r.incursions,
-                  r.kinematic_violations);
-    std::cout << line;
+    const auto row = [](const std::string& name, long long steps, long long incursions,
+                        long long violations) {
+      return diffeomap::printf_string("%-10s %11lld  %10lld  %20lld\n", name.c_str(), steps,
+                                      incursions, violations);
+    };
+    for (const auto& a : r.per_algorithm)
+      std::cout << row(a.algorithm, a.uav_steps, a.incursions, a.kinematic_violations);
+    std::cout << row("total", r.uav_steps, r.incursions, r.kinematic_violations);
     for (const auto& why : r.rejected) std::cout << "not compiled (skipped): " << why << "\n";
     for (const auto& f : r.faults)
       std::cout << "fault: " << f.incursions << " incursions, " << f.kinematic_violations
