@@ -11,9 +11,10 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
-#include <random>
+#include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 #include <sstream>
 #include <tuple>
 
@@ -600,11 +601,17 @@ TEST_CASE("decompose: bays of a nonconvex region touch the hull", "[partition]")
   CHECK(bay_cells == 1);
 }
 
+namespace {
+/// DATA/decomposition/randomKK.wkt, the k-th random environment file below the test data folder.
+std::filesystem::path random_environment_file(const std::filesystem::path& data, int k) {
+  return data / "decomposition" / ((k < 10 ? "random0" : "random") + std::to_string(k) + ".wkt");
+}
+}  // namespace
+
 TEST_CASE("decompose: the random environment files under tests/data/decomposition", "[partition]") {
   int files = 0;
   for (int k = 0; k < 20; ++k) {
-    char name[64];
-    std::snprintf(name, sizeof name, "%s/decomposition/random%02d.wkt", DIFFEOMAP_TEST_DATA, k);
+    const std::string name = random_environment_file(DIFFEOMAP_TEST_DATA, k).string();
     const auto env = load_environment(name);
     for (const auto method : {DecompositionMethod::paper, DecompositionMethod::approx}) {
       INFO(name << " / " << to_string(method));
@@ -613,4 +620,30 @@ TEST_CASE("decompose: the random environment files under tests/data/decompositio
     ++files;
   }
   CHECK(files == 20);
+}
+
+// Issue 18: the file name was formatted into a 64-byte buffer and cut off below a checkout whose
+// path is a little long. The same name below a data folder of over 120 characters with a space.
+TEST_CASE("decompose: the random environment files below a long data path with a space",
+          "[partition]") {
+  namespace fs = std::filesystem;
+  const fs::path data = fs::path(DIFFEOMAP_TEST_OUTPUT) / "long data path" /
+                        "a folder name long enough that the whole path is well over one hundred "
+                        "and twenty characters";
+  REQUIRE(data.string().size() > 120);
+  fs::remove_all(data);
+  fs::create_directories(data / "decomposition");
+  for (const int k : {0, 19}) {
+    const fs::path name = random_environment_file(data, k);
+    fs::copy_file(random_environment_file(DIFFEOMAP_TEST_DATA, k), name);
+    INFO(name);
+    REQUIRE(name.string().size() > data.string().size());
+    const auto env = load_environment(name.string());
+    const auto original =
+        load_environment(random_environment_file(DIFFEOMAP_TEST_DATA, k).string());
+    CHECK(env.path == name.string());
+    CHECK(env.region == original.region);
+    CHECK(env.obstacles.size() == original.obstacles.size());
+    CHECK(check_partition(env, decompose(env, DecompositionMethod::paper)) == "");
+  }
 }
