@@ -250,6 +250,8 @@ void check_accepted(const envgen::Environment& env) {
 // The environment that `--method paper` refuses and auto accepts (its "name" says where it is from).
 const std::string kPaperRefuses = std::string(DIFFEOMAP_TEST_DATA) + "/env/paper_refuses_comb.geojson";
 
+using test::quoted;
+
 test::Run run_mapcompiler(const std::string& args, const fs::path& dir) {
   return test::run_captured(DIFFEOMAP_MAPCOMPILER, args, dir);
 }
@@ -307,7 +309,8 @@ TEST_CASE("acceptance: mapcompiler compile --method paper refuses the comb, with
   const fs::path dmap = dir / "out" / "comb.dmap";
 
   const test::Run paper = run_mapcompiler(
-      "compile '" + kPaperRefuses + "' -o '" + dmap.string() + "' --grid 129 --method paper -q", dir);
+      "compile " + quoted(kPaperRefuses) + " -o " + quoted(dmap) + " --grid 129 --method paper -q",
+      dir);
   INFO("stderr (paper): " << paper.err);
   CHECK(paper.code == 1);
   CHECK(std::count(paper.err.begin(), paper.err.end(), '\n') == 1);
@@ -315,13 +318,13 @@ TEST_CASE("acceptance: mapcompiler compile --method paper refuses the comb, with
   CHECK_THAT(paper.err, Contains("is too thin"));
   CHECK(fs::is_empty(dir / "out"));
 
-  const test::Run automatic =
-      run_mapcompiler("compile '" + kPaperRefuses + "' -o '" + dmap.string() + "' --grid 129 -q", dir);
+  const test::Run automatic = run_mapcompiler(
+      "compile " + quoted(kPaperRefuses) + " -o " + quoted(dmap) + " --grid 129 -q", dir);
   INFO("stderr (auto): " << automatic.err);
   REQUIRE(automatic.code == 0);
   REQUIRE(fs::exists(dmap));
 
-  const test::Run inspect = run_mapcompiler("inspect '" + dmap.string() + "' --json", dir);
+  const test::Run inspect = run_mapcompiler("inspect " + quoted(dmap) + " --json", dir);
   INFO("stderr (inspect): " << inspect.err);
   REQUIRE(inspect.code == 0);
   const nlohmann::json j = nlohmann::json::parse(inspect.out);

@@ -209,6 +209,7 @@ bool same_points(const std::vector<Point2>& a, const std::vector<Point2>& b) {
 
 // ------------------------------------------------------------------------------ the CLI runner
 
+using test::quoted;
 using test::Run;
 Run run_mapcompiler(const std::string& args, const fs::path& scratch) {
   return test::run_captured(DIFFEOMAP_MAPCOMPILER, args, scratch);
@@ -268,7 +269,7 @@ TEST_CASE("bad geometry: reordered files through `mapcompiler validate`: exit 1,
         CHECK(same_points(a.points, b.points));
       }
       const Run run = run_mapcompiler(
-          "validate '" + file.string() + "' -o '" + (dir / "out" / "env.geojson").string() + "'", dir);
+          "validate " + quoted(file) + " -o " + quoted(dir / "out" / "env.geojson"), dir);
       INFO(c.file << " variant " << k << ": stderr: " << run.err);
       CHECK(run.code == 1);
       CHECK(run.out.empty());

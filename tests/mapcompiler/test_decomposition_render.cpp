@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "../common/cli_run.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/mapcompiler/decomposition.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
@@ -18,6 +19,7 @@
 using namespace diffeomap;
 using namespace diffeomap::mapcompiler;
 namespace fs = std::filesystem;
+using diffeomap::test::quoted;
 
 namespace {
 
@@ -115,8 +117,8 @@ TEST_CASE("diff_partitions: identical and different decompositions", "[render]")
 #ifdef DIFFEOMAP_MAPCOMPILER
 TEST_CASE("mapcompiler decompose --json: rings open and counter-clockwise, cells hold at most one piece", "[render]") {
   for (const std::string name : {"scenario1", "scenario2"}) {
-    const auto j = nlohmann::json::parse(
-        run(std::string(DIFFEOMAP_MAPCOMPILER) + " decompose " + sample(name + ".geojson") + " --json"));
+    const auto j = nlohmann::json::parse(run(quoted(DIFFEOMAP_MAPCOMPILER) + " decompose " +
+                                             quoted(sample(name + ".geojson")) + " --json"));
     auto ccw_open = [](const nlohmann::json& ring) {
       double a = 0;
       const std::size_t n = ring.size();
@@ -148,15 +150,18 @@ TEST_CASE("mapcompiler decompose --json: rings open and counter-clockwise, cells
 
 TEST_CASE("mapcompiler diff and render: exit codes and no partial files", "[render]") {
   fs::create_directories(kOut);
-  const std::string tool = DIFFEOMAP_MAPCOMPILER;
-  const std::string s2 = sample("scenario2.geojson");
+  const std::string tool = quoted(DIFFEOMAP_MAPCOMPILER);
+  const std::string s2 = quoted(sample("scenario2.geojson"));
+  const std::string png = quoted(kOut + "/cli.png");
   const auto j = nlohmann::json::parse(run(tool + " diff " + s2 + " " + s2 + " --method-a paper --method-b approx --json"));
   CHECK(j["a"]["method"] == "paper");
   CHECK(j["b"]["method"] == "approx");
   CHECK(j["common_cells"].get<int>() <= j["a"]["cells"].get<int>());
-  CHECK(std::system((tool + " render " + s2 + " -o " + kOut + "/cli.png > /dev/null").c_str()) == 0);
+  CHECK(std::system((tool + " render " + s2 + " -o " + png + " > /dev/null").c_str()) == 0);
   CHECK(fs::exists(kOut + "/cli.png"));
-  CHECK(std::system((tool + " render " + s2 + " -o " + kOut + "/cli.png --layers nonsense 2> /dev/null").c_str()) != 0);
+  CHECK(std::system(
+            (tool + " render " + s2 + " -o " + png + " --layers nonsense 2> /dev/null").c_str()) !=
+        0);
   CHECK(std::system((tool + " decompose /nonexistent.geojson 2> /dev/null").c_str()) != 0);
 }
 #endif

@@ -67,7 +67,7 @@ struct Case {
   double nearest = 1e-7;               ///< compiled: smallest probe radius, fraction of D
 };
 
-
+using test::quoted;
 using test::Run;
 using test::slurp;
 Run run_mapcompiler(const std::string& args, const fs::path& dir) {
@@ -144,11 +144,12 @@ void check_case(const Case& c) {
 
   // The CLI: the same outcome; a rejection is one line and writes nothing. `check` holds the
   // tables to their accuracy too: a grid of 128 resolves every case here.
-  const Run r = run_mapcompiler("compile '" + env_file.string() + "' -o '" + dmap.string() + "' --grid 128 -q", dir);
+  const Run r = run_mapcompiler(
+      "compile " + quoted(env_file) + " -o " + quoted(dmap) + " --grid 128 -q", dir);
   INFO("mapcompiler compile: " << r.err);
   if (c.compiles) {
     REQUIRE(r.code == 0);
-    const Run k = run_mapcompiler("check '" + dmap.string() + "'", dir);
+    const Run k = run_mapcompiler("check " + quoted(dmap), dir);
     INFO(k.out);
     CHECK(k.code == 0);
     CHECK_THAT(k.out, Contains("check passed"));

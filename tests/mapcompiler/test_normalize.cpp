@@ -96,7 +96,7 @@ void check_normal_form(const Environment& env) {
 
 // ------------------------------------------------------------------------------ the CLI runner
 
-
+using test::quoted;
 using test::Run;
 using test::slurp;
 /// Runs `mapcompiler ARGS` with stdout and stderr captured in files under `scratch`.
@@ -416,7 +416,7 @@ TEST_CASE("cli: every bad file exits 1 with one line on stderr and writes nothin
     const fs::path out_dir = scratch / "out";
     fs::create_directories(out_dir);
     const Run r = run_mapcompiler(
-        "validate '" + file.string() + "' -o '" + (out_dir / "env.geojson").string() + "'", scratch);
+        "validate " + quoted(file) + " -o " + quoted(out_dir / "env.geojson"), scratch);
     INFO(file.filename().string() << ": stderr: " << r.err);
     CHECK(r.code == 1);
     CHECK(r.out.empty());
@@ -436,7 +436,7 @@ TEST_CASE("cli: a failed validate leaves an existing output file untouched", "[n
     std::ofstream(out) << "old content\n";
   }
   for (const char* bad : {"bowtie_region.geojson", "truncated.geojson", "wkt_missing_comma.wkt"}) {
-    const Run r = run_mapcompiler("validate '" + kBad + bad + "' -o '" + out.string() + "'", scratch);
+    const Run r = run_mapcompiler("validate " + quoted(kBad + bad) + " -o " + quoted(out), scratch);
     CHECK(r.code == 1);
     CHECK(slurp(out.string()) == "old content\n");
   }
@@ -451,7 +451,7 @@ TEST_CASE("cli: an output path that cannot be written exits 1, one line, no temp
   const fs::path target = scratch / "is_a_directory";
   fs::create_directories(target / "inside");  // rename onto a non-empty directory fails
   const Run r = run_mapcompiler(
-      "validate '" + kGood + "polygon.wkt' -o '" + target.string() + "'", scratch);
+      "validate " + quoted(kGood + "polygon.wkt") + " -o " + quoted(target), scratch);
   INFO(r.err);
   CHECK(r.code == 1);
   const auto lines = lines_of(r.err);
@@ -460,9 +460,9 @@ TEST_CASE("cli: an output path that cannot be written exits 1, one line, no temp
   std::vector<std::string> names = names_in(scratch);
   std::sort(names.begin(), names.end());
   CHECK(names == std::vector<std::string>{"is_a_directory", "stderr.txt", "stdout.txt"});
-  const Run missing = run_mapcompiler(
-      "validate '" + kGood + "polygon.wkt' -o '" + (scratch / "no/such/dir/x.geojson").string() + "'",
-      scratch);
+  const Run missing = run_mapcompiler("validate " + quoted(kGood + "polygon.wkt") + " -o " +
+                                          quoted(scratch / "no/such/dir/x.geojson"),
+                                      scratch);
   CHECK(missing.code == 1);
   CHECK(lines_of(missing.err).size() == 1);
 }
@@ -474,7 +474,7 @@ TEST_CASE("cli: every good file validates, and -o writes an environment that rea
   for (const auto& file : files) {
     const fs::path scratch = fresh_dir("good_" + file.stem().string());
     const fs::path out = scratch / "normalised.geojson";
-    const Run r = run_mapcompiler("validate '" + file.string() + "' -o '" + out.string() + "'", scratch);
+    const Run r = run_mapcompiler("validate " + quoted(file) + " -o " + quoted(out), scratch);
     INFO(file.filename().string() << ": stderr: " << r.err);
     CHECK(r.code == 0);
     CHECK_THAT(r.out, Contains("valid environment") && Contains("free space"));
@@ -491,7 +491,8 @@ TEST_CASE("cli: every good file validates, and -o writes an environment that rea
 TEST_CASE("cli: validate --json prints the normalised environment and its statistics",
           "[normalize][cli]") {
   const fs::path scratch = fresh_dir("json");
-  const Run r = run_mapcompiler("validate '" + kGood + "overlapping.geojson' --json", scratch);
+  const Run r =
+      run_mapcompiler("validate " + quoted(kGood + "overlapping.geojson") + " --json", scratch);
   REQUIRE(r.code == 0);
   const nlohmann::json j = nlohmann::json::parse(r.out);
   CHECK(j.at("units") == "km");

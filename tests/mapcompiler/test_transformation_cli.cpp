@@ -1,53 +1,40 @@
 // End-to-end: `mapcompiler compile / inspect / check / query` on the samples and on random
 // environments, plus an independent checker that uses nothing but `query`.
-#include <catch2/catch.hpp>
+#include <unistd.h>
 #include <array>
+#include <catch2/catch.hpp>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 
+#include "../common/cli_run.hpp"
 #include "diffeomap/runtime/elementary.hpp"
+#include "diffeomap/text.hpp"
 
 using namespace diffeomap;
 
 namespace {
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
+using test::quoted;
+using test::Run;
 
-/// Runs the mapcompiler with arguments; stdin from a file if given.
+/// Runs the mapcompiler with arguments (paths quoted()); stdin from a file if given.
 Run run(const std::string& args, const std::string& stdin_text = "") {
   static int counter = 0;
   // the pid keeps test cases that ctest runs in parallel apart
   const std::string base = std::string(DIFFEOMAP_TEST_OUTPUT) + "/cli_phi_" + std::to_string(::getpid()) + "_" +
                            std::to_string(counter++);
-  const std::string in = base + ".in", out = base + ".out", err = base + ".err";
+  const std::string in = base + ".in";
   {
     std::ofstream f(in);
     f << stdin_text;
   }
-  const std::string cmd = std::string(DIFFEOMAP_MAPCOMPILER) + " " + args + " < " + in + " > " + out + " 2> " + err;
-  const int status = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  auto slurp = [](const std::string& p) {
-    std::ifstream f(p);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-  };
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
+  return test::run_captured(DIFFEOMAP_MAPCOMPILER, args + " <" + quoted(in), base + ".out",
+                            base + ".err");
 }
 
 std::string out_path(const std::string& name) { return std::string(DIFFEOMAP_TEST_OUTPUT) + "/" + name; }
@@ -81,7 +68,7 @@ void independent_check(const std::string& dmap, const std::vector<Ring>& obstacl
       qs.push_back(q);
       pts += std::to_string(q.x()) + " " + std::to_string(q.y()) + "\n";
     }
-  const Run inv = run("query " + dmap + " --fn phi-inv", pts);
+  const Run inv = run("query " + quoted(dmap) + " --fn phi-inv", pts);
   REQUIRE(inv.code == 0);
   const auto pre = parse_rows(inv.out);
   REQUIRE(pre.size() == qs.size());
@@ -96,13 +83,11 @@ void independent_check(const std::string& dmap, const std::vector<Ring>& obstacl
     const Point2 p(r[0], r[1]);
     for (const auto& ob : obstacles)
       if (runtime::point_in_ring(ob, p) && runtime::distance_to_ring(ob, p) > 1e-3) ++inside;
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.17g %.17g\n", p.x(), p.y());
-    back_in += buf;
+    back_in += printf_string("%.17g %.17g\n", p.x(), p.y());
   }
   CHECK(missing == 0);
   CHECK(inside == 0);
-  const Run fwd = run("query " + dmap + " --fn phi", back_in);
+  const Run fwd = run("query " + quoted(dmap) + " --fn phi", back_in);
   REQUIRE(fwd.code == 0);
   const auto img = parse_rows(fwd.out);
   REQUIRE(img.size() == qs.size());
@@ -114,7 +99,7 @@ void independent_check(const std::string& dmap, const std::vector<Ring>& obstacl
   std::string line_pts;
   for (double y : {1.0, 3.2, 4.4, 5.0, 6.1, 7.3, 8.8})
     for (int i = 0; i <= 10000; ++i) line_pts += std::to_string(i * 1e-3) + " " + std::to_string(y) + "\n";
-  const Run l = run("query " + dmap + " --fn phi", line_pts);
+  const Run l = run("query " + quoted(dmap) + " --fn phi", line_pts);
   REQUIRE(l.code == 0);
   const auto lv = parse_rows(l.out);
   double jump = 0;
@@ -130,33 +115,34 @@ void independent_check(const std::string& dmap, const std::vector<Ring>& obstacl
 #ifdef DIFFEOMAP_MAPCOMPILER
 TEST_CASE("compile, inspect, check and query scenario1", "[cli][scenario1]") {
   const std::string dmap = out_path("phi_scenario1.dmap");
-  const Run c = run("compile " + sample("scenario1.geojson") + " -o " + dmap + " --grid 129 -q");
+  const Run c = run("compile " + quoted(sample("scenario1.geojson")) + " -o " + quoted(dmap) +
+                    " --grid 129 -q");
   INFO(c.err);
   REQUIRE(c.code == 0);
-  const Run i = run("inspect " + dmap + " --json");
+  const Run i = run("inspect " + quoted(dmap) + " --json");
   REQUIRE(i.code == 0);
   const auto j = nlohmann::json::parse(i.out);
   CHECK(j["format_version"] == 1);
   CHECK(j["steps"].size() >= 3);
   CHECK(j["collapse_points"].size() == 1);
-  const Run k = run("check " + dmap + " --json --samples 80");
+  const Run k = run("check " + quoted(dmap) + " --json --samples 80");
   INFO(k.out);
   CHECK(k.code == 0);
   CHECK(nlohmann::json::parse(k.out)["passed"] == true);
   // obstacle point → nan, free point → finite, run goes on
-  const Run q = run("query " + dmap + " --fn phi", "3.5 5\n1 1\n# comment\n\n5 9\n");
+  const Run q = run("query " + quoted(dmap) + " --fn phi", "3.5 5\n1 1\n# comment\n\n5 9\n");
   REQUIRE(q.code == 0);
   const auto rows = parse_rows(q.out);
   REQUIRE(rows.size() == 3);
   CHECK(std::isnan(rows[0][0]));
   CHECK(!std::isnan(rows[1][0]));
   CHECK(!std::isnan(rows[2][0]));
-  const Run jq = run("query " + dmap + " --fn jacobian --exact", "5 9\n3.5 5\n");
+  const Run jq = run("query " + quoted(dmap) + " --fn jacobian --exact", "5 9\n3.5 5\n");
   const auto jr = parse_rows(jq.out);
   REQUIRE(jr.size() == 2);
   CHECK(jr[0][0] * jr[0][3] - jr[0][1] * jr[0][2] > 0.0);
   CHECK(std::isnan(jr[1][3]));
-  const Run bad = run("query " + dmap + " --fn phi", "1 2 3\n");
+  const Run bad = run("query " + quoted(dmap) + " --fn phi", "1 2 3\n");
   CHECK(bad.code == 1);
   CHECK(bad.err.find("line 1") != std::string::npos);
   independent_check(dmap, {kU});
@@ -164,10 +150,11 @@ TEST_CASE("compile, inspect, check and query scenario1", "[cli][scenario1]") {
 
 TEST_CASE("compile and check scenario2", "[cli][scenario2]") {
   const std::string dmap = out_path("phi_scenario2.dmap");
-  const Run c = run("compile " + sample("scenario2.geojson") + " -o " + dmap + " --grid 129 -q");
+  const Run c = run("compile " + quoted(sample("scenario2.geojson")) + " -o " + quoted(dmap) +
+                    " --grid 129 -q");
   INFO(c.err);
   REQUIRE(c.code == 0);
-  const Run k = run("check " + dmap + " --samples 80");
+  const Run k = run("check " + quoted(dmap) + " --samples 80");
   INFO(k.out);
   CHECK(k.code == 0);
   const Ring pent = {{1.5, 6.5}, {3, 6}, {3.5, 7.5}, {2.5, 8.5}, {1.2, 8}};
@@ -178,7 +165,8 @@ TEST_CASE("compile and check scenario2", "[cli][scenario2]") {
 
 TEST_CASE("a damaged .dmap is rejected with a byte offset and no crash", "[cli][dmap]") {
   const std::string dmap = out_path("phi_damaged.dmap");
-  const Run c = run("compile " + sample("scenario1.geojson") + " -o " + dmap + " --grid 17 -q");
+  const Run c = run("compile " + quoted(sample("scenario1.geojson")) + " -o " + quoted(dmap) +
+                    " --grid 17 -q");
   REQUIRE(c.code == 0);
   std::string bytes;
   {
@@ -192,7 +180,9 @@ TEST_CASE("a damaged .dmap is rejected with a byte offset and no crash", "[cli][
     f.write(bytes.data(), static_cast<std::streamsize>(bytes.size() / 2));
   }
   for (const char* cmd : {"inspect ", "check ", "query "}) {
-    const Run r = run(std::string(cmd) + dmap + (std::string(cmd) == "query " ? " --fn phi" : ""), "1 1\n");
+    const Run r =
+        run(std::string(cmd) + quoted(dmap) + (std::string(cmd) == "query " ? " --fn phi" : ""),
+            "1 1\n");
     CHECK(r.code == 1);
     CHECK(r.err.find("byte ") != std::string::npos);
   }
@@ -236,7 +226,7 @@ TEST_CASE("random concave environments compile and pass check, or are rejected c
     }
     const std::string dmap = out_path("phi_random_" + std::to_string(e) + ".dmap");
     std::filesystem::remove(dmap);
-    const Run c = run("compile " + env + " -o " + dmap + " --grid 97 -q");
+    const Run c = run("compile " + quoted(env) + " -o " + quoted(dmap) + " --grid 97 -q");
     INFO("environment " << e << ": " << g.str() << "\n" << c.err);
     if (c.code != 0) {
       // a rejection must be one clear line and leave no file behind
@@ -245,7 +235,7 @@ TEST_CASE("random concave environments compile and pass check, or are rejected c
       continue;
     }
     ++compiled;
-    const Run k = run("check " + dmap + " --samples 60");
+    const Run k = run("check " + quoted(dmap) + " --samples 60");
     INFO(k.out);
     CHECK(k.code == 0);
   }
@@ -284,10 +274,10 @@ TEST_CASE("bays: nonconvex regions and obstacles touching the boundary meet the 
       f << text;
     }
     const std::string dmap = out_path("phi_bay_" + name + ".dmap");
-    const Run c = run("compile " + env + " -o " + dmap + " --grid 129 -q");
+    const Run c = run("compile " + quoted(env) + " -o " + quoted(dmap) + " --grid 129 -q");
     INFO(c.err);
     REQUIRE(c.code == 0);
-    const Run k = run("check " + dmap + " --samples 70");
+    const Run k = run("check " + quoted(dmap) + " --samples 70");
     INFO(k.out);
     CHECK(k.code == 0);
   }
@@ -298,10 +288,12 @@ TEST_CASE("progress is drawn on a terminal or with --progress, and an error star
           "[cli][progress]") {
   const std::string dmap = out_path("phi_progress.dmap");
   // stderr is a file here: no progress unless asked for.
-  const Run quiet = run("compile " + sample("scenario1.geojson") + " -o " + dmap + " --grid 17");
+  const Run quiet =
+      run("compile " + quoted(sample("scenario1.geojson")) + " -o " + quoted(dmap) + " --grid 17");
   REQUIRE(quiet.code == 0);
   CHECK(quiet.err.find("compile:") == std::string::npos);
-  const Run drawn = run("compile " + sample("scenario1.geojson") + " -o " + dmap + " --grid 17 --progress");
+  const Run drawn = run("compile " + quoted(sample("scenario1.geojson")) + " -o " + quoted(dmap) +
+                        " --grid 17 --progress");
   REQUIRE(drawn.code == 0);
   CHECK(drawn.err.find("compile: transformation") != std::string::npos);
   CHECK(drawn.err.back() == '\n');  // the progress line is ended
@@ -314,7 +306,8 @@ TEST_CASE("progress is drawn on a terminal or with --progress, and an error star
      "coordinates": [[[1, 1], [2, 1], [2, 2], [1, 2], [1, 1]]]}},
     {"type": "Feature", "properties": {"role": "obstacle"}, "geometry": {"type": "Polygon",
      "coordinates": [[[2.00001, 1], [3, 1], [3, 2], [2.00001, 2], [2.00001, 1]]]}}]})";
-  const Run refused = run("compile " + env + " -o " + out_path("phi_progress_close.dmap") + " --progress");
+  const Run refused = run("compile " + quoted(env) + " -o " +
+                          quoted(out_path("phi_progress_close.dmap")) + " --progress");
   CHECK(refused.code == 1);
   const std::size_t at = refused.err.find("mapcompiler: ");
   REQUIRE(at != std::string::npos);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <random>
 
+#include "../common/cli_run.hpp"
 #include "diffeomap/runtime/map.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 
@@ -19,8 +20,10 @@ std::shared_ptr<const Map> scenario1() {
 #ifdef DIFFEOMAP_MAPCOMPILER
   static std::shared_ptr<const Map> map = []() -> std::shared_ptr<const Map> {
     const std::string out = std::string(DIFFEOMAP_TEST_OUTPUT) + "/runtime_scenario1.dmap";
-    const std::string cmd = std::string("\"") + DIFFEOMAP_MAPCOMPILER + "\" compile \"" +
-                            DIFFEOMAP_SAMPLES_DIR + "/scenario1.geojson\" -o \"" + out + "\" 2>/dev/null";
+    const std::string cmd =
+        test::quoted(DIFFEOMAP_MAPCOMPILER) + " compile " +
+        test::quoted(std::string(DIFFEOMAP_SAMPLES_DIR) + "/scenario1.geojson") + " -o " +
+        test::quoted(out) + " 2>/dev/null";
     if (std::system(cmd.c_str()) != 0 || !std::filesystem::exists(out)) return nullptr;
     return Map::load(out);
   }();

@@ -30,6 +30,7 @@
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
 using Catch::Matchers::StartsWith;
+using diffeomap::test::quoted;
 
 namespace {
 
@@ -142,8 +143,9 @@ fs::path make_layout(const std::string& name) {
                 root / "data" / "bad" / "env" / "bowtie_region.geojson");
   const fs::path env = root / "data" / "scenarios" / "tiny.geojson";
   fs::copy_file(fs::path(DIFFEOMAP_TEST_DATA) / "scenarios" / "tiny.geojson", env);
-  const std::string cmd = std::string("'") + DIFFEOMAP_MAPCOMPILER + "' compile '" + env.string() + "' -o '" +
-                          (root / "data" / "scenarios" / "tiny.dmap").string() + "' --grid 64 -q >/dev/null 2>&1";
+  const std::string cmd = quoted(DIFFEOMAP_MAPCOMPILER) + " compile " + quoted(env) + " -o " +
+                          quoted(root / "data" / "scenarios" / "tiny.dmap") +
+                          " --grid 64 -q >/dev/null 2>&1";
   REQUIRE(std::system(cmd.c_str()) == 0);
   return root;
 }
@@ -155,10 +157,10 @@ using diffeomap::test::slurp;
 /// `searchsim run SCENARIO --out <root>/out`, stdout and stderr captured beside (not inside) root.
 Run run_searchsim(const fs::path& root, const std::string& file) {
   const fs::path out = root.string() + ".stdout", err = root.string() + ".stderr";
-  return diffeomap::test::run_captured(SEARCHSIM_EXE,
-                            "run '" + (root / "data" / "bad" / "scenario" / file).string() + "' --out '" +
-                                (root / "out").string() + "'",
-                            out, err);
+  return diffeomap::test::run_captured(
+      SEARCHSIM_EXE,
+      "run " + quoted(root / "data" / "bad" / "scenario" / file) + " --out " + quoted(root / "out"),
+      out, err);
 }
 
 /// Runs one file through the CLI on a fresh layout: exit 1, nothing on stdout, one line on

@@ -11,12 +11,14 @@
 #include <string>
 #include <unistd.h>
 
+#include "../common/cli_run.hpp"
 #include "geometry.hpp"
 #include "report.hpp"
 #include "safety.hpp"
 
 using namespace searchsim;
 namespace fs = std::filesystem;
+using diffeomap::test::quoted;
 
 namespace {
 
@@ -90,7 +92,8 @@ TEST_CASE("safety environments are valid environment files (mapcompiler validate
     const SafetyEnvironment env = safety_environment(1, index);
     const std::string path = dir + "/" + env.name + ".geojson";
     write_text_atomically(path, safety_geojson(env));
-    const std::string cmd = std::string(DIFFEOMAP_MAPCOMPILER) + " validate " + path + " >/dev/null 2>&1";
+    const std::string cmd =
+        quoted(DIFFEOMAP_MAPCOMPILER) + " validate " + quoted(path) + " >/dev/null 2>&1";
     INFO(cmd);
     REQUIRE(std::system(cmd.c_str()) == 0);
   }

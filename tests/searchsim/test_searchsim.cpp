@@ -12,6 +12,7 @@
 #include <random>
 #include <string>
 
+#include "../common/cli_run.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/scenario.hpp"
 #include "diffeomap/runtime/transform.hpp"
@@ -24,6 +25,7 @@
 
 using namespace searchsim;
 namespace rt = diffeomap::runtime;
+using diffeomap::test::quoted;
 
 namespace {
 
@@ -48,7 +50,7 @@ Pose2 pose(double x, double y, double h = 0.0) {
 }
 
 std::string run_capture(const std::string& args, int& status) {
-  const std::string cmd = std::string(SEARCHSIM_EXE) + " " + args + " 2>&1";
+  const std::string cmd = quoted(SEARCHSIM_EXE) + " " + args + " 2>&1";
   FILE* f = popen(cmd.c_str(), "r");
   REQUIRE(f != nullptr);
   std::string out;
@@ -248,7 +250,8 @@ TEST_CASE("baseline paths and sweep lanes stay obstacle-free", "[searchsim][base
 TEST_CASE("a bad scenario file gets its one clear line and exit code 1", "[searchsim][errors]") {
   int status = 0;
   const std::string dir = std::string(DIFFEOMAP_TEST_DATA) + "/scenarios/";
-  const std::string out = run_capture("run " + dir + "bad_p0.json --map identity", status);
+  const std::string out =
+      run_capture("run " + quoted(dir + "bad_p0.json") + " --map identity", status);
   CHECK(out == "searchsim: bad_p0.json: sensor.p0: must be in (0,1]\n");
   CHECK(WEXITSTATUS(status) == 1);
   auto s = diffeomap::formats::read_scenario(kTiny);
@@ -291,16 +294,19 @@ TEST_CASE("bench shards merge to the unsharded result", "[searchsim][bench]") {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(DIFFEOMAP_TEST_OUTPUT) / "searchsim_shards";
   fs::create_directories(dir);
-  const std::string common = "bench " + kTiny + " --runs 4 --threads 1 --map identity --horizon 40 --json";
+  const std::string common =
+      "bench " + quoted(kTiny) + " --runs 4 --threads 1 --map identity --horizon 40 --json";
   int status = 0;
   auto run_to = [&](const std::string& args, const fs::path& out) {
-    const std::string cmd = std::string(SEARCHSIM_EXE) + " " + args + " > " + out.string() + " 2>/dev/null";
+    const std::string cmd =
+        quoted(SEARCHSIM_EXE) + " " + args + " > " + quoted(out) + " 2>/dev/null";
     REQUIRE(std::system(cmd.c_str()) == 0);
   };
   run_to(common, dir / "all.json");
   run_to(common + " --shard 0/2", dir / "s0.json");
   run_to(common + " --shard 1/2", dir / "s1.json");
-  run_to("merge --json " + (dir / "s0.json").string() + " " + (dir / "s1.json").string(), dir / "merged.json");
+  run_to("merge --json " + quoted(dir / "s0.json") + " " + quoted(dir / "s1.json"),
+         dir / "merged.json");
   auto load = [](const fs::path& p) {
     std::ifstream in(p);
     nlohmann::json j;
@@ -316,7 +322,8 @@ TEST_CASE("bench shards merge to the unsharded result", "[searchsim][bench]") {
     CHECK(merged["algorithms"][alg]["found_vs_time"]["mean_found"] == all["algorithms"][alg]["found_vs_time"]["mean_found"]);
   }
   // The same shard twice is refused.
-  const std::string out = run_capture("merge " + (dir / "s0.json").string() + " " + (dir / "s0.json").string(), status);
+  const std::string out =
+      run_capture("merge " + quoted(dir / "s0.json") + " " + quoted(dir / "s0.json"), status);
   CHECK(out.find("appears in two shards") != std::string::npos);
   CHECK(WEXITSTATUS(status) == 1);
 }
