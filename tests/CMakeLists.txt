@@ -7,6 +7,14 @@ target_link_libraries(diffeomap_catch_main PUBLIC Catch2::Catch2)
 
 set(DIFFEOMAP_TESTS_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 
+# ENVIRONMENT of every test: third-party caches LeakSanitizer would report (tests/lsan.supp), the
+# path in quotes because the sanitizers split their options at spaces and colons.
+set(DIFFEOMAP_TEST_ENVIRONMENT "")
+if(DIFFEOMAP_SANITIZE)
+  set(DIFFEOMAP_TEST_ENVIRONMENT
+      "LSAN_OPTIONS=suppressions='${DIFFEOMAP_TESTS_ROOT}/lsan.supp':print_suppressions=0")
+endif()
+
 # diffeomap_add_test(NAME SOURCES ... LIBS ...): one Catch2 executable, discovered into CTest.
 # Test data paths are passed in as absolute compile definitions, never relative to the cwd.
 function(diffeomap_add_test name)
@@ -22,13 +30,13 @@ function(diffeomap_add_test name)
     DIFFEOMAP_TEST_OUTPUT="${CMAKE_BINARY_DIR}/test-output"
     $<$<TARGET_EXISTS:mapcompiler>:DIFFEOMAP_MAPCOMPILER="$<TARGET_FILE:mapcompiler>">)
   set(_env "")
-  if(DIFFEOMAP_SANITIZE)  # third-party caches LeakSanitizer would report (tests/lsan.supp)
-    set(_env ENVIRONMENT "LSAN_OPTIONS=suppressions=${DIFFEOMAP_TESTS_ROOT}/lsan.supp:print_suppressions=0")
+  if(DIFFEOMAP_TEST_ENVIRONMENT)
+    set(_env ENVIRONMENT "${DIFFEOMAP_TEST_ENVIRONMENT}")
   endif()
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600 ${_env})
 endfunction()
 
-file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-output)
+file(MAKE_DIRECTORY "${CMAKE_BINARY_DIR}/test-output")
 
 file(GLOB _test_lists CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
 foreach(_list ${_test_lists})

@@ -11,7 +11,7 @@ get_target_property(_rt_iface diffeomap_runtime INTERFACE_LINK_LIBRARIES)
 diffeomap_add_test(test_runtime_no_cgal
   SOURCES test_no_cgal.cpp
   LIBS diffeomap::runtime)
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/runtime_link_libraries.txt "${_rt_libs}\n${_rt_iface}\n")
+file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/runtime_link_libraries.txt" "${_rt_libs}\n${_rt_iface}\n")
 target_compile_definitions(test_runtime_no_cgal PRIVATE
   DIFFEOMAP_RUNTIME_LINK_FILE="${CMAKE_CURRENT_BINARY_DIR}/runtime_link_libraries.txt")
 
@@ -19,10 +19,10 @@ target_compile_definitions(test_runtime_no_cgal PRIVATE
 add_executable(write_fixture_dmap write_fixture_dmap.cpp)
 target_link_libraries(write_fixture_dmap PRIVATE diffeomap::runtime)
 add_test(NAME runtime_embed_sample
-  COMMAND ${CMAKE_COMMAND}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -DWORK_DIR=${CMAKE_BINARY_DIR}/test-output/embed
-    -DDMAP_WRITER=$<TARGET_FILE:write_fixture_dmap>
+  COMMAND "${CMAKE_COMMAND}"
+    "-DSOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    "-DWORK_DIR=${CMAKE_BINARY_DIR}/test-output/embed"
+    "-DDMAP_WRITER=$<TARGET_FILE:write_fixture_dmap>"
     $<$<TARGET_EXISTS:mapcompiler>:-DMAPCOMPILER=$<TARGET_FILE:mapcompiler>>
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_test.cmake)
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/embed_test.cmake")
 set_tests_properties(runtime_embed_sample PROPERTIES TIMEOUT 900)
