@@ -1,11 +1,17 @@
 #!/usr/bin/env bash
 # The demo behind `./run demo`: compile a sample environment and show what was done.
 # Usage: bash samples/demo.sh BUILD_DIR   (./run demo builds first and passes build/)
+# DIFFEOMAP_DEMO_QUICK=1: the same steps and files, smaller: φ at grid 129, searchsim runs of 100 s
+# and 2 bench runs per algorithm (the test demo_long_path, tests/demo/).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${1:-$ROOT/build}
 OUT=$ROOT/out/demo
 MC=$BUILD/mapcompiler/mapcompiler
+GRID=512 RUNS=10 SIM_ARGS=()
+if [ "${DIFFEOMAP_DEMO_QUICK:-0}" = 1 ]; then
+  GRID=129 RUNS=2 SIM_ARGS=(--horizon 100)
+fi
 mkdir -p "$OUT"
 
 echo "== 1. validate and normalise samples/scenario1.geojson"
@@ -20,8 +26,8 @@ echo "== 2. decompose: convex pieces, convex cells, Situations (paper method)"
 "$MC" render "$ROOT/samples/scenario2.geojson" -o "$OUT/scenario2-decomposition.png"
 echo "   pictures: $OUT/scenario1-decomposition.png, $OUT/scenario2-decomposition.png"
 
-echo "== 3. compile the transformation map φ (grid 512) and check it against the contract"
-"$MC" compile "$ROOT/samples/scenario1.geojson" -o "$OUT/scenario1.dmap"
+echo "== 3. compile the transformation map φ (grid $GRID) and check it against the contract"
+"$MC" compile "$ROOT/samples/scenario1.geojson" -o "$OUT/scenario1.dmap" --grid "$GRID"
 "$MC" inspect "$OUT/scenario1.dmap" > "$OUT/scenario1.inspect.txt"
 sed -n '1,25p' "$OUT/scenario1.inspect.txt"
 "$MC" check "$OUT/scenario1.dmap" --json > "$OUT/scenario1.check.json"
@@ -38,9 +44,10 @@ rm -rf "$SEARCH"  # no stale pictures from an earlier run
 mkdir -p "$SEARCH"
 echo "== searchsim: compile samples/scenario1 (cached as samples/scenario1.dmap) and run one cooperative search"
 # The map goes to the cache beside the environment; searchsim rebuilds it when the environment is newer.
-DIFFEOMAP_MAPCOMPILER=$MC "$SIM" run "$ROOT/samples/scenario1.json" --algorithm coverage --seed 1 --out "$SEARCH"
+DIFFEOMAP_MAPCOMPILER=$MC "$SIM" run "$ROOT/samples/scenario1.json" --algorithm coverage --seed 1 --out "$SEARCH" \
+  "${SIM_ARGS[@]}"
 echo "   pictures (trajectories in the original and transformed domain, probability maps, found vs time),"
 echo "   per-step log (JSON, CSV) and metrics: $SEARCH/"
-echo "== searchsim: the three algorithms, 10 runs each (Table 2 in small; docs/results.md has 50 runs)"
-DIFFEOMAP_MAPCOMPILER=$MC "$SIM" bench "$ROOT/samples/scenario1.json" --runs 10 --out "$SEARCH"
+echo "== searchsim: the three algorithms, $RUNS runs each (Table 2 in small; docs/results.md has 50 runs)"
+DIFFEOMAP_MAPCOMPILER=$MC "$SIM" bench "$ROOT/samples/scenario1.json" --runs "$RUNS" --out "$SEARCH" "${SIM_ARGS[@]}"
 echo "   numbers: $SEARCH/scenario1_bench.json, picture: $SEARCH/scenario1_bench_found.png"
