@@ -1,12 +1,12 @@
 #include "diffeomap/runtime/map.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/text.hpp"
 
 namespace diffeomap::runtime {
 
@@ -88,20 +88,17 @@ std::shared_ptr<const Map> Map::load(const std::string& path, const MapOptions& 
   ss << in.rdbuf();
   const std::string bytes = ss.str();
   formats::DmapFile file = formats::parse_dmap(bytes, path);
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "dmap:crc32=%08x:size=%zu", formats::crc32(bytes.data(), bytes.size()),
-                bytes.size());
-  return std::shared_ptr<const Map>(new Map(std::move(file), path, options, buf));
+  return std::shared_ptr<const Map>(new Map(std::move(file), path, options,
+                                             printf_string("dmap:crc32=%08x:size=%zu",
+                                                           formats::crc32(bytes.data(), bytes.size()), bytes.size())));
 }
 
 Map::Map(formats::DmapFile file, const std::string& name, const MapOptions& options)
     : Map(std::move(file), name, options, std::string()) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "dmap:crc32=%08x:memory", [&] {
+  fingerprint_ = printf_string("dmap:crc32=%08x:memory", [&] {
     const std::string bytes = formats::serialize_dmap(file_);
     return formats::crc32(bytes.data(), bytes.size());
   }());
-  fingerprint_ = buf;
 }
 
 Map::Map(formats::DmapFile file, const std::string& name, const MapOptions& options, std::string fingerprint)
