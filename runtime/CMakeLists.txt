@@ -9,6 +9,7 @@ add_library(diffeomap_runtime
   src/map.cpp
   src/probability_map.cpp
   src/roadmap.cpp
+  src/scenario_search.cpp
   src/sensor.cpp
   src/swarm.cpp
   src/transform.cpp

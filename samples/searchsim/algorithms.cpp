@@ -14,26 +14,8 @@ namespace rt = diffeomap::runtime;
 
 namespace {
 
-rt::MapParams map_params(const Scenario& s) {
-  const auto& o = s.coverage;
-  const bool paper = o.preset == "paper";
-  rt::MapParams m;
-  m.rule = s.update == diffeomap::formats::MapUpdate::fov ? rt::UpdateRule::fov : rt::UpdateRule::cell;
-  // Engineered defaults (docs/results.md, ablation): five confirmation looks make a false
-  // declaration rare (most failed runs with two had declared a cell next to a target and cleared
-  // the target with it), and clearing 1 km (= σ) around a declared target stops its prior from
-  // attracting.
-  m.confirm_looks = o.confirm_looks.value_or(paper ? 0 : 5);
-  m.found_clear_radius_km = o.found_clear_radius.value_or(paper ? 0.0 : 1.0);
-  // In stage T2 a cell past P_max that still awaits its confirmation looks keeps γ = TP (eq. 7's
-  // −TP ln TP would make it the least attractive cell of all).
-  m.candidate_tp = o.candidate_tp.value_or(paper ? 0.0 : s.p_max);
-  return m;
-}
-
-rt::PriorKind prior_kind(const Scenario& s) {
-  return s.prior == diffeomap::formats::TargetPrior::mass ? rt::PriorKind::mass : rt::PriorKind::paper;
-}
+using rt::map_params;  // the scenario's parameters: the library's (scenario_search.hpp)
+using rt::prior_kind;
 
 class Coverage final : public Algorithm {
  public:
@@ -80,59 +62,7 @@ class Coverage final : public Algorithm {
 
  private:
   static rt::Swarm make(const World& w, const GroundTruth& truth, std::uint64_t seed) {
-    const Scenario& s = w.scenario;
-    const auto& o = s.coverage;
-    const bool paper = o.preset == "paper";
-    rt::SwarmParams p;
-    p.sensor = w.sensor;
-    p.map = map_params(s);
-    p.control.dt_s = s.dt_s;
-    p.control.v_max_km_s = s.speed;
-    p.control.max_turn_deg = s.max_turn_rad * 180.0 / M_PI;
-    // Engineered gain k = 0.3/s: the speed −k·J⁻¹(φ(f) − C̄) then falls off within 330 m of the
-    // goal and the footprint settles on it; with k·Δt = 1 a UAV flies turn-limited hexagons around
-    // its goal at full speed and its footprint, 73-273 m ahead, never covers the goal
-    // (docs/results.md, ablation).
-    p.control.gain = o.gain.value_or(paper ? p.control.gain : 0.3);
-    if (o.clearance) p.control.clearance_km = *o.clearance;
-    p.cell_km = s.cell;
-    if (o.density_side) p.density_side = *o.density_side;
-    p.comm_range_km = s.comms_range;
-    p.prior = prior_kind(s);
-    p.target_means = truth.means;
-    p.sigma_km = s.sigma;
-    const std::string sw = o.stage_switch.value_or(paper ? "position" : "information");
-    p.stage_switch = sw == "information" ? rt::StageSwitch::information : rt::StageSwitch::position;
-    // The footprint goal (search.md's suggestion): stand off d̄ short of the goal and yaw onto it
-    // when slow, so the sensor, not the airframe, is on the goal.
-    const std::string goal = o.goal.value_or(paper ? "airframe" : "footprint");
-    p.goal = goal == "footprint" ? rt::GoalMode::footprint : rt::GoalMode::airframe;
-    const std::string fusion = o.fusion.value_or(paper ? "consensus" : "observations");
-    p.fusion = fusion == "observations" ? rt::FusionRule::observations : rt::FusionRule::consensus;
-    const std::string pick = o.pick.value_or(paper ? "centroid" : "greedy");
-    p.pick = pick == "greedy" ? rt::GoalPick::greedy : rt::GoalPick::centroid;
-    // Detour around obstacles on a visibility roadmap when the goal is hidden or a wall holds the
-    // UAV (most failed runs ended with a UAV pressed against a wall before it).
-    const std::string route = o.route.value_or(paper ? "direct" : "roadmap");
-    p.route = route == "roadmap" ? rt::RouteMode::roadmap : rt::RouteMode::direct;
-    // Both presets: every probability cell counts once in the Lloyd sums (swarm.hpp, Quadrature).
-    const std::string quadrature = o.quadrature.value_or("pushforward");
-    p.quadrature = quadrature == "pullback" ? rt::Quadrature::pullback : rt::Quadrature::pushforward;
-    p.look_speed_fraction = o.look_speed.value_or(0.5);
-    p.commit_ratio = o.commit_ratio.value_or(1.0);
-    if (o.stop_tolerance) p.stop_tolerance_km = *o.stop_tolerance;
-    if (o.stop_steps) p.stop_steps = *o.stop_steps;
-    if (o.stagnation_change) p.stagnation_change = *o.stagnation_change;
-    if (o.stagnation_steps) p.stagnation_steps = *o.stagnation_steps;
-    p.seed = seed;
-    std::vector<rt::UavState> uavs;
-    for (const Pose2& q : truth.start) {
-      rt::UavState u;
-      u.position = q.position;
-      u.heading_rad = q.heading_rad;
-      uavs.push_back(u);
-    }
-    return rt::Swarm(w.map, p, std::move(uavs));
+    return rt::Swarm(w.map, rt::swarm_params(w.scenario, truth.means, seed), rt::initial_states(truth.start));
   }
 
   rt::Swarm swarm_;

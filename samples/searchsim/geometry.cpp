@@ -152,13 +152,6 @@ bool FreeSpace::segment_clear(const Point2& a, const Point2& b, double clearance
   return true;
 }
 
-double standard_normal(std::mt19937_64& rng) {
-  double u1 = uniform01(rng);
-  while (u1 <= 0.0) u1 = uniform01(rng);
-  const double u2 = uniform01(rng);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-}
-
 std::optional<Point2> random_free_point(const FreeSpace& free, std::mt19937_64& rng, double clearance) {
   const Box2& b = free.bbox();
   for (int i = 0; i < 100000; ++i) {

@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "diffeomap/runtime/scenario_search.hpp"
 #include "diffeomap/types.hpp"
 #include "envgen/shapes.hpp"
 
@@ -85,8 +86,8 @@ std::optional<Point2> random_free_point(const FreeSpace& free, std::mt19937_64& 
 
 // A uniform double in [0, 1) from 53 random bits (identical on every platform): envgen's.
 using envgen::uniform01;
-/// A standard normal draw by Box-Muller on uniform01 (identical on every platform).
-double standard_normal(std::mt19937_64& rng);
+// A standard normal draw by Box-Muller on uniform01: the library's (scenario_search.hpp).
+using diffeomap::runtime::standard_normal;
 
 /// Shortest obstacle-free polylines on a visibility graph over the obstacles' vertices pushed out
 /// by `margin` (and the region's vertices pushed in), as the baselines fly them.

@@ -35,21 +35,7 @@ std::unique_ptr<World> make_world(const Scenario& scenario, std::shared_ptr<cons
   w->free = FreeSpace(fs.region(), fs.obstacles());
   w->map = std::move(map);
   w->map_path = map_path;
-  {
-    // The probability maps hold a few numbers per cell per UAV: refuse a cell size that would
-    // need more cells than memory (or an int) holds, before anything is allocated.
-    const auto e = w->free.bbox().extent();
-    const double cells = std::max(1.0, std::round(e.x() / scenario.cell)) *
-                         std::max(1.0, std::round(e.y() / scenario.cell));
-    if (!(cells <= kMaxCells)) {
-      const auto slash = scenario.path.find_last_of('/');
-      std::ostringstream m;
-      m << (slash == std::string::npos ? scenario.path : scenario.path.substr(slash + 1))
-        << ": grid.cell_km: cells of " << scenario.cell * scenario.km_per_unit() << " km give " << cells
-        << " cells over the environment (at most " << kMaxCells << ")";
-      throw diffeomap::Error(m.str());
-    }
-  }
+  rt::check_cell_count(scenario, w->free.bbox());  // before anything is allocated
   w->grid = rt::CellGrid::with_cell_size(w->free.bbox(), scenario.cell);
   w->blocked = blocked_cells(w->grid, w->free);
   w->limits.speed = scenario.speed;
@@ -74,7 +60,7 @@ RunResult run_once(const World& world, AlgorithmKind algorithm, std::uint64_t se
   RunResult res;
   res.algorithm = algorithm;
   res.seed = seed;
-  res.truth = draw_truth(s, world.free, streams.truth);
+  res.truth = draw_truth(s, world.map->free_space(), streams.truth);
   Sensor sensor(s, world.grid, world.blocked, res.truth.targets);
   Referee referee(s, world.free, world.grid, sensor.target_cells());
 

@@ -44,7 +44,7 @@ struct World {
 };
 
 /// Most probability-map cells a scenario may ask for (grid.cell_km over the environment).
-inline constexpr double kMaxCells = 1.0e7;
+inline constexpr double kMaxCells = diffeomap::runtime::kMaxScenarioCells;
 
 /// Builds the world: free space and φ from `map`, grids, limits, planner.
 /// @param scenario the scenario; @param map φ (its free_space() gives the polygons)

@@ -14,6 +14,7 @@
 
 #include "diffeomap/formats/scenario.hpp"
 #include "diffeomap/runtime/grid.hpp"
+#include "diffeomap/runtime/scenario_search.hpp"
 #include "diffeomap/runtime/sensor.hpp"
 #include "geometry.hpp"
 
@@ -22,32 +23,13 @@ namespace searchsim {
 using diffeomap::formats::Pose2;
 using diffeomap::formats::Scenario;
 
-/// Independent random streams of a run, all derived from its seed by SplitMix64.
-struct RunStreams {
-  std::mt19937_64 truth;    ///< target positions, random means, initial poses
-  std::mt19937_64 sensing;  ///< detection outcomes
-  std::mt19937_64 planner;  ///< random choices of the algorithm (random waypoints)
-  /// Derives the three streams from `seed`.
-  explicit RunStreams(std::uint64_t seed);
-};
-
-/// The true state of the world for one run.
-struct GroundTruth {
-  std::vector<Point2> means;    ///< expected target positions μ_k (given or drawn)
-  std::vector<Point2> targets;  ///< true target positions (in F)
-  std::vector<Pose2> start;     ///< initial UAV poses (in F)
-};
-
-/// Draws the ground truth of one run.
-/// @param s the scenario (targets.truth, targets.means or random count, uavs.initial)
-/// @param free the free space
-/// @param rng the run's truth stream
-/// @throws diffeomap::Error "SCENARIO: targets.means[k]: (x, y) is not in the free space" (and the
-///         same for uavs.initial) when a given position is not free
-GroundTruth draw_truth(const Scenario& s, const FreeSpace& free, std::mt19937_64& rng);
-
-/// Sensor parameters of the runtime built from a scenario (lengths converted to km).
-diffeomap::runtime::SensorParams sensor_params(const Scenario& s);
+// The run's random streams, its ground truth and the scenario's sensor parameters come from the
+// library (diffeomap/runtime/scenario_search.hpp), which the Python bindings share, so that
+// `searchsim run` and diffeomap.Swarm.from_scenario run one implementation.
+using diffeomap::runtime::draw_truth;
+using diffeomap::runtime::GroundTruth;
+using diffeomap::runtime::RunStreams;
+using diffeomap::runtime::sensor_params;
 
 /// One UAV's reading at one step: the cells in its field of view and the detector's outcomes.
 struct Reading {
@@ -74,16 +56,14 @@ class Sensor {
   /// The field-of-view shape (km).
   const diffeomap::runtime::FovShape& fov() const { return fov_; }
   /// Cell of each target (−1 when outside the grid).
-  const std::vector<int>& target_cells() const { return target_cells_; }
+  const std::vector<int>& target_cells() const { return truth_.target_cells(); }
 
  private:
   diffeomap::runtime::SensorParams params_;
   diffeomap::runtime::FovShape fov_;
   diffeomap::runtime::CellGrid grid_;
   std::vector<std::uint8_t> blocked_;
-  std::vector<Point2> targets_;
-  std::vector<int> target_cells_;
-  double km_per_unit_ = 1.0;
+  diffeomap::runtime::TargetSensor truth_;  // the detection model (shared with the library)
 };
 
 /// Cells of `grid` whose centre is not in the free space (never searched).
@@ -141,7 +121,6 @@ class Referee {
   RunMetrics m_;
 };
 
-/// Wraps an angle to (−π, π].
-double wrap_angle(double a);
+using diffeomap::runtime::wrap_angle;
 
 }  // namespace searchsim

@@ -213,7 +213,7 @@ TEST_CASE("random starts and sampled targets are free and replayable", "[searchs
   auto w = tiny_world(s);
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     RunStreams a(seed), b(seed);
-    const GroundTruth ta = draw_truth(s, w->free, a.truth), tb = draw_truth(s, w->free, b.truth);
+    const GroundTruth ta = draw_truth(s, w->map->free_space(), a.truth), tb = draw_truth(s, w->map->free_space(), b.truth);
     REQUIRE(ta.targets.size() == 2);
     REQUIRE(ta.start.size() == 4);
     for (size_t k = 0; k < 2; ++k) {
@@ -255,7 +255,7 @@ TEST_CASE("a bad scenario file gets its one clear line and exit code 1", "[searc
   s.means[0] = Point2(1.0, 1.0);  // inside the block
   auto w = tiny_world(s);
   RunStreams st(1);
-  CHECK_THROWS_WITH(draw_truth(s, w->free, st.truth),
+  CHECK_THROWS_WITH(draw_truth(s, w->map->free_space(), st.truth),
                     "tiny.json: targets.means[0]: (1, 1) is not in the free space");
 }
 

@@ -1,0 +1,140 @@
+#pragma once
+/// @file scenario_search.hpp
+/// From a scenario file (formats::Scenario) to a running search, as `searchsim run --seed S`
+/// does it, shared by the simulator and the Python bindings: the run's random streams, the
+/// ground-truth draw (target means and positions, random start poses), the runtime parameters a
+/// scenario maps onto, the true sensor (eq. 1-2 with false alarms) and the coverage search that
+/// ties them together. Lengths in the environment's unit (km for the samples), seconds, radians.
+/// Every draw uses uniform01 / standard_normal on std::mt19937_64, so a run replays bit for bit
+/// on every platform.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "diffeomap/formats/scenario.hpp"
+#include "diffeomap/runtime/free_space.hpp"
+#include "diffeomap/runtime/swarm.hpp"
+
+namespace diffeomap::runtime {
+
+/// Independent random streams of a run, all derived from its seed by SplitMix64.
+struct RunStreams {
+  std::mt19937_64 truth;    ///< target positions, random means, initial poses
+  std::mt19937_64 sensing;  ///< detection outcomes
+  std::mt19937_64 planner;  ///< random choices of the algorithm (the swarm's seed, waypoints)
+  /// Derives the three streams from `seed`.
+  explicit RunStreams(std::uint64_t seed);
+};
+
+/// A uniform double in [0, 1) from the top 53 bits of one draw (identical on every platform).
+inline double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+/// A standard normal draw by Box-Muller on uniform01 (identical on every platform).
+double standard_normal(std::mt19937_64& rng);
+
+/// Wraps an angle (radians) to (−π, π].
+double wrap_angle(double a);
+
+/// True when p lies in the closed free space (points within 1e-9·diag(bbox Q) of its boundary
+/// count as inside) and, when clearance > 0, at least `clearance` (unit) from every edge of Q and
+/// of the obstacles.
+bool free_with_clearance(const FreeSpace& free, const Point2& p, double clearance);
+
+/// A uniform random point of the free space with the given clearance (unit), by rejection in
+/// bbox(Q); std::nullopt after 100000 rejections.
+std::optional<Point2> random_free_point(const FreeSpace& free, std::mt19937_64& rng, double clearance);
+
+/// The true state of the world for one run.
+struct GroundTruth {
+  std::vector<Point2> means;                 ///< expected target positions μ_k (given or drawn), unit
+  std::vector<Point2> targets;               ///< true target positions (in F), unit
+  std::vector<formats::Pose2> start;         ///< initial UAV poses (in F)
+};
+
+/// Draws the ground truth of one run from the truth stream: random means (targets.means
+/// "random"), target positions (targets.truth: at the mean, or N(μ, σ²) redrawn until free), and
+/// random start poses (clearance max(v_max·Δt, cell), uniform heading) unless uavs.initial is given.
+/// @throws diffeomap::Error "SCENARIO: targets.means[k]: (x, y) is not in the free space" (and the
+///         same for uavs.initial), or when no free point is found
+GroundTruth draw_truth(const formats::Scenario& s, const FreeSpace& free, std::mt19937_64& rng);
+
+/// Most probability-map cells a scenario may ask for (grid.cell_km over bbox(Q)).
+inline constexpr double kMaxScenarioCells = 1.0e7;
+/// Refuses a scenario whose probability grid over `box` (bbox(Q), unit) would exceed
+/// kMaxScenarioCells, before anything is allocated.
+/// @throws diffeomap::Error "SCENARIO: grid.cell_km: cells of C km give N cells over the
+///         environment (at most 1e+07)"
+void check_cell_count(const formats::Scenario& s, const Box2& box);
+
+/// Sensor parameters of a scenario (eq. 1-2), lengths in the environment's unit.
+SensorParams sensor_params(const formats::Scenario& s);
+/// Probability-map parameters of a scenario (its coverage preset's defaults, docs/scenarios.md).
+MapParams map_params(const formats::Scenario& s);
+/// The prior reading of `targets.prior`.
+PriorKind prior_kind(const formats::Scenario& s);
+/// Every search parameter of a scenario, with the run's target means and the swarm's seed.
+SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& means, std::uint64_t seed);
+/// UAV states at the given poses (everything else at rest).
+std::vector<UavState> initial_states(const std::vector<formats::Pose2>& poses);
+
+/// The true sensor: a cell holding targets reports a detection with probability
+/// 1 − Π_k (1 − P0·exp(−λ‖p − t_k‖²)) (eq. 2 for each target t_k in it, p the UAV position), any
+/// other cell with probability p_a; one uniform01 draw per cell, in the order given.
+class TargetSensor {
+ public:
+  /// @param params sensor parameters (P0, λ per unit², p_a); @param grid probability-map grid;
+  /// @param targets true target positions, unit
+  TargetSensor(const SensorParams& params, const CellGrid& grid, std::vector<Point2> targets);
+  /// Draws outcomes[k] ∈ {0, 1} for cells[k] seen from `uav` (unit) with `rng`.
+  /// @return true when any cell fired
+  bool fire(const Point2& uav, const FovCell* cells, std::size_t n, std::uint8_t* outcomes,
+            std::mt19937_64& rng) const;
+  /// The true target positions, unit.
+  const std::vector<Point2>& targets() const { return targets_; }
+  /// Cell of each target (−1 when outside the grid).
+  const std::vector<int>& target_cells() const { return target_cells_; }
+  /// The parameters.
+  const SensorParams& params() const { return params_; }
+
+ private:
+  SensorParams params_;
+  std::vector<Point2> targets_;
+  std::vector<int> target_cells_;
+};
+
+/// The coverage search of a scenario exactly as `searchsim run SCENARIO --seed S` runs it: the
+/// same streams, truth, parameters and sensor, so the same poses at every step.
+class ScenarioSearch {
+ public:
+  /// @param s a validated scenario; @param map its compiled map (or any Transform)
+  /// @param seed the run's seed
+  /// @throws diffeomap::Error when the grid is too fine (check_cell_count) or the truth cannot be
+  ///         drawn (draw_truth)
+  ScenarioSearch(const formats::Scenario& s, std::shared_ptr<const Transform> map, std::uint64_t seed);
+  /// Resumes a run from its parts (a restored swarm, the run's truth and its sensing stream), as
+  /// a checkpoint of the run holds them.
+  ScenarioSearch(Swarm swarm, GroundTruth truth, std::mt19937_64 sensing);
+  /// One step: the swarm senses through the true sensor (sensing stream), fuses, declares, moves.
+  StepReport step();
+  /// The swarm.
+  Swarm& swarm() { return swarm_; }
+  /// The swarm (read-only).
+  const Swarm& swarm() const { return swarm_; }
+  /// The ground truth of the run.
+  const GroundTruth& truth() const { return truth_; }
+  /// The true sensor.
+  const TargetSensor& sensor() const { return sensor_; }
+  /// The sensing stream (its state belongs in a checkpoint of the run).
+  std::mt19937_64& sensing() { return sensing_; }
+
+ private:
+  ScenarioSearch(const formats::Scenario& s, std::shared_ptr<const Transform> map, RunStreams streams);
+  GroundTruth truth_;
+  std::mt19937_64 sensing_;
+  Swarm swarm_;
+  TargetSensor sensor_;
+};
+
+}  // namespace diffeomap::runtime

@@ -1,0 +1,285 @@
+// From a scenario to a running search (see scenario_search.hpp). Moved here from
+// samples/searchsim (world.cpp, algorithms.cpp) so that the simulator and the Python bindings
+// run one implementation.
+#include "diffeomap/runtime/scenario_search.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "diffeomap/error.hpp"
+
+namespace diffeomap::runtime {
+
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t& x) {
+  std::uint64_t z = (x += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+std::string fmt_point(const Point2& p) {
+  std::ostringstream os;
+  os << "(" << p.x() << ", " << p.y() << ")";
+  return os.str();
+}
+
+std::string file_of(const formats::Scenario& s) {
+  const auto slash = s.path.find_last_of('/');
+  return slash == std::string::npos ? s.path : s.path.substr(slash + 1);
+}
+
+}  // namespace
+
+double wrap_angle(double a) {
+  a = std::fmod(a + M_PI, 2.0 * M_PI);
+  if (a <= 0.0) a += 2.0 * M_PI;
+  return a - M_PI;
+}
+
+RunStreams::RunStreams(std::uint64_t seed) {
+  std::uint64_t x = seed;
+  truth.seed(splitmix64(x));
+  sensing.seed(splitmix64(x));
+  planner.seed(splitmix64(x));
+}
+
+double standard_normal(std::mt19937_64& rng) {
+  double u1 = uniform01(rng);
+  while (u1 <= 0.0) u1 = uniform01(rng);
+  const double u2 = uniform01(rng);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+bool free_with_clearance(const FreeSpace& free, const Point2& p, double clearance) {
+  const double eps = 1e-9 * free.box().extent().norm();
+  const double d = free.clearance(p);
+  if (!free.contains(p) && d > eps) return false;
+  return !(clearance > 0.0 && d < clearance);
+}
+
+std::optional<Point2> random_free_point(const FreeSpace& free, std::mt19937_64& rng, double clearance) {
+  const Box2& b = free.box();
+  for (int i = 0; i < 100000; ++i) {
+    const Point2 p(b.min.x() + uniform01(rng) * b.extent().x(), b.min.y() + uniform01(rng) * b.extent().y());
+    if (free_with_clearance(free, p, clearance)) return p;
+  }
+  return std::nullopt;
+}
+
+GroundTruth draw_truth(const formats::Scenario& s, const FreeSpace& free, std::mt19937_64& rng) {
+  GroundTruth g;
+  if (s.random_means > 0) {
+    for (int k = 0; k < s.random_means; ++k) {
+      auto p = random_free_point(free, rng, 0.0);
+      if (!p) throw Error(file_of(s) + ": targets.means: no free point found for a random mean");
+      g.means.push_back(*p);
+    }
+  } else {
+    for (size_t k = 0; k < s.means.size(); ++k)
+      if (!free_with_clearance(free, s.means[k], 0.0))
+        throw Error(file_of(s) + ": targets.means[" + std::to_string(k) + "]: " + fmt_point(s.means[k]) +
+                    " is not in the free space");
+    g.means = s.means;
+  }
+  for (const Point2& mu : g.means) {
+    if (s.truth == formats::TargetTruth::mean) {
+      g.targets.push_back(mu);
+      continue;
+    }
+    Point2 t = mu;
+    for (int tries = 0; tries < 100000; ++tries) {
+      const Point2 c = mu + s.sigma * Point2(standard_normal(rng), standard_normal(rng));
+      if (free_with_clearance(free, c, 0.0)) {
+        t = c;
+        break;
+      }
+    }
+    g.targets.push_back(t);
+  }
+  if (!s.initial_poses.empty()) {
+    for (size_t i = 0; i < s.initial_poses.size(); ++i)
+      if (!free_with_clearance(free, s.initial_poses[i].position, 0.0))
+        throw Error(file_of(s) + ": uavs.initial[" + std::to_string(i) + "]: " +
+                    fmt_point(s.initial_poses[i].position) + " is not in the free space");
+    g.start = s.initial_poses;
+  } else {
+    const double clearance = std::max(s.speed * s.dt_s, s.cell);
+    for (int i = 0; i < s.uav_count; ++i) {
+      auto p = random_free_point(free, rng, clearance);
+      if (!p) throw Error(file_of(s) + ": uavs.initial: no free start position found");
+      formats::Pose2 pose;
+      pose.position = *p;
+      pose.heading_rad = wrap_angle(2.0 * M_PI * uniform01(rng));
+      g.start.push_back(pose);
+    }
+  }
+  return g;
+}
+
+SensorParams sensor_params(const formats::Scenario& s) {
+  SensorParams p;
+  const double unit_per_km = 1.0 / s.km_per_unit();
+  p.height_km = s.height_m / 1000.0 * unit_per_km;  // in the map's unit
+  p.alpha_deg = s.alpha_rad * 180.0 / M_PI;
+  p.beta_deg = s.beta_rad * 180.0 / M_PI;
+  p.gamma_deg = s.gamma_rad * 180.0 / M_PI;
+  p.p0 = s.p0;
+  p.false_alarm = s.false_alarm;
+  p.lambda = s.lambda * s.km_per_unit() * s.km_per_unit();  // per unit²
+  p.p_max = s.p_max;
+  p.orientation = s.fov == formats::FovFrame::axis ? FovOrientation::axis : FovOrientation::rotated;
+  return p;
+}
+
+MapParams map_params(const formats::Scenario& s) {
+  const auto& o = s.coverage;
+  const bool paper = o.preset == "paper";
+  MapParams m;
+  m.rule = s.update == formats::MapUpdate::fov ? UpdateRule::fov : UpdateRule::cell;
+  // Engineered defaults (docs/results.md, ablation): five confirmation looks make a false
+  // declaration rare (most failed runs with two had declared a cell next to a target and cleared
+  // the target with it), and clearing 1 km (= σ) around a declared target stops its prior from
+  // attracting.
+  m.confirm_looks = o.confirm_looks.value_or(paper ? 0 : 5);
+  m.found_clear_radius_km = o.found_clear_radius.value_or(paper ? 0.0 : 1.0);
+  // In stage T2 a cell past P_max that still awaits its confirmation looks keeps γ = TP (eq. 7's
+  // −TP ln TP would make it the least attractive cell of all).
+  m.candidate_tp = o.candidate_tp.value_or(paper ? 0.0 : s.p_max);
+  return m;
+}
+
+PriorKind prior_kind(const formats::Scenario& s) {
+  return s.prior == formats::TargetPrior::mass ? PriorKind::mass : PriorKind::paper;
+}
+
+SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& means, std::uint64_t seed) {
+  const auto& o = s.coverage;
+  const bool paper = o.preset == "paper";
+  SwarmParams p;
+  p.sensor = sensor_params(s);
+  p.map = map_params(s);
+  p.control.dt_s = s.dt_s;
+  p.control.v_max_km_s = s.speed;
+  p.control.max_turn_deg = s.max_turn_rad * 180.0 / M_PI;
+  // Engineered gain k = 0.3/s: the speed −k·J⁻¹(φ(f) − C̄) then falls off within 330 m of the
+  // goal and the footprint settles on it; with k·Δt = 1 a UAV flies turn-limited hexagons around
+  // its goal at full speed and its footprint, 73-273 m ahead, never covers the goal
+  // (docs/results.md, ablation).
+  p.control.gain = o.gain.value_or(paper ? p.control.gain : 0.3);
+  if (o.clearance) p.control.clearance_km = *o.clearance;
+  p.cell_km = s.cell;
+  if (o.density_side) p.density_side = *o.density_side;
+  p.comm_range_km = s.comms_range;
+  p.prior = prior_kind(s);
+  p.target_means = means;
+  p.sigma_km = s.sigma;
+  const std::string sw = o.stage_switch.value_or(paper ? "position" : "information");
+  p.stage_switch = sw == "information" ? StageSwitch::information : StageSwitch::position;
+  // The footprint goal (search.md's suggestion): stand off d̄ short of the goal and yaw onto it
+  // when slow, so the sensor, not the airframe, is on the goal.
+  const std::string goal = o.goal.value_or(paper ? "airframe" : "footprint");
+  p.goal = goal == "footprint" ? GoalMode::footprint : GoalMode::airframe;
+  const std::string fusion = o.fusion.value_or(paper ? "consensus" : "observations");
+  p.fusion = fusion == "observations" ? FusionRule::observations : FusionRule::consensus;
+  const std::string pick = o.pick.value_or(paper ? "centroid" : "greedy");
+  p.pick = pick == "greedy" ? GoalPick::greedy : GoalPick::centroid;
+  // Detour around obstacles on a visibility roadmap when the goal is hidden or a wall holds the
+  // UAV (most failed runs ended with a UAV pressed against a wall before it).
+  const std::string route = o.route.value_or(paper ? "direct" : "roadmap");
+  p.route = route == "roadmap" ? RouteMode::roadmap : RouteMode::direct;
+  // Both presets: every probability cell counts once in the Lloyd sums (swarm.hpp, Quadrature).
+  const std::string quadrature = o.quadrature.value_or("pushforward");
+  p.quadrature = quadrature == "pullback" ? Quadrature::pullback : Quadrature::pushforward;
+  p.look_speed_fraction = o.look_speed.value_or(0.5);
+  p.commit_ratio = o.commit_ratio.value_or(1.0);
+  if (o.stop_tolerance) p.stop_tolerance_km = *o.stop_tolerance;
+  if (o.stop_steps) p.stop_steps = *o.stop_steps;
+  if (o.stagnation_change) p.stagnation_change = *o.stagnation_change;
+  if (o.stagnation_steps) p.stagnation_steps = *o.stagnation_steps;
+  p.seed = seed;
+  return p;
+}
+
+std::vector<UavState> initial_states(const std::vector<formats::Pose2>& poses) {
+  std::vector<UavState> uavs;
+  for (const formats::Pose2& q : poses) {
+    UavState u;
+    u.position = q.position;
+    u.heading_rad = q.heading_rad;
+    uavs.push_back(u);
+  }
+  return uavs;
+}
+
+TargetSensor::TargetSensor(const SensorParams& params, const CellGrid& grid, std::vector<Point2> targets)
+    : params_(params), targets_(std::move(targets)) {
+  for (const Point2& t : targets_) {
+    const auto c = grid.cell_of(t);
+    target_cells_.push_back(c ? *c : -1);
+  }
+}
+
+bool TargetSensor::fire(const Point2& uav, const FovCell* cells, std::size_t n, std::uint8_t* outcomes,
+                        std::mt19937_64& rng) const {
+  bool any = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int c = cells[i].cell;
+    double p_miss_all = 1.0;  // probability that no target in this cell is detected
+    bool has_target = false;
+    for (std::size_t k = 0; k < targets_.size(); ++k) {
+      if (target_cells_[k] != c) continue;
+      has_target = true;
+      const double d = (uav - targets_[k]).norm();  // map unit; λ is per unit²
+      p_miss_all *= 1.0 - params_.p0 * std::exp(-params_.lambda * d * d);
+    }
+    const double p_fire = has_target ? 1.0 - p_miss_all : params_.false_alarm;
+    outcomes[i] = uniform01(rng) < p_fire ? 1 : 0;
+    any = any || outcomes[i];
+  }
+  return any;
+}
+
+void check_cell_count(const formats::Scenario& s, const Box2& box) {
+  // The probability maps hold a few numbers per cell per UAV: refuse a cell size that would need
+  // more cells than memory (or an int) holds, before anything is allocated.
+  const auto e = box.extent();
+  const double cells = std::max(1.0, std::round(e.x() / s.cell)) * std::max(1.0, std::round(e.y() / s.cell));
+  if (!(cells <= kMaxScenarioCells)) {
+    std::ostringstream m;
+    m << file_of(s) << ": grid.cell_km: cells of " << s.cell * s.km_per_unit() << " km give " << cells
+      << " cells over the environment (at most " << kMaxScenarioCells << ")";
+    throw Error(m.str());
+  }
+}
+
+namespace {
+RunStreams checked_streams(const formats::Scenario& s, const Transform& map, std::uint64_t seed) {
+  check_cell_count(s, map.free_space().box());
+  return RunStreams(seed);
+}
+}  // namespace
+
+ScenarioSearch::ScenarioSearch(const formats::Scenario& s, std::shared_ptr<const Transform> map,
+                               std::uint64_t seed)
+    : ScenarioSearch(s, map, checked_streams(s, *map, seed)) {}
+
+// The streams are consumed as searchsim does: the truth, then the swarm's seed (planner).
+ScenarioSearch::ScenarioSearch(const formats::Scenario& s, std::shared_ptr<const Transform> map,
+                               RunStreams streams)
+    : truth_(draw_truth(s, map->free_space(), streams.truth)), sensing_(streams.sensing),
+      swarm_(map, swarm_params(s, truth_.means, streams.planner()), initial_states(truth_.start)),
+      sensor_(swarm_.params().sensor, swarm_.search_grid().grid, truth_.targets) {}
+
+ScenarioSearch::ScenarioSearch(Swarm swarm, GroundTruth truth, std::mt19937_64 sensing)
+    : truth_(std::move(truth)), sensing_(sensing), swarm_(std::move(swarm)),
+      sensor_(swarm_.params().sensor, swarm_.search_grid().grid, truth_.targets) {}
+
+StepReport ScenarioSearch::step() {
+  return swarm_.step([this](int uav, Span<const FovCell> cells, Span<std::uint8_t> outcomes) {
+    sensor_.fire(swarm_.uavs()[uav].position, cells.data(), cells.size(), outcomes.data(), sensing_);
+  });
+}
+
+}  // namespace diffeomap::runtime
