@@ -19,6 +19,20 @@ option(DIFFEOMAP_BUILD_SAMPLES "Build the sample simulators" ON)
 option(DIFFEOMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DIFFEOMAP_FUZZ "Build the libFuzzer targets (clang++ only; ./run fuzz)" OFF)
 
+# Python bindings (python/): ON when pybind11 and a Python with its development files are found.
+# Debian: pybind11-dev python3-dev python3-numpy. Pass -DPython_EXECUTABLE=/usr/bin/python3 when
+# another interpreter (pyenv, conda) comes first on PATH.
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python 3.8 COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 2.6 CONFIG QUIET)
+if(Python_FOUND AND pybind11_FOUND)
+  set(_diffeomap_python_default ON)
+else()
+  set(_diffeomap_python_default OFF)
+endif()
+option(DIFFEOMAP_PYTHON "Build the Python package diffeomap (pybind11) into build/python/"
+       ${_diffeomap_python_default})
+
 # vptr is off: CGAL's arrangement DCEL (used by Boolean_set_operations_2) downcasts its base face
 # records to the derived Face type by design, which UBSan's vptr check reports in CGAL's headers.
 # -O1 (after the build type's -O3, so it wins): instrumented CGAL code compiles 2.6x faster than at
@@ -49,6 +63,9 @@ if(DIFFEOMAP_BUILD_COMPILER)
 endif()
 if(DIFFEOMAP_BUILD_SAMPLES)
   add_subdirectory(samples)
+endif()
+if(DIFFEOMAP_PYTHON AND NOT DIFFEOMAP_SANITIZE)  # the sanitizer pass skips it (tests/python)
+  add_subdirectory(python)
 endif()
 if(DIFFEOMAP_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

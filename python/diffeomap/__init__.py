@@ -1,0 +1,9 @@
+"""Diffeomap from Python: compiled maps (phi, phi_inv, Jacobians) and the cooperative search.
+
+``import diffeomap`` loads the runtime only (no CGAL, GMP or MPFR); the compiler is the separate
+module ``diffeomap.compiler``. Lengths are in the map's unit (km for the samples), times in
+seconds, angles in radians.
+"""
+from ._core import Error, Map
+
+__all__ = ["Error", "Map"]
