@@ -4,6 +4,6 @@
 module ``diffeomap.compiler``. Lengths are in the map's unit (km for the samples), times in
 seconds, angles in radians.
 """
-from ._core import Error, Map
+from ._core import Error, Map, Swarm
 
-__all__ = ["Error", "Map"]
+__all__ = ["Error", "Map", "Swarm"]
