@@ -16,6 +16,14 @@ set_target_properties(diffeomap_python PROPERTIES OUTPUT_NAME _core
 target_link_libraries(diffeomap_python PRIVATE diffeomap::runtime diffeomap::formats)
 target_compile_options(diffeomap_python PRIVATE -Wall -Wextra)
 
+if(TARGET diffeomap::mapcompiler)
+  pybind11_add_module(diffeomap_python_compiler MODULE src/compiler_module.cpp)
+  set_target_properties(diffeomap_python_compiler PROPERTIES OUTPUT_NAME _compiler
+    LIBRARY_OUTPUT_DIRECTORY ${DIFFEOMAP_PYTHON_DIR})
+  target_link_libraries(diffeomap_python_compiler PRIVATE diffeomap::mapcompiler diffeomap::formats)
+  target_compile_options(diffeomap_python_compiler PRIVATE -Wall -Wextra)
+endif()
+
 # The pure-Python part of the package, copied next to the extensions (reconfigured on change).
 file(GLOB _diffeomap_py CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/diffeomap/*.py)
 foreach(_f ${_diffeomap_py})
