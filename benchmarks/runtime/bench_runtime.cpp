@@ -102,6 +102,20 @@ void BM_PhiBatch(benchmark::State& state) {
 }
 BENCHMARK(BM_PhiBatch);
 
+// φ of 10^6 random free points in one batch call: the C++ side of the Python bindings' benchmark
+// (benchmarks/python/bench_phi.py, same point count, same map).
+void BM_PhiBatchMillion(benchmark::State& state) {
+  const auto m = scenario_map();
+  const auto pts = random_free_points(*m, 1000000, 1);
+  std::vector<Point2> out(pts.size());
+  for (auto _ : state) {
+    m->phi(pts, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(pts.size()));
+}
+BENCHMARK(BM_PhiBatchMillion)->Unit(benchmark::kMillisecond);
+
 // Baseline for the "within 1.5× of a bare bilinear read" target: the same two channels (u, v) of
 // the same table at the same points, with no domain or flag check.
 void BM_BilinearRead(benchmark::State& state) {
