@@ -276,10 +276,16 @@ ScenarioSearch::ScenarioSearch(Swarm swarm, GroundTruth truth, std::mt19937_64 s
     : truth_(std::move(truth)), sensing_(sensing), swarm_(std::move(swarm)),
       sensor_(swarm_.params().sensor, swarm_.search_grid().grid, truth_.targets) {}
 
-StepReport ScenarioSearch::step() {
-  return swarm_.step([this](int uav, Span<const FovCell> cells, Span<std::uint8_t> outcomes) {
+Sensor ScenarioSearch::true_sensor() {
+  return [this](int uav, Span<const FovCell> cells, Span<std::uint8_t> outcomes) {
     sensor_.fire(swarm_.uavs()[uav].position, cells.data(), cells.size(), outcomes.data(), sensing_);
-  });
+  };
+}
+
+StepReport ScenarioSearch::step() { return swarm_.step(true_sensor()); }
+
+StepReport ScenarioSearch::step_with_velocities(const std::vector<Vector2>& desired_km_s) {
+  return swarm_.step_with_velocities(true_sensor(), desired_km_s);
 }
 
 }  // namespace diffeomap::runtime

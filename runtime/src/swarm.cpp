@@ -16,6 +16,14 @@ constexpr double kDeg = kPi / 180.0;
 // Uniform double in [0, 1) from 53 random bits (portable across standard libraries, unlike
 // std::uniform_real_distribution).
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+// Yaws a UAV in place from heading_before towards a direction, by at most θ_max; the next turn
+// limit is measured from the new heading.
+void yaw_towards(UavState& u, double heading_before, const Vector2& dir, double theta_max) {
+  const double psi = std::remainder(std::atan2(dir.y(), dir.x()) - heading_before, 2.0 * kPi);
+  u.heading_rad = heading_before + std::clamp(psi, -theta_max, theta_max);
+  u.velocity.setZero();
+}
 }  // namespace
 
 Swarm::Swarm(std::shared_ptr<const Transform> map, SwarmParams params, std::vector<UavState> uavs)
@@ -76,22 +84,43 @@ StepReport Swarm::step(const std::vector<std::vector<std::uint8_t>>& outcomes) {
   });
 }
 
-StepReport Swarm::step_simulated(const std::vector<Point2>& targets) {
+StepReport Swarm::step_simulated(const std::vector<Point2>& targets) { return step(simulated_sensor(targets)); }
+
+Sensor Swarm::simulated_sensor(const std::vector<Point2>& targets) {
   std::vector<std::int32_t> target_cells;
   for (const Point2& t : targets)
     if (auto c = grid_->grid.cell_of(t)) target_cells.push_back(*c);
   std::sort(target_cells.begin(), target_cells.end());
   const double pa = params_.sensor.false_alarm;
-  return step([&](int, Span<const FovCell> cells, Span<std::uint8_t> out) {
+  return [this, target_cells = std::move(target_cells), pa](int, Span<const FovCell> cells, Span<std::uint8_t> out) {
     for (std::size_t k = 0; k < cells.size(); ++k) {
       const bool target = std::binary_search(target_cells.begin(), target_cells.end(), cells[k].cell);
       const double p = target ? cells[k].p_detect : pa;
       out[k] = uniform01(rng_) < p ? 1 : 0;
     }
-  });
+  };
 }
 
 StepReport Swarm::step(const Sensor& sensor) {
+  std::vector<std::vector<int>> neighbours;
+  StepReport report = sense_and_fuse(sensor, neighbours);
+  // 4-5. Centroids, control, safety, stage switch.
+  control(neighbours, report);
+  ++step_;
+  return report;
+}
+
+StepReport Swarm::step_with_velocities(const Sensor& sensor, const std::vector<Vector2>& desired_km_s) {
+  DIFFEOMAP_ASSERT(desired_km_s.size() == uavs_.size(), "one desired velocity per UAV");
+  for (const Vector2& v : desired_km_s) DIFFEOMAP_ASSERT(v.allFinite(), "desired velocities must be finite");
+  std::vector<std::vector<int>> neighbours;
+  StepReport report = sense_and_fuse(sensor, neighbours);
+  for (int i = 0; i < size(); ++i) fly(i, desired_km_s[i], report);
+  ++step_;
+  return report;
+}
+
+StepReport Swarm::sense_and_fuse(const Sensor& sensor, std::vector<std::vector<int>>& neighbours) {
   const int n = size();
   StepReport report;
   report.step = step_;
@@ -128,7 +157,7 @@ StepReport Swarm::step(const Sensor& sensor) {
   }
 
   // 2. Neighbours within R_C (positions at the start of the exchange).
-  std::vector<std::vector<int>> neighbours(n);
+  neighbours.assign(n, {});
   const double rc2 = params_.comm_range_km * params_.comm_range_km;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
@@ -139,10 +168,6 @@ StepReport Swarm::step(const Sensor& sensor) {
   // 3. Fusion (synchronous).
   if (params_.fusion == FusionRule::consensus) fuse(neighbours);
   else fuse_observations(neighbours);
-
-  // 4-5. Centroids, control, safety, stage switch.
-  control(neighbours, report);
-  ++step_;
   return report;
 }
 
@@ -202,6 +227,42 @@ void Swarm::fuse_observations(const std::vector<std::vector<int>>& neighbours) {
         }
     }
   }
+}
+
+Swarm::Flight Swarm::fly(int i, const Vector2& desired, StepReport& report) {
+  UavState& u = uavs_[i];
+  const ControlParams& cp = params_.control;
+  const double theta_max = cp.max_turn_deg * kDeg;
+  Vector2 cmd = saturate_speed(desired, cp.v_max_km_s);
+  cmd = limit_turn(cmd, u.velocity, u.heading_rad, theta_max);
+  const Vector2 prev_dir = u.velocity.norm() > 0.0
+                               ? Vector2(u.velocity)
+                               : Vector2(std::cos(u.heading_rad), std::sin(u.heading_rad));
+  const SafeMove mv = safety_step(map_->free_space(), u.position, cmd * cp.dt_s, prev_dir,
+                                  theta_max, cp);
+  report.safety[i] = mv.action;
+  report.moves[i] = Segment2{u.position, mv.next};
+  Flight f;
+  f.action = mv.action;
+  f.applied = (mv.next - u.position) / cp.dt_s;
+  f.heading_before = u.heading_rad;
+  // A step shorter than a millionth of the largest step (a UAV held against a wall moves by
+  // rounding noise) carries no direction: keep the heading, so the turn limit stays exact.
+  const bool held = !(f.applied.norm() * cp.dt_s > 1e-6 * cp.v_max_km_s * cp.dt_s);
+  if (!held) {
+    u.velocity = f.applied;
+    u.heading_rad = std::atan2(f.applied.y(), f.applied.x());
+  } else {
+    u.velocity.setZero();
+  }
+  if (held && mv.action != SafetyAction::none && desired.norm() > 0.0) {
+    // Held by the safety step (e.g. facing the wall of a concave corner, where every direction
+    // the turn limit allows runs into a wall): hover and yaw towards the desired direction.
+    yaw_towards(u, f.heading_before, desired, theta_max);
+    f.yawed = true;
+  }
+  u.position = mv.next;
+  return f;
 }
 
 void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport& report) {
@@ -308,48 +369,17 @@ void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport&
     } else {
       u.goal = u.position;
     }
-    Vector2 cmd = saturate_speed(desired, cp.v_max_km_s);
-    cmd = limit_turn(cmd, u.velocity, u.heading_rad, theta_max);
-    const Vector2 prev_dir = u.velocity.norm() > 0.0
-                                 ? Vector2(u.velocity)
-                                 : Vector2(std::cos(u.heading_rad), std::sin(u.heading_rad));
-    const SafeMove mv = safety_step(map_->free_space(), u.position, cmd * cp.dt_s, prev_dir,
-                                    theta_max, cp);
-    report.safety[i] = mv.action;
-    if (roadmap_ && mv.action != SafetyAction::none) u.detour = true;
-    report.moves[i] = Segment2{u.position, mv.next};
-    const Vector2 applied = (mv.next - u.position) / cp.dt_s;
-    const double heading_before = u.heading_rad;
-    // Yaw in place towards a direction, by at most θ_max; the next turn limit is measured from
-    // the new heading.
-    auto yaw_towards = [&](const Vector2& dir) {
-      const double psi = std::remainder(std::atan2(dir.y(), dir.x()) - heading_before, 2.0 * kPi);
-      u.heading_rad = heading_before + std::clamp(psi, -theta_max, theta_max);
-      u.velocity.setZero();
-    };
-    // A step shorter than a millionth of the largest step (a UAV held against a wall moves by
-    // rounding noise) carries no direction: keep the heading, so the turn limit stays exact.
-    const bool held = !(applied.norm() * cp.dt_s > 1e-6 * cp.v_max_km_s * cp.dt_s);
-    if (!held) {
-      u.velocity = applied;
-      u.heading_rad = std::atan2(applied.y(), applied.x());
-    } else {
-      u.velocity.setZero();
-    }
-    const Vector2 to_goal = u.goal - mv.next;
-    if (held && mv.action != SafetyAction::none && desired.norm() > 0.0) {
-      // Held by the safety step (e.g. facing the wall of a concave corner, where every direction
-      // the turn limit allows runs into a wall): hover and yaw towards the desired direction.
-      yaw_towards(desired);
-    } else if (params_.goal == GoalMode::footprint && have_goal &&
-               applied.norm() < params_.look_speed_fraction * cp.v_max_km_s &&
-               to_goal.norm() >= fov_.dx1 && to_goal.norm() <= fov_.dx2) {
+    const Flight f = fly(i, desired, report);
+    if (roadmap_ && f.action != SafetyAction::none) u.detour = true;
+    const Vector2 to_goal = u.goal - u.position;
+    if (!f.yawed && params_.goal == GoalMode::footprint && have_goal &&
+        f.applied.norm() < params_.look_speed_fraction * cp.v_max_km_s &&
+        to_goal.norm() >= fov_.dx1 && to_goal.norm() <= fov_.dx2) {
       // Footprint mode: a UAV that (almost) hovers within the footprint's reach of its goal yaws
       // towards it, so that its sensor, which looks ahead, comes to bear on it. Closer than the
       // near edge it does not: it flies its loop back to the stand-off point.
-      yaw_towards(to_goal);
+      yaw_towards(u, f.heading_before, to_goal, theta_max);
     }
-    u.position = mv.next;
 
     // Stage switch T1 → T2 (eq. 8).
     if (u.stage == Stage::T1) {

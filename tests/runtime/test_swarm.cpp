@@ -1,6 +1,7 @@
 // Whole-swarm runs on the identity map: targets found, no incursion, stage switch.
 #include <catch2/catch.hpp>
 #include <memory>
+#include <random>
 
 #include "diffeomap/runtime/swarm.hpp"
 
@@ -8,6 +9,7 @@ using namespace diffeomap;
 using namespace diffeomap::runtime;
 
 namespace {
+constexpr double kPi = 3.14159265358979323846;
 const Ring kSquare{{0, 0}, {10, 0}, {10, 10}, {0, 10}};
 const Ring kU{{3, 3}, {7, 3}, {7, 7}, {6, 7}, {6, 4.5}, {4, 4.5}, {4, 7}, {3, 7}};
 
@@ -118,4 +120,68 @@ TEST_CASE("swarm: fov rule and information stage switch run", "[runtime][swarm]"
   double total = 0.0;
   for (double v : swarm.map(0).tp()) total += v;
   CHECK(total == Catch::Detail::Approx(1.0).epsilon(0.05));  // single-target posterior, fused
+}
+
+TEST_CASE("swarm: step_with_velocities applies the speed and turn limits", "[runtime][swarm]") {
+  auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
+  std::vector<UavState> u(1);
+  u[0].position = {5, 5};
+  Swarm swarm(map, scenario_params(), u);
+  // Slower than v_max: flown as asked.
+  StepReport r = swarm.step_with_velocities(Sensor{}, {Vector2(0.05, 0.0)});
+  CHECK((r.moves[0].b - Point2(5.05, 5.0)).norm() < 1e-12);
+  CHECK(r.safety[0] == SafetyAction::none);
+  CHECK(swarm.uavs()[0].heading_rad == 0.0);
+  // Faster than v_max = 0.1 km/s: saturated (eq. 34).
+  r = swarm.step_with_velocities(Sensor{}, {Vector2(3.0, 0.0)});
+  CHECK((r.moves[0].b - r.moves[0].a).norm() == Catch::Detail::Approx(0.1));
+  // A right angle from heading 0: turned by θ_max = 60° only (eq. 35-37).
+  r = swarm.step_with_velocities(Sensor{}, {Vector2(0.0, 0.1)});
+  CHECK(swarm.uavs()[0].heading_rad == Catch::Detail::Approx(kPi / 3.0));
+  // Zero: the UAV hovers and keeps its heading.
+  r = swarm.step_with_velocities(Sensor{}, {Vector2(0.0, 0.0)});
+  CHECK(r.moves[0].a == r.moves[0].b);
+  CHECK(swarm.uavs()[0].heading_rad == Catch::Detail::Approx(kPi / 3.0));
+  CHECK(swarm.steps() == 4);
+}
+
+TEST_CASE("swarm: step_with_velocities senses and fuses as step() does", "[runtime][swarm]") {
+  // Sensing, declarations and fusion come before the motion: from one state, one step of each
+  // kind leaves the same maps, neighbours and generator (only the poses differ).
+  auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
+  SwarmParams p = scenario_params();
+  std::vector<UavState> start = five();
+  start[1].position = {1.5, 5.0};  // within R_C of UAV 0
+  Swarm lloyd(map, p, start), flown(map, p, start);
+  const StepReport a = lloyd.step_simulated(p.target_means);
+  const StepReport b = flown.step_with_velocities(flown.simulated_sensor(p.target_means),
+                                                  std::vector<Vector2>(5, Vector2(0.0, 0.0)));
+  CHECK(a.declared.size() == b.declared.size());
+  CHECK(a.neighbours == b.neighbours);
+  CHECK(lloyd.rng() == flown.rng());
+  for (int i = 0; i < 5; ++i) {
+    CHECK(lloyd.map(i).tp() == flown.map(i).tp());
+    CHECK(flown.uavs()[i].position == start[i].position);
+  }
+}
+
+TEST_CASE("swarm: no desired velocity takes a UAV into an obstacle", "[runtime][swarm]") {
+  // Half the UAVs aim straight at the U's inside, half fly random velocities up to 3 v_max.
+  auto map = std::make_shared<IdentityTransform>(kSquare, std::vector<Ring>{kU});
+  Swarm swarm(map, scenario_params(), five());
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> v(-0.3, 0.3);
+  int adjusted = 0;
+  for (int k = 0; k < 2000; ++k) {
+    std::vector<Vector2> desired(5);
+    for (int i = 0; i < 5; ++i)
+      desired[i] = i % 2 ? Vector2(v(rng), v(rng)) : Vector2(Point2(5, 4) - swarm.uavs()[i].position);
+    const StepReport r = swarm.step_with_velocities(Sensor{}, desired);
+    for (std::size_t i = 0; i < r.moves.size(); ++i) {
+      REQUIRE(!crosses(kU, r.moves[i]));
+      REQUIRE(point_in_polygon(r.moves[i].b, kSquare));
+      if (r.safety[i] != SafetyAction::none) ++adjusted;
+    }
+  }
+  CHECK(adjusted > 0);
 }

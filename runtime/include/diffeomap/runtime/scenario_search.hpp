@@ -118,6 +118,11 @@ class ScenarioSearch {
   ScenarioSearch(Swarm swarm, GroundTruth truth, std::mt19937_64 sensing);
   /// One step: the swarm senses through the true sensor (sensing stream), fuses, declares, moves.
   StepReport step();
+  /// One step in which UAV i flies desired_km_s[i] (map frame, km/s) instead of the Lloyd control:
+  /// the same true sensor and sensing stream as step(), then Swarm::step_with_velocities (speed
+  /// and turn limits and the safety step, so no input leaves F).
+  /// @pre desired_km_s.size() == swarm().size() and every component is finite
+  StepReport step_with_velocities(const std::vector<Vector2>& desired_km_s);
   /// The swarm.
   Swarm& swarm() { return swarm_; }
   /// The swarm (read-only).
@@ -131,6 +136,8 @@ class ScenarioSearch {
 
  private:
   ScenarioSearch(const formats::Scenario& s, std::shared_ptr<const Transform> map, RunStreams streams);
+  // The true sensor on the sensing stream, as a Swarm::Sensor.
+  Sensor true_sensor();
   GroundTruth truth_;
   std::mt19937_64 sensing_;
   Swarm swarm_;

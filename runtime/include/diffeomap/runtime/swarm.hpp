@@ -198,6 +198,22 @@ class Swarm {
   /// cell with probability p_a.
   /// @param targets true target positions, km (the caller removes the ones it counts as found)
   StepReport step_simulated(const std::vector<Point2>& targets);
+  /// The built-in simulated sensor of step_simulated as a Sensor (it draws from the swarm's
+  /// generator when called), for step_with_velocities.
+  /// @param targets true target positions, km
+  Sensor simulated_sensor(const std::vector<Point2>& targets);
+  /// One step in which the caller, not the Lloyd control, chooses where the UAVs fly. Sensing,
+  /// own-map update, declarations and fusion are exactly those of step(sensor); then UAV i's
+  /// desired velocity goes through the same chain as the built-in control's: speed saturation
+  /// (eq. 34, ‖u‖ ≤ v_max), turn limit (eq. 35-37, θ_max from the previous input) and the safety
+  /// step (the segment p_k → p_{k+1} stays in F, at least δ/2 from ∂F), so no input can take a
+  /// UAV into an obstacle or out of Q. A UAV the safety step holds yaws towards its desired
+  /// direction (by at most θ_max), as in step(). No Voronoi cell or centroid is computed, and the
+  /// stage (T1/T2), goal, cell mass and route state of every UAV are left as they were.
+  /// @param sensor        detections, as for step(sensor)
+  /// @param desired_km_s  per UAV, the desired velocity in the map frame (x, y), km/s
+  /// @pre desired_km_s.size() == size() and every component is finite
+  StepReport step_with_velocities(const Sensor& sensor, const std::vector<Vector2>& desired_km_s);
 
   /// The cells UAV i sees from its current pose (what step() will pass to the Sensor for it).
   std::vector<FovCell> view(int uav) const;
@@ -262,7 +278,19 @@ class Swarm {
   };
   void fuse(const std::vector<std::vector<int>>& neighbours);
   void fuse_observations(const std::vector<std::vector<int>>& neighbours);
+  /// What fly() did to one UAV.
+  struct Flight {
+    SafetyAction action = SafetyAction::none;  // the safety step's verdict
+    Vector2 applied{0.0, 0.0};                 // (p_{k+1} − p_k)/Δt, km/s
+    double heading_before = 0.0;               // θ_k, radians
+    bool yawed = false;                        // held by the safety step, it yawed towards desired
+  };
+  // Steps 1-3 of step(): sensing, own-map update and declarations, neighbours, fusion.
+  StepReport sense_and_fuse(const Sensor& sensor, std::vector<std::vector<int>>& neighbours);
   void control(const std::vector<std::vector<int>>& neighbours, StepReport& report);
+  // Saturation, turn limit and safety step of UAV i's desired velocity (km/s); moves it, sets its
+  // velocity and heading, and records the move in the report.
+  Flight fly(int uav, const Vector2& desired, StepReport& report);
 
   std::shared_ptr<const Transform> map_;
   SwarmParams params_;
