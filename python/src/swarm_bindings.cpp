@@ -201,9 +201,9 @@ py::dict report_dict(const rt::StepReport& r) {
   return d;
 }
 
-/// One step whose outcomes come from a Python callback: every UAV's callback runs first (on the
-/// cells it sees now), so an exception raised by one leaves the swarm untouched.
-rt::StepReport step_with(SwarmHandle& h, const py::function& sensor) {
+/// The outcomes of a Python sensor callback for every UAV, on the cells it sees now (all callbacks
+/// run before the step, so an exception raised by one leaves the swarm untouched).
+std::vector<std::vector<std::uint8_t>> callback_outcomes(SwarmHandle& h, const py::function& sensor) {
   rt::Swarm& s = h.swarm();
   std::vector<std::vector<std::uint8_t>> outcomes(s.size());
   for (int i = 0; i < s.size(); ++i) {
@@ -223,8 +223,41 @@ rt::StepReport step_with(SwarmHandle& h, const py::function& sensor) {
         a.attr("astype")("bool"));
     outcomes[i].assign(b.data(), b.data() + view.size());
   }
+  return outcomes;
+}
+
+/// The desired velocities of step(velocities=...): (N, 2) finite km/s, checked before the step.
+std::vector<Vector2> desired_velocities(SwarmHandle& h, const py::object& velocities) {
+  const int n = h.swarm().size();
+  const DoubleArray a = as_doubles(velocities, "velocities");
+  if (a.ndim() != 2 || a.shape(0) != n || a.shape(1) != 2)
+    throw py::value_error("velocities: expected shape (" + std::to_string(n) + ", 2), got " +
+                          py::str(py::module_::import("numpy").attr("shape")(velocities)).cast<std::string>());
+  std::vector<Vector2> v(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    v[i] = Vector2(a.at(i, 0), a.at(i, 1));
+    if (!v[i].allFinite()) throw py::value_error("velocities[" + std::to_string(i) + "]: must be finite");
+  }
+  return v;
+}
+
+/// One step: detections from the built-in sensor or a Python callback, motion from the Lloyd
+/// control or from the caller's desired velocities.
+rt::StepReport step(SwarmHandle& h, const py::object& sensor, const py::object& velocities) {
+  std::vector<std::vector<std::uint8_t>> outcomes;
+  if (!sensor.is_none()) outcomes = callback_outcomes(h, sensor.cast<py::function>());
+  std::vector<Vector2> desired;
+  if (!velocities.is_none()) desired = desired_velocities(h, velocities);
   py::gil_scoped_release release;
-  return s.step(outcomes);
+  rt::Swarm& s = h.swarm();
+  if (!sensor.is_none() && velocities.is_none()) return s.step(outcomes);
+  if (!sensor.is_none())
+    return s.step_with_velocities([&](int i, auto, auto out) {
+      std::copy(outcomes[i].begin(), outcomes[i].end(), out.begin());
+    }, desired);
+  if (!velocities.is_none())
+    return h.run ? h.run->step_with_velocities(desired) : s.step_with_velocities(s.simulated_sensor(h.targets), desired);
+  return h.run ? h.run->step() : s.step_simulated(h.targets);
 }
 
 // ---- checkpoints: "DMPYSW01", kind, the runtime's checkpoint, then the run's extras ----
@@ -353,23 +386,19 @@ map: a diffeomap.Map or a .dmap path. Raises diffeomap.Error for a bad scenario.
       .def("checkpoint", &checkpoint, "The whole search state as bytes (restore() reads them).")
       .def(
           "step",
-          [](SwarmHandle& h, const py::object& sensor) {
-            rt::StepReport r;
-            if (!sensor.is_none()) {
-              r = step_with(h, sensor.cast<py::function>());
-            } else {
-              py::gil_scoped_release release;
-              r = h.run ? h.run->step() : h.own->step_simulated(h.targets);
-            }
-            return report_dict(r);
+          [](SwarmHandle& h, const py::object& sensor, const py::object& velocities) {
+            return report_dict(step(h, sensor, velocities));
           },
-          py::arg("sensor") = py::none(),
+          py::arg("sensor") = py::none(), py::arg("velocities") = py::none(),
           R"doc(One step: sensing, fusion, the Lloyd step and the control law (speed and turn
 limits, safety step). Without `sensor` the built-in sensor reports detections (a scenario's true
 sensor, or P(D|Z) on `targets` for a keyword swarm). With `sensor`, a callable
 sensor(uav, cells, p_detect) -> (n,) booleans is called for every UAV first, with the cells it
 sees (int32 storage indices of the probability grid) and their P(D|Z); an exception it raises
-propagates and leaves the swarm unchanged. Returns {"step", "declared" (list of {"step", "uav",
+propagates and leaves the swarm unchanged. With `velocities`, an (N, 2) array of desired
+velocities (map frame, unit/s), the caller flies the UAVs instead of the Lloyd control: each goes
+through the speed limit v_max, the turn limit theta_max and the safety step, so no input leaves F
+(runtime::Swarm::step_with_velocities; stages are not switched). Returns {"step", "declared" (list of {"step", "uav",
 "cell", "position"}), "neighbours" (N,), "moves" (N, 2, 2) segments flown, "safety" (N,)}.)doc")
       .def("view",
            [](SwarmHandle& h, int uav) {

@@ -199,3 +199,20 @@ def test_keyword_errors(scenario1_map):
         diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], cell_km=1e-4)
     with pytest.raises(TypeError, match="^means: expected real numbers"):
         diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], means=[["a", "b"]])
+
+
+def test_step_with_velocities(scenario1_map):
+    """step(velocities=...): the caller flies the UAVs through the runtime's limits and safety step."""
+    s = diffeomap.Swarm(scenario1_map, [[1, 5], [9, 5]], headings=[0, 0], targets=[[1.5, 1.5]], seed=2)
+    r = s.step(velocities=[[0.05, 0], [1.0, 0]])                            # 1 km/s: saturated to v_max
+    np.testing.assert_allclose(r["moves"][:, 1] - r["moves"][:, 0], [[0.05, 0], [0.1, 0]], atol=1e-12)
+    r = s.step(velocities=[[0, 0.1], [0, 0]])                               # a right angle: 60 degrees
+    np.testing.assert_allclose(s.headings[0], np.pi / 3)
+    np.testing.assert_array_equal(r["moves"][1, 0], r["moves"][1, 1])       # zero: hover
+    seen = []
+    s.step(lambda uav, cells, p: seen.append(uav) or np.zeros(len(cells), bool), velocities=np.zeros((2, 2)))
+    assert seen == [0, 1] and s.steps == 3
+    for bad, err in [(np.zeros((3, 2)), ValueError), ([[0, np.inf], [0, 0]], ValueError), ("x", (ValueError, TypeError))]:
+        with pytest.raises(err):
+            s.step(velocities=bad)
+    assert s.steps == 3
