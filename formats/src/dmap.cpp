@@ -10,6 +10,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <type_traits>
 #include <unistd.h>
@@ -321,20 +322,62 @@ void check_count(Reader& r, const std::vector<T>& v, std::size_t expected, const
            std::to_string(expected) + " grid nodes");
 }
 
-std::string encode_phi(const PhiTable& t) {
+// ---- tables: coordinates as f64, or (float32) as f32 displacements from their grid node --------
+/// value − node per channel, as float (axis 0: x, 1: y of the node).
+std::vector<float> displacement(const GridSpec& g, const std::vector<double>& v, int axis) {
+  std::vector<float> out(v.size());
+  for (int j = 0, k = 0; j < g.size.y(); ++j)
+    for (int i = 0; i < g.size.x(); ++i, ++k)
+      out[static_cast<std::size_t>(k)] = static_cast<float>(v[static_cast<std::size_t>(k)] - g.node(i, j)[axis]);
+  return out;
+}
+std::vector<double> from_displacement(const GridSpec& g, const std::vector<float>& d, int axis) {
+  std::vector<double> out(d.size());
+  for (int j = 0, k = 0; j < g.size.y(); ++j)
+    for (int i = 0; i < g.size.x(); ++i, ++k)
+      out[static_cast<std::size_t>(k)] = g.node(i, j)[axis] + static_cast<double>(d[static_cast<std::size_t>(k)]);
+  return out;
+}
+std::vector<float> to_float(const std::vector<double>& v) { return std::vector<float>(v.begin(), v.end()); }
+std::vector<double> to_double(const std::vector<float>& v) { return std::vector<double>(v.begin(), v.end()); }
+
+/// The two coordinate channels of a table, as the precision stores them.
+void write_coordinates(Writer& w, const GridSpec& g, const std::vector<double>& x, const std::vector<double>& y,
+                       TablePrecision p) {
+  if (p == TablePrecision::float64) {
+    w.vec(x);
+    w.vec(y);
+  } else {
+    w.vec(displacement(g, x, 0));
+    w.vec(displacement(g, y, 1));
+  }
+}
+void read_coordinates(Reader& r, const GridSpec& g, std::vector<double>& x, std::vector<double>& y, TablePrecision p,
+                      const char* table) {
+  if (p == TablePrecision::float64) {
+    x = r.vec<double>();
+    y = r.vec<double>();
+  } else {
+    const std::vector<float> dx = r.vec<float>(), dy = r.vec<float>();
+    check_count(r, dx, g.nodes(), (std::string(table) + " x").c_str());
+    check_count(r, dy, g.nodes(), (std::string(table) + " y").c_str());
+    x = from_displacement(g, dx, 0);
+    y = from_displacement(g, dy, 1);
+  }
+}
+
+std::string encode_phi(const PhiTable& t, TablePrecision p) {
   Writer w;
   w.grid(t.grid);
-  w.vec(t.u);
-  w.vec(t.v);
+  write_coordinates(w, t.grid, t.u, t.v, p);
   w.vec(t.jacobian);
   w.vec(t.flags);
   return w.bytes();
 }
-void decode_phi(Reader& r, PhiTable& t) {
+void decode_phi(Reader& r, PhiTable& t, TablePrecision p) {
   t.grid = r.grid();
   check_grid(r, t.grid, "phi grid");
-  t.u = r.vec<double>();
-  t.v = r.vec<double>();
+  read_coordinates(r, t.grid, t.u, t.v, p, "phi");
   t.jacobian = r.vec<float>();
   t.flags = r.vec<std::uint8_t>();
   const std::size_t n = t.grid.nodes();
@@ -344,20 +387,18 @@ void decode_phi(Reader& r, PhiTable& t) {
   check_count(r, t.flags, n, "phi flags");
 }
 
-std::string encode_phi_inv(const PhiInvTable& t) {
+std::string encode_phi_inv(const PhiInvTable& t, TablePrecision p) {
   Writer w;
   w.grid(t.grid);
-  w.vec(t.x);
-  w.vec(t.y);
+  write_coordinates(w, t.grid, t.x, t.y, p);
   w.vec(t.det);
   w.vec(t.flags);
   return w.bytes();
 }
-void decode_phi_inv(Reader& r, PhiInvTable& t) {
+void decode_phi_inv(Reader& r, PhiInvTable& t, TablePrecision p) {
   t.grid = r.grid();
   check_grid(r, t.grid, "phi-inv grid");
-  t.x = r.vec<double>();
-  t.y = r.vec<double>();
+  read_coordinates(r, t.grid, t.x, t.y, p, "phi-inv");
   t.det = r.vec<float>();
   t.flags = r.vec<std::uint8_t>();
   const std::size_t n = t.grid.nodes();
@@ -367,20 +408,22 @@ void decode_phi_inv(Reader& r, PhiInvTable& t) {
   check_count(r, t.flags, n, "phi-inv flags");
 }
 
-std::string encode_resample(const ResampleTable& t) {
+std::string encode_resample(const ResampleTable& t, TablePrecision p) {
   Writer w;
   w.grid(t.grid);
-  w.vec(t.x);
-  w.vec(t.y);
-  w.vec(t.weight);
+  write_coordinates(w, t.grid, t.x, t.y, p);
+  if (p == TablePrecision::float64) {
+    w.vec(t.weight);
+  } else {
+    w.vec(to_float(t.weight));
+  }
   return w.bytes();
 }
-void decode_resample(Reader& r, ResampleTable& t) {
+void decode_resample(Reader& r, ResampleTable& t, TablePrecision p) {
   t.grid = r.grid();
   check_grid(r, t.grid, "resample grid");
-  t.x = r.vec<double>();
-  t.y = r.vec<double>();
-  t.weight = r.vec<double>();
+  read_coordinates(r, t.grid, t.x, t.y, p, "resample");
+  t.weight = p == TablePrecision::float64 ? r.vec<double>() : to_double(r.vec<float>());
   const std::size_t n = t.grid.nodes();
   check_count(r, t.x, n, "resample x");
   check_count(r, t.y, n, "resample y");
@@ -418,21 +461,36 @@ struct SectionCodec {
   std::function<std::string(const DmapFile&)> encode;
   std::function<void(Reader&, DmapFile&)> decode;
   bool optional = false;  ///< added after version 1 first shipped: older files lack it
+  /// A table section: written only for maps of this precision; a file has the section of its
+  /// precision, and the other one's absence is no defect.
+  std::optional<TablePrecision> precision;
 };
+
+bool table_codec(const SectionCodec& c, TablePrecision p) { return !c.precision || *c.precision == p; }
 
 const std::vector<SectionCodec>& codecs() {
   static const std::vector<SectionCodec> c = {
-      {"META", encode_meta, decode_meta},
-      {"GEOM", encode_geom, decode_geom},
-      {"CELLS", encode_cells, decode_cells},
-      {"STEPS", encode_steps, decode_steps},
-      {"PHI", [](const DmapFile& m) { return encode_phi(m.phi); },
-       [](Reader& r, DmapFile& m) { decode_phi(r, m.phi); }},
-      {"PHIINV", [](const DmapFile& m) { return encode_phi_inv(m.phi_inv); },
-       [](Reader& r, DmapFile& m) { decode_phi_inv(r, m.phi_inv); }},
-      {"RESAMPLE", [](const DmapFile& m) { return encode_resample(m.resample); },
-       [](Reader& r, DmapFile& m) { decode_resample(r, m.resample); }},
-      {"METHODS", encode_methods, decode_methods, true},
+      {"META", encode_meta, decode_meta, false, std::nullopt},
+      {"GEOM", encode_geom, decode_geom, false, std::nullopt},
+      {"CELLS", encode_cells, decode_cells, false, std::nullopt},
+      {"STEPS", encode_steps, decode_steps, false, std::nullopt},
+      {"PHI", [](const DmapFile& m) { return encode_phi(m.phi, TablePrecision::float64); },
+       [](Reader& r, DmapFile& m) { decode_phi(r, m.phi, TablePrecision::float64); }, false, TablePrecision::float64},
+      {"PHIINV", [](const DmapFile& m) { return encode_phi_inv(m.phi_inv, TablePrecision::float64); },
+       [](Reader& r, DmapFile& m) { decode_phi_inv(r, m.phi_inv, TablePrecision::float64); }, false,
+       TablePrecision::float64},
+      {"RESAMPLE", [](const DmapFile& m) { return encode_resample(m.resample, TablePrecision::float64); },
+       [](Reader& r, DmapFile& m) { decode_resample(r, m.resample, TablePrecision::float64); }, false,
+       TablePrecision::float64},
+      {"PHI32", [](const DmapFile& m) { return encode_phi(m.phi, TablePrecision::float32); },
+       [](Reader& r, DmapFile& m) { decode_phi(r, m.phi, TablePrecision::float32); }, false, TablePrecision::float32},
+      {"PHIINV32", [](const DmapFile& m) { return encode_phi_inv(m.phi_inv, TablePrecision::float32); },
+       [](Reader& r, DmapFile& m) { decode_phi_inv(r, m.phi_inv, TablePrecision::float32); }, false,
+       TablePrecision::float32},
+      {"RESAMP32", [](const DmapFile& m) { return encode_resample(m.resample, TablePrecision::float32); },
+       [](Reader& r, DmapFile& m) { decode_resample(r, m.resample, TablePrecision::float32); }, false,
+       TablePrecision::float32},
+      {"METHODS", encode_methods, decode_methods, true, std::nullopt},
   };
   return c;
 }
@@ -443,9 +501,28 @@ const std::vector<SectionCodec>& codecs() {
 
 }  // namespace
 
+const char* to_string(TablePrecision precision) {
+  return precision == TablePrecision::float32 ? "float" : "double";
+}
+
+void round_tables_to_precision(DmapFile& map) {
+  if (map.precision != TablePrecision::float32) return;
+  const auto round = [](const GridSpec& g, std::vector<double>& v, int axis) {
+    v = from_displacement(g, displacement(g, v, axis), axis);
+  };
+  round(map.phi.grid, map.phi.u, 0);
+  round(map.phi.grid, map.phi.v, 1);
+  round(map.phi_inv.grid, map.phi_inv.x, 0);
+  round(map.phi_inv.grid, map.phi_inv.y, 1);
+  round(map.resample.grid, map.resample.x, 0);
+  round(map.resample.grid, map.resample.y, 1);
+  map.resample.weight = to_double(to_float(map.resample.weight));
+}
+
 std::string serialize_dmap(const DmapFile& map) {
   std::vector<std::pair<std::string, std::string>> payloads;
-  for (const auto& c : codecs()) payloads.emplace_back(c.tag, c.encode(map));
+  for (const auto& c : codecs())
+    if (table_codec(c, map.precision)) payloads.emplace_back(c.tag, c.encode(map));
   const std::size_t n = payloads.size();
   std::string out;
   out.append(kDmapMagic.data(), kDmapMagic.size());
@@ -526,7 +603,11 @@ DmapFile parse_dmap(const std::string& bytes, const std::string& path) {
   for (const auto& s : sections) by_tag[s.tag] = &s;
   DmapFile m;
   m.version = get_u32(bytes, 8);
+  // The tables' precision is the one whose sections the file has (float64 when it has neither:
+  // the missing PHI is then reported).
+  m.precision = by_tag.count("PHI32") && !by_tag.count("PHI") ? TablePrecision::float32 : TablePrecision::float64;
   for (const auto& c : codecs()) {
+    if (!table_codec(c, m.precision)) continue;
     auto it = by_tag.find(c.tag);
     if (it == by_tag.end()) {
       if (c.optional) continue;

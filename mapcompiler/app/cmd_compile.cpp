@@ -17,7 +17,7 @@ namespace diffeomap::app {
 namespace {
 
 struct CompileCmd {
-  std::string input, output, method = "auto";
+  std::string input, output, method = "auto", precision = "double";
   int grid = 512;
   int density = 0;
   int threads = 0;
@@ -37,6 +37,7 @@ void run_compile(const CompileCmd& o) {
   co.tabulate.grid_n = o.grid;
   co.tabulate.density_n = o.density;
   co.verify = !o.no_verify;
+  co.precision = o.precision == "float" ? formats::TablePrecision::float32 : formats::TablePrecision::float64;
   co.tabulate.threads = o.threads > 0 ? o.threads : std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
   auto line = std::make_shared<ProgressLine>(o.progress && !o.quiet);
   if (!o.quiet && (o.progress || ::isatty(2)))
@@ -68,6 +69,7 @@ void run_compile(const CompileCmd& o) {
     j["phi_grid"] = {m.phi.grid.size.x(), m.phi.grid.size.y()};
     j["phi_inv_grid"] = {m.phi_inv.grid.size.x(), m.phi_inv.grid.size.y()};
     j["resample_grid"] = {m.resample.grid.size.x(), m.resample.grid.size.y()};
+    j["precision"] = formats::to_string(m.precision);
     j["seconds"] = m.stats.compile_seconds;
     j["methods"] = method_list(m);
     j["notes"] = notes;
@@ -77,8 +79,9 @@ void run_compile(const CompileCmd& o) {
   std::printf("%s: compiled %s\n", o.output.c_str(), o.input.c_str());
   std::printf("  elementary maps: %zu (%d edge collapses, %d point collapses), |K| = %zu\n", m.steps.size(), edge,
               point, m.collapse_points.size());
-  std::printf("  grids: phi %dx%d, phi-inv %dx%d, resample %dx%d\n", m.phi.grid.size.x(), m.phi.grid.size.y(),
-              m.phi_inv.grid.size.x(), m.phi_inv.grid.size.y(), m.resample.grid.size.x(), m.resample.grid.size.y());
+  std::printf("  grids: phi %dx%d, phi-inv %dx%d, resample %dx%d (%s)\n", m.phi.grid.size.x(), m.phi.grid.size.y(),
+              m.phi_inv.grid.size.x(), m.phi_inv.grid.size.y(), m.resample.grid.size.x(), m.resample.grid.size.y(),
+              formats::to_string(m.precision));
   std::printf("  decompositions: %s\n", method_summary(m).c_str());
   std::printf("  %zu bytes in %.3f s\n", bytes.size(), m.stats.compile_seconds);
 }
@@ -97,6 +100,11 @@ void register_compile(CLI::App& app) {
   sub->add_option("--grid", o->grid, "table nodes on the longer side of the bounding box (default 512)");
   sub->add_option("--density", o->density, "resampling cells on the longer side (default grid/2)");
   add_method_option(sub, o->method);
+  sub->add_option("--precision", o->precision,
+                  "table storage: double (default) or float (coordinates as float displacements from\n"
+                  "the grid nodes: about 2/3 of the file; refused, with the reason, when the float\n"
+                  "tables would miss a table-accuracy item of the contract)")
+      ->check(CLI::IsMember({"double", "float"}));
   sub->add_option("--threads", o->threads, "worker threads (default: hardware, at most 8)");
   sub->add_flag("-q,--quiet", o->quiet, "no progress on stderr");
   sub->add_flag("--progress", o->progress, "draw progress on stderr even when it is not a terminal");

@@ -49,6 +49,7 @@ void run_inspect(const InspectCmd& o) {
     j["bytes"] = bytes.size();
     j["format_version"] = m.version;
     j["units"] = formats::to_string(m.units);
+    j["precision"] = formats::to_string(m.precision);
     j["source"] = m.source;
     j["generator"] = m.generator;
     j["methods"] = method_list(m);
@@ -114,7 +115,8 @@ void run_inspect(const InspectCmd& o) {
     return;
   }
   const char* u = formats::to_string(m.units);
-  std::printf("%s: .dmap format version %u, %zu bytes, units %s\n", o.input.c_str(), m.version, bytes.size(), u);
+  std::printf("%s: .dmap format version %u, %zu bytes, units %s, %s tables\n", o.input.c_str(), m.version,
+              bytes.size(), u, formats::to_string(m.precision));
   std::printf("  source %s, generator %s, compiled in %.3f s at --grid %d\n", m.source.c_str(), m.generator.c_str(),
               m.stats.compile_seconds, m.stats.grid_n);
   std::printf("  sections:\n");

@@ -380,6 +380,8 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
       throw Error(*first_failure);  // the retry ran out of ways: the verification's reason stands
     }
     formats::DmapFile m = assemble_map(env, *plan, o);
+    m.precision = o.precision;
+    formats::round_tables_to_precision(m);
     std::optional<CheckMetric> failed;
     if (o.verify) {
       if (o.tabulate.progress) o.tabulate.progress("verify", 0.0);
@@ -390,6 +392,14 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
       for (const auto& s : plan->notes) note(s);
       m.stats.compile_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       return m;
+    }
+    const bool table_metric = failed->id.rfind("3.", 0) == 0 || failed->id == "6.table";
+    if (table_metric && o.precision == formats::TablePrecision::float32) {
+      std::ostringstream why;
+      why << env.path << ": --precision float: the float tables miss contract item " << failed->id << " ("
+          << failed->name << " = " << failed->value << ", limit " << failed->limit
+          << "); compile with --precision double, no map written";
+      throw Error(why.str());
     }
     std::ostringstream msg;
     msg << env.path << ": the compiled map fails contract item " << failed->id << " (" << failed->name << " = "

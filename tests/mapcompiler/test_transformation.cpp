@@ -192,19 +192,50 @@ TEST_CASE("dmap round trip of a compiled map keeps it evaluable", "[transformati
   CHECK(!a.phi_inv(Point2(11, 5), false).has_value());
 }
 
+/// check_map at 60 samples per side: every non-informational metric that `which` selects passes.
+template <class Which>
+void check_metrics(const formats::DmapFile& m, int quadrature, Which which) {
+  CheckOptions co;
+  co.samples_per_side = 60;
+  co.quadrature_n = quadrature;
+  for (const auto& x : check_map(m, co).metrics) {
+    INFO(x.id << " " << x.name << ": " << x.value << " " << x.detail);
+    if (!x.informational && which(x)) CHECK(x.pass);
+  }
+}
+
+TEST_CASE("float tables: smaller file, the rounded tables round-trip and still meet the contract",
+          "[transformation][dmap][precision]") {
+  const std::vector<Ring> pieces = {rect(3, 3, 7, 4.5), rect(3, 4.5, 4, 7), rect(6, 4.5, 7, 7)};
+  const formats::DmapFile exact = make_map(kSquare, {kU}, {pieces}, 97);
+  formats::DmapFile m = exact;
+  m.precision = formats::TablePrecision::float32;
+  formats::round_tables_to_precision(m);
+  const std::string bytes = formats::serialize_dmap(m);
+  const formats::DmapFile r = formats::parse_dmap(bytes, "mem.dmap");
+  CHECK(r.precision == formats::TablePrecision::float32);
+  CHECK(bytes.size() < 0.75 * formats::serialize_dmap(exact).size());
+  // Readers load exactly what the verification saw, up to the double rounding of node + float.
+  const double diam = std::hypot(10.0, 10.0);
+  double worst_read = 0.0, worst_rounding = 0.0;
+  for (std::size_t k = 0; k < m.phi.u.size(); ++k) {
+    worst_read = std::max({worst_read, std::abs(r.phi.u[k] - m.phi.u[k]), std::abs(r.phi.v[k] - m.phi.v[k])});
+    worst_rounding = std::max({worst_rounding, std::abs(m.phi.u[k] - exact.phi.u[k]), std::abs(m.phi.v[k] - exact.phi.v[k])});
+  }
+  for (std::size_t k = 0; k < m.phi_inv.x.size(); ++k)
+    worst_read = std::max({worst_read, std::abs(r.phi_inv.x[k] - m.phi_inv.x[k]), std::abs(r.phi_inv.y[k] - m.phi_inv.y[k])});
+  CHECK(worst_read <= 1e-14 * diam);
+  CHECK(worst_rounding > 0.0);             // the option does round
+  CHECK(worst_rounding <= 1e-7 * diam);    // a float's rounding of a displacement ≤ diam
+  check_metrics(r, 120, [](const CheckMetric& x) { return x.id.rfind("3.", 0) == 0 || x.id == "6.table"; });
+}
+
 TEST_CASE("golden scenario1 v1 .dmap loads and still meets the contract", "[transformation][golden]") {
   const std::string path = std::string(DIFFEOMAP_TESTS_DIR) + "/golden/scenario1-v1.dmap";
   const formats::DmapFile m = formats::read_dmap(path);
   CHECK(m.version == 1);
   CHECK(m.steps.size() >= 3);
-  CheckOptions co;
-  co.samples_per_side = 60;
-  co.quadrature_n = 200;
-  const CheckReport r = check_map(m, co);
-  for (const auto& x : r.metrics) {
-    INFO(x.id << " " << x.name << ": " << x.value << " " << x.detail);
-    if (!x.informational) CHECK(x.pass);
-  }
+  check_metrics(m, 200, [](const CheckMetric&) { return true; });
 }
 
 TEST_CASE("warped grid and cond field for rendering", "[transformation][render]") {

@@ -140,8 +140,21 @@ struct DecompositionRecord {
 };
 
 /// A whole compiled map, in memory.
+/// How the coordinate channels of the φ, φ⁻¹ and resampling tables are stored in the file
+/// (in memory they are always double).
+enum class TablePrecision : std::uint8_t {
+  float64,  ///< doubles (sections PHI, PHIINV, RESAMPLE)
+  float32,  ///< floats holding the displacement from the grid node (PHI32, PHIINV32, RESAMP32):
+            ///< a rounding of at most ~6e-8 of the displacement, itself at most diam(Q)
+};
+
+/// "double" or "float", as `compile --precision` names them.
+const char* to_string(TablePrecision precision);
+
+
 struct DmapFile {
   std::uint32_t version = kDmapFormatVersion; ///< format version read or to be written
+  TablePrecision precision = TablePrecision::float64; ///< how the tables are (to be) stored
   Units units = Units::km;                    ///< unit of every length
   std::string source;                         ///< environment file it was compiled from
   std::string generator;                      ///< e.g. "diffeomap mapcompiler 0.1.0"
@@ -158,6 +171,11 @@ struct DmapFile {
   DmapStats stats;                            ///< summary numbers
   std::vector<DecompositionRecord> decompositions; ///< per obstacle and bay; empty when unknown
 };
+
+/// Rounds the coordinate channels of the tables to what a file of `map.precision` stores, so that
+/// the verification of a map to be written sees the values every reader will load. A no-op for
+/// float64.
+void round_tables_to_precision(DmapFile& map);
 
 /// One entry of a .dmap section table, as stored in the file (for `inspect`).
 struct DmapSection {

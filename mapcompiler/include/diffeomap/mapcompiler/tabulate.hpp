@@ -75,6 +75,10 @@ struct CompileOptions {
   /// so that every map compile accepts passes `mapcompiler check`; fewer are faster but may
   /// miss a fault that check's samples find.
   int verify_samples = CheckOptions{}.samples_per_side;
+  /// How the tables are stored. float32 rounds them before the verification, which then
+  /// checks what readers will load; a map whose float tables miss a table-accuracy item is
+  /// refused with the reason (compile with float64 instead).
+  formats::TablePrecision precision = formats::TablePrecision::float64;
 };
 
 /// Compiles a normalised environment into a map: partition (for the Situations report), convex
