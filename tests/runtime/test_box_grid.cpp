@@ -609,10 +609,11 @@ TEST_CASE("box_grid: FreeSpace queries equal a scan of every edge", "[box_grid]"
 }
 
 namespace {
-// A compiled sample with several elementary maps of two kinds (10 steps, 3 obstacles).
+// A compiled map in the repository (the version-1 golden file of scenario 1: an edge-collapse
+// chain and a point collapse). The samples' .dmap files are caches, absent from a fresh clone.
 const formats::DmapFile& compiled_sample() {
   static const formats::DmapFile f =
-      formats::read_dmap(std::string(DIFFEOMAP_SAMPLES_DIR) + "/searchsim/scenarios/scenario4.dmap");
+      formats::read_dmap(std::string(DIFFEOMAP_TESTS_DIR) + "/golden/scenario1-v1.dmap");
   return f;
 }
 }  // namespace
@@ -622,7 +623,7 @@ TEST_CASE("box_grid: FreeSpace of a compiled map equals a scan of every edge", "
   const formats::DmapFile& f = compiled_sample();
   REQUIRE(!f.obstacles.empty());
   Rng rng(0xB0C5'0005);
-  check_free_space(rng, f.region, f.obstacles, 1500, "scenario4");
+  check_free_space(rng, f.region, f.obstacles, 1500, "golden scenario1");
   CHECK(expect_failures == 0);
 }
 
@@ -781,9 +782,9 @@ TEST_CASE("box_grid: MapChain equals the loop over every elementary map", "[box_
 TEST_CASE("box_grid: MapChain of a compiled map equals the loop over every elementary map", "[box_grid]") {
   expect_failures = 0;
   const formats::DmapFile& f = compiled_sample();
-  REQUIRE(f.steps.size() >= 10);
+  REQUIRE(f.steps.size() >= 3);
   Rng rng(0xB0C5'0007);
-  check_chain(rng, f.steps, 4000, "scenario4 (" + std::to_string(f.steps.size()) + " maps)");
+  check_chain(rng, f.steps, 4000, "golden scenario1 (" + std::to_string(f.steps.size()) + " maps)");
   CHECK(expect_failures == 0);
 }
 
