@@ -29,18 +29,6 @@ std::string num(double v) {
   return s.str();
 }
 
-Box2 box_of(const Ring& r) {
-  Box2 b;
-  b.min = b.max = r[0];
-  for (const auto& p : r) {
-    b.min = b.min.cwiseMin(p);
-    b.max = b.max.cwiseMax(p);
-  }
-
-
-  return b;
-}
-
 /// Indexes over the obstacles and K, so that each sample costs the same whatever their number.
 class Nearby {
  public:
@@ -111,7 +99,7 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
   const MapEvaluator ev(map);
   const Nearby nearby(map);
   const runtime::MapChain& chain = ev.chain();
-  const Box2 fbox = box_of(map.region), qbox = box_of(map.hull);
+  const Box2 fbox = runtime::ring_box(map.region), qbox = runtime::ring_box(map.hull);
   const double diam = map.stats.diameter > 0 ? map.stats.diameter : qbox.extent().norm();
   std::mt19937 rng(o.seed);
   std::uniform_real_distribution<double> U(0.0, 1.0);

@@ -10,21 +10,12 @@
 #include <thread>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/runtime/box_grid.hpp"
 #include "det_integral.hpp"
 #include "singular_values.hpp"
 
 namespace diffeomap::mapcompiler {
 /// Domain tests shared by the tabulation and the evaluator.
-static Box2 bbox(const Ring& r) {
-  Box2 b;
-  b.min = b.max = r[0];
-  for (const auto& p : r) {
-    b.min = b.min.cwiseMin(p);
-    b.max = b.max.cwiseMax(p);
-  }
-  return b;
-}
-
 struct MapDomain {
   const formats::DmapFile* map = nullptr;
   double tol = 0.0;
@@ -33,8 +24,8 @@ struct MapDomain {
   runtime::BoxGrid collapse_points;  // over K
 
   explicit MapDomain(const formats::DmapFile& m) : map(&m) {
-    region_box = bbox(m.region);
-    hull_box = bbox(m.hull);
+    region_box = runtime::ring_box(m.region);
+    hull_box = runtime::ring_box(m.hull);
     tol = 1e-12 * hull_box.extent().norm();
     obstacles = runtime::ring_index(m.obstacles);
     collapse_points = runtime::point_index(m.collapse_points);
@@ -150,7 +141,7 @@ bool locate(const GridSpec& g, const Point2& p, int& i, int& j, double& fx, doub
 std::vector<std::uint8_t> touched_cells(const GridSpec& g, const std::vector<formats::MapStep>& steps) {
   std::vector<std::uint8_t> t(g.nodes(), 0);
   for (const auto& s : steps) {
-    const Box2 b = bbox(s.cell);
+    const Box2 b = runtime::ring_box(s.cell);
     const int i0 = std::max(0, static_cast<int>(std::floor((b.min.x() - g.origin.x()) / g.spacing.x())) - 1);
     const int j0 = std::max(0, static_cast<int>(std::floor((b.min.y() - g.origin.y()) / g.spacing.y())) - 1);
     const int i1 = std::min(g.size.x() - 1, static_cast<int>(std::ceil((b.max.x() - g.origin.x()) / g.spacing.x())) + 1);
@@ -261,8 +252,8 @@ void tabulate(formats::DmapFile& map, const TabulateOptions& o) {
   DIFFEOMAP_ASSERT(o.grid_n >= 3, "grid needs at least 3 nodes per side");
   const runtime::MapChain chain(map.steps);
   const MapDomain dom(map);
-  const Box2 fbox = bbox(map.region);
-  const Box2 qbox = bbox(map.hull);
+  const Box2 fbox = runtime::ring_box(map.region);
+  const Box2 qbox = runtime::ring_box(map.hull);
   const double diam = qbox.extent().norm();
   const double tol = o.straddle_tol * diam;
   const int threads = std::max(1, o.threads);
@@ -380,7 +371,7 @@ void tabulate(formats::DmapFile& map, const TabulateOptions& o) {
 // ---------------------------------------------------------------------------------------------
 MapEvaluator::MapEvaluator(const formats::DmapFile& map)
     : map_(map), chain_(map.steps), domain_(std::make_shared<MapDomain>(map)) {
-  diam_ = map.stats.diameter > 0 ? map.stats.diameter : bbox(map.hull).extent().norm();
+  diam_ = map.stats.diameter > 0 ? map.stats.diameter : runtime::ring_box(map.hull).extent().norm();
 }
 
 bool MapEvaluator::in_free_space(const Point2& x) const {
@@ -455,7 +446,7 @@ std::optional<double> MapEvaluator::det_inv(const Point2& y, bool exact) const {
 WarpedGrid warped_grid(const MapEvaluator& ev, int lines, int samples) {
   DIFFEOMAP_ASSERT(lines >= 2 && samples >= 2, "warped_grid needs at least 2 lines and 2 samples");
   WarpedGrid out;
-  const Box2 b = bbox(ev.map().region);
+  const Box2 b = runtime::ring_box(ev.map().region);
   for (int dir = 0; dir < 2; ++dir) {
     for (int l = 0; l < lines; ++l) {
       std::vector<Point2> cur, img;
