@@ -30,13 +30,14 @@ struct Interval {
 /// Radial: ray c + r·u, transverse coordinate θ (w = dU/dθ). Parallel: line t·w + s·u with
 /// transverse coordinate t. `base` is c (radial) or t·w (parallel); bounds are in the along
 /// coordinate measured from `base` for radial and as s = u·x for parallel (base·u = 0).
-Interval clip(const ConvexPolygon& poly, const Point2& base, const Vector2& u, const Vector2& w,
-              bool radial, double snap) {
+/// `planes` are a convex polygon's edges in ring order (the interval's edges index into them).
+Interval clip(const std::vector<HalfPlane>& planes, const Point2& base, const Vector2& u,
+              const Vector2& w, bool radial, double snap) {
   Interval iv;
-  for (int i = 0; i < poly.edges(); ++i) {
-    const Vector2& n = poly.normal(i);
+  for (int i = 0; i < static_cast<int>(planes.size()); ++i) {
+    const Vector2& n = planes[i].normal;
     const double nu = n.dot(u);
-    double nc = poly.offset(i) - n.dot(base);
+    double nc = planes[i].offset - n.dot(base);
     if (std::abs(nc) <= snap) nc = 0.0;
     if (std::abs(nu) < 1e-14) {
       if (nc < 0.0) {
@@ -68,8 +69,7 @@ ConvexPolygon::ConvexPolygon(const Ring& ring) : ring_(ring) {
     box_.max = box_.max.cwiseMax(p);
   }
   const std::size_t n = ring.size();
-  normals_.reserve(n);
-  offsets_.reserve(n);
+  half_planes_.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Point2& a = ring[i];
     const Point2& b = ring[(i + 1) % n];
@@ -77,14 +77,13 @@ ConvexPolygon::ConvexPolygon(const Ring& ring) : ring_(ring) {
     const double len = d.norm();
     DIFFEOMAP_ASSERT(len > 0.0, "convex polygon with a zero-length edge");
     const Vector2 nrm(d.y() / len, -d.x() / len);  // outward for CCW
-    normals_.push_back(nrm);
-    offsets_.push_back(nrm.dot(a));
+    half_planes_.push_back({nrm, nrm.dot(a)});
   }
 }
 
 double ConvexPolygon::max_violation(const Point2& p) const {
   double m = -kInf;
-  for (std::size_t i = 0; i < normals_.size(); ++i) m = std::max(m, normals_[i].dot(p) - offsets_[i]);
+  for (const HalfPlane& h : half_planes_) m = std::max(m, h.normal.dot(p) - h.offset);
   return m;
 }
 
@@ -96,26 +95,27 @@ struct ElementaryMap::Ray {
   double ds0 = 0.0, ds1 = 0.0, dh = 0.0;
   int e0 = -1, e1 = -1, eh = -1;
   Point2 base{0.0, 0.0};  // radial: c; parallel: t·w
-  bool hits_cell = false;
 };
 
 ElementaryMap::ElementaryMap(const formats::MapStep& step)
-    : step_(step), cell_(step.cell), piece_(step.piece) {
+    : kind_(step.kind), centre_(step.centre), direction_(step.direction), cell_(step.cell),
+      piece_(step.piece), step_(step) {
   scale_ = std::max(cell_.box().extent().norm(), 1e-300);
-  if (step_.kind == formats::StepKind::edge_parallel) {
-    const double n = step_.direction.norm();
+  if (kind_ == formats::StepKind::edge_parallel) {
+    const double n = direction_.norm();
     DIFFEOMAP_ASSERT(n > 0.0, "edge_parallel step without a direction");
-    step_.direction /= n;
+    direction_ /= n;
+    step_.direction = direction_;
   }
 }
 
 bool ElementaryMap::in_cell(const Point2& x) const { return cell_.contains(x, 1e-12 * scale_); }
 
 bool ElementaryMap::ray(const Point2& x, Ray& R) const {
-  const formats::StepKind kind = step_.kind;
+  const formats::StepKind kind = kind_;
   const double snap = 1e-13 * scale_;
   if (radial_kind(kind)) {
-    const Vector2 d = x - step_.centre;
+    const Vector2 d = x - centre_;
     const double r = d.norm();
     if (r <= 1e-300) {
       R.u = Vector2(1.0, 0.0);
@@ -125,20 +125,16 @@ bool ElementaryMap::ray(const Point2& x, Ray& R) const {
       R.a = r;
     }
     R.w = perp(R.u);
-    R.base = step_.centre;
+    R.base = centre_;
   } else {
-    R.u = step_.direction;
+    R.u = direction_;
     R.w = perp(R.u);
     R.a = R.u.dot(x);
     R.base = R.w * R.w.dot(x);
   }
   const bool radial = radial_kind(kind);
-  const Interval c = clip(cell_, R.base, R.u, R.w, radial, snap);
-  if (c.empty() || (radial && c.hi <= 0.0)) {
-    R.hits_cell = false;
-    return false;
-  }
-  const Interval p = clip(piece_, R.base, R.u, R.w, radial, snap);
+  const Interval c = clip(cell_.half_planes(), R.base, R.u, R.w, radial, snap);
+  if (c.empty() || (radial && c.hi <= 0.0)) return false;
   R.s1 = c.hi;
   R.ds1 = c.dhi;
   R.e1 = c.ehi;
@@ -156,6 +152,9 @@ bool ElementaryMap::ray(const Point2& x, Ray& R) const {
       R.e0 = c.elo;
       break;
   }
+  // Outside the cell the map is the identity: the piece's interval is not needed.
+  if (R.a < R.s0 || R.a > R.s1) return false;
+  const Interval p = clip(piece_.half_planes(), R.base, R.u, R.w, radial, snap);
   if (near_kind(kind)) {
     if (p.empty() || p.hi < R.s0) {  // the ray grazes or misses the piece: no stretch
       R.h = R.s0;
@@ -177,8 +176,7 @@ bool ElementaryMap::ray(const Point2& x, Ray& R) const {
       R.eh = p.elo;
     }
   }
-  R.hits_cell = R.s0 <= R.s1;
-  return R.hits_cell;
+  return true;
 }
 
 namespace {
@@ -194,13 +192,12 @@ Matrix2 to_global(const Vector2& u, const Vector2& w, const Matrix2& local) {
 Point2 ElementaryMap::forward(const Point2& x, Matrix2* jacobian) const {
   if (jacobian) jacobian->setIdentity();
   Ray R;
-  if (!ray(x, R)) return x;
+  if (!ray(x, R)) return x;  // outside the cell
   const double a = R.a;
-  if (a < R.s0 || a > R.s1) return x;  // outside the cell
-  const bool radial = radial_kind(step_.kind);
+  const bool radial = radial_kind(kind_);
   const double L = R.s1 - R.s0, dL = R.ds1 - R.ds0;
   double g, ga, gt;
-  if (near_kind(step_.kind)) {
+  if (near_kind(kind_)) {
     const double M = R.s1 - R.h, dM = R.ds1 - R.dh;
     if (a <= R.h || M <= 0.0) {  // inside the piece: collapse onto the near end
       g = R.s0;
@@ -246,11 +243,10 @@ Point2 ElementaryMap::inverse(const Point2& y) const {
   Ray R;
   if (!ray(y, R)) return y;
   const double g = R.a;
-  if (g < R.s0 || g > R.s1) return y;
   const double L = R.s1 - R.s0;
   if (L <= 0.0) return y;
   double a;
-  if (near_kind(step_.kind)) {
+  if (near_kind(kind_)) {
     const double M = R.s1 - R.h;
     a = R.h + (g - R.s0) * M / L;
   } else {
@@ -262,8 +258,8 @@ Point2 ElementaryMap::inverse(const Point2& y) const {
 
 std::uint64_t ElementaryMap::signature(const Point2& x) const {
   Ray R;
-  if (!ray(x, R) || R.a < R.s0 || R.a > R.s1) return 0;
-  const bool in_piece = near_kind(step_.kind) ? R.a <= R.h : R.a >= R.h;
+  if (!ray(x, R)) return 0;
+  const bool in_piece = near_kind(kind_) ? R.a <= R.h : R.a >= R.h;
   std::uint64_t s = 1;
   s = s * 131 + (in_piece ? 1 : 2);
   s = s * 131 + static_cast<std::uint64_t>(R.e0 + 3);
@@ -292,7 +288,11 @@ MapChain::MapChain(const std::vector<formats::MapStep>& steps) {
   for (const auto& s : steps) maps_.emplace_back(s);
   std::vector<Box2> supports;
   supports.reserve(maps_.size());
-  for (const auto& m : maps_) supports.push_back(support(m));
+  cell_boxes_.reserve(maps_.size());
+  for (const auto& m : maps_) {
+    supports.push_back(support(m));
+    cell_boxes_.push_back(m.cell_box());
+  }
   index_ = BoxGrid(supports);
   fnv_pow_.assign(maps_.size() + 1, 1);
   for (std::size_t k = 1; k < fnv_pow_.size(); ++k) fnv_pow_[k] = fnv_pow_[k - 1] * kFnvPrime;
@@ -304,45 +304,45 @@ Box2 MapChain::support(const ElementaryMap& m) {
   return {m.cell_box().min - Vector2::Constant(tol), m.cell_box().max + Vector2::Constant(tol)};
 }
 
-std::size_t MapChain::next_map(const Point2& p, std::size_t after) const {
-  const BoxGrid::Items items = index_.at(p);
+std::size_t MapChain::next_map(const BoxGrid::Items& items, std::size_t after) const {
   const std::int32_t first = after == kNone ? 0 : static_cast<std::int32_t>(after + 1);
   const std::int32_t* it = std::lower_bound(items.begin(), items.end(), first);
   return it == items.end() ? maps_.size() : static_cast<std::size_t>(*it);
 }
 
-std::size_t MapChain::previous_map(const Point2& p, std::size_t before) const {
-  const BoxGrid::Items items = index_.at(p);
+std::size_t MapChain::previous_map(const BoxGrid::Items& items, std::size_t before) const {
   const std::int32_t* it = std::lower_bound(items.begin(), items.end(), static_cast<std::int32_t>(before));
   return it == items.begin() ? kNone : static_cast<std::size_t>(*(it - 1));
 }
 
 // The maps whose box does not contain the current point are the identity there and are skipped;
-// the index finds the others without looking at every box. After a map moves the point, the
-// next candidates are those of the point's new bucket.
+// the index finds the others without looking at every box. The candidates are those of the
+// point's bucket, found again only when a map moves the point.
 Point2 MapChain::phi(const Point2& x, Matrix2* jacobian) const {
   Point2 p = x;
   if (jacobian) jacobian->setIdentity();
   Matrix2 J;
-  for (std::size_t i = next_map(p, kNone); i < maps_.size(); i = next_map(p, i)) {
+  BoxGrid::Items candidates = index_.at(p);
+  for (std::size_t i = next_map(candidates, kNone); i < maps_.size(); i = next_map(candidates, i)) {
     const ElementaryMap& m = maps_[i];
-    if (!in_box(m.cell_box(), p)) continue;
-    if (jacobian) {
-      p = m.forward(p, &J);
-      *jacobian = J * *jacobian;
-    } else {
-      p = m.forward(p);
-    }
+    if (!in_box(cell_boxes_[i], p)) continue;
+    const Point2 moved = jacobian ? m.forward(p, &J) : m.forward(p);
+    if (jacobian) *jacobian = J * *jacobian;
+    if (moved != p) candidates = index_.at(moved);
+    p = moved;
   }
   return p;
 }
 
 Point2 MapChain::phi_inv(const Point2& y, Matrix2* jacobian) const {
   Point2 p = y;
-  for (std::size_t i = previous_map(p, maps_.size()); i != kNone; i = previous_map(p, i)) {
+  BoxGrid::Items candidates = index_.at(p);
+  for (std::size_t i = previous_map(candidates, maps_.size()); i != kNone; i = previous_map(candidates, i)) {
     const ElementaryMap& m = maps_[i];
-    if (!in_box(m.cell_box(), p)) continue;
-    p = m.inverse(p);
+    if (!in_box(cell_boxes_[i], p)) continue;
+    const Point2 moved = m.inverse(p);
+    if (moved != p) candidates = index_.at(moved);
+    p = moved;
   }
   if (jacobian) {
     Matrix2 J;
@@ -363,16 +363,19 @@ std::uint64_t MapChain::signature(const Point2& x) const {
   Point2 p = x;
   std::uint64_t s = kFnvOffset;
   std::size_t done = 0;  // maps accounted for
-  for (std::size_t i = next_map(p, kNone); i < maps_.size(); i = next_map(p, i)) {
+  BoxGrid::Items candidates = index_.at(p);
+  for (std::size_t i = next_map(candidates, kNone); i < maps_.size(); i = next_map(candidates, i)) {
     const ElementaryMap& m = maps_[i];
     s *= fnv_pow_[i - done];
     done = i + 1;
-    if (!in_box(m.cell_box(), p)) {
+    if (!in_box(cell_boxes_[i], p)) {
       s *= kFnvPrime;
       continue;
     }
     s = (s ^ m.signature(p)) * kFnvPrime;
-    p = m.forward(p);
+    const Point2 moved = m.forward(p);
+    if (moved != p) candidates = index_.at(moved);
+    p = moved;
   }
   return s * fnv_pow_[maps_.size() - done];
 }

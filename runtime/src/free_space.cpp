@@ -47,18 +47,19 @@ double segment_segment_distance(const Point2& a, const Point2& b, const Point2& 
                    point_segment_distance(c, a, b), point_segment_distance(d, a, b)});
 }
 
+namespace {
+/// Edge a→b's contribution to the winding number of the ring around p: nonzero only when the
+/// edge's y-range holds p.y.
+int winding_step(const Point2& p, const Point2& a, const Point2& b) {
+  if (a.y() <= p.y()) return b.y() > p.y() && cross(b - a, p - a) > 0 ? 1 : 0;
+  return b.y() <= p.y() && cross(b - a, p - a) < 0 ? -1 : 0;
+}
+}  // namespace
+
 bool point_in_polygon(const Point2& p, const Ring& ring) {
   int winding = 0;
   const std::size_t n = ring.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Point2& a = ring[i];
-    const Point2& b = ring[(i + 1) % n];
-    if (a.y() <= p.y()) {
-      if (b.y() > p.y() && cross(b - a, p - a) > 0) ++winding;
-    } else {
-      if (b.y() <= p.y() && cross(b - a, p - a) < 0) --winding;
-    }
-  }
+  for (std::size_t i = 0; i < n; ++i) winding += winding_step(p, ring[i], ring[(i + 1) % n]);
   return winding != 0;
 }
 
@@ -98,11 +99,30 @@ FreeSpace::FreeSpace(Ring region, std::vector<Ring> obstacles)
   for (const Edge& e : edges_) edge_boxes.push_back(e.bbox);
   edge_index_ = BoxGrid(edge_boxes, 2.0);
   obstacle_index_ = ring_index(obstacles_);
+  std::vector<Box2> rows;
+  rows.reserve(region_.size());
+  for (std::size_t i = 0; i < region_.size(); ++i) {
+    const Box2 e = bbox_of(region_[i], region_[(i + 1) % region_.size()]);
+    rows.push_back({{box_.min.x(), e.min.y()}, {box_.max.x(), e.max.y()}});
+  }
+  region_rows_ = BoxGrid(rows);
+}
+
+// The winding number is a sum over edges, and only edges whose y-range holds p.y add to it: the
+// bucket's edges give the same sum as the whole ring, exactly.
+bool FreeSpace::in_region(const Point2& p) const {
+  int winding = 0;
+  const std::size_t n = region_.size();
+  for (std::int32_t k : region_rows_.at(p)) {
+    const std::size_t i = static_cast<std::size_t>(k);
+    winding += winding_step(p, region_[i], region_[(i + 1) % n]);
+  }
+  return winding != 0;
 }
 
 bool FreeSpace::contains(const Point2& p) const {
   if (region_.empty() || !box_.contains(p)) return false;
-  if (!point_in_polygon(p, region_)) return false;
+  if (!in_region(p)) return false;
   for (std::int32_t k : obstacle_index_.at(p))
     if (point_in_polygon(p, obstacles_[static_cast<std::size_t>(k)])) return false;
   return true;

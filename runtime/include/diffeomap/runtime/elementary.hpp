@@ -24,6 +24,12 @@
 namespace diffeomap::runtime {
 
 /// A convex polygon prepared for ray and containment queries.
+/// One edge of a convex polygon as a half-plane: inside is {x : normal·x ≤ offset}.
+struct HalfPlane {
+  Vector2 normal;  ///< outward unit normal
+  double offset;   ///< unit
+};
+
 class ConvexPolygon {
  public:
   ConvexPolygon() = default;
@@ -39,17 +45,20 @@ class ConvexPolygon {
   /// The ring it was built from.
   const Ring& ring() const { return ring_; }
   /// Outward unit normal of edge i (from vertex i to vertex i+1).
-  const Vector2& normal(int i) const { return normals_[static_cast<std::size_t>(i)]; }
+  const Vector2& normal(int i) const { return half_planes_[static_cast<std::size_t>(i)].normal; }
   /// Offset of edge i: the polygon is {x : normal(i)·x ≤ offset(i) for all i}.
-  double offset(int i) const { return offsets_[static_cast<std::size_t>(i)]; }
+  double offset(int i) const { return half_planes_[static_cast<std::size_t>(i)].offset; }
   /// Number of edges.
-  int edges() const { return static_cast<int>(normals_.size()); }
+  int edges() const { return static_cast<int>(half_planes_.size()); }
+  /// The edges as half-planes, edge i from vertex i to vertex i+1.
+  const std::vector<HalfPlane>& half_planes() const { return half_planes_; }
 
  private:
-  Ring ring_;
-  std::vector<Vector2> normals_;
-  std::vector<double> offsets_;
+  // Evaluation reads the half-planes and the box; normal and offset side by side, and before the
+  // ring, keep a map's hot data in few cache lines.
+  std::vector<HalfPlane> half_planes_;
   Box2 box_;
+  Ring ring_;
 };
 
 /// One elementary map φ_i, prepared for evaluation from its file record.
@@ -84,10 +93,19 @@ class ElementaryMap {
 
  private:
   struct Ray;  // defined in elementary.cpp
+  /// The ray (radial) or line (parallel) through x and its cell and piece intervals; false, with
+  /// `out` partly filled, when x lies outside the cell along it, where the map is the identity.
   bool ray(const Point2& x, Ray& out) const;
-  formats::MapStep step_;
-  ConvexPolygon cell_, piece_;
+
+  // What evaluation reads comes first (copies of step_'s kind, centre and unit direction), the
+  // file record last: at city scale a point meets maps scattered over memory, and each cache line
+  // a map touches costs more than its arithmetic.
+  formats::StepKind kind_ = formats::StepKind::point_collapse;
   double scale_ = 1.0;
+  Point2 centre_{0.0, 0.0};
+  Vector2 direction_{0.0, 1.0};
+  ConvexPolygon cell_, piece_;
+  formats::MapStep step_;
 };
 
 /// The composition φ = φ_k ∘ … ∘ φ_1 of elementary maps.
@@ -118,13 +136,14 @@ class MapChain {
   /// The box outside which map i is the identity: its cell's, widened by the tolerance of the
   /// evaluation's box test.
   static Box2 support(const ElementaryMap& m);
-  /// The first map after `after` (or the first, with after = npos) whose support can contain p;
-  /// size() when there is none.
-  std::size_t next_map(const Point2& p, std::size_t after) const;
-  /// The last map before `before` whose support can contain p; npos when there is none.
-  std::size_t previous_map(const Point2& p, std::size_t before) const;
+  /// The first map after `after` (or the first, with after = npos) among `candidates` (the maps
+  /// whose support can contain the point: index_.at(p)); size() when there is none.
+  std::size_t next_map(const BoxGrid::Items& candidates, std::size_t after) const;
+  /// The last map before `before` among `candidates`; npos when there is none.
+  std::size_t previous_map(const BoxGrid::Items& candidates, std::size_t before) const;
 
   std::vector<ElementaryMap> maps_;
+  std::vector<Box2> cell_boxes_;       // maps_[i].cell_box(), side by side for the box test
   BoxGrid index_;                      // over the supports: evaluation cost independent of size()
   std::vector<std::uint64_t> fnv_pow_; // signature(): the FNV prime to the power of a skip
 };

@@ -58,12 +58,17 @@ class FreeSpace {
   };
   /// Distance from segment a→b to edge k.
   double edge_distance(std::int32_t k, const Point2& a, const Point2& b) const;
+  /// point_in_polygon(p, region_), visiting only the region's edges whose y-range can hold p.y.
+  bool in_region(const Point2& p) const;
 
   Ring region_;
   std::vector<Ring> obstacles_;
   std::vector<Edge> edges_;
   BoxGrid edge_index_;      // over the edges' boxes: queries near a point or a segment
   BoxGrid obstacle_index_;  // over the obstacles' boxes: contains()
+  // Over the region's edges (item i: region_[i] → region_[i + 1]), each widened to the region's
+  // whole width: a bucket holds every edge a horizontal line through it can cross.
+  BoxGrid region_rows_;
   Box2 box_;
   double area_ = 0.0;
 };
