@@ -5,6 +5,8 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SEARCHSIM_CAIRO REQUIRED IMPORTED_TARGET cairo)
+# giflib (Debian libgif-dev) writes the animations of `run --video`.
+pkg_check_modules(SEARCHSIM_GIF REQUIRED IMPORTED_TARGET GLOBAL libgif)  # GLOBAL: tests/searchsim reads GIFs back
 
 add_library(searchsim_core STATIC
   geometry.cpp
@@ -14,13 +16,15 @@ add_library(searchsim_core STATIC
   algorithms.cpp
   report.cpp
   render.cpp
+  outputs.cpp
+  video.cpp
   mapcache.cpp
   safety.cpp
 )
 target_include_directories(searchsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(searchsim_core
   PUBLIC envgen diffeomap::runtime diffeomap::formats nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE PkgConfig::SEARCHSIM_CAIRO)
+  PRIVATE PkgConfig::SEARCHSIM_CAIRO PkgConfig::SEARCHSIM_GIF)
 target_compile_options(searchsim_core PRIVATE -Wall -Wextra)
 if(TARGET mapcompiler)
   target_compile_definitions(searchsim_core PRIVATE SEARCHSIM_MAPCOMPILER="$<TARGET_FILE:mapcompiler>")

@@ -1,5 +1,5 @@
 // searchsim: the paper's Section 5 experiments (Table 2, Figs 7-11) on the Diffeomap runtime.
-//   searchsim run SCENARIO [--algorithm coverage|sweep|random] [--seed S] [--json] [--out DIR]
+//   searchsim run SCENARIO [--algorithm coverage|sweep|random] [--seed S] [--json] [--out DIR [--video]]
 //   searchsim bench SCENARIO --runs R [--json] [--threads T] [--shard i/n]
 //   searchsim merge SHARD.json... [--json]
 //   searchsim safety --dir DIR [--environments N] [--seeds S] [--horizon H] [--json]
@@ -24,10 +24,12 @@
 #include "diffeomap/formats/scenario.hpp"
 #include "diffeomap/text.hpp"
 #include "mapcache.hpp"
+#include "outputs.hpp"
 #include "render.hpp"
 #include "report.hpp"
 #include "safety.hpp"
 #include "sim.hpp"
+#include "video.hpp"
 
 namespace fs = std::filesystem;
 using diffeomap::printf_string;
@@ -113,11 +115,41 @@ struct RunArgs {
   std::uint64_t seed = 1;
   bool json = false;
   std::string out;
+  bool video = false;
   std::string map = "auto";
   double horizon = -1.0;
   bool full = false;
   std::vector<std::string> sets;
 };
+
+/// The coordinates of the files other tools open (GeoJSON, KML, .plan).
+OutputCoordinates output_coordinates(const World& world) {
+  // >>> GEOGRAPHIC MAPS (issue 16, items 1-2) plug in here. When world.map is a runtime::Map
+  // whose geo() holds a formats::GeoFrame `frame`, return
+  //   {[frame](const Point2& p) { const auto ll = frame.to_lonlat(p); return Point2(ll.lon_deg, ll.lat_deg); },
+  //    true}
+  // and every writer produces lon/lat; `run --out` then also writes one .plan mission per UAV.
+  (void)world;
+  return OutputCoordinates::planar();
+}
+
+/// Writes the files other tools open: trajectories as GeoJSON and KML, and for geographic maps one
+/// QGroundControl plan per UAV. Lists them in `m["exports"]`.
+void write_exports(const World& world, const RunResult& r, const std::string& base, json& m) {
+  const OutputCoordinates coords = output_coordinates(world);
+  json files = json::array();
+  write_text_atomically(base + "_trajectories.geojson", trajectories_geojson(world, r, coords).dump() + "\n");
+  files.push_back(base + "_trajectories.geojson");
+  write_text_atomically(base + "_trajectories.kml", trajectories_kml(world, r, coords));
+  files.push_back(base + "_trajectories.kml");
+  if (coords.geographic)
+    for (size_t i = 0; i < r.trace->poses.front().size(); ++i) {
+      const std::string plan = base + "_uav" + std::to_string(i) + ".plan";
+      write_text_atomically(plan, uav_plan(world, r, i, coords).dump(2) + "\n");
+      files.push_back(plan);
+    }
+  m["exports"] = files;
+}
 
 void cmd_run(const RunArgs& a) {
   const auto alg = parse_algorithm(a.algorithm);
@@ -137,6 +169,20 @@ void cmd_run(const RunArgs& a) {
     if (first.metrics.time_all_s) end = *first.metrics.time_all_s;
   }
   for (double f : {0.25, 0.5, 0.75, 1.0}) opt.snapshot_times.push_back(std::round(f * end / world->scenario.dt_s) * world->scenario.dt_s);
+  // The animation is drawn while the run flies (a frame every 5 steps and the last step), so that
+  // no per-step probability map is kept.
+  std::unique_ptr<FrameRenderer> renderer;
+  std::unique_ptr<VideoWriter> video;
+  std::optional<std::string> ffmpeg;
+  if (a.video) {
+    fs::create_directories(a.out);
+    const std::string base = (fs::path(a.out) / (world->scenario.name + "_" + to_string(*alg))).string();
+    ffmpeg = find_program("ffmpeg");
+    renderer = std::make_unique<FrameRenderer>(*world, kVideoSidePx);
+    video = std::make_unique<VideoWriter>(base + "_video.gif", ffmpeg.value_or(""), base + "_video.mp4", kVideoSidePx);
+    opt.frame_every_steps = kVideoStepsPerFrame;
+    opt.on_frame = [&](const FrameState& f) { video->add(renderer->render(f)); };
+  }
   RunResult r = run_once(*world, *alg, a.seed, opt);
   json m = run_metrics_json(r);
   m["scenario"] = world->scenario.name;
@@ -172,6 +218,15 @@ void cmd_run(const RunArgs& a) {
                        base + "_found.png");
     pictures.push_back(base + "_found.png");
     m["pictures"] = pictures;
+    write_exports(*world, r, base, m);
+    if (video) {
+      const VideoWriter::Written w = video->finish();
+      m["video"] = {{"gif", base + "_video.gif"},
+                    {"mp4", w.mp4 ? json(base + "_video.mp4") : json(nullptr)},
+                    {"frames", w.frames}};
+      if (!ffmpeg) std::cerr << "searchsim: note: ffmpeg is not on the PATH: wrote the GIF only\n";
+      else if (!w.note.empty()) std::cerr << "searchsim: note: " << w.note << "\n";
+    }
   }
   if (a.json) {
     std::cout << dump(m);
@@ -184,7 +239,9 @@ void cmd_run(const RunArgs& a) {
               << " %, incursions " << r.metrics.incursions << ", false targets "
               << r.metrics.false_targets << ", kinematic violations "
               << r.metrics.kinematic_violations << "\n";
-    if (!a.out.empty()) std::cout << "wrote log, metrics and pictures under " << a.out << "\n";
+    if (!a.out.empty())
+      std::cout << "wrote log, metrics, pictures, GeoJSON and KML" << (a.video ? ", video" : "") << " under "
+                << a.out << "\n";
   }
 }
 
@@ -446,7 +503,12 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"coverage", "sweep", "random"}));
   run->add_option("--seed,-s", ra.seed, "Seed of the run (bench run r uses seed 1 + r)");
   run->add_flag("--json", ra.json, "Print the metrics as JSON");
-  run->add_option("--out,-o", ra.out, "Directory for the log (JSON, CSV), metrics and PNG pictures");
+  auto* run_out = run->add_option("--out,-o", ra.out,
+                                  "Directory for the log (JSON, CSV), metrics, PNG pictures, GeoJSON and KML "
+                                  "trajectories (and QGroundControl plans for geographic maps)");
+  run->add_flag("--video", ra.video,
+                "Also write an animation (a frame every 5 steps): GIF, and MP4 when ffmpeg is on the PATH")
+      ->needs(run_out);
   run->add_option("--map", ra.map, "auto (cached .dmap beside the environment), identity, or a .dmap path");
   run->add_option("--horizon", ra.horizon, "Override the scenario's horizon, seconds");
   run->add_flag("--full", ra.full, "Keep flying after every target is found, up to the horizon");

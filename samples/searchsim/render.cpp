@@ -5,12 +5,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <unistd.h>
+#include <vector>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/runtime/sensor.hpp"
 #include "diffeomap/text.hpp"
 
 namespace searchsim {
@@ -40,7 +43,7 @@ const double kColors[][3] = {{0.12, 0.47, 0.71}, {1.0, 0.5, 0.05}, {0.17, 0.63, 
                              {0.74, 0.74, 0.13}, {0.09, 0.75, 0.81}};
 
 void color(cairo_t* cr, int i, double a = 1.0) {
-  const double* c = kColors[i % 10];
+  const auto c = uav_rgb(i);
   cairo_set_source_rgba(cr, c[0], c[1], c[2], a);
 }
 
@@ -68,15 +71,37 @@ void cross(cairo_t* cr, double x, double y, double r) {
   cairo_stroke(cr);
 }
 
-/// A new white canvas; the caller writes it with finish().
+/// A new white canvas of side_px² pixels, drawn on in kSize² units (scaled); the caller writes it
+/// with finish() or reads its pixels with rgb().
 struct Canvas {
   cairo_surface_t* surface;
   cairo_t* cr;
-  Canvas() {
-    surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, kSize, kSize);
+  int side_px;
+  explicit Canvas(int side = kSize) : side_px(side) {
+    surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, side, side);
     cr = cairo_create(surface);
     cairo_set_source_rgb(cr, 1, 1, 1);
     cairo_paint(cr);
+    cairo_scale(cr, double(side) / kSize, double(side) / kSize);
+  }
+  Canvas(const Canvas&) = delete;
+  Canvas& operator=(const Canvas&) = delete;
+  /// The pixels as RGB triples, row-major from the top (the canvas is opaque).
+  void rgb(std::vector<std::uint8_t>& out) {
+    cairo_surface_flush(surface);
+    const unsigned char* data = cairo_image_surface_get_data(surface);
+    const int stride = cairo_image_surface_get_stride(surface);
+    out.resize(size_t(side_px) * side_px * 3);
+    for (int y = 0; y < side_px; ++y) {
+      const auto* row = reinterpret_cast<const std::uint32_t*>(data + size_t(y) * stride);
+      for (int x = 0; x < side_px; ++x) {
+        const std::uint32_t argb = row[x];  // native-endian 0xAARRGGBB
+        std::uint8_t* o = &out[(size_t(y) * side_px + x) * 3];
+        o[0] = (argb >> 16) & 0xff;
+        o[1] = (argb >> 8) & 0xff;
+        o[2] = argb & 0xff;
+      }
+    }
   }
   ~Canvas() {
     cairo_destroy(cr);
@@ -121,29 +146,30 @@ void draw_obstacles(cairo_t* cr, const View& v, const FreeSpace& free) {
 }
 
 /// Targets (x: true position, green when found by `t_s`) and means (small circles).
-void draw_targets(cairo_t* cr, const View& v, const RunResult& run, double t_s,
-                  const std::function<std::optional<Point2>(const Point2&)>& f) {
+/// @param found_time_s per target, NaN while not found
+void draw_targets(cairo_t* cr, const View& v, const GroundTruth& truth, const std::vector<double>& found_time_s,
+                  double t_s, const std::function<std::optional<Point2>(const Point2&)>& f) {
   cairo_set_line_width(cr, 1.0);
-  for (const Point2& m : run.truth.means)
+  for (const Point2& m : truth.means)
     if (auto q = f(m)) {
       cairo_arc(cr, v.x(*q), v.y(*q), 5, 0, 2 * M_PI);
       cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
       cairo_stroke(cr);
     }
   cairo_set_line_width(cr, 3.0);
-  for (size_t k = 0; k < run.truth.targets.size(); ++k) {
-    auto q = f(run.truth.targets[k]);
+  for (size_t k = 0; k < truth.targets.size(); ++k) {
+    auto q = f(truth.targets[k]);
     if (!q) continue;
-    const double ft = run.metrics.found_time_s[k];
+    const double ft = k < found_time_s.size() ? found_time_s[k] : std::nan("");
     if (!std::isnan(ft) && ft <= t_s + 1e-9) cairo_set_source_rgb(cr, 0.0, 0.7, 0.0);
     else cairo_set_source_rgb(cr, 0.85, 0.0, 0.0);
     cross(cr, v.x(*q), v.y(*q), 7);
   }
 }
 
-void draw_paths(cairo_t* cr, const View& v, const RunResult& run, double t_s,
+/// The paths flown up to `t_s` (the trace's steps), a dot at each start, an arrow at each UAV.
+void draw_paths(cairo_t* cr, const View& v, const Trace& tr, double t_s,
                 const std::function<std::optional<Point2>(const Point2&)>& f) {
-  const Trace& tr = *run.trace;
   const size_t last = step_at(tr, t_s);
   const size_t uavs = tr.poses.front().size();
   for (size_t i = 0; i < uavs; ++i) {
@@ -200,7 +226,58 @@ void ramp(double v, double& r, double& g, double& b) {
   b = c[i][2] + f * (c[i + 1][2] - c[i][2]);
 }
 
+/// The probability map (colour ramp scaled to its maximum, obstacle cells grey) with the obstacles
+/// outlined in white. @return the maximum the ramp is scaled to
+double draw_probability_cells(cairo_t* cr, const View& v, const World& world, const std::vector<double>& tp) {
+  const auto& g = world.grid;
+  double vmax = 1e-12;
+  for (double p : tp) vmax = std::max(vmax, p);
+  // Each cell reaches one device pixel into the next one drawn, so that antialiased edges leave
+  // no lighter seams at any canvas scale.
+  double overlap = 1.0, unused = 0.0;
+  cairo_device_to_user_distance(cr, &overlap, &unused);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const int idx = g.index(i, j);
+      double r, gg, b;
+      if (world.blocked[idx]) {
+        r = gg = b = 0.55;
+      } else {
+        ramp(tp[idx] / vmax, r, gg, b);
+      }
+      cairo_set_source_rgb(cr, r, gg, b);
+      const Point2 lo = g.origin + Vector2(i * g.dx, j * g.dy);
+      cairo_rectangle(cr, v.x(lo), v.y(lo) - v.scale * g.dy, v.scale * g.dx + overlap, v.scale * g.dy + overlap);
+      cairo_fill(cr);
+    }
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_set_line_width(cr, 1.0);
+  for (const Ring& o : world.free.obstacles()) {
+    ring_path(cr, v, o);
+    cairo_stroke(cr);
+  }
+  return vmax;
+}
+
+/// Each UAV as a dot in its colour ringed in white.
+void draw_uav_dots(cairo_t* cr, const View& v, const std::vector<Pose2>& poses) {
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const Point2& p = poses[i].position;
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_arc(cr, v.x(p), v.y(p), 5, 0, 2 * M_PI);
+    cairo_fill(cr);
+    color(cr, static_cast<int>(i));
+    cairo_arc(cr, v.x(p), v.y(p), 3.5, 0, 2 * M_PI);
+    cairo_fill(cr);
+  }
+}
+
 }  // namespace
+
+std::array<double, 3> uav_rgb(int i) {
+  const double* c = kColors[((i % 10) + 10) % 10];
+  return {c[0], c[1], c[2]};
+}
 
 void draw_trajectories(const World& world, const RunResult& run, double t_s, const std::string& png) {
   DIFFEOMAP_ASSERT(run.trace.has_value(), "pictures need a trace");
@@ -208,8 +285,8 @@ void draw_trajectories(const World& world, const RunResult& run, double t_s, con
   View v(world.free.bbox());
   auto id = [](const Point2& p) -> std::optional<Point2> { return p; };
   draw_obstacles(c.cr, v, world.free);
-  draw_paths(c.cr, v, run, t_s, id);
-  draw_targets(c.cr, v, run, t_s, id);
+  draw_paths(c.cr, v, *run.trace, t_s, id);
+  draw_targets(c.cr, v, run.truth, run.metrics.found_time_s, t_s, id);
   text(c.cr, 10, 22, caption(world, run, t_s, "original domain"));
   c.finish(png);
 }
@@ -241,8 +318,8 @@ void draw_transformed(const World& world, const RunResult& run, double t_s, cons
       }
     }
   }
-  draw_paths(c.cr, v, run, t_s, phi);
-  draw_targets(c.cr, v, run, t_s, phi);
+  draw_paths(c.cr, v, *run.trace, t_s, phi);
+  draw_targets(c.cr, v, run.truth, run.metrics.found_time_s, t_s, phi);
   text(c.cr, 10, 22, caption(world, run, t_s, "transformed domain"));
   c.finish(png);
 }
@@ -253,39 +330,8 @@ void draw_probability(const World& world, const RunResult& run, size_t k, const 
   const auto& tp = tr.snapshots[k];
   Canvas c;
   View v(world.free.bbox());
-  const auto& g = world.grid;
-  double vmax = 1e-12;
-  for (double p : tp) vmax = std::max(vmax, p);
-  for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) {
-      const int idx = g.index(i, j);
-      double r, gg, b;
-      if (world.blocked[idx]) {
-        r = gg = b = 0.55;
-      } else {
-        ramp(tp[idx] / vmax, r, gg, b);
-      }
-      cairo_set_source_rgb(c.cr, r, gg, b);
-      const Point2 lo = g.origin + Vector2(i * g.dx, j * g.dy);
-      cairo_rectangle(c.cr, v.x(lo), v.y(lo) - v.scale * g.dy, v.scale * g.dx + 0.5, v.scale * g.dy + 0.5);
-      cairo_fill(c.cr);
-    }
-  cairo_set_source_rgb(c.cr, 1, 1, 1);
-  cairo_set_line_width(c.cr, 1.0);
-  for (const Ring& o : world.free.obstacles()) {
-    ring_path(c.cr, v, o);
-    cairo_stroke(c.cr);
-  }
-  const size_t step = step_at(tr, tr.snapshot_t_s[k]);
-  for (size_t i = 0; i < tr.poses[step].size(); ++i) {
-    const Point2& p = tr.poses[step][i].position;
-    cairo_set_source_rgb(c.cr, 1, 1, 1);
-    cairo_arc(c.cr, v.x(p), v.y(p), 5, 0, 2 * M_PI);
-    cairo_fill(c.cr);
-    color(c.cr, static_cast<int>(i));
-    cairo_arc(c.cr, v.x(p), v.y(p), 3.5, 0, 2 * M_PI);
-    cairo_fill(c.cr);
-  }
+  const double vmax = draw_probability_cells(c.cr, v, world, tp);
+  draw_uav_dots(c.cr, v, tr.poses[step_at(tr, tr.snapshot_t_s[k])]);
   text(
       c.cr, 10, 22,
       caption(world, run, tr.snapshot_t_s[k], "") +
@@ -345,6 +391,44 @@ void draw_found_vs_time(const std::vector<Curve>& curves, int targets, const std
     text(c.cr, x1 - 178, 42 + 20 * i, cv.label, 13);
   }
   c.finish(png);
+}
+
+FrameRenderer::FrameRenderer(const World& world, int side_px) : world_(world), side_px_(side_px) {
+  DIFFEOMAP_ASSERT(side_px > 0, "frame side must be positive");
+}
+
+const std::vector<std::uint8_t>& FrameRenderer::render(const FrameState& f) {
+  Canvas c(side_px_);
+  View v(world_.free.bbox());
+  draw_probability_cells(c.cr, v, world_, f.probability);
+  cairo_set_source_rgb(c.cr, 1, 1, 1);
+  cairo_set_line_width(c.cr, 2.0);
+  ring_path(c.cr, v, world_.free.region());
+  cairo_stroke(c.cr);
+  auto id = [](const Point2& p) -> std::optional<Point2> { return p; };
+  if (f.trace && !f.trace->t_s.empty()) draw_paths(c.cr, v, *f.trace, f.t_s, id);
+  // The fields of view (eq. 1's rectangle at each pose), translucent in the UAV's colour.
+  for (size_t i = 0; i < f.poses.size(); ++i) {
+    const Ring fov = diffeomap::runtime::fov_polygon(world_.fov, world_.sensor.orientation, f.poses[i].position,
+                                                     f.poses[i].heading_rad);
+    ring_path(c.cr, v, fov);
+    color(c.cr, static_cast<int>(i), 0.35);
+    cairo_fill_preserve(c.cr);
+    color(c.cr, static_cast<int>(i));
+    cairo_set_line_width(c.cr, 2.0);
+    cairo_stroke(c.cr);
+  }
+  draw_uav_dots(c.cr, v, f.poses);
+  draw_targets(c.cr, v, f.truth, f.metrics.found_time_s, f.t_s, id);
+  // The time in the top-left corner, on a white box so that it reads over any colour.
+  const std::string label = diffeomap::printf_string("t = %.0f s   found %d/%zu", f.t_s, f.metrics.found(),
+                                                     f.truth.targets.size());
+  cairo_set_source_rgba(c.cr, 1, 1, 1, 0.85);
+  cairo_rectangle(c.cr, 0, 0, 24 + 17.0 * label.size(), 48);
+  cairo_fill(c.cr);
+  text(c.cr, 12, 34, label, 30.0);
+  c.rgb(rgb_);
+  return rgb_;
 }
 
 }  // namespace searchsim

@@ -2,14 +2,20 @@
 /// @file render.hpp
 /// Pictures of a run with cairo (PNG): trajectories in the original and the transformed domain
 /// (paper Fig. 7, 9), probability-map snapshots (Fig. 8, 10) and targets found against time
-/// (Fig. 11). Every file is written to a temporary name and renamed into place.
+/// (Fig. 11), and the frames of a run's animation. Every file is written to a temporary name and
+/// renamed into place.
 
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include "sim.hpp"
 
 namespace searchsim {
+
+/// UAV i's colour in every picture (and the KML's line styles): red, green, blue in [0, 1].
+std::array<double, 3> uav_rgb(int i);
 
 /// Trajectories up to time `t_s` in the original domain: obstacles, paths, UAVs, means, targets.
 /// @throws diffeomap::Error when the file cannot be written
@@ -31,5 +37,24 @@ struct Curve {
 /// Targets found against time (Fig. 11), several curves, y axis up to `targets`.
 void draw_found_vs_time(const std::vector<Curve>& curves, int targets, const std::string& title,
                         const std::string& png);
+
+/// Draws the frames of a run's animation (`searchsim run --video`): the probability map (max over
+/// UAVs, colour ramp scaled to its maximum), obstacles, the paths flown so far, every UAV's field
+/// of view, the targets (green once found, red before) and the time in the top-left corner.
+class FrameRenderer {
+ public:
+  /// @param world the run's world (kept by reference); @param side_px frame side, pixels (> 0)
+  FrameRenderer(const World& world, int side_px);
+  /// Renders one frame. @return side_px² RGB triples, row-major from the top row (valid until
+  /// the next call)
+  const std::vector<std::uint8_t>& render(const FrameState& frame);
+  /// Frame side, pixels.
+  int side_px() const { return side_px_; }
+
+ private:
+  const World& world_;
+  int side_px_;
+  std::vector<std::uint8_t> rgb_;
+};
 
 }  // namespace searchsim

@@ -80,6 +80,7 @@ RunResult run_once(const World& world, AlgorithmKind algorithm, std::uint64_t se
       break;
   }
 
+  DIFFEOMAP_ASSERT(opt.frame_every_steps >= 1, "frame_every_steps must be at least 1");
   const double horizon = opt.horizon_s >= 0 ? opt.horizon_s : s.horizon_s;
   const int steps = static_cast<int>(std::floor(horizon / s.dt_s + 1e-9));
   res.horizon_s = horizon;
@@ -108,6 +109,11 @@ RunResult run_once(const World& world, AlgorithmKind algorithm, std::uint64_t se
         tr.snapshots.push_back(algo->snapshot());
         ++next_snapshot;
       }
+    }
+    if (opt.on_frame && (k % opt.frame_every_steps == 0 || last)) {
+      const std::vector<double> probability = algo->snapshot();
+      opt.on_frame(FrameState{k, t, poses, probability, referee.metrics(), res.truth,
+                              res.trace ? &*res.trace : nullptr});
     }
     if (last) break;
     referee.move(poses, out.next);

@@ -5,6 +5,7 @@
 /// trace and the snapshots the pictures need.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -77,12 +78,28 @@ struct RunResult {
   bool success() const { return metrics.time_all_s.has_value(); }
 };
 
+/// What the run loop shows a frame observer (RunOptions::on_frame) at one step. The references
+/// are valid during the call only.
+struct FrameState {
+  int step = 0;                                 ///< step index k (t = k·dt)
+  double t_s = 0.0;                             ///< time of the step, seconds
+  const std::vector<Pose2>& poses;              ///< poses at this step, per UAV (environment unit)
+  const std::vector<double>& probability;       ///< max over UAVs of TP per cell of World::grid
+  const RunMetrics& metrics;                    ///< the referee's tallies so far (found_time_s)
+  const GroundTruth& truth;                     ///< where the targets are
+  const Trace* trace = nullptr;                 ///< the trace up to this step (nullptr: untraced)
+};
+
 /// Options of one run.
 struct RunOptions {
   bool trace = false;                 ///< keep the per-step trace
   std::vector<double> snapshot_times; ///< times (s) of probability-map snapshots (with trace)
   bool stop_when_all_found = true;    ///< end the run when every target is found
   double horizon_s = -1.0;            ///< override of the scenario's horizon (< 0: scenario)
+  /// Called at every step k with k mod frame_every_steps = 0 and at the last step (animations);
+  /// empty: never. The probability map is only snapshotted for these calls.
+  std::function<void(const FrameState&)> on_frame;
+  int frame_every_steps = 5;          ///< period of on_frame, steps (≥ 1)
 };
 
 /// Simulates one run of `algorithm` with `seed` on the world.
