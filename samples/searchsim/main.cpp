@@ -107,6 +107,14 @@ std::unique_ptr<World> load_world(const std::string& scenario_path, const std::s
 
 std::string dump(const json& j) { return j.dump(2) + "\n"; }
 
+/// Creates the output folder `dir` (and its parents).
+/// @throws diffeomap::Error "DIR: cannot create the output folder (why)"
+void make_output_folder(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw diffeomap::Error(dir + ": cannot create the output folder (" + ec.message() + ")");
+}
+
 // ---- run ----
 
 struct RunArgs {
@@ -175,7 +183,7 @@ void cmd_run(const RunArgs& a) {
   std::unique_ptr<VideoWriter> video;
   std::optional<std::string> ffmpeg;
   if (a.video) {
-    fs::create_directories(a.out);
+    make_output_folder(a.out);
     const std::string base = (fs::path(a.out) / (world->scenario.name + "_" + to_string(*alg))).string();
     ffmpeg = find_program("ffmpeg");
     renderer = std::make_unique<FrameRenderer>(*world, kVideoSidePx);
@@ -190,7 +198,7 @@ void cmd_run(const RunArgs& a) {
   m["seed"] = r.seed;
   m["map"] = world->map_path;
   if (!a.out.empty()) {
-    fs::create_directories(a.out);
+    make_output_folder(a.out);
     const std::string base = (fs::path(a.out) / (world->scenario.name + "_" + to_string(r.algorithm))).string();
     write_text_atomically(base + "_log.json", run_log_json(*world, r).dump() + "\n");
     write_text_atomically(base + "_log.csv", run_log_csv(*world, r));
@@ -416,7 +424,7 @@ void cmd_bench(const BenchArgs& a) {
   b["elapsed_s"] = progress.seconds();
   b["threads"] = threads;
   if (!a.out.empty()) {
-    fs::create_directories(a.out);
+    make_output_folder(a.out);
     const std::string base = (fs::path(a.out) / (world->scenario.name + "_bench")).string();
     write_text_atomically(base + ".json", dump(b));
     draw_bench(b, base + "_found.png");
@@ -479,7 +487,7 @@ void cmd_merge(const std::vector<std::string>& files, bool as_json, bool markdow
   b["dt_s"] = dt;
   b["targets"] = targets;
   if (!out.empty()) {
-    fs::create_directories(out);
+    make_output_folder(out);
     const std::string base = (fs::path(out) / (name + "_bench")).string();
     write_text_atomically(base + ".json", dump(b));
     draw_bench(b, base + "_found.png");

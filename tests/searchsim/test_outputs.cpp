@@ -354,6 +354,36 @@ TEST_CASE("run --out --video: GeoJSON, KML and a GIF with a frame every 5 steps 
     CHECK(e.path().string().find(".tmp") == std::string::npos);  // no temporary left behind
     CHECK(e.path().extension() != ".mp4");
   }
+  // An ffmpeg that fails at once (it reads nothing: searchsim's writes then meet a closed pipe,
+  // which must not kill it): a note, the GIF, no MP4 and no temporary.
+  {
+    const fs::path fake = dir / "fake-bin";
+    fs::create_directories(fake);
+    std::ofstream(fake / "ffmpeg") << "#!/bin/sh\nexit 3\n";
+    fs::permissions(fake / "ffmpeg", fs::perms::owner_all);
+    const auto failed = diffeomap::test::run_captured(
+        "/usr/bin/env",
+        "PATH=" + quoted(fake) + " " + quoted(SEARCHSIM_EXE) + " run " + quoted(kTiny) +
+            " --map identity --horizon 23 --full --json --video --out " + quoted(dir / "failed"),
+        dir);
+    REQUIRE(failed.code == 0);
+    const std::string mp4 = (dir / "failed" / "tiny_coverage_video.mp4").string();
+    CHECK(failed.err == "searchsim: note: ffmpeg failed: no MP4 written (" + mp4 + ")\n");
+    CHECK(json::parse(failed.out)["video"]["frames"] == 6);
+    CHECK(!fs::exists(mp4));
+    CHECK(fs::exists(dir / "failed" / "tiny_coverage_video.gif"));
+    for (const auto& e : fs::directory_iterator(dir / "failed"))
+      CHECK(e.path().string().find(".tmp") == std::string::npos);
+  }
+  // An output folder that cannot be made (below a file): one line, exit 1, no internal error.
+  {
+    std::ofstream(dir / "a-file") << "x";
+    const auto bad = diffeomap::test::run_captured(
+        SEARCHSIM_EXE, "run " + quoted(kTiny) + " --map identity --video --out " + quoted(dir / "a-file" / "sub"), dir);
+    CHECK(bad.code == 1);
+    CHECK(bad.err == "searchsim: " + (dir / "a-file" / "sub").string() + ": cannot create the output folder (" +
+                         std::make_error_code(std::errc::not_a_directory).message() + ")\n");
+  }
   // With ffmpeg (when this machine has it; CI need not): the MP4 too, an ISO media file.
   if (const auto ffmpeg = find_program("ffmpeg")) {
     const std::string with = quoted(SEARCHSIM_EXE) + " run " + quoted(kTiny) +
