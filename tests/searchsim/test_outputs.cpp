@@ -318,7 +318,7 @@ TEST_CASE("the .plan files carry QGroundControl's structure and replay the flown
   }
 }
 
-TEST_CASE("run --out --video: GeoJSON, KML and a GIF with a frame every 5 steps and the last; MP4 with ffmpeg",
+TEST_CASE("run --out --video: GeoJSON, KML and a GIF with a frame every 5 steps and the last, an MP4 with ffmpeg",
           "[searchsim][outputs][video]") {
   const fs::path dir = fs::path(DIFFEOMAP_TEST_OUTPUT) / "searchsim_video";
   fs::remove_all(dir);
