@@ -132,11 +132,12 @@ struct RunArgs {
 
 /// The coordinates of the files other tools open (GeoJSON, KML, .plan).
 OutputCoordinates output_coordinates(const World& world) {
-  // >>> GEOGRAPHIC MAPS (issue 16, items 1-2) plug in here. When world.map is a runtime::Map
-  // whose geo() holds a formats::GeoFrame `frame`, return
-  //   {[frame](const Point2& p) { const auto ll = frame.to_lonlat(p); return Point2(ll.lon_deg, ll.lat_deg); },
+  // >>> GEOGRAPHIC MAPS (issue 16, items 1-2) plug in here. When world.map (a Transform) is a
+  // runtime::Map (dynamic_cast) whose geo() holds a formats::GeoFrame `frame`, return
+  //   {[frame = *geo](const Point2& p) { const auto ll = frame.to_lonlat(p); return Point2(ll.lon_deg, ll.lat_deg); },
   //    true}
-  // and every writer produces lon/lat; `run --out` then also writes one .plan mission per UAV.
+  // (the frame copied into the function) and every writer produces lon/lat; `run --out` then
+  // also writes one .plan mission per UAV. Nothing else in searchsim needs to change.
   (void)world;
   return OutputCoordinates::planar();
 }
@@ -179,12 +180,13 @@ void cmd_run(const RunArgs& a) {
   for (double f : {0.25, 0.5, 0.75, 1.0}) opt.snapshot_times.push_back(std::round(f * end / world->scenario.dt_s) * world->scenario.dt_s);
   // The animation is drawn while the run flies (a frame every 5 steps and the last step), so that
   // no per-step probability map is kept.
+  const std::string base =
+      a.out.empty() ? "" : (fs::path(a.out) / (world->scenario.name + "_" + to_string(*alg))).string();
   std::unique_ptr<FrameRenderer> renderer;
   std::unique_ptr<VideoWriter> video;
   std::optional<std::string> ffmpeg;
   if (a.video) {
     make_output_folder(a.out);
-    const std::string base = (fs::path(a.out) / (world->scenario.name + "_" + to_string(*alg))).string();
     ffmpeg = find_program("ffmpeg");
     renderer = std::make_unique<FrameRenderer>(*world, kVideoSidePx);
     video = std::make_unique<VideoWriter>(base + "_video.gif", ffmpeg.value_or(""), base + "_video.mp4", kVideoSidePx);
@@ -199,7 +201,6 @@ void cmd_run(const RunArgs& a) {
   m["map"] = world->map_path;
   if (!a.out.empty()) {
     make_output_folder(a.out);
-    const std::string base = (fs::path(a.out) / (world->scenario.name + "_" + to_string(r.algorithm))).string();
     write_text_atomically(base + "_log.json", run_log_json(*world, r).dump() + "\n");
     write_text_atomically(base + "_log.csv", run_log_csv(*world, r));
     write_text_atomically(base + "_metrics.json", dump(m));
