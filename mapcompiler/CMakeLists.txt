@@ -14,6 +14,7 @@ add_library(diffeomap_mapcompiler
   src/transformation.cpp
   src/tabulate.cpp
   src/check.cpp
+  src/check_condition.cpp
   src/tabulate_compile.cpp
 )
 add_library(diffeomap::mapcompiler ALIAS diffeomap_mapcompiler)

@@ -18,6 +18,53 @@ struct CheckCmd {
   unsigned seed = 1;
 };
 
+/// How many obstacles and elementary maps the text report lists (--json lists them all).
+constexpr std::size_t kListedObstacles = 5, kListedContributors = 3;
+
+nlohmann::json quantiles_json(const mapcompiler::Quantiles& q) {
+  return {{"p50", q.p50}, {"p99", q.p99}, {"max", q.max}, {"samples", q.samples}};
+}
+
+nlohmann::json condition_json(const mapcompiler::ConditionReport& c) {
+  nlohmann::json j = {{"measured", quantiles_json(c.measured)},
+                      {"estimate", quantiles_json(c.estimate)},
+                      {"p99_ratio", c.p99_ratio},
+                      {"worst_samples", c.worst_samples},
+                      {"obstacles", nlohmann::json::array()},
+                      {"contributors", nlohmann::json::array()}};
+  for (const auto& o : c.obstacles)
+    j["obstacles"].push_back({{"obstacle", o.obstacle},
+                              {"perimeter", o.perimeter},
+                              {"measured", quantiles_json(o.measured)},
+                              {"estimate", quantiles_json(o.estimate)},
+                              {"p99_ratio", o.p99_ratio}});
+  for (const auto& m : c.contributors)
+    j["contributors"].push_back({{"step", m.step},
+                                 {"obstacle", m.obstacle},
+                                 {"bay", m.bay},
+                                 {"piece", m.piece_index},
+                                 {"worst_samples", m.worst_samples},
+                                 {"max_cond", m.max_cond}});
+  return j;
+}
+
+void print_condition(const mapcompiler::ConditionReport& c) {
+  if (!c.obstacles.empty()) std::printf("  cond(J_phi) beside the puncture estimate, obstacles by p99 ratio:\n");
+  for (std::size_t k = 0; k < std::min(kListedObstacles, c.obstacles.size()); ++k) {
+    const auto& o = c.obstacles[k];
+    std::printf("    obstacle %d (perimeter %.4g): cond p99 %.3g, estimate p99 %.3g, ratio %.2f over %d samples\n",
+                o.obstacle, o.perimeter, o.measured.p99, o.estimate.p99, o.p99_ratio, o.measured.samples);
+  }
+  if (!c.contributors.empty())
+    std::printf("  elementary maps most ill-conditioned at the worst 1 %% of samples (%d):\n", c.worst_samples);
+  for (std::size_t k = 0; k < std::min(kListedContributors, c.contributors.size()); ++k) {
+    const auto& m = c.contributors[k];
+    const std::string owner = m.obstacle >= 0 ? "obstacle " + std::to_string(m.obstacle) : "bay " + std::to_string(m.bay);
+    std::printf("    step %d (%s, piece %d): worst at %d samples, its own cond up to %.3g\n", m.step, owner.c_str(),
+                m.piece_index, m.worst_samples, m.max_cond);
+  }
+}
+
 void run_check(const CheckCmd& o) {
   const formats::DmapFile m = formats::read_dmap(o.input);
   mapcompiler::CheckOptions co;
@@ -46,6 +93,7 @@ void run_check(const CheckCmd& o) {
                               {"status", x.pass ? "pass" : (x.informational ? "warn" : "fail")},
                               {"detail", x.detail}});
     }
+    j["condition"] = condition_json(r.condition);
     std::cout << j.dump(2) << "\n";
   } else {
     std::printf("%s: %d free samples, %d target samples\n", o.input.c_str(), r.free_samples, r.target_samples);
@@ -54,6 +102,7 @@ void run_check(const CheckCmd& o) {
                   x.id.c_str(), x.name.c_str(), x.value, x.limit);
       if (!x.detail.empty()) std::printf("              %s\n", x.detail.c_str());
     }
+    print_condition(r.condition);
     std::printf("%s\n", r.passed() ? "check passed" : "check FAILED");
   }
   std::fflush(stdout);

@@ -11,6 +11,7 @@
 #include "diffeomap/runtime/box_grid.hpp"
 #include "diffeomap/runtime/elementary.hpp"
 #include "diffeomap/runtime/free_space.hpp"
+#include "check_condition.hpp"
 #include "det_integral.hpp"
 #include "singular_values.hpp"
 
@@ -90,6 +91,20 @@ void edge_samples(const Ring& r, int per_edge, const std::vector<double>& offset
       for (double o : offsets) out.push_back(p + o * n);
     }
   }
+}
+
+/// Contract item 8's metrics: cond(Jφ) p99 and its ratio to the puncture estimate's p99.
+template <class Add>
+void add_condition_metrics(const ConditionReport& c, Add&& add) {
+  std::ostringstream d;
+  d << "median " << c.measured.p50 << ", p99 " << c.measured.p99 << ", max " << c.measured.max << " over "
+    << c.measured.samples << " uniform samples (cond grows like r0/d next to a point-collapsed piece)";
+  add("8", "cond(J_phi) 99th percentile (aim <= 50; informational)", c.measured.p99, 50.0, d.str(), true);
+  std::ostringstream e;
+  e << "puncture estimate max(1, L/(4 pi d)): median " << c.estimate.p50 << ", p99 " << c.estimate.p99 << ", max "
+    << c.estimate.max;
+  add("8.ratio", "cond(J_phi) p99 / puncture-estimate p99 (aim: <= 2 typical, <= 4 every map; informational)", c.p99_ratio, 4.0, e.str(),
+      true);
 }
 
 }  // namespace
@@ -258,6 +273,7 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
 
   // ---- 4. det J > 0; analytic J vs central differences away from kinks ----
   std::vector<double> conds;
+  std::vector<Point2> cond_points;  // the uniform samples conds[k] was measured at
   {
     int nonpos = 0, compared = 0;
     double worst_rel = 0.0;
@@ -272,7 +288,10 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
         if (!nonpos++) at_det = p;
         continue;
       }
-      if (s < grid_free) conds.push_back(condition_number(J));
+      if (s < grid_free) {
+        conds.push_back(condition_number(J));
+        cond_points.push_back(p);
+      }
       const std::uint64_t sig = chain.signature(p);
       // Fourth-order central differences with step `step`; false when a stencil point leaves F
       // or the piece of the chain that p lies in.
@@ -408,15 +427,9 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
         std::to_string(tested) + " boundary points");
   }
 
-  // ---- 8. cond(J) distribution ----
-  {
-    std::ostringstream d;
-    const double med = quantile(conds, 0.5), p99 = quantile(conds, 0.99);
-    const double mx = conds.empty() ? 0 : *std::max_element(conds.begin(), conds.end());
-    d << "median " << med << ", p99 " << p99 << ", max " << mx << " over " << conds.size()
-      << " uniform samples (cond grows like r0/d next to a point-collapsed piece)";
-    add("8", "cond(J_phi) 99th percentile (aim <= 50; informational)", p99, 50.0, d.str(), true);
-  }
+  // ---- 8. cond(J) distribution, beside the puncture estimate ----
+  rep.condition = condition_report(map, chain, cond_points, conds);
+  add_condition_metrics(rep.condition, add);
   return rep;
 }
 

@@ -47,9 +47,49 @@ struct CheckMetric {
   std::optional<Point2> where;  ///< the worst sample in F, for metrics measured on points of F
 };
 
+/// p50, p99 and max of a distribution (dimensionless here).
+struct Quantiles {
+  double p50 = 0.0;  ///< median
+  double p99 = 0.0;  ///< 99th percentile
+  double max = 0.0;  ///< largest value
+  int samples = 0;   ///< how many values
+};
+
+/// cond(Jφ) beside the puncture estimate of transformation.md §6 item 8: a map that turns an
+/// obstacle of perimeter L into a point has cond ≳ L / (4π·d) at distance d from it. Per sample
+/// p of F the estimate is max(1, max over interior obstacles i of L_i / (4π·d_i(p))); bays are
+/// left out, since they collapse onto hull edges, not to points.
+struct ConditionReport {
+  /// The samples whose estimate one obstacle sets (the arg max above).
+  struct Obstacle {
+    int obstacle = -1;      ///< index into DmapFile::obstacles
+    double perimeter = 0.0; ///< L, map unit
+    Quantiles measured;     ///< cond(Jφ) at those samples
+    Quantiles estimate;     ///< the estimate at those samples
+    double p99_ratio = 0.0; ///< measured.p99 / estimate.p99
+  };
+  /// One elementary map, by how often it is the most ill-conditioned factor of Jφ at the worst
+  /// samples (the top 1 % by cond(Jφ)).
+  struct Contributor {
+    int step = -1;          ///< index of the elementary map in the chain
+    int obstacle = -1;      ///< its obstacle (or -1 for a bay)
+    int bay = -1;           ///< its bay (or -1)
+    int piece_index = -1;   ///< its piece in the polygon's decomposition
+    int worst_samples = 0;  ///< at how many of the worst samples it has the largest own cond
+    double max_cond = 0.0;  ///< the largest cond of its own Jacobian there
+  };
+  Quantiles measured;        ///< cond(Jφ) over the uniform samples of F
+  Quantiles estimate;        ///< the estimate at the same samples
+  double p99_ratio = 0.0;    ///< measured.p99 / estimate.p99
+  std::vector<Obstacle> obstacles;        ///< per obstacle that sets the estimate somewhere
+  std::vector<Contributor> contributors;  ///< most frequent first
+  int worst_samples = 0;                  ///< the size of the top 1 %
+};
+
 /// The whole report.
 struct CheckReport {
   std::vector<CheckMetric> metrics;  ///< in contract order
+  ConditionReport condition;         ///< contract item 8 in detail
   int free_samples = 0;              ///< sampled points of F
   int target_samples = 0;            ///< sampled points of conv(Q) \ K
   /// True when every non-informational metric passes.
@@ -66,6 +106,16 @@ struct CheckOptions {
   int quadrature_n = 500;      ///< midpoint rule for ∫|det Jφ⁻¹| (cells per side)
   std::uint32_t seed = 1;      ///< fixed seed of the jitter
 };
+
+/// The perimeter of each of the map's obstacles (map unit), in DmapFile::obstacles order.
+std::vector<double> obstacle_perimeters(const formats::DmapFile& map);
+
+/// The puncture estimate at p (ConditionReport): max(1, max over the obstacles i of
+/// L_i / (4π·d_i(p))), d_i the distance from p to obstacle i's boundary.
+/// @param perimeters obstacle_perimeters(map)
+/// @param obstacle if not null, receives the arg max (-1 where the estimate is the floor 1)
+double puncture_estimate(const formats::DmapFile& map, const std::vector<double>& perimeters,
+                         const Point2& p, int* obstacle = nullptr);
 
 /// Measures every property of the contract on a loaded map.
 /// @param map the compiled map

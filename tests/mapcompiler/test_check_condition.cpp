@@ -1,0 +1,87 @@
+// check's condition report (issue 20 item 1): the puncture estimate and cond(Jφ) beside it.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "diffeomap/formats/dmap.hpp"
+#include "diffeomap/mapcompiler/tabulate_check.hpp"
+#include "diffeomap/runtime/elementary.hpp"
+
+using namespace diffeomap;
+using Catch::Matchers::WithinRel;
+
+namespace {
+Ring square(const Point2& corner, double side) {
+  return {corner, corner + Vector2(side, 0), corner + Vector2(side, side), corner + Vector2(0, side)};
+}
+
+/// The estimate by its definition, over every obstacle.
+double estimate_by_definition(const formats::DmapFile& map, const Point2& p) {
+  const std::vector<double> L = mapcompiler::obstacle_perimeters(map);
+  double best = 1.0;
+  for (std::size_t i = 0; i < map.obstacles.size(); ++i)
+    best = std::max(best, L[i] / (4.0 * static_cast<double>(EIGEN_PI) * runtime::distance_to_ring(map.obstacles[i], p)));
+  return best;
+}
+}  // namespace
+
+TEST_CASE("puncture estimate: L/(4 pi d) next to a square, the floor 1 far away", "[check][condition]") {
+  formats::DmapFile map;
+  map.obstacles = {square({0, 0}, 1.0)};
+  const std::vector<double> L = mapcompiler::obstacle_perimeters(map);
+  REQUIRE_THAT(L[0], WithinRel(4.0, 1e-15));
+  int owner = -2;
+  CHECK_THAT(mapcompiler::puncture_estimate(map, L, {1.1, 0.5}, &owner), WithinRel(4.0 / (4.0 * static_cast<double>(EIGEN_PI) * 0.1), 1e-12));
+  CHECK(owner == 0);
+  CHECK(mapcompiler::puncture_estimate(map, L, {10.0, 0.5}, &owner) == 1.0);
+  CHECK(owner == -1);
+}
+
+TEST_CASE("puncture estimate: the box pruning gives the definition's value (seed 5)", "[check][condition]") {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  formats::DmapFile map;
+  for (int k = 0; k < 30; ++k) map.obstacles.push_back(square({20 * U(rng), 20 * U(rng)}, 0.05 + 2 * U(rng)));
+  const std::vector<double> L = mapcompiler::obstacle_perimeters(map);
+  for (int s = 0; s < 500; ++s) {
+    const Point2 p(-2 + 24 * U(rng), -2 + 24 * U(rng));
+    const double expected = estimate_by_definition(map, p);
+    INFO("sample " << s);
+    CHECK_THAT(mapcompiler::puncture_estimate(map, L, p), WithinRel(expected, 1e-12));
+  }
+}
+
+TEST_CASE("check's condition report on scenario 1's golden map", "[check][condition]") {
+  const formats::DmapFile map = formats::read_dmap(std::string(DIFFEOMAP_TESTS_DIR) + "/golden/scenario1-v1.dmap");
+  mapcompiler::CheckOptions o;
+  o.samples_per_side = 60;
+  const mapcompiler::CheckReport rep = mapcompiler::check_map(map, o);
+  const mapcompiler::ConditionReport& c = rep.condition;
+  REQUIRE(c.measured.samples > 1000);
+  CHECK(c.estimate.samples == c.measured.samples);
+  for (const auto& m : rep.metrics)
+    if (m.id == "8") CHECK(m.value == c.measured.p99);
+  // The floor: the estimate is at least 1 and a puncture-free map cannot beat it by much.
+  CHECK(c.estimate.p50 >= 1.0);
+  CHECK(c.measured.p99 >= 0.5 * c.estimate.p99);
+  CHECK_THAT(c.p99_ratio, WithinRel(c.measured.p99 / c.estimate.p99, 1e-12));
+  // Scenario 1 has one interior obstacle (the U): it sets the estimate wherever it exceeds 1.
+  REQUIRE(c.obstacles.size() == map.obstacles.size());
+  int grouped = 0;
+  for (const auto& ob : c.obstacles) {
+    CHECK(ob.measured.samples == ob.estimate.samples);
+    CHECK(ob.estimate.p50 > 1.0);
+    grouped += ob.measured.samples;
+  }
+  CHECK(grouped <= c.measured.samples);
+  // Every worst sample names the elementary map with the largest own cond.
+  int named = 0;
+  for (const auto& m : c.contributors) {
+    CHECK(m.step >= 0);
+    CHECK(static_cast<std::size_t>(m.step) < map.steps.size());
+    CHECK(m.max_cond >= 1.0);
+    named += m.worst_samples;
+  }
+  CHECK(named == c.worst_samples);
+  CHECK(c.worst_samples == std::max(1, c.measured.samples / 100));
+}
