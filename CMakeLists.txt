@@ -55,6 +55,9 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(cereal REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS serialization)
 find_package(nlohmann_json 3 REQUIRED)
+# GeographicLib (Debian libgeographiclib-dev) ships pkg-config, not a CMake package config.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GeographicLib REQUIRED IMPORTED_TARGET geographiclib)
 
 add_subdirectory(formats)
 add_subdirectory(runtime)

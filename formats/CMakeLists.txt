@@ -1,6 +1,7 @@
 # diffeomap::formats — every on-disk format (environment, scenario, .dmap). No CGAL.
 add_library(diffeomap_formats
   src/environment.cpp
+  src/geo.cpp
   src/io.cpp
   src/scenario.cpp
   src/dmap.cpp
@@ -12,7 +13,7 @@ target_include_directories(diffeomap_formats PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(diffeomap_formats
   PUBLIC Eigen3::Eigen cereal::cereal
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::GeographicLib)
 target_compile_options(diffeomap_formats PRIVATE -Wall -Wextra)
 
 install(TARGETS diffeomap_formats EXPORT diffeomapTargets

@@ -456,6 +456,26 @@ void decode_methods(Reader& r, DmapFile& m) {
   }
 }
 
+// GEO (version 2): the local frame of a geographic map.
+std::string encode_geo(const DmapFile& m) {
+  Writer w;
+  w.scalar<std::uint8_t>(static_cast<std::uint8_t>(m.geo->projection()));
+  w.scalar(m.geo->origin().lon_deg);
+  w.scalar(m.geo->origin().lat_deg);
+  return w.bytes();
+}
+void decode_geo(Reader& r, DmapFile& m) {
+  const auto projection = r.scalar<std::uint8_t>();
+  if (projection != static_cast<std::uint8_t>(Projection::transverse_mercator))
+    r.fail("unknown projection code " + std::to_string(projection));
+  const double lon = r.scalar<double>();
+  const double lat = r.scalar<double>();
+  if (!(std::abs(lon) <= 180.0) || !(std::abs(lat) <= 90.0 - kPoleMarginDeg))
+    r.fail("projection origin out of range");
+  if (m.units != Units::m) r.fail("a geographic map must be in metres (META says km)");
+  m.geo = GeoFrame({lon, lat});
+}
+
 struct SectionCodec {
   const char* tag;
   std::function<std::string(const DmapFile&)> encode;
@@ -491,6 +511,7 @@ const std::vector<SectionCodec>& codecs() {
        [](Reader& r, DmapFile& m) { decode_resample(r, m.resample, TablePrecision::float32); }, false,
        TablePrecision::float32},
       {"METHODS", encode_methods, decode_methods, true, std::nullopt},
+      {"GEO", encode_geo, decode_geo, true, std::nullopt},
   };
   return c;
 }
@@ -522,7 +543,8 @@ void round_tables_to_precision(DmapFile& map) {
 std::string serialize_dmap(const DmapFile& map) {
   std::vector<std::pair<std::string, std::string>> payloads;
   for (const auto& c : codecs())
-    if (table_codec(c, map.precision)) payloads.emplace_back(c.tag, c.encode(map));
+    if (table_codec(c, map.precision) && (map.geo || std::string(c.tag) != "GEO"))
+      payloads.emplace_back(c.tag, c.encode(map));
   const std::size_t n = payloads.size();
   std::string out;
   out.append(kDmapMagic.data(), kDmapMagic.size());
@@ -558,9 +580,10 @@ std::vector<DmapSection> dmap_sections(const std::string& bytes, const std::stri
   if (std::memcmp(bytes.data(), kDmapMagic.data(), kDmapMagic.size()) != 0)
     fail_at(path, 0, "bad magic: not a .dmap file");
   const std::uint32_t version = get_u32(bytes, 8);
-  if (version != kDmapFormatVersion) {
-    fail_at(path, 8, "format version " + std::to_string(version) + " is not supported: this build reads version " +
-                         std::to_string(kDmapFormatVersion) + " (recompile the map with this mapcompiler)");
+  if (version < kDmapOldestReadVersion || version > kDmapFormatVersion) {
+    fail_at(path, 8, "format version " + std::to_string(version) + " is not supported: this build reads versions " +
+                         std::to_string(kDmapOldestReadVersion) + " to " + std::to_string(kDmapFormatVersion) +
+                         " (recompile the map with this mapcompiler)");
   }
   const std::uint32_t marker = get_u32(bytes, 12);
   if (marker != kEndianMarker) {
@@ -608,6 +631,8 @@ DmapFile parse_dmap(const std::string& bytes, const std::string& path) {
   m.precision = by_tag.count("PHI32") && !by_tag.count("PHI") ? TablePrecision::float32 : TablePrecision::float64;
   for (const auto& c : codecs()) {
     if (!table_codec(c, m.precision)) continue;
+    // Version 1 had no GEO: such a section there is not ours to interpret.
+    if (m.version < 2 && std::string(c.tag) == "GEO") continue;
     auto it = by_tag.find(c.tag);
     if (it == by_tag.end()) {
       if (c.optional) continue;

@@ -59,6 +59,31 @@ void check_vertex(const std::string& path, const SourceRing& r, size_t v, double
   }
 }
 
+/// Checks one geographic position (x = longitude, y = latitude, degrees): the WGS84 range and
+/// the pole margin.
+void check_lonlat(const std::string& path, const SourceRing& r, size_t v, double lon, double lat) {
+  std::ostringstream s;
+  s << path << ": " << r.where() << " vertex " << v << ": ";
+  if (!std::isfinite(lon) || !std::isfinite(lat)) {
+    s << "coordinate is NaN or infinite";
+  } else if (std::abs(lon) > 180.0) {
+    s.precision(17);
+    s << "longitude " << lon << " is outside [-180, 180] (a geographic file: lon/lat degrees; "
+      << "say \"units\": \"km\" or \"m\" for planar coordinates)";
+  } else if (std::abs(lat) > 90.0) {
+    s.precision(17);
+    s << "latitude " << lat << " is outside [-90, 90] (a geographic file: lon/lat degrees; "
+      << "say \"units\": \"km\" or \"m\" for planar coordinates)";
+  } else if (std::abs(lat) > 90.0 - kPoleMarginDeg) {
+    s.precision(17);
+    s << "latitude " << lat << " is within " << kPoleMarginDeg << "° of the "
+      << (lat > 0 ? "north" : "south") << " pole; polar regions are not supported";
+  } else {
+    return;
+  }
+  throw Error(s.str());
+}
+
 /// Checks closure, drops the closing point and requires three distinct vertices.
 void finish_ring(const std::string& path, SourceRing& r) {
   auto& pts = r.points;
@@ -92,6 +117,8 @@ struct GeoReader {
   RawEnvironment env;
   bool have_region = false;
   int region_feature = -1;
+  bool geographic = false;              ///< lon/lat file ("deg" or no "units")
+  std::optional<LonLat> origin_given;   ///< "projection_origin", as validate -o writes it
 
   SourceRing read_ring(const json& j, int feature, int polygon, int ring, const std::string& name) {
     SourceRing r;
@@ -114,7 +141,11 @@ struct GeoReader {
       }
       const double x = pos[0].get<double>();
       const double y = pos[1].get<double>();
-      check_vertex(path, r, v, x, y);
+      if (geographic) {
+        check_lonlat(path, r, v, x, y);
+      } else {
+        check_vertex(path, r, v, x, y);
+      }
       r.points.emplace_back(x, y);
     }
     finish_ring(path, r);
@@ -193,11 +224,23 @@ struct GeoReader {
       throw Error(path + ": top level must be a GeoJSON object (FeatureCollection, Feature or "
                          "Polygon)");
     }
+    geographic = true;  // RFC 7946: GeoJSON positions are WGS84 lon/lat unless told otherwise
     if (auto u = doc.find("units"); u != doc.end()) {
-      if (!u->is_string() || (*u != "km" && *u != "m")) {
-        throw Error(path + ": \"units\" must be \"km\" or \"m\"");
+      if (!u->is_string() || (*u != "km" && *u != "m" && *u != "deg")) {
+        throw Error(path + ": \"units\" must be \"deg\" (WGS84 lon/lat, the default), \"km\" or \"m\"");
       }
-      env.units = *u == "m" ? Units::m : Units::km;
+      geographic = *u == "deg";
+      env.units = *u == "km" ? Units::km : Units::m;
+    } else {
+      env.units = Units::m;
+    }
+    if (auto o = doc.find("projection_origin"); o != doc.end()) {
+      if (!geographic) throw Error(path + ": \"projection_origin\" is only allowed in a geographic (lon/lat) file");
+      if (!o->is_array() || o->size() != 2 || !(*o)[0].is_number() || !(*o)[1].is_number() ||
+          std::abs((*o)[0].get<double>()) > 180.0 || std::abs((*o)[1].get<double>()) > 90.0 - kPoleMarginDeg) {
+        throw Error(path + ": \"projection_origin\" must be [lon, lat] in degrees, within the supported range");
+      }
+      origin_given = LonLat{(*o)[0].get<double>(), (*o)[1].get<double>()};
     }
     auto t = doc.find("type");
     if (t == doc.end() || !t->is_string()) throw Error(path + ": top level has no \"type\"");
@@ -260,6 +303,116 @@ struct GeoReader {
     }
   }
 };
+
+// ------------------------------------------------------------------------------ geographic
+
+/// One local transverse Mercator frame is used within this many degrees of longitude of the
+/// region's centre: its scale error there is already ~14 % at the equator, and at 90° the
+/// projection is singular.
+constexpr double kMaxLonFromCentreDeg = 30.0;
+
+/// The rings of an environment, region first.
+std::vector<SourceRing*> rings_of(RawEnvironment& env) {
+  std::vector<SourceRing*> rings{&env.region};
+  for (auto& o : env.obstacles) rings.push_back(&o);
+  return rings;
+}
+
+/// Refuses an edge whose ends are more than 180° of longitude apart: it crosses the antimeridian.
+void check_antimeridian(const std::string& path, const SourceRing& r) {
+  const size_t n = r.points.size();
+  for (size_t i = 0; i < n; ++i) {
+    const Point2& a = r.points[i];
+    const Point2& b = r.points[(i + 1) % n];
+    if (std::abs(b.x() - a.x()) > 180.0) {
+      std::ostringstream s;
+      s.precision(12);
+      s << path << ": " << r.where() << " vertex " << i << ": the edge to vertex " << (i + 1) % n
+        << " (longitudes " << a.x() << " and " << b.x()
+        << ") crosses the antimeridian (±180°); regions crossing it are not supported";
+      throw Error(s.str());
+    }
+  }
+}
+
+/// Projects a geographic environment (positions read as x = lon, y = lat) to its local frame,
+/// centred on the region's lon/lat bounding box unless `origin` is given, and adds the reader's
+/// warnings (wide region, edges whose lon/lat and projected straight lines differ by > 1 m).
+void project_to_local(RawEnvironment& env, const std::optional<LonLat>& origin) {
+  const std::string& path = env.path;
+  const auto rings = rings_of(env);
+  for (const SourceRing* r : rings) check_antimeridian(path, *r);
+  LonLat centre{0.0, 0.0};
+  if (origin) {
+    centre = *origin;
+  } else {
+    Point2 lo = env.region.points.front(), hi = lo;
+    for (const auto& p : env.region.points) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    centre = {0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y())};
+  }
+  const GeoFrame frame(centre);
+  for (SourceRing* r : rings) {
+    for (size_t v = 0; v < r->points.size(); ++v) {
+      Point2& p = r->points[v];
+      if (std::abs(p.x() - centre.lon_deg) > kMaxLonFromCentreDeg) {
+        std::ostringstream s;
+        s.precision(12);
+        s << path << ": " << r->where() << " vertex " << v << ": longitude " << p.x() << " is more than "
+          << kMaxLonFromCentreDeg << "° from the region's centre (" << centre.lon_deg
+          << "); one local projection cannot cover it";
+        throw Error(s.str());
+      }
+      p = frame.to_local({p.x(), p.y()});
+    }
+  }
+  // Warnings, measured in the frame the compiler will use.
+  Point2 lo = env.region.points.front(), hi = lo;
+  double worst_scale = 1.0;
+  for (const auto& p : env.region.points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+    worst_scale = std::max(worst_scale, frame.scale(p));
+  }
+  const double across_m = (hi - lo).norm();
+  if (across_m > kWideRegionWarnM) {
+    std::ostringstream s;
+    s.precision(3);
+    s << path << ": the region is " << across_m / 1000.0 << " km across: its local transverse Mercator frame (centred on "
+      << format_lonlat(centre) << ") stretches lengths by up to " << 100.0 * (worst_scale - 1.0) << " % and areas by "
+      << 100.0 * (worst_scale * worst_scale - 1.0)
+      << " % at its edges (if the coordinates are planar, say \"units\": \"km\" or \"m\")";
+    env.warnings.push_back(s.str());
+  }
+  int long_edges = 0;
+  double worst_m = 0.0;
+  std::string worst_where;
+  for (const SourceRing* r : rings) {
+    const size_t n = r->points.size();
+    for (size_t i = 0; i < n; ++i) {
+      const double d = edge_deviation_m(frame, r->points[i], r->points[(i + 1) % n]);
+      if (d <= kEdgeDeviationWarnM) continue;
+      ++long_edges;
+      if (d > worst_m) {
+        worst_m = d;
+        worst_where = r->where() + " vertex " + std::to_string(i) + " to " + std::to_string((i + 1) % n);
+      }
+    }
+  }
+  if (long_edges > 0) {
+    std::ostringstream s;
+    s.precision(3);
+    s << path << ": " << long_edges << (long_edges == 1 ? " edge is" : " edges are")
+      << " long enough that the straight line in the local projection (used here) and the straight line in lon/lat "
+         "(RFC 7946) differ by more than "
+      << kEdgeDeviationWarnM << " m; the worst, " << worst_where << ", by " << worst_m
+      << " m (add vertices along such edges to follow either line)";
+    env.warnings.push_back(s.str());
+  }
+  env.geo = frame;
+}
 
 // ---------------------------------------------------------------------------------------- WKT
 
@@ -483,9 +636,10 @@ RawEnvironment parse_environment(const std::string& text, const std::string& pat
     } catch (const json::exception& e) {
       throw Error(path + ": not valid JSON" + json_error_detail(e.what()));
     }
-    GeoReader reader{path, {}, false, -1};
+    GeoReader reader{path, {}, false, -1, false, std::nullopt};
     reader.env.path = path;
     reader.read(doc);
+    if (reader.geographic) project_to_local(reader.env, reader.origin_given);
     return reader.env;
   }
   if (std::isalpha(static_cast<unsigned char>(text[first]))) {
@@ -503,18 +657,29 @@ std::string to_geojson(const Environment& env) {
     if (!r.empty()) a.push_back({r.front().x(), r.front().y()});
     return json::array({a});
   };
+  // A geographic environment goes back to lon/lat, so that GIS tools read it (RFC 7946).
+  auto file_ring = [&env](const Ring& r) {
+    if (!env.geo) return r;
+    Ring out;
+    for (const auto& p : r) {
+      const LonLat g = env.geo->to_lonlat(p);
+      out.emplace_back(g.lon_deg, g.lat_deg);
+    }
+    return out;
+  };
   json features = json::array();
   features.push_back({{"type", "Feature"},
                       {"properties", {{"role", "region"}}},
-                      {"geometry", {{"type", "Polygon"}, {"coordinates", ring_json(env.region)}}}});
+                      {"geometry", {{"type", "Polygon"}, {"coordinates", ring_json(file_ring(env.region))}}}});
   for (const auto& o : env.obstacles) {
     json props = {{"role", "obstacle"}, {"source_features", o.features}};
     if (!o.name.empty()) props["name"] = o.name;
     features.push_back({{"type", "Feature"},
                         {"properties", props},
-                        {"geometry", {{"type", "Polygon"}, {"coordinates", ring_json(o.ring)}}}});
+                        {"geometry", {{"type", "Polygon"}, {"coordinates", ring_json(file_ring(o.ring))}}}});
   }
-  json doc = {{"type", "FeatureCollection"}, {"units", to_string(env.units)}, {"features", features}};
+  json doc = {{"type", "FeatureCollection"}, {"units", env.geo ? "deg" : to_string(env.units)}, {"features", features}};
+  if (env.geo) doc["projection_origin"] = {env.geo->origin().lon_deg, env.geo->origin().lat_deg};
   return doc.dump(1) + "\n";
 }
 

@@ -165,6 +165,29 @@ std::vector<double> read_tuple(const json& v, const std::string& file, const std
   return out;
 }
 
+/// The local frame of the scenario's environment when it is a geographic file, else empty.
+/// `required` ("units": "deg"): the environment must be readable and geographic.
+std::optional<GeoFrame> environment_frame(const std::string& environment_path, bool required, Node& top) {
+  std::error_code ec;
+  const bool regular = std::filesystem::is_regular_file(environment_path, ec);
+  if (!regular) {
+    if (required) top.fail("environment", "file not found (" + environment_path + "); \"units\": \"deg\" needs it");
+    return std::nullopt;
+  }
+  std::optional<RawEnvironment> env;
+  try {
+    env = read_environment(environment_path);
+  } catch (const Error& e) {
+    // A planar reading keeps today's behaviour: the environment's own reader reports its defect
+    // when the map is compiled.
+    if (required) top.fail("environment", e.what());
+    return std::nullopt;
+  }
+  if (required && !env->geo)
+    top.fail("units", "\"deg\" but the environment is planar (" + std::string(to_string(env->units)) + ")");
+  return env->geo;
+}
+
 }  // namespace
 
 Scenario parse_scenario(const std::string& text, const std::string& path) {
@@ -211,8 +234,25 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     s.environment_path = p.lexically_normal().string();
   }
 
-  s.units = top.choice("units", {"km", "m"}, "km") == "m" ? Units::m : Units::km;
+  // A geographic environment (lon/lat) makes a geographic scenario: positions [lon, lat],
+  // lengths in metres of the environment's local frame. The environment is peeked at here, so
+  // that every reader of scenarios (searchsim, the Python package) sees the same positions.
+  const bool units_given = top.has("units");
+  const std::string units = top.choice("units", {"km", "m", "deg"}, "km");
+  const std::optional<GeoFrame> env_geo = environment_frame(s.environment_path, units == "deg", top);
+  if (units_given && units != "deg" && env_geo)
+    top.fail("units", "the environment is geographic (WGS84 lon/lat): say \"deg\" or leave \"units\" out "
+                      "(positions are then [lon, lat], lengths stay metric)");
+  s.geo = env_geo;
+  s.units = s.geo || units == "m" ? Units::m : Units::km;
   const double unit_per_km = s.units == Units::km ? 1.0 : 1000.0;
+  // Positions of the file in the scenario's frame: [lon, lat] projected when geographic.
+  auto position = [&s, &file](const std::vector<double>& t, const std::string& where) -> Point2 {
+    if (!s.geo) return Point2(t[0], t[1]);
+    if (std::abs(t[0]) > 180.0 || std::abs(t[1]) > 90.0)
+      throw Error(file + ": " + where + ": [lon, lat] outside [-180, 180] x [-90, 90] (a geographic scenario)");
+    return s.geo->to_local({t[0], t[1]});
+  };
 
   {
     Node t = top.child("time");
@@ -239,9 +279,10 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
         u.fail("initial", "has " + std::to_string(init.size()) + " poses but uavs.count is " +
                               std::to_string(s.uav_count));
       for (size_t i = 0; i < init.size(); ++i) {
-        const auto t = read_tuple(init[i], file, u.at("initial") + "[" + std::to_string(i) + "]", true);
+        const std::string where = u.at("initial") + "[" + std::to_string(i) + "]";
+        const auto t = read_tuple(init[i], file, where, true);
         Pose2 p;
-        p.position = Point2(t[0], t[1]);
+        p.position = position(t, where);
         p.heading_rad = t.size() > 2 ? t[2] * kDeg : 0.0;
         s.initial_poses.push_back(p);
       }
@@ -288,8 +329,8 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
       if (m.empty()) t.fail("means", "must hold at least one target");
       if (m.size() > 10000) t.fail("means", "more than 10000 targets");
       for (size_t i = 0; i < m.size(); ++i) {
-        const auto xy = read_tuple(m[i], file, t.at("means") + "[" + std::to_string(i) + "]", false);
-        s.means.emplace_back(xy[0], xy[1]);
+        const std::string where = t.at("means") + "[" + std::to_string(i) + "]";
+        s.means.push_back(position(read_tuple(m[i], file, where, false), where));
       }
       if (t.has("count")) t.fail("count", "only allowed with \"means\": \"random\"");
     } else {
@@ -321,6 +362,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     if (c.has("candidate_tp")) o.candidate_tp = c.number_in("candidate_tp", 0.0, true, 1.0, true);
     c.finish();
   }
+  if (s.geo && !s.coverage.clearance) s.coverage.clearance = kGeoClearanceM;  // metres: the geographic default
   top.finish();
   return s;
 }

@@ -16,11 +16,14 @@ namespace {
 struct QueryCmd {
   std::string input, fn;
   bool exact = false;
+  bool lonlat = false;  ///< geographic map: φ's input and φ⁻¹'s output are lon/lat
 };
 
 void run_query(const QueryCmd& o) {
   const formats::DmapFile m = formats::read_dmap(o.input);
   const mapcompiler::MapEvaluator ev(m);
+  if (o.lonlat && !m.geo) throw Error(o.input + ": --lonlat needs a geographic map; this one is planar (units " +
+                                      formats::to_string(m.units) + ")");
   std::string line;
   long lineno = 0;
   std::ios::sync_with_stdio(false);
@@ -40,8 +43,20 @@ void run_query(const QueryCmd& o) {
     if (!ok_y || *end != '\0') {
       throw Error("stdin: line " + std::to_string(lineno) + ": expected two numbers \"x y\", got \"" + line + "\"");
     }
-    const Point2 p(x, y);
-    if (o.fn == "jacobian") {
+    // --lonlat: "lon lat" in for φ and Jφ (projected to the map's local metres); φ⁻¹'s
+    // preimage back out as "lon lat". φ's image lies in the transformed domain, not a place:
+    // it stays metric, and so do the Jacobians.
+    const bool lonlat_in = o.lonlat && o.fn != "phi-inv";
+    const Point2 p = lonlat_in ? m.geo->to_local({x, y}) : Point2(x, y);
+    if (o.lonlat && o.fn == "phi-inv") {
+      const auto q = ev.phi_inv(p, o.exact);
+      if (q) {
+        const formats::LonLat g = m.geo->to_lonlat(*q);
+        std::printf("%.17g %.17g\n", g.lon_deg, g.lat_deg);
+      } else {
+        std::printf("nan nan\n");
+      }
+    } else if (o.fn == "jacobian") {
       const auto J = ev.jacobian(p, o.exact);
       if (J) std::printf("%.17g %.17g %.17g %.17g\n", (*J)(0, 0), (*J)(0, 1), (*J)(1, 0), (*J)(1, 1));
       else std::printf("nan nan nan nan\n");
@@ -70,6 +85,9 @@ void register_query(CLI::App& app) {
       ->required()
       ->check(CLI::IsMember({"phi", "phi-inv", "jacobian"}));
   sub->add_flag("--exact", o->exact, "evaluate the elementary maps instead of the tables");
+  sub->add_flag("--lonlat", o->lonlat,
+                "geographic map: read \"lon lat\" for phi and jacobian, print \"lon lat\" for phi-inv\n"
+                "(phi's image and the Jacobians stay in the local metric frame)");
   sub->callback([o]() { run_query(*o); });
 }
 

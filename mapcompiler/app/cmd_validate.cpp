@@ -1,5 +1,7 @@
 // `mapcompiler validate ENV [--json] [-o OUT.geojson]`: read, validate, normalise, report.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -14,6 +16,25 @@ struct ValidateOptions {
   std::string output;
   bool json = false;
 };
+
+/// The bounding box of a ring in the local frame (metres) and in lon/lat: `validate` shows both.
+void print_both_frames(const Ring& ring, const formats::GeoFrame& frame) {
+  Point2 lo = ring.front(), hi = lo;
+  double lon_lo = 180.0, lon_hi = -180.0, lat_lo = 90.0, lat_hi = -90.0;
+  for (const auto& p : ring) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+    const formats::LonLat g = frame.to_lonlat(p);
+    lon_lo = std::min(lon_lo, g.lon_deg);
+    lon_hi = std::max(lon_hi, g.lon_deg);
+    lat_lo = std::min(lat_lo, g.lat_deg);
+    lat_hi = std::max(lat_hi, g.lat_deg);
+  }
+  std::printf("    local:   x %.3f .. %.3f m, y %.3f .. %.3f m (%.1f m x %.1f m)\n", lo.x(), hi.x(), lo.y(), hi.y(),
+              hi.x() - lo.x(), hi.y() - lo.y());
+  std::printf("    lon/lat: lon %.8f .. %.8f, lat %.8f .. %.8f\n", lon_lo, lon_hi, lat_lo, lat_hi);
+  std::fflush(stdout);
+}
 
 void run_validate(const ValidateOptions& o) {
   const formats::Environment env = mapcompiler::load_environment(o.input);
@@ -30,12 +51,28 @@ void run_validate(const ValidateOptions& o) {
       for (const auto& p : r) a.push_back({p.x(), p.y()});
       return a;
     };
+    // A geographic environment: rings in the local frame (metres), and again in lon/lat.
+    auto ring_lonlat = [&env](const Ring& r) {
+      nlohmann::json a = nlohmann::json::array();
+      for (const auto& p : r) {
+        const formats::LonLat g = env.geo->to_lonlat(p);
+        a.push_back({g.lon_deg, g.lat_deg});
+      }
+      return a;
+    };
     j["file"] = o.input;
     j["units"] = u;
+    if (env.geo) {
+      j["crs"] = {{"kind", "lonlat"},
+                  {"projection", formats::to_string(env.geo->projection())},
+                  {"origin", {env.geo->origin().lon_deg, env.geo->origin().lat_deg}}};
+    }
     j["region"] = {{"ring", ring(env.region)}};
+    if (env.geo) j["region"]["ring_lonlat"] = ring_lonlat(env.region);
     j["obstacles"] = nlohmann::json::array();
     for (const auto& ob : env.obstacles) {
       j["obstacles"].push_back({{"ring", ring(ob.ring)}, {"features", ob.features}, {"name", ob.name}});
+      if (env.geo) j["obstacles"].back()["ring_lonlat"] = ring_lonlat(ob.ring);
     }
     j["warnings"] = env.warnings;
     j["stats"] = {{"region_vertices", env.region.size()},
@@ -46,14 +83,22 @@ void run_validate(const ValidateOptions& o) {
     std::cout << j.dump(2) << "\n";
     return;
   }
-  std::cout << o.input << ": valid environment (units " << u << ")\n";
+  if (env.geo) {
+    std::cout << o.input << ": valid environment (WGS84 lon/lat; local frame "
+              << formats::to_string(env.geo->projection()) << " centred on "
+              << formats::format_lonlat(env.geo->origin()) << ", units m)\n";
+  } else {
+    std::cout << o.input << ": valid environment (units " << u << ")\n";
+  }
   std::cout << "  region:    " << env.region.size() << " vertices, area " << region_area << " "
             << u << "^2\n";
+  if (env.geo) print_both_frames(env.region, *env.geo);
   for (size_t i = 0; i < env.obstacles.size(); ++i) {
     const auto& ob = env.obstacles[i];
     std::cout << "  obstacle " << i << ": " << ob.ring.size() << " vertices, area "
               << formats::signed_area(ob.ring) << " " << u << "^2"
               << (ob.name.empty() ? "" : ", \"" + ob.name + "\"") << "\n";
+    if (env.geo) print_both_frames(ob.ring, *env.geo);
   }
   std::cout << "  free space: area " << region_area - obstacle_area << " " << u << "^2 ("
             << std::round(1000.0 * (region_area - obstacle_area) / region_area) / 10.0

@@ -266,6 +266,8 @@ formats::Environment normalize_environment(const formats::RawEnvironment& raw) {
   formats::Environment env;
   env.path = path;
   env.units = raw.units;
+  env.geo = raw.geo;
+  env.warnings = raw.warnings;
 
   int dropped = 0;
   const Tracked region = clean_and_check(raw.region, path, dropped);

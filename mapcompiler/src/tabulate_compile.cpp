@@ -269,6 +269,7 @@ formats::DmapFile assemble_map(const formats::Environment& env, const CompilePla
   const std::optional<Partition>& part = plan.partition;
   formats::DmapFile m;
   m.units = env.units;
+  m.geo = env.geo;
   m.source = env.path;
   m.generator = "diffeomap mapcompiler 0.1.0";
   m.region = env.region;

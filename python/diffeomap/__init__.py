@@ -5,6 +5,6 @@ module ``diffeomap.compiler``; ``diffeomap.env`` holds SearchEnv, a PettingZoo-s
 environment (pure Python). Lengths are in the map's unit (km for the samples), times in
 seconds, angles in radians.
 """
-from ._core import Error, Map, Swarm
+from ._core import Error, GeoFrame, Map, Swarm
 
-__all__ = ["Error", "Map", "Swarm"]
+__all__ = ["Error", "GeoFrame", "Map", "Swarm"]

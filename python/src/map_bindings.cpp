@@ -96,6 +96,34 @@ MapHandle load_map(const std::string& path, double requalify_tol) {
 
 void bind_map(py::module_& m) {
   using runtime::Map;
+  py::class_<formats::GeoFrame>(m, "GeoFrame", R"doc(
+The local metric frame of a geographic map: a WGS84 transverse Mercator projection centred on
+the region (scale 1 on the origin's meridian); x east, y north, metres, (0, 0) at `origin`.
+Every position of such a map (phi's domain, obstacles, the search) is in this frame.)doc")
+      .def_property_readonly("origin",
+                             [](const formats::GeoFrame& g) { return py::make_tuple(g.origin().lon_deg, g.origin().lat_deg); },
+                             "(lon, lat) of the local origin, degrees.")
+      .def_property_readonly("projection", [](const formats::GeoFrame& g) { return formats::to_string(g.projection()); },
+                             "\"transverse_mercator\".")
+      .def("to_local",
+           [](const formats::GeoFrame& g, const py::object& lonlat) {
+             return per_point(as_points(lonlat, "lonlat"), {2}, [&g](const Point2& p, double* o) {
+               const Point2 q = g.to_local({p.x(), p.y()});
+               o[0] = q.x(), o[1] = q.y();
+             });
+           },
+           py::arg("lonlat"), "[lon, lat] degrees, (N, 2) or (2,) -> local metres, same shape.")
+      .def("to_lonlat",
+           [](const formats::GeoFrame& g, const py::object& points) {
+             return per_point(as_points(points, "points"), {2}, [&g](const Point2& p, double* o) {
+               const formats::LonLat q = g.to_lonlat(p);
+               o[0] = q.lon_deg, o[1] = q.lat_deg;
+             });
+           },
+           py::arg("points"), "Local metres, (N, 2) or (2,) -> [lon, lat] degrees, same shape.")
+      .def("__repr__", [](const formats::GeoFrame& g) {
+        return "<diffeomap.GeoFrame transverse_mercator at " + formats::format_lonlat(g.origin()) + ">";
+      });
   py::class_<MapHandle>(m, "Map", R"doc(
 A compiled transformation map (.dmap) loaded for lookups of phi : F -> Q^ and its inverse.
 
@@ -214,6 +242,12 @@ Raises diffeomap.Error with a one-line message "PATH: problem" on any defect.)do
                              "Area of F, unit^2.")
       .def_property_readonly("exact_cell_fraction", [](const MapHandle& h) { return h.map->exact_cell_fraction(); },
                              "Share of phi-table cells evaluated by the exact chain, 0..1.")
+      .def_property_readonly(
+          "geo", [](const MapHandle& h) -> py::object {
+            if (!h.map->geo()) return py::none();
+            return py::cast(*h.map->geo());
+          },
+          "The map's GeoFrame (to_local / to_lonlat) when it was compiled from a lon/lat environment, else None.")
       .def("__repr__", [](const MapHandle& h) { return "<diffeomap.Map " + h.path + ">"; });
 }
 

@@ -143,7 +143,7 @@ MapParams map_params(const formats::Scenario& s) {
   // the target with it), and clearing 1 km (= σ) around a declared target stops its prior from
   // attracting.
   m.confirm_looks = o.confirm_looks.value_or(paper ? 0 : 5);
-  m.found_clear_radius_km = o.found_clear_radius.value_or(paper ? 0.0 : 1.0);
+  m.found_clear_radius_km = o.found_clear_radius.value_or((paper ? 0.0 : 1.0) / s.km_per_unit());
   // In stage T2 a cell past P_max that still awaits its confirmation looks keeps γ = TP (eq. 7's
   // −TP ln TP would make it the least attractive cell of all).
   m.candidate_tp = o.candidate_tp.value_or(paper ? 0.0 : s.p_max);
@@ -168,7 +168,13 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   // its goal at full speed and its footprint, 73-273 m ahead, never covers the goal
   // (docs/results.md, ablation).
   p.control.gain = o.gain.value_or(paper ? p.control.gain : 0.3);
-  if (o.clearance) p.control.clearance_km = *o.clearance;
+  // The runtime's length defaults are kilometres; a scenario in metres (every geographic one)
+  // gets them converted to its unit.
+  const double unit_per_km = 1.0 / s.km_per_unit();
+  p.control.clearance_km = o.clearance.value_or(p.control.clearance_km * unit_per_km);
+  p.stop_tolerance_km *= unit_per_km;
+  p.route_margin_km *= unit_per_km;
+  p.route_release_km *= unit_per_km;
   p.cell_km = s.cell;
   if (o.density_side) p.density_side = *o.density_side;
   p.comm_range_km = s.comms_range;

@@ -100,6 +100,7 @@ std::unique_ptr<World> load_world(const std::string& scenario_path, const std::s
     throw diffeomap::Error(fs::path(scenario_path).filename().string() + ": environment: " + e.what());
   }
   if (!transform) transform = load_transform(map_path, scenario.environment_path);
+  check_same_frame(scenario, *transform, scenario_path);
   return make_world(scenario, transform, map_path == "identity" ? "" : map_path);
 }
 

@@ -14,6 +14,7 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/environment.hpp"
+#include "diffeomap/formats/scenario.hpp"
 
 #if __has_include("diffeomap/runtime/map.hpp")
 #include "diffeomap/runtime/map.hpp"
@@ -134,6 +135,28 @@ std::shared_ptr<const rt::Transform> load_transform(const std::string& what, con
   return rt::Map::load(what);
 #else
   throw diffeomap::Error(what + ": this build of searchsim has no .dmap loader (runtime::Map missing); use --map identity");
+#endif
+}
+
+/// A geographic scenario's positions were projected into its environment's frame: the map must
+/// have been compiled in that same frame (a planar map with lon/lat positions, or the reverse,
+/// would put every target somewhere else).
+void check_same_frame(const diffeomap::formats::Scenario& s, const diffeomap::runtime::Transform& transform,
+                      const std::string& scenario_path) {
+#ifdef SEARCHSIM_HAVE_RUNTIME_MAP
+  const auto* map = dynamic_cast<const diffeomap::runtime::Map*>(&transform);
+  if (!map) return;
+  const auto& g = map->geo();
+  const bool same = g.has_value() == s.geo.has_value() &&
+                    (!g || (g->origin().lon_deg == s.geo->origin().lon_deg && g->origin().lat_deg == s.geo->origin().lat_deg));
+  if (!same)
+    throw diffeomap::Error(fs::path(scenario_path).filename().string() + ": the map's frame (" +
+                           (g ? "lon/lat around " + diffeomap::formats::format_lonlat(g->origin()) : std::string("planar")) +
+                           ") is not the environment's (" +
+                           (s.geo ? "lon/lat around " + diffeomap::formats::format_lonlat(s.geo->origin()) : std::string("planar")) +
+                           "): recompile the map from the scenario's environment");
+#else
+  (void)s, (void)transform, (void)scenario_path;
 #endif
 }
 

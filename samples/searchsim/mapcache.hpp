@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "diffeomap/formats/scenario.hpp"
 #include "diffeomap/runtime/transform.hpp"
 
 namespace searchsim {
@@ -33,5 +34,12 @@ std::string ensure_map(const std::string& environment_path, bool quiet);
 /// @throws diffeomap::Error when the file cannot be read
 std::shared_ptr<const diffeomap::runtime::Transform> load_transform(const std::string& what,
                                                                      const std::string& environment_path);
+
+/// Refuses a map whose frame is not the scenario's: a geographic scenario's positions were
+/// projected into its environment's frame, so the map must be geographic with the same origin
+/// (and a planar scenario needs a planar map).
+/// @throws diffeomap::Error "SCENARIO: the map's frame (...) is not the environment's (...)"
+void check_same_frame(const diffeomap::formats::Scenario& s, const diffeomap::runtime::Transform& transform,
+                      const std::string& scenario_path);
 
 }  // namespace searchsim

@@ -43,8 +43,9 @@ std::unique_ptr<World> make_world(const Scenario& scenario, std::shared_ptr<cons
   w->limits.dt = scenario.dt_s;
   w->sensor = sensor_params(scenario);
   w->fov = rt::FovShape::from(w->sensor);
-  // Baselines keep 1.5 steps from obstacles: enough for a 60° turn-limited corner.
-  w->margin = 1.5 * scenario.speed * scenario.dt_s;
+  // Baselines keep 1.5 steps from obstacles (enough for a 60° turn-limited corner), and at least
+  // the coverage search's safety margin δ (20 m by default in geographic scenarios).
+  w->margin = std::max(1.5 * scenario.speed * scenario.dt_s, scenario.coverage.clearance.value_or(0.0));
   w->planner = std::make_unique<PathPlanner>(w->free, w->margin);
   // Sweep lanes: the FoV (|η| ≤ d_y) sees the cells whose centre is within d_y of the lane, so a
   // lane placed symmetrically between k = ⌊2·d_y / cell⌋ + 1 cell rows sees all k rows; lanes k

@@ -110,10 +110,10 @@ TEST_CASE("dmap round trip preserves every field", "[dmap]") {
 
 TEST_CASE("dmap rejects another format version with a clear message", "[dmap]") {
   std::string bytes = serialize_dmap(small_map());
-  bytes[8] = 2;  // version field, little-endian
+  bytes[8] = 3;  // version field, little-endian: one beyond what this build writes
   const std::string msg = message_of(bytes);
-  CHECK(msg.find("format version 2") != std::string::npos);
-  CHECK(msg.find("version 1") != std::string::npos);
+  CHECK(msg.find("format version 3") != std::string::npos);
+  CHECK(msg.find("versions 1 to 2") != std::string::npos);
   CHECK(msg.find("byte 8") != std::string::npos);
 }
 

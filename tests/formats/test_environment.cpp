@@ -45,7 +45,7 @@ bool same(const Point2& a, double x, double y) { return a.x() == x && a.y() == y
 
 /// A GeoJSON region square [0,10]^2 with one obstacle whose first ring is `ring`.
 std::string with_obstacle_ring(const std::string& ring) {
-  return R"({"type": "FeatureCollection", "features": [
+  return R"({"units": "km", "type": "FeatureCollection", "features": [
     {"type": "Feature", "properties": {"role": "region"}, "geometry": {"type": "Polygon",
       "coordinates": [[[0, 0], [10, 0], [10, 10], [0, 10], [0, 0]]]}},
     {"type": "Feature", "properties": {"role": "obstacle"}, "geometry": {"type": "Polygon",
@@ -83,7 +83,7 @@ TEST_CASE("FeatureCollection: region, Polygon and MultiPolygon obstacles, units 
 
 TEST_CASE("FeatureCollection: holes of the region polygon are obstacles too", "[environment]") {
   const RawEnvironment env = parse_environment(
-      R"({"type": "FeatureCollection", "features": [
+      R"({"units": "km", "type": "FeatureCollection", "features": [
         {"type": "Feature", "properties": {"role": "obstacle", "name": "first"},
          "geometry": {"type": "Polygon", "coordinates": [[[6, 6], [7, 6], [7, 7], [6, 6]]]}},
         {"type": "Feature", "properties": {"role": "region"},
@@ -162,7 +162,7 @@ TEST_CASE("WKT: lower case, a Z tag and Z ordinates are accepted, Z is ignored",
 
 TEST_CASE("GeoJSON positions with a third ordinate are accepted and the Z is ignored", "[environment]") {
   const RawEnvironment env = parse_environment(
-      R"({"type": "Polygon", "coordinates": [[[0, 0, 7], [4, 0, 7], [4, 3, 7], [0, 0, 7]]]})", "z.geojson");
+      R"({"units": "km", "type": "Polygon", "coordinates": [[[0, 0, 7], [4, 0, 7], [4, 3, 7], [0, 0, 7]]]})", "z.geojson");
   REQUIRE(env.region.points.size() == 3);
   CHECK(same(env.region.points[2], 4, 3));
 }
@@ -180,7 +180,7 @@ TEST_CASE("clockwise rings, repeated and collinear vertices are left to the norm
 TEST_CASE("a UTF-8 byte order mark before the document is skipped", "[environment]") {
   const std::string ring = "((0 0, 3 0, 3 3, 0 0))";
   CHECK(parse_environment("\xEF\xBB\xBFPOLYGON " + ring, "bom.wkt").region.points.size() == 3);
-  CHECK(parse_environment("\xEF\xBB\xBF{\"type\": \"Polygon\", \"coordinates\": "
+  CHECK(parse_environment("\xEF\xBB\xBF{\"units\": \"km\", \"type\": \"Polygon\", \"coordinates\": "
                           "[[[0, 0], [3, 0], [3, 3], [0, 0]]]}",
                           "bom.geojson")
             .region.points.size() == 3);
@@ -412,12 +412,12 @@ TEST_CASE("reject: in-memory GeoJSON problems name the feature and vertex", "[en
              StartsWith("mem.geojson: feature 1 ring 0 vertex 2: coordinate is not a number"));
   CHECK_THAT(text_error(with_obstacle_ring("[[1, 1], [2, 1], [2, 2], [1, 1]], 5")),
              Contains("feature 1 ring 1") && Contains("ring must be an array"));
-  CHECK_THAT(text_error(R"({"type": "Polygon", "coordinates": []})"),
+  CHECK_THAT(text_error(R"({"units": "km", "type": "Polygon", "coordinates": []})"),
              Contains("feature 0") && Contains("non-empty array of rings"));
-  CHECK_THAT(text_error(R"({"type": "Polygon"})"), Contains("no \"coordinates\""));
+  CHECK_THAT(text_error(R"({"units": "km", "type": "Polygon"})"), Contains("no \"coordinates\""));
   CHECK_THAT(text_error(R"({"coordinates": []})"), Contains("no \"type\""));
   CHECK_THAT(text_error("{}\n"), Contains("no \"type\""));
-  CHECK_THAT(text_error(R"({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 0]]]}} x)"),
+  CHECK_THAT(text_error(R"({"units": "km", "type": "Feature", "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 0]]]}} x)"),
              Contains("byte") && Contains("not valid JSON"));
 }
 

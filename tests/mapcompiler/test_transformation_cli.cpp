@@ -204,7 +204,7 @@ TEST_CASE("random concave environments compile and pass check, or are rejected c
                          {2.6, 0}, {3.2, 0}, {3.2, 3}, {0, 3}}; break;                                  // comb
     }
     std::ostringstream g;
-    g << "{\"type\":\"FeatureCollection\",\"features\":[";
+    g << "{\"units\":\"km\",\"type\":\"FeatureCollection\",\"features\":[";
     g << "{\"type\":\"Feature\",\"properties\":{\"role\":\"region\"},\"geometry\":{\"type\":\"Polygon\","
          "\"coordinates\":[[[0,0],[10,0],[10,10],[0,10],[0,0]]]}},";
     g << "{\"type\":\"Feature\",\"properties\":{\"role\":\"obstacle\"},\"geometry\":{\"type\":\"Polygon\","
@@ -245,22 +245,22 @@ TEST_CASE("random concave environments compile and pass check, or are rejected c
 TEST_CASE("bays: nonconvex regions and obstacles touching the boundary meet the contract",
           "[cli][bays]") {
   const std::vector<std::pair<std::string, std::string>> envs = {
-      {"L_region", R"({"type":"FeatureCollection","features":[
+      {"L_region", R"({"units":"km","type":"FeatureCollection","features":[
         {"type":"Feature","properties":{"role":"region"},"geometry":{"type":"Polygon","coordinates":
           [[[0,0],[10,0],[10,5],[5,5],[5,10],[0,10],[0,0]]]}},
         {"type":"Feature","properties":{"role":"obstacle"},"geometry":{"type":"Polygon","coordinates":
           [[[2,2],[3,2],[3,3],[2,3],[2,2]]]}}]})"},
-      {"touching", R"({"type":"FeatureCollection","features":[
+      {"touching", R"({"units":"km","type":"FeatureCollection","features":[
         {"type":"Feature","properties":{"role":"region"},"geometry":{"type":"Polygon","coordinates":
           [[[0,0],[10,0],[10,10],[0,10],[0,0]]]}},
         {"type":"Feature","properties":{"role":"obstacle"},"geometry":{"type":"Polygon","coordinates":
           [[[0,4],[3,4],[3,6],[0,6],[0,4]]]}},
         {"type":"Feature","properties":{"role":"obstacle"},"geometry":{"type":"Polygon","coordinates":
           [[[6,6],[8,6],[7,8],[6,6]]]}}]})"},
-      {"deep_notch", R"({"type":"FeatureCollection","features":[
+      {"deep_notch", R"({"units":"km","type":"FeatureCollection","features":[
         {"type":"Feature","properties":{"role":"region"},"geometry":{"type":"Polygon","coordinates":
           [[[0,0],[10,0],[10,10],[7,10],[7,3],[6,3],[6,10],[0,10],[0,0]]]}}]})"},
-      {"irregular_region", R"({"type":"FeatureCollection","features":[
+      {"irregular_region", R"({"units":"km","type":"FeatureCollection","features":[
         {"type":"Feature","properties":{"role":"region"},"geometry":{"type":"Polygon","coordinates":
           [[[0,0],[4,1],[10,0],[9,5],[10,10],[5,9],[0,10],[1,5],[0,0]]]}},
         {"type":"Feature","properties":{"role":"obstacle"},"geometry":{"type":"Polygon","coordinates":
@@ -299,7 +299,7 @@ TEST_CASE("progress is drawn on a terminal or with --progress, and an error star
   CHECK(drawn.err.back() == '\n');  // the progress line is ended
   // Two obstacles closer than the clearance: refused while the progress line is open.
   const std::string env = out_path("phi_progress_close.geojson");
-  std::ofstream(env) << R"({"type": "FeatureCollection", "features": [
+  std::ofstream(env) << R"({"units": "km", "type": "FeatureCollection", "features": [
     {"type": "Feature", "properties": {"role": "region"}, "geometry": {"type": "Polygon",
      "coordinates": [[[0, 0], [10, 0], [10, 10], [0, 10], [0, 0]]]}},
     {"type": "Feature", "properties": {"role": "obstacle"}, "geometry": {"type": "Polygon",

@@ -16,17 +16,23 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "diffeomap/formats/environment.hpp"
+#include "diffeomap/formats/geo.hpp"
 #include "diffeomap/types.hpp"
 
 namespace diffeomap::formats {
 
-/// The format version this library writes. Readers accept exactly the versions they know
-/// (currently 1) and fail with a message naming both versions otherwise.
-inline constexpr std::uint32_t kDmapFormatVersion = 1;
+/// The format version this library writes: 2 since geographic maps (section GEO), which a
+/// version-1 reader would misread as planar. Readers accept kDmapOldestReadVersion up to this
+/// one and fail with a message naming the versions otherwise.
+inline constexpr std::uint32_t kDmapFormatVersion = 2;
+
+/// The oldest format version this library reads (version-1 files have no GEO section: planar).
+inline constexpr std::uint32_t kDmapOldestReadVersion = 1;
 
 /// The eight magic bytes at offset 0 of every .dmap file: "DMAP" CR LF SUB LF (PNG-style, so that
 /// text-mode transfers and truncated downloads are detected).
@@ -156,6 +162,8 @@ struct DmapFile {
   std::uint32_t version = kDmapFormatVersion; ///< format version read or to be written
   TablePrecision precision = TablePrecision::float64; ///< how the tables are (to be) stored
   Units units = Units::km;                    ///< unit of every length
+  std::optional<GeoFrame> geo;                ///< geographic map: its local frame (section GEO,
+                                              ///< version ≥ 2; units are then m); empty: planar
   std::string source;                         ///< environment file it was compiled from
   std::string generator;                      ///< e.g. "diffeomap mapcompiler 0.1.0"
   Ring region;                                ///< Q, counter-clockwise

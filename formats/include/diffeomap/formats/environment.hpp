@@ -6,14 +6,18 @@
 /// self-intersection, union of overlapping obstacles, bays) is done by
 /// diffeomap::mapcompiler::normalize_environment, because it needs CGAL.
 
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "diffeomap/formats/geo.hpp"
 #include "diffeomap/types.hpp"
 
 namespace diffeomap::formats {
 
-/// Length unit of an environment file. Coordinates are kept in the file's unit everywhere.
+/// Length unit of an environment's coordinates. Planar files keep their unit ("km", "m")
+/// everywhere; geographic files ("deg" or no "units") are projected to metres (Units::m) of their
+/// GeoFrame when read.
 enum class Units { km, m };
 
 /// "km" or "m".
@@ -38,9 +42,12 @@ struct SourceRing {
 /// An environment as read, before geometric validation.
 struct RawEnvironment {
   std::string path;                  ///< file name used in every message
-  Units units = Units::km;           ///< top-level "units" member; km when absent
+  Units units = Units::km;           ///< "km" or "m" as given; m for a geographic file
+  std::optional<GeoFrame> geo;       ///< geographic file: the local frame every ring below is
+                                     ///< projected to (metres); empty for planar files
   SourceRing region;                 ///< the search region's outer ring
   std::vector<SourceRing> obstacles; ///< obstacle outer rings and region holes
+  std::vector<std::string> warnings; ///< reader's warnings (wide geographic region, long edges)
 };
 
 /// A normalised obstacle: a simple polygon strictly inside the region's closure.
@@ -54,6 +61,8 @@ struct Obstacle {
 struct Environment {
   std::string path;                ///< source file, for messages
   Units units = Units::km;         ///< unit of every coordinate below
+  std::optional<GeoFrame> geo;     ///< geographic environment: its local frame (coordinates are
+                                   ///< metres in it); empty for planar ones
   Ring region;                     ///< Q: counter-clockwise simple polygon; obstacles that touched
                                    ///< its boundary have been cut out of it as bays
   std::vector<Obstacle> obstacles; ///< obstacles strictly inside Q (pairwise disjoint)
@@ -63,9 +72,12 @@ struct Environment {
 /// Reads an environment file. The format is detected from the content: a JSON document
 /// (GeoJSON FeatureCollection, Feature or bare Polygon/MultiPolygon geometry) or WKT
 /// (POLYGON / MULTIPOLYGON, first ring the region, the others obstacles).
+/// A GeoJSON document without "units" or with "units": "deg" is WGS84 lon/lat (RFC 7946): its
+/// positions are checked against [-180, 180] × [-90, 90], the pole margin and the antimeridian,
+/// and projected to the local frame of `geo` (metres); "units": "km" / "m" and WKT are planar.
 /// @param path file to read
-/// @return the rings as read, closing points removed, every coordinate finite and within
-///         kMaxAbsCoordinate, every ring with at least three distinct vertices
+/// @return the rings as read (geographic: projected), closing points removed, every coordinate
+///         finite and within kMaxAbsCoordinate, every ring with at least three distinct vertices
 /// @throws diffeomap::Error with a one-line message naming the file, feature, ring and vertex
 RawEnvironment read_environment(const std::string& path);
 
@@ -74,7 +86,9 @@ RawEnvironment parse_environment(const std::string& text, const std::string& pat
 
 /// Writes a normalised environment as a GeoJSON FeatureCollection (region feature first, then
 /// one feature per obstacle), closed rings, full double precision; read_environment reads it back
-/// to the same environment.
+/// to the same environment. A geographic environment is written in lon/lat ("units": "deg") with
+/// its frame's origin as "projection_origin", so that the reread rings project into the same
+/// frame (to ~1e-9 m).
 std::string to_geojson(const Environment& env);
 
 /// Signed area of a ring (positive when counter-clockwise), in unit². Floating-point shoelace:

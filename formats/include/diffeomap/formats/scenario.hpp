@@ -70,13 +70,18 @@ struct CoverageOptions {
   std::optional<int> stop_steps;              ///< `stop_steps` (≥ 1)
   std::optional<double> stagnation_change;    ///< `stagnation_change`: Σ|ΔTP| threshold (≥ 0)
   std::optional<int> stagnation_steps;        ///< `stagnation_steps` (≥ 1)
-  std::optional<double> clearance;            ///< `clearance_km`: safety margin δ, environment unit (> 0)
+  std::optional<double> clearance;            ///< `clearance_km`: safety margin δ, environment unit (> 0);
+                                              ///< geographic scenarios default to kGeoClearanceM
   std::optional<std::string> quadrature;      ///< `quadrature`: "pushforward" or "pullback" (eq. 29 sum)
   std::optional<std::string> route;           ///< `route`: "direct" or "roadmap" (detour around obstacles)
   std::optional<double> look_speed;           ///< `look_speed`: footprint mode yaws below this × v_max (0..1)
   std::optional<double> commit_ratio;         ///< `commit_ratio`: greedy goal hysteresis (0..1]
   std::optional<double> candidate_tp;         ///< `candidate_tp`: in T2, TP ≥ this keeps γ = TP (0: off)
 };
+
+/// Default safety margin δ (`coverage.clearance_km`) of a geographic scenario, metres: a real
+/// UAV is not a point (planar scenarios keep the runtime's 10 cm, a numerical margin).
+inline constexpr double kGeoClearanceM = 20.0;
 
 /// A validated scenario. Lengths are converted to the environment's unit (`units`), angles to
 /// radians; probabilities are as given.
@@ -85,6 +90,10 @@ struct Scenario {
   std::string name;              ///< `name`
   std::string environment_path;  ///< `environment`, resolved relative to the scenario file
   Units units = Units::km;       ///< `units`: unit of the environment and of every position here
+                                 ///< (m for a geographic scenario: its local frame's metres)
+  std::optional<GeoFrame> geo;   ///< geographic scenario (`units` "deg", or absent with a lon/lat
+                                 ///< environment): the environment's local frame; the positions
+                                 ///< below were given as [lon, lat] and are stored in it, metres
 
   double dt_s = 1.0;         ///< `time.dt_s`: control period, seconds (> 0)
   double horizon_s = 500.0;  ///< `time.horizon_s`: mission length, seconds (≥ dt_s)
@@ -124,7 +133,9 @@ struct Scenario {
 
 /// Reads and validates a scenario file.
 /// @param path the JSON file; `environment` inside it is resolved relative to its directory
-/// @return the scenario; the environment file itself is not read here
+/// @return the scenario. The environment file is read only to learn whether it is geographic
+///         (and its frame), when it is a regular file; its defects are reported by its own reader
+///         later unless the scenario says "units": "deg"
 /// @throws diffeomap::Error "FILE: JSON.PATH: problem" on the first bad, missing or unknown field
 Scenario read_scenario(const std::string& path);
 

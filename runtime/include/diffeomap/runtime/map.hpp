@@ -105,6 +105,10 @@ class Map final : public Transform {
 
   /// The loaded file (geometry, steps, tables, stats).
   const formats::DmapFile& file() const { return file_; }
+  /// The local frame of a geographic map (section GEO): every length and position of this map is
+  /// in its metres, and GeoFrame::to_local / to_lonlat convert WGS84 lon/lat positions. Empty for
+  /// planar maps (and every version-1 file).
+  const std::optional<formats::GeoFrame>& geo() const { return file_.geo; }
   /// The exact chain φ = φ_k ∘ … ∘ φ_1.
   const MapChain& chain() const { return chain_; }
   /// Share of φ-table cells that need exact evaluation (straddle or domain edge, not covered by a
