@@ -37,6 +37,18 @@ echo "   picture of φ (warped grid, points and their images, cond(Jφ)): $OUT/s
 printf '5 5\n3.5 5\n1 1\n' | "$MC" query "$OUT/scenario1.dmap" --fn phi > "$OUT/scenario1.query.txt"
 echo "   φ of three points (one inside the obstacle prints its continuous extension): $OUT/scenario1.query.txt"
 
+echo "== 4. a real place: samples/bled.geojson, Lake Bled drawn by hand in WGS84 lon/lat (no \"units\")"
+# Projected to a local transverse Mercator frame in metres (docs/formats.md); the .dmap keeps it.
+"$MC" validate "$ROOT/samples/bled.geojson" | sed -n '1,4p'
+"$MC" validate "$ROOT/samples/bled.geojson" --json > "$OUT/bled.summary.json"
+"$MC" compile "$ROOT/samples/bled.geojson" -o "$OUT/bled.dmap" --grid "$GRID" -q
+"$MC" render "$OUT/bled.dmap" -o "$OUT/bled-phi.png"
+# φ⁻¹ of the centre of Q̂ back to lon/lat, and φ of a point on the lake given in lon/lat.
+printf '0 0\n' | "$MC" query "$OUT/bled.dmap" --fn phi-inv --lonlat > "$OUT/bled.query.txt"
+printf '14.0850 46.3600\n' | "$MC" query "$OUT/bled.dmap" --fn phi --lonlat >> "$OUT/bled.query.txt"
+echo "   summary (rings in local metres and in lon/lat): $OUT/bled.summary.json"
+echo "   picture of φ: $OUT/bled-phi.png, lon/lat queries: $OUT/bled.query.txt"
+
 # ---- searchsim part (owned by samples/searchsim; keep it last) ----
 SIM=$BUILD/samples/searchsim/searchsim
 SEARCH=$OUT/search
@@ -51,3 +63,6 @@ echo "   per-step log (JSON, CSV) and metrics: $SEARCH/"
 echo "== searchsim: the three algorithms, $RUNS runs each (Table 2 in small; docs/results.md has 50 runs)"
 DIFFEOMAP_MAPCOMPILER=$MC "$SIM" bench "$ROOT/samples/scenario1.json" --runs "$RUNS" --out "$SEARCH" "${SIM_ARGS[@]}"
 echo "   numbers: $SEARCH/scenario1_bench.json, picture: $SEARCH/scenario1_bench_found.png"
+echo "== searchsim: a cooperative search over Lake Bled (positions in lon/lat, 20 m safety margin)"
+DIFFEOMAP_MAPCOMPILER=$MC "$SIM" run "$ROOT/samples/bled.json" --algorithm coverage --seed 1 --out "$SEARCH" \
+  "${SIM_ARGS[@]}"

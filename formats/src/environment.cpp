@@ -67,15 +67,15 @@ void check_lonlat(const std::string& path, const SourceRing& r, size_t v, double
   if (!std::isfinite(lon) || !std::isfinite(lat)) {
     s << "coordinate is NaN or infinite";
   } else if (std::abs(lon) > 180.0) {
-    s.precision(17);
+    s.precision(12);
     s << "longitude " << lon << " is outside [-180, 180] (a geographic file: lon/lat degrees; "
       << "say \"units\": \"km\" or \"m\" for planar coordinates)";
   } else if (std::abs(lat) > 90.0) {
-    s.precision(17);
+    s.precision(12);
     s << "latitude " << lat << " is outside [-90, 90] (a geographic file: lon/lat degrees; "
       << "say \"units\": \"km\" or \"m\" for planar coordinates)";
   } else if (std::abs(lat) > 90.0 - kPoleMarginDeg) {
-    s.precision(17);
+    s.precision(12);
     s << "latitude " << lat << " is within " << kPoleMarginDeg << "° of the "
       << (lat > 0 ? "north" : "south") << " pole; polar regions are not supported";
   } else {

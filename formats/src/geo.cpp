@@ -48,10 +48,15 @@ double GeoFrame::scale(const Point2& q) const {
 double edge_deviation_m(const GeoFrame& frame, const Point2& a, const Point2& b) {
   const LonLat la = frame.to_lonlat(a), lb = frame.to_lonlat(b);
   double worst = 0.0;
+  const Vector2 ab = b - a;
+  const double length2 = ab.squaredNorm();
   for (double t : {0.25, 0.5, 0.75}) {
-    const Point2 straight_local = a + t * (b - a);
-    const LonLat mid{la.lon_deg + t * (lb.lon_deg - la.lon_deg), la.lat_deg + t * (lb.lat_deg - la.lat_deg)};
-    worst = std::max(worst, (frame.to_local(mid) - straight_local).norm());
+    // A point of the lon/lat line, and its distance to the projected segment (not to the point
+    // of the same parameter: along a meridian both lines coincide, their parametrisations not).
+    const LonLat on_lonlat_line{la.lon_deg + t * (lb.lon_deg - la.lon_deg), la.lat_deg + t * (lb.lat_deg - la.lat_deg)};
+    const Point2 p = frame.to_local(on_lonlat_line);
+    const double s = length2 > 0.0 ? std::clamp((p - a).dot(ab) / length2, 0.0, 1.0) : 0.0;
+    worst = std::max(worst, (p - (a + s * ab)).norm());
   }
   return worst;
 }

@@ -11,7 +11,8 @@ root="$work/demo long path/$long/diffeomap"
 [ ${#root} -gt 120 ] || { echo "demo_long_path: $root is not over 120 characters" >&2; exit 1; }
 rm -rf "$work"
 mkdir -p "$root/samples" "$root/build/mapcompiler" "$root/build/samples/searchsim"
-cp "$src/samples/demo.sh" "$src/samples/"scenario[12].geojson "$src/samples/"scenario[12].json "$root/samples/"
+cp "$src/samples/demo.sh" "$src/samples/"scenario[12].geojson "$src/samples/"scenario[12].json \
+   "$src/samples/"bled.geojson "$src/samples/"bled.json "$root/samples/"
 cp "$mc" "$root/build/mapcompiler/mapcompiler"
 cp "$sim" "$root/build/samples/searchsim/searchsim"
 
@@ -28,7 +29,9 @@ for f in "$out/"{scenario1.normalised.geojson,scenario1.summary.json,scenario1.d
          "$out/"{scenario1-decomposition.png,scenario2-decomposition.png,scenario1.dmap,scenario1.inspect.txt} \
          "$out/"{scenario1.check.json,scenario1-phi.png,scenario1.query.txt} \
          "$out/search/"{scenario1_bench.json,scenario1_bench_found.png} \
-         "$root/samples/scenario1.dmap"; do
+         "$out/"{bled.summary.json,bled.dmap,bled-phi.png,bled.query.txt} \
+         "$out/search/bled_coverage_metrics.json" \
+         "$root/samples/scenario1.dmap" "$root/samples/bled.dmap"; do
   if [ ! -s "$f" ]; then
     echo "demo_long_path: missing or empty: $f" >&2
     missing=1

@@ -242,6 +242,27 @@ TEST_CASE("golden scenario1 v1 file stays loadable", "[dmap][golden]") {
   CHECK(m.phi.u.size() == m.phi.grid.nodes());
   CHECK(m.stats.area_free == Approx(89.0).margin(1e-6));
   CHECK(m.decompositions.empty());  // written before the optional METHODS section existed
+  CHECK_FALSE(m.geo);                 // version 1: planar
+}
+
+TEST_CASE("dmap GEO section: a geographic map keeps its frame; planar maps have none", "[dmap][geo]") {
+  DmapFile m = small_map();
+  const std::string planar = serialize_dmap(m);
+  for (const auto& s : dmap_sections(planar, "planar.dmap")) CHECK(s.tag != "GEO");
+  CHECK_FALSE(parse_dmap(planar, "planar.dmap").geo);
+  m.units = Units::m;
+  m.geo = GeoFrame({14.09325, 46.36225});
+  const std::string bytes = serialize_dmap(m);
+  const DmapFile r = parse_dmap(bytes, "geo.dmap");
+  CHECK(r.version == 2);
+  REQUIRE(r.geo);
+  CHECK(r.geo->origin().lon_deg == 14.09325);
+  CHECK(r.geo->origin().lat_deg == 46.36225);
+  CHECK((r.geo->to_local({14.1, 46.37}) - m.geo->to_local({14.1, 46.37})).norm() == 0.0);
+  CHECK(serialize_dmap(r) == bytes);
+  // A geographic map in km is inconsistent (its frame measures metres): refused on load.
+  m.units = Units::km;
+  CHECK_THAT(message_of(serialize_dmap(m)), Catch::Matchers::Contains("section GEO: a geographic map must be in metres"));
 }
 
 TEST_CASE("dmap METHODS section: a polygon index out of range is refused", "[dmap]") {

@@ -143,3 +143,56 @@ TEST_CASE("a directory given as the scenario is named as one", "[scenario]") {
   const std::string dir = std::string(DIFFEOMAP_TEST_DATA) + "/scenarios";
   CHECK_THROWS_WITH(read_scenario(dir), "scenarios: is a directory, not a file (" + dir + ")");
 }
+
+// ------------------------------------------------------------------ geographic scenarios (issue 16)
+
+namespace {
+const std::string kBled = std::string(DIFFEOMAP_SAMPLES_DIR) + "/bled.json";
+
+/// samples/bled.json with `from` replaced by `to` (once): the error message, "" when it parsed.
+std::string bled_error_after_edit(const std::string& from, const std::string& to) {
+  std::string text = slurp(kBled);
+  const auto pos = text.find(from);
+  REQUIRE(pos != std::string::npos);
+  text.replace(pos, from.size(), to);
+  try {
+    parse_scenario(text, kBled);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("a scenario over a lon/lat environment takes [lon, lat] positions and metric lengths", "[scenario][geo]") {
+  const Scenario s = read_scenario(kBled);
+  REQUIRE(s.geo);
+  CHECK(s.units == Units::m);
+  CHECK(s.speed == Approx(15.0));  // uavs.speed_km_s 0.015, in metres per second
+  CHECK(s.cell == Approx(25.0));
+  CHECK(s.sigma == Approx(200.0));
+  REQUIRE(s.initial_poses.size() == 3);
+  const Point2 start = s.geo->to_local({14.1060, 46.3610});
+  CHECK((s.initial_poses[0].position - start).norm() < 1e-9);
+  CHECK(s.initial_poses[0].heading_rad == Approx(M_PI));
+  REQUIRE(s.means.size() == 4);
+  const LonLat first = s.geo->to_lonlat(s.means[0]);
+  CHECK(first.lon_deg == Approx(14.0840).margin(1e-9));
+  CHECK(first.lat_deg == Approx(46.3600).margin(1e-9));
+  // The safety margin of a geographic scenario defaults to 20 m; a planar one keeps the runtime's.
+  REQUIRE(s.coverage.clearance);
+  CHECK(*s.coverage.clearance == kGeoClearanceM);
+  CHECK_FALSE(read_scenario(kSample).coverage.clearance);
+  CHECK_FALSE(read_scenario(kSample).geo);
+  CHECK(bled_error_after_edit("\"coverage\": {", "\"coverage\": {\"clearance_km\": 0.005, ").empty());
+}
+
+TEST_CASE("a geographic scenario's units and positions are checked", "[scenario][geo][reject]") {
+  CHECK_THAT(bled_error_after_edit("\"environment\"", "\"units\": \"km\", \"environment\""),
+             Catch::Matchers::StartsWith("bled.json: units: the environment is geographic"));
+  CHECK(bled_error_after_edit("\"environment\"", "\"units\": \"deg\", \"environment\"").empty());
+  CHECK_THAT(bled_error_after_edit("[14.0840, 46.3600]", "[46.36, 194.08]"),
+             Catch::Matchers::StartsWith("bled.json: targets.means[0]: [lon, lat] outside"));
+  CHECK_THAT(error_after_edit("\"units\": \"km\"", "\"units\": \"deg\""),
+             Catch::Matchers::StartsWith("scenario1.json: units: \"deg\" but the environment is planar (km)"));
+}

@@ -51,3 +51,11 @@ if(TARGET envgen)
     target_compile_definitions(test_acceptance PRIVATE DIFFEOMAP_TEST_SANITIZED)
   endif()
 endif()
+
+# geographic environments through the CLI (issue 16): validate --json / -o, query --lonlat, Map::geo()
+diffeomap_add_test(test_geo_cli
+  SOURCES test_geo_cli.cpp
+  LIBS diffeomap::runtime nlohmann_json::nlohmann_json)
+if(TARGET mapcompiler)
+  add_dependencies(test_geo_cli mapcompiler)
+endif()

@@ -79,7 +79,8 @@ class GeoFrame {
 };
 
 /// Largest distance, metres, between the edge a→b drawn straight in the local frame and the
-/// same edge drawn straight in lon/lat (RFC 7946), sampled at quarter points of the edge.
+/// same edge drawn straight in lon/lat (RFC 7946): the distance to the segment a–b of the lon/lat
+/// line's quarter points (their curve bows away most near the middle).
 /// @param a, b edge ends in the local frame, metres
 double edge_deviation_m(const GeoFrame& frame, const Point2& a, const Point2& b);
 
