@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "../common/error_checks.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/environment.hpp"
 #include "diffeomap/formats/geo.hpp"
@@ -49,12 +50,7 @@ std::string box_ring(double lon_lo, double lat_lo, double lon_hi, double lat_hi)
 }
 
 std::string rejection(const std::string& doc) {
-  try {
-    parse_environment(doc, "geo.geojson");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_of([&] { parse_environment(doc, "geo.geojson"); });
 }
 
 }  // namespace

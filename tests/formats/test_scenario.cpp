@@ -23,15 +23,15 @@ std::string slurp(const std::string& path) {
 
 const std::string kSample = std::string(DIFFEOMAP_SAMPLES_DIR) + "/scenario1.json";
 
-/// Parses the sample scenario1.json with `from` replaced by `to` (exactly once) and returns the
-/// error message ("" when it parsed).
-std::string error_after_edit(const std::string& from, const std::string& to) {
-  std::string text = slurp(kSample);
+/// Parses the scenario `file` (default: the sample scenario1.json) with `from` replaced by `to`
+/// (exactly once) and returns the error message ("" when it parsed).
+std::string error_after_edit(const std::string& from, const std::string& to, const std::string& file = kSample) {
+  std::string text = slurp(file);
   const auto pos = text.find(from);
   REQUIRE(pos != std::string::npos);
   text.replace(pos, from.size(), to);
   try {
-    parse_scenario(text, kSample);
+    parse_scenario(text, file);
   } catch (const Error& e) {
     return e.what();
   }
@@ -151,16 +151,7 @@ const std::string kBled = std::string(DIFFEOMAP_SAMPLES_DIR) + "/bled.json";
 
 /// samples/bled.json with `from` replaced by `to` (once): the error message, "" when it parsed.
 std::string bled_error_after_edit(const std::string& from, const std::string& to) {
-  std::string text = slurp(kBled);
-  const auto pos = text.find(from);
-  REQUIRE(pos != std::string::npos);
-  text.replace(pos, from.size(), to);
-  try {
-    parse_scenario(text, kBled);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return error_after_edit(from, to, kBled);
 }
 }  // namespace
 

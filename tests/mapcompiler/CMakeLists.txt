@@ -21,8 +21,13 @@ diffeomap_add_test(test_transformation
 diffeomap_add_test(test_transformation_cli
   SOURCES test_transformation_cli.cpp
   LIBS diffeomap::runtime nlohmann_json::nlohmann_json)
+# geographic environments through the CLI (issue 16): validate --json / -o, query --lonlat, Map::geo()
+diffeomap_add_test(test_geo_cli
+  SOURCES test_geo_cli.cpp
+  LIBS diffeomap::runtime nlohmann_json::nlohmann_json)
 if(TARGET mapcompiler)
   add_dependencies(test_transformation_cli mapcompiler)
+  add_dependencies(test_geo_cli mapcompiler)
 endif()
 
 # pictures of compiled maps: warped grid, points, cond(Jφ) (issue 4 item 5)
@@ -50,12 +55,4 @@ if(TARGET envgen)
   if(DIFFEOMAP_SANITIZE)
     target_compile_definitions(test_acceptance PRIVATE DIFFEOMAP_TEST_SANITIZED)
   endif()
-endif()
-
-# geographic environments through the CLI (issue 16): validate --json / -o, query --lonlat, Map::geo()
-diffeomap_add_test(test_geo_cli
-  SOURCES test_geo_cli.cpp
-  LIBS diffeomap::runtime nlohmann_json::nlohmann_json)
-if(TARGET mapcompiler)
-  add_dependencies(test_geo_cli mapcompiler)
 endif()
