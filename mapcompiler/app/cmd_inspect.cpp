@@ -49,6 +49,7 @@ void run_inspect(const InspectCmd& o) {
     j["bytes"] = bytes.size();
     j["format_version"] = m.version;
     j["units"] = formats::to_string(m.units);
+    if (m.geo) j["crs"] = crs_json(*m.geo);
     j["precision"] = formats::to_string(m.precision);
     j["source"] = m.source;
     j["generator"] = m.generator;
@@ -119,6 +120,9 @@ void run_inspect(const InspectCmd& o) {
               bytes.size(), u, formats::to_string(m.precision));
   std::printf("  source %s, generator %s, compiled in %.3f s at --grid %d\n", m.source.c_str(), m.generator.c_str(),
               m.stats.compile_seconds, m.stats.grid_n);
+  if (m.geo)
+    std::printf("  geographic: WGS84 lon/lat in a local %s frame centred on %s (lengths in m)\n",
+                formats::to_string(m.geo->projection()), formats::format_lonlat(m.geo->origin()).c_str());
   std::printf("  sections:\n");
   for (const auto& s : sections)
     std::printf("    %-8s offset %10llu  size %10llu  crc32 %08x  ok\n", s.tag.c_str(),

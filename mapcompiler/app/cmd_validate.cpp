@@ -62,11 +62,7 @@ void run_validate(const ValidateOptions& o) {
     };
     j["file"] = o.input;
     j["units"] = u;
-    if (env.geo) {
-      j["crs"] = {{"kind", "lonlat"},
-                  {"projection", formats::to_string(env.geo->projection())},
-                  {"origin", {env.geo->origin().lon_deg, env.geo->origin().lat_deg}}};
-    }
+    if (env.geo) j["crs"] = crs_json(*env.geo);
     j["region"] = {{"ring", ring(env.region)}};
     if (env.geo) j["region"]["ring_lonlat"] = ring_lonlat(env.region);
     j["obstacles"] = nlohmann::json::array();

@@ -62,6 +62,10 @@ void end_progress_line();
 /// The decomposition of every obstacle and bay of a map, for --json:
 /// [{"obstacle": i, "method": m}, {"bay": j, "method": m}, ...] (empty for files without METHODS).
 nlohmann::json method_list(const formats::DmapFile& map);
+
+/// The "crs" member of `validate --json` and `inspect --json` for a geographic environment or
+/// map: {"kind": "lonlat", "projection": "transverse_mercator", "origin": [lon, lat]}.
+nlohmann::json crs_json(const formats::GeoFrame& frame);
 /// One line: how many polygons each method served, and which ones a method other than the
 /// paper's served, e.g. "approx x1, paper x3 (obstacle 2 approx)".
 std::string method_summary(const formats::DmapFile& map);

@@ -67,4 +67,10 @@ void end_progress_line() {
   progress_line_open = false;
 }
 
+nlohmann::json crs_json(const formats::GeoFrame& frame) {
+  return {{"kind", "lonlat"},
+          {"projection", formats::to_string(frame.projection())},
+          {"origin", {frame.origin().lon_deg, frame.origin().lat_deg}}};
+}
+
 }  // namespace diffeomap::app

@@ -106,6 +106,12 @@ TEST_CASE("geo cli: query --lonlat reads lon/lat for phi, prints lon/lat for phi
   const auto map = compile_small(kBled, "bled_q.dmap");
   REQUIRE(map->geo());
   const std::string dmap = (scratch() / "bled_q.dmap").string();
+  const auto inspect = mapcompiler("inspect " + quoted(dmap) + " --json");
+  REQUIRE(inspect.code == 0);
+  const json header = json::parse(inspect.out);
+  CHECK(header.at("format_version") == 2);
+  CHECK(header.at("units") == "m");
+  CHECK(header.at("crs").at("origin")[0].get<double>() == map->geo()->origin().lon_deg);
   const std::string in = (scratch() / "lonlat.txt").string();
   std::ofstream(in) << "14.0850 46.3600\n14.0990 46.3650\n14.0904 46.3620\n";  // the last on the island
   // --exact: the elementary maps, so that the lon/lat conversions are what is measured.

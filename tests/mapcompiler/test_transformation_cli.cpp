@@ -122,7 +122,8 @@ TEST_CASE("compile, inspect, check and query scenario1", "[cli][scenario1]") {
   const Run i = run("inspect " + quoted(dmap) + " --json");
   REQUIRE(i.code == 0);
   const auto j = nlohmann::json::parse(i.out);
-  CHECK(j["format_version"] == 1);
+  CHECK(j["format_version"] == formats::kDmapFormatVersion);
+  CHECK_FALSE(j.contains("crs"));  // planar
   CHECK(j["steps"].size() >= 3);
   CHECK(j["collapse_points"].size() == 1);
   const Run k = run("check " + quoted(dmap) + " --json --samples 80");

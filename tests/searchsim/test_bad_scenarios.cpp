@@ -111,7 +111,7 @@ const std::map<std::string, Expected>& expected() {
       {"trailing_comma.json", {Stage::parse, "trailing_comma.json: byte 74: not valid JSON (unexpected '}')"}},
       {"truncated.json", {Stage::parse, "truncated.json: byte 149: truncated JSON (unexpected end of input)"}},
       {"truth_unknown.json", {Stage::parse, "truth_unknown.json: targets.truth: must be one of \"mean\", \"sampled\" (got \"exact\")"}},
-      {"units_unknown.json", {Stage::parse, "units_unknown.json: units: must be one of \"km\", \"m\" (got \"miles\")"}},
+      {"units_unknown.json", {Stage::parse, "units_unknown.json: units: must be one of \"km\", \"m\", \"deg\" (got \"miles\")"}},
       {"unknown_field.json", {Stage::parse, "unknown_field.json: algorithm: unknown field"}},
       {"update_unknown.json", {Stage::parse, "update_unknown.json: sensor.update: must be one of \"cell\", \"fov\" (got \"batch\")"}},
   };
