@@ -245,6 +245,19 @@ TEST_CASE("golden scenario1 v1 file stays loadable", "[dmap][golden]") {
   CHECK_FALSE(m.geo);                 // version 1: planar
 }
 
+TEST_CASE("golden bled v2 file (geographic) stays loadable with its frame", "[dmap][golden][geo]") {
+  // samples/bled.geojson compiled at --grid 49 by the first version-2 compiler (issue 16).
+  const DmapFile m = read_dmap(std::string(DIFFEOMAP_TESTS_DIR) + "/golden/bled-v2.dmap");
+  CHECK(m.version == 2);
+  CHECK(m.units == Units::m);
+  REQUIRE(m.geo);
+  CHECK(m.geo->origin().lon_deg == Approx(14.09325).margin(1e-12));
+  CHECK(m.geo->origin().lat_deg == Approx(46.36225).margin(1e-12));
+  CHECK(m.obstacles.size() == 5);
+  CHECK(m.stats.area_free == Approx(3.28186e6).epsilon(1e-5));  // m², as validate reports
+  CHECK(m.phi.u.size() == m.phi.grid.nodes());
+}
+
 TEST_CASE("dmap GEO section: a geographic map keeps its frame; planar maps have none", "[dmap][geo]") {
   DmapFile m = small_map();
   const std::string planar = serialize_dmap(m);

@@ -327,3 +327,28 @@ TEST_CASE("bench shards merge to the unsharded result", "[searchsim][bench]") {
   CHECK(out.find("appears in two shards") != std::string::npos);
   CHECK(WEXITSTATUS(status) == 1);
 }
+
+// ---- geographic scenarios (issue 16): samples/bled.json on the golden version-2 map ----------
+
+TEST_CASE("a geographic scenario runs in its map's frame with a 20 m margin, baselines too", "[searchsim][geo]") {
+  const auto s = diffeomap::formats::read_scenario(std::string(DIFFEOMAP_SAMPLES_DIR) + "/bled.json");
+  const std::string golden = std::string(DIFFEOMAP_TESTS_DIR) + "/golden/bled-v2.dmap";
+  const auto map = load_transform(golden, s.environment_path);
+  check_same_frame(s, *map, "bled.json");  // compiled from the same lon/lat environment
+  const auto world = make_world(s, map, golden);
+  CHECK(world->margin >= diffeomap::formats::kGeoClearanceM);  // baselines: at least δ
+  const auto params = diffeomap::runtime::swarm_params(s, s.means, 1);
+  CHECK(params.control.clearance_km == diffeomap::formats::kGeoClearanceM);  // metres here
+  CHECK(params.route_margin_km == Approx(100.0));                            // 0.1 km in metres
+  RunOptions opt;
+  opt.horizon_s = 60.0;
+  for (const auto alg : {AlgorithmKind::coverage, AlgorithmKind::sweep}) {
+    const RunResult r = run_once(*world, alg, 1, opt);
+    CHECK(r.metrics.incursions == 0);
+    CHECK(r.metrics.kinematic_violations == 0);
+  }
+  // A planar map under a geographic scenario would put every target elsewhere: refused.
+  const auto planar = load_transform(std::string(DIFFEOMAP_TESTS_DIR) + "/golden/scenario1-v1.dmap", s.environment_path);
+  CHECK_THROWS_WITH(check_same_frame(s, *planar, "bled.json"),
+                    Catch::Matchers::StartsWith("bled.json: the map's frame (planar) is not the environment's (lon/lat"));
+}
