@@ -258,7 +258,7 @@ TEST_CASE("golden bled v2 file (geographic) stays loadable with its frame", "[dm
   CHECK(m.phi.u.size() == m.phi.grid.nodes());
 }
 
-TEST_CASE("dmap GEO section: a geographic map keeps its frame; planar maps have none", "[dmap][geo]") {
+TEST_CASE("dmap GEO section: a geographic map keeps its frame, planar maps have none", "[dmap][geo]") {
   DmapFile m = small_map();
   const std::string planar = serialize_dmap(m);
   for (const auto& s : dmap_sections(planar, "planar.dmap")) CHECK(s.tag != "GEO");

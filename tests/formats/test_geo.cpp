@@ -116,7 +116,7 @@ TEST_CASE("geo: lon/lat -> local -> lon/lat round trips to 1e-9 degrees", "[geo]
   CHECK(frame.scale({0.0, 0.0}) == Approx(1.0).margin(1e-15));
 }
 
-TEST_CASE("geo: units absent or \"deg\" is lon/lat; \"km\" and \"m\" stay planar", "[geo]") {
+TEST_CASE("geo: units absent or \"deg\" is lon/lat, \"km\" and \"m\" stay planar", "[geo]") {
   const std::string ring = box_ring(14.0, 46.0, 14.02, 46.01);
   const RawEnvironment none = parse_environment(region_doc(ring), "none");
   REQUIRE(none.geo);

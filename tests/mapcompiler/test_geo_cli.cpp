@@ -102,7 +102,7 @@ TEST_CASE("geo cli: validate -o of a geographic file writes an environment that 
   CHECK((*ma->phi(probe) - *mb->phi(probe)).norm() < 1e-6);
 }
 
-TEST_CASE("geo cli: query --lonlat reads lon/lat for phi, prints lon/lat for phi-inv; Map::geo()", "[geo][cli]") {
+TEST_CASE("geo cli: query --lonlat reads lon/lat for phi and prints lon/lat for phi-inv, inspect and Map::geo() give the frame", "[geo][cli]") {
   const auto map = compile_small(kBled, "bled_q.dmap");
   REQUIRE(map->geo());
   const std::string dmap = (scratch() / "bled_q.dmap").string();

@@ -1,20 +1,17 @@
 """diffeomap.Map.geo: the local frame of a map compiled from a lon/lat environment (issue 16)."""
-import subprocess
-
 import numpy as np
 import pytest
 
 import diffeomap
-from conftest import SAMPLES, tool
+from conftest import SOURCE
+
+GOLDEN = SOURCE / "tests" / "golden"
 
 
 @pytest.fixture(scope="module")
-def bled_map(tmp_path_factory):
-    """samples/bled.geojson (WGS84 lon/lat) compiled at a small grid (≈ 0.1 s)."""
-    out = tmp_path_factory.mktemp("geo") / "bled.dmap"
-    subprocess.run([tool("mapcompiler"), "compile", str(SAMPLES / "bled.geojson"), "-o", str(out), "--grid", "33", "-q"],
-                   check=True, capture_output=True)
-    return diffeomap.Map.load(str(out))
+def bled_map():
+    """samples/bled.geojson (WGS84 lon/lat) as compiled into the golden version-2 file."""
+    return diffeomap.Map.load(str(GOLDEN / "bled-v2.dmap"))
 
 
 def test_geo_frame_round_trip(bled_map):
@@ -36,8 +33,8 @@ def test_geo_frame_round_trip(bled_map):
     assert np.isnan(bled_map.phi(geo.to_local([14.0904, 46.3620]))).all()  # Bled island
 
 
-def test_planar_map_has_no_geo(scenario1_map):
-    assert scenario1_map.geo is None
+def test_planar_map_has_no_geo():
+    assert diffeomap.Map.load(str(GOLDEN / "scenario1-v1.dmap")).geo is None
 
 
 def test_geo_rejects_bad_shapes(bled_map):
