@@ -1,5 +1,5 @@
 // searchsim: the paper's Section 5 experiments (Table 2, Figs 7-11) on the Diffeomap runtime.
-//   searchsim run SCENARIO [--algorithm coverage|sweep|random] [--seed S] [--json] [--out DIR]
+//   searchsim run SCENARIO [--algorithm coverage|sweep|random] [--seed S] [--json] [--out DIR [--video]]
 //   searchsim bench SCENARIO --runs R [--json] [--threads T] [--shard i/n]
 //   searchsim merge SHARD.json... [--json]
 //   searchsim safety --dir DIR [--environments N] [--seeds S] [--horizon H] [--json]
@@ -24,10 +24,12 @@
 #include "diffeomap/formats/scenario.hpp"
 #include "diffeomap/text.hpp"
 #include "mapcache.hpp"
+#include "outputs.hpp"
 #include "render.hpp"
 #include "report.hpp"
 #include "safety.hpp"
 #include "sim.hpp"
+#include "video.hpp"
 
 namespace fs = std::filesystem;
 using diffeomap::printf_string;
@@ -106,6 +108,14 @@ std::unique_ptr<World> load_world(const std::string& scenario_path, const std::s
 
 std::string dump(const json& j) { return j.dump(2) + "\n"; }
 
+/// Creates the output folder `dir` (and its parents).
+/// @throws diffeomap::Error "DIR: cannot create the output folder (why)"
+void make_output_folder(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw diffeomap::Error(dir + ": cannot create the output folder (" + ec.message() + ")");
+}
+
 // ---- run ----
 
 struct RunArgs {
@@ -114,11 +124,43 @@ struct RunArgs {
   std::uint64_t seed = 1;
   bool json = false;
   std::string out;
+  bool video = false;
   std::string map = "auto";
   double horizon = -1.0;
   bool full = false;
   std::vector<std::string> sets;
 };
+
+/// The coordinates of the files other tools open (GeoJSON, KML, .plan).
+OutputCoordinates output_coordinates(const World& world) {
+  // A geographic scenario's frame is its environment's, which load_world checked is the map's
+  // (check_same_frame): every writer then produces lon/lat, and `run --out` also writes one .plan
+  // mission per UAV.
+  if (!world.scenario.geo) return OutputCoordinates::planar();
+  return {[frame = *world.scenario.geo](const Point2& p) {
+            const auto ll = frame.to_lonlat(p);
+            return Point2(ll.lon_deg, ll.lat_deg);
+          },
+          true};
+}
+
+/// Writes the files other tools open: trajectories as GeoJSON and KML, and for geographic maps one
+/// QGroundControl plan per UAV. Lists them in `m["exports"]`.
+void write_exports(const World& world, const RunResult& r, const std::string& base, json& m) {
+  const OutputCoordinates coords = output_coordinates(world);
+  json files = json::array();
+  write_text_atomically(base + "_trajectories.geojson", trajectories_geojson(world, r, coords).dump() + "\n");
+  files.push_back(base + "_trajectories.geojson");
+  write_text_atomically(base + "_trajectories.kml", trajectories_kml(world, r, coords));
+  files.push_back(base + "_trajectories.kml");
+  if (coords.geographic)
+    for (size_t i = 0; i < r.trace->poses.front().size(); ++i) {
+      const std::string plan = base + "_uav" + std::to_string(i) + ".plan";
+      write_text_atomically(plan, uav_plan(world, r, i, coords).dump(2) + "\n");
+      files.push_back(plan);
+    }
+  m["exports"] = files;
+}
 
 void cmd_run(const RunArgs& a) {
   const auto alg = parse_algorithm(a.algorithm);
@@ -138,6 +180,21 @@ void cmd_run(const RunArgs& a) {
     if (first.metrics.time_all_s) end = *first.metrics.time_all_s;
   }
   for (double f : {0.25, 0.5, 0.75, 1.0}) opt.snapshot_times.push_back(std::round(f * end / world->scenario.dt_s) * world->scenario.dt_s);
+  // The animation is drawn while the run flies (a frame every 5 steps and the last step), so that
+  // no per-step probability map is kept.
+  const std::string base =
+      a.out.empty() ? "" : (fs::path(a.out) / (world->scenario.name + "_" + to_string(*alg))).string();
+  std::unique_ptr<FrameRenderer> renderer;
+  std::unique_ptr<VideoWriter> video;
+  std::optional<std::string> ffmpeg;
+  if (a.video) {
+    make_output_folder(a.out);
+    ffmpeg = find_program("ffmpeg");
+    renderer = std::make_unique<FrameRenderer>(*world, kVideoSidePx);
+    video = std::make_unique<VideoWriter>(base + "_video.gif", ffmpeg.value_or(""), base + "_video.mp4", kVideoSidePx);
+    opt.frame_every_steps = kVideoStepsPerFrame;
+    opt.on_frame = [&](const FrameState& f) { video->add(renderer->render(f)); };
+  }
   RunResult r = run_once(*world, *alg, a.seed, opt);
   json m = run_metrics_json(r);
   m["scenario"] = world->scenario.name;
@@ -145,8 +202,7 @@ void cmd_run(const RunArgs& a) {
   m["seed"] = r.seed;
   m["map"] = world->map_path;
   if (!a.out.empty()) {
-    fs::create_directories(a.out);
-    const std::string base = (fs::path(a.out) / (world->scenario.name + "_" + to_string(r.algorithm))).string();
+    make_output_folder(a.out);
     write_text_atomically(base + "_log.json", run_log_json(*world, r).dump() + "\n");
     write_text_atomically(base + "_log.csv", run_log_csv(*world, r));
     write_text_atomically(base + "_metrics.json", dump(m));
@@ -173,6 +229,15 @@ void cmd_run(const RunArgs& a) {
                        base + "_found.png");
     pictures.push_back(base + "_found.png");
     m["pictures"] = pictures;
+    write_exports(*world, r, base, m);
+    if (video) {
+      const VideoWriter::Written w = video->finish();
+      m["video"] = {{"gif", base + "_video.gif"},
+                    {"mp4", w.mp4 ? json(base + "_video.mp4") : json(nullptr)},
+                    {"frames", w.frames}};
+      if (!ffmpeg) std::cerr << "searchsim: note: ffmpeg is not on the PATH: wrote the GIF only\n";
+      else if (!w.note.empty()) std::cerr << "searchsim: note: " << w.note << "\n";
+    }
   }
   if (a.json) {
     std::cout << dump(m);
@@ -185,7 +250,9 @@ void cmd_run(const RunArgs& a) {
               << " %, incursions " << r.metrics.incursions << ", false targets "
               << r.metrics.false_targets << ", kinematic violations "
               << r.metrics.kinematic_violations << "\n";
-    if (!a.out.empty()) std::cout << "wrote log, metrics and pictures under " << a.out << "\n";
+    if (!a.out.empty())
+      std::cout << "wrote log, metrics, pictures, GeoJSON and KML" << (a.video ? ", video" : "") << " under "
+                << a.out << "\n";
   }
 }
 
@@ -360,7 +427,7 @@ void cmd_bench(const BenchArgs& a) {
   b["elapsed_s"] = progress.seconds();
   b["threads"] = threads;
   if (!a.out.empty()) {
-    fs::create_directories(a.out);
+    make_output_folder(a.out);
     const std::string base = (fs::path(a.out) / (world->scenario.name + "_bench")).string();
     write_text_atomically(base + ".json", dump(b));
     draw_bench(b, base + "_found.png");
@@ -423,7 +490,7 @@ void cmd_merge(const std::vector<std::string>& files, bool as_json, bool markdow
   b["dt_s"] = dt;
   b["targets"] = targets;
   if (!out.empty()) {
-    fs::create_directories(out);
+    make_output_folder(out);
     const std::string base = (fs::path(out) / (name + "_bench")).string();
     write_text_atomically(base + ".json", dump(b));
     draw_bench(b, base + "_found.png");
@@ -447,7 +514,12 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"coverage", "sweep", "random"}));
   run->add_option("--seed,-s", ra.seed, "Seed of the run (bench run r uses seed 1 + r)");
   run->add_flag("--json", ra.json, "Print the metrics as JSON");
-  run->add_option("--out,-o", ra.out, "Directory for the log (JSON, CSV), metrics and PNG pictures");
+  auto* run_out = run->add_option("--out,-o", ra.out,
+                                  "Directory for the log (JSON, CSV), metrics, PNG pictures, GeoJSON and KML "
+                                  "trajectories (and QGroundControl plans for geographic maps)");
+  run->add_flag("--video", ra.video,
+                "Also write an animation (a frame every 5 steps): GIF, and MP4 when ffmpeg is on the PATH")
+      ->needs(run_out);
   run->add_option("--map", ra.map, "auto (cached .dmap beside the environment), identity, or a .dmap path");
   run->add_option("--horizon", ra.horizon, "Override the scenario's horizon, seconds");
   run->add_flag("--full", ra.full, "Keep flying after every target is found, up to the horizon");

@@ -30,7 +30,7 @@ for f in "$out/"{scenario1.normalised.geojson,scenario1.summary.json,scenario1.d
          "$out/"{scenario1.check.json,scenario1-phi.png,scenario1.query.txt} \
          "$out/search/"{scenario1_bench.json,scenario1_bench_found.png} \
          "$out/"{bled.summary.json,bled.dmap,bled-phi.png,bled.query.txt} \
-         "$out/search/bled_coverage_metrics.json" \
+         "$out/search/"{bled_coverage_metrics.json,bled_coverage_trajectories.geojson,bled_coverage_uav0.plan} \
          "$root/samples/scenario1.dmap" "$root/samples/bled.dmap"; do
   if [ ! -s "$f" ]; then
     echo "demo_long_path: missing or empty: $f" >&2
