@@ -102,6 +102,7 @@ std::unique_ptr<World> load_world(const std::string& scenario_path, const std::s
     throw diffeomap::Error(fs::path(scenario_path).filename().string() + ": environment: " + e.what());
   }
   if (!transform) transform = load_transform(map_path, scenario.environment_path);
+  check_same_frame(scenario, *transform, scenario_path);
   return make_world(scenario, transform, map_path == "identity" ? "" : map_path);
 }
 
@@ -132,14 +133,15 @@ struct RunArgs {
 
 /// The coordinates of the files other tools open (GeoJSON, KML, .plan).
 OutputCoordinates output_coordinates(const World& world) {
-  // >>> GEOGRAPHIC MAPS (issue 16, items 1-2) plug in here. When world.map (a Transform) is a
-  // runtime::Map (dynamic_cast) whose geo() holds a formats::GeoFrame `frame`, return
-  //   {[frame = *geo](const Point2& p) { const auto ll = frame.to_lonlat(p); return Point2(ll.lon_deg, ll.lat_deg); },
-  //    true}
-  // (the frame copied into the function) and every writer produces lon/lat; `run --out` then
-  // also writes one .plan mission per UAV. Nothing else in searchsim needs to change.
-  (void)world;
-  return OutputCoordinates::planar();
+  // A geographic scenario's frame is its environment's, which load_world checked is the map's
+  // (check_same_frame): every writer then produces lon/lat, and `run --out` also writes one .plan
+  // mission per UAV.
+  if (!world.scenario.geo) return OutputCoordinates::planar();
+  return {[frame = *world.scenario.geo](const Point2& p) {
+            const auto ll = frame.to_lonlat(p);
+            return Point2(ll.lon_deg, ll.lat_deg);
+          },
+          true};
 }
 
 /// Writes the files other tools open: trajectories as GeoJSON and KML, and for geographic maps one

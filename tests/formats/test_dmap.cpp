@@ -110,10 +110,10 @@ TEST_CASE("dmap round trip preserves every field", "[dmap]") {
 
 TEST_CASE("dmap rejects another format version with a clear message", "[dmap]") {
   std::string bytes = serialize_dmap(small_map());
-  bytes[8] = 2;  // version field, little-endian
+  bytes[8] = 3;  // version field, little-endian: one beyond what this build writes
   const std::string msg = message_of(bytes);
-  CHECK(msg.find("format version 2") != std::string::npos);
-  CHECK(msg.find("version 1") != std::string::npos);
+  CHECK(msg.find("format version 3") != std::string::npos);
+  CHECK(msg.find("versions 1 to 2") != std::string::npos);
   CHECK(msg.find("byte 8") != std::string::npos);
 }
 
@@ -242,6 +242,40 @@ TEST_CASE("golden scenario1 v1 file stays loadable", "[dmap][golden]") {
   CHECK(m.phi.u.size() == m.phi.grid.nodes());
   CHECK(m.stats.area_free == Approx(89.0).margin(1e-6));
   CHECK(m.decompositions.empty());  // written before the optional METHODS section existed
+  CHECK_FALSE(m.geo);                 // version 1: planar
+}
+
+TEST_CASE("golden bled v2 file (geographic) stays loadable with its frame", "[dmap][golden][geo]") {
+  // samples/bled.geojson compiled at --grid 49 by the first version-2 compiler (issue 16).
+  const DmapFile m = read_dmap(std::string(DIFFEOMAP_TESTS_DIR) + "/golden/bled-v2.dmap");
+  CHECK(m.version == 2);
+  CHECK(m.units == Units::m);
+  REQUIRE(m.geo);
+  CHECK(m.geo->origin().lon_deg == Approx(14.09325).margin(1e-12));
+  CHECK(m.geo->origin().lat_deg == Approx(46.36225).margin(1e-12));
+  CHECK(m.obstacles.size() == 5);
+  CHECK(m.stats.area_free == Approx(3.28186e6).epsilon(1e-5));  // m², as validate reports
+  CHECK(m.phi.u.size() == m.phi.grid.nodes());
+}
+
+TEST_CASE("dmap GEO section: a geographic map keeps its frame, planar maps have none", "[dmap][geo]") {
+  DmapFile m = small_map();
+  const std::string planar = serialize_dmap(m);
+  for (const auto& s : dmap_sections(planar, "planar.dmap")) CHECK(s.tag != "GEO");
+  CHECK_FALSE(parse_dmap(planar, "planar.dmap").geo);
+  m.units = Units::m;
+  m.geo = GeoFrame({14.09325, 46.36225});
+  const std::string bytes = serialize_dmap(m);
+  const DmapFile r = parse_dmap(bytes, "geo.dmap");
+  CHECK(r.version == 2);
+  REQUIRE(r.geo);
+  CHECK(r.geo->origin().lon_deg == 14.09325);
+  CHECK(r.geo->origin().lat_deg == 46.36225);
+  CHECK((r.geo->to_local({14.1, 46.37}) - m.geo->to_local({14.1, 46.37})).norm() == 0.0);
+  CHECK(serialize_dmap(r) == bytes);
+  // A geographic map in km is inconsistent (its frame measures metres): refused on load.
+  m.units = Units::km;
+  CHECK_THAT(message_of(serialize_dmap(m)), Catch::Matchers::Contains("section GEO: a geographic map must be in metres"));
 }
 
 TEST_CASE("dmap METHODS section: a polygon index out of range is refused", "[dmap]") {
