@@ -16,6 +16,9 @@ add_library(searchsim_core STATIC
   render.cpp
   mapcache.cpp
   safety.cpp
+  load.cpp
+  bench.cpp
+  study.cpp
 )
 target_include_directories(searchsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(searchsim_core
@@ -26,7 +29,7 @@ if(TARGET mapcompiler)
   target_compile_definitions(searchsim_core PRIVATE SEARCHSIM_MAPCOMPILER="$<TARGET_FILE:mapcompiler>")
 endif()
 
-add_executable(searchsim main.cpp)
+add_executable(searchsim main.cpp commands.cpp)
 target_link_libraries(searchsim PRIVATE searchsim_core CLI11::CLI11)
 target_compile_options(searchsim PRIVATE -Wall -Wextra)
 install(TARGETS searchsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,7 +1,8 @@
 // searchsim: the paper's Section 5 experiments (Table 2, Figs 7-11) on the Diffeomap runtime.
 //   searchsim run SCENARIO [--algorithm coverage|sweep|random] [--seed S] [--json] [--out DIR]
 //   searchsim bench SCENARIO --runs R [--json] [--threads T] [--shard i/n]
-//   searchsim merge SHARD.json... [--json]
+//   searchsim merge SHARD.json|MANIFEST.json... [--json] [--partial]
+//   searchsim study SPEC.json --dir DIR;  searchsim job MANIFEST.json INDEX
 //   searchsim safety --dir DIR [--environments N] [--seeds S] [--horizon H] [--json]
 #include <CLI/CLI.hpp>
 
@@ -23,6 +24,8 @@
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/scenario.hpp"
 #include "diffeomap/text.hpp"
+#include "commands.hpp"
+#include "load.hpp"
 #include "mapcache.hpp"
 #include "render.hpp"
 #include "report.hpp"
@@ -35,73 +38,6 @@ using nlohmann::json;
 using namespace searchsim;
 
 namespace {
-
-/// Loads scenario, map and world. `map_opt`: "auto" (cached .dmap, compiled when stale),
-/// "identity", or a .dmap path.
-/// Reads a scenario, applying `--set PATH=VALUE` overrides (VALUE is JSON, or a bare string) to
-/// the JSON before validation, so that an override is checked like the file itself.
-diffeomap::formats::Scenario read_with_overrides(const std::string& path, const std::vector<std::string>& sets) {
-  if (sets.empty()) return diffeomap::formats::read_scenario(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw diffeomap::Error(fs::path(path).filename().string() + ": cannot open (" + path + ")");
-  std::ostringstream os;
-  os << in.rdbuf();
-  json j;
-  try {
-    j = json::parse(os.str());
-  } catch (const json::exception&) {
-    return diffeomap::formats::parse_scenario(os.str(), path);  // reports the syntax error
-  }
-  for (const std::string& set : sets) {
-    const auto eq = set.find('=');
-    if (eq == std::string::npos || eq == 0) throw diffeomap::Error("--set " + set + ": must be PATH=VALUE");
-    const std::string key = set.substr(0, eq), text = set.substr(eq + 1);
-    json value;
-    try {
-      value = json::parse(text);
-    } catch (const json::exception&) {
-      value = text;
-    }
-    json* node = &j;
-    std::istringstream ks(key);
-    std::string part;
-    std::vector<std::string> parts;
-    while (std::getline(ks, part, '.')) parts.push_back(part);
-    for (size_t i = 0; i + 1 < parts.size(); ++i) {
-      if (!node->is_object()) throw diffeomap::Error("--set " + set + ": " + parts[i] + " is not an object");
-      node = &(*node)[parts[i]];
-      if (node->is_null()) *node = json::object();
-    }
-    if (!node->is_object()) throw diffeomap::Error("--set " + set + ": parent is not an object");
-    (*node)[parts.back()] = value;
-  }
-  return diffeomap::formats::parse_scenario(j.dump(), path);
-}
-
-std::unique_ptr<World> load_world(const std::string& scenario_path, const std::string& map_opt, bool quiet,
-                                  const std::vector<std::string>& sets = {}) {
-  const auto scenario = read_with_overrides(scenario_path, sets);
-  {
-    // Named here, with the scenario file and its field, before any map is looked for.
-    std::error_code ec;
-    const std::string file = fs::path(scenario_path).filename().string();
-    if (!fs::exists(scenario.environment_path, ec))
-      throw diffeomap::Error(file + ": environment: file not found (" + scenario.environment_path + ")");
-    if (!fs::is_regular_file(scenario.environment_path, ec))
-      throw diffeomap::Error(file + ": environment: not a regular file (" + scenario.environment_path + ")");
-  }
-  std::string map_path = map_opt;
-  std::shared_ptr<const diffeomap::runtime::Transform> transform;
-  try {
-    if (map_opt == "auto") map_path = ensure_map(scenario.environment_path, quiet);
-    if (map_path == "identity") transform = load_transform(map_path, scenario.environment_path);
-  } catch (const diffeomap::Error& e) {
-    // The environment's own message (file, place, problem), said to belong to this scenario.
-    throw diffeomap::Error(fs::path(scenario_path).filename().string() + ": environment: " + e.what());
-  }
-  if (!transform) transform = load_transform(map_path, scenario.environment_path);
-  return make_world(scenario, transform, map_path == "identity" ? "" : map_path);
-}
 
 std::string dump(const json& j) { return j.dump(2) + "\n"; }
 
@@ -188,250 +124,6 @@ void cmd_run(const RunArgs& a) {
   }
 }
 
-// ---- bench ----
-
-struct BenchArgs {
-  std::string scenario;
-  int runs = 50;
-  bool json = false;
-  int threads = 0;
-  std::string shard;
-  std::uint64_t seed = 1;
-  std::string map = "auto";
-  std::vector<std::string> algorithms{"coverage", "sweep", "random"};
-  std::string out;
-  double horizon = -1.0;
-  bool markdown = false;
-  std::vector<std::string> sets;
-};
-
-/// Progress bar on stderr, redrawn at most 10 times a second.
-class Progress {
- public:
-  explicit Progress(int total) : total_(total), start_(std::chrono::steady_clock::now()) {}
-  void tick(const std::string& what) {
-    std::lock_guard<std::mutex> lock(m_);
-    ++done_;
-    const auto now = std::chrono::steady_clock::now();
-    if (done_ < total_ && now - last_ < std::chrono::milliseconds(100)) return;
-    last_ = now;
-    const int width = 30;
-    const int fill = total_ ? done_ * width / total_ : width;
-    const double s = std::chrono::duration<double>(now - start_).count();
-    std::fprintf(stderr, "\r[%s%s] %d/%d runs  %.1f s  %-10s", std::string(fill, '#').c_str(),
-                 std::string(width - fill, '.').c_str(), done_, total_, s, what.c_str());
-    if (done_ == total_) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-  }
-  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
-
- private:
-  std::mutex m_;
-  int total_, done_ = 0;
-  std::chrono::steady_clock::time_point start_, last_{};
-};
-
-json bench_json(const std::string& name, int runs, double horizon, double dt, int targets,
-                const std::vector<std::string>& algorithms,
-                const std::map<std::string, std::vector<RunRecord>>& records) {
-  json algs = json::object();
-  const double sample = std::max(dt, std::round(horizon / 100.0));
-  for (const auto& a : algorithms) algs[a] = summarize(records.at(a), targets, horizon, sample);
-  return {{"scenario", name}, {"runs", runs}, {"algorithms", algs}};
-}
-
-void print_markdown(const json& b) {
-  std::cout << "| " << b["scenario"].get<std::string>() << " (" << b["runs"].get<int>()
-            << " runs) | success | mean time to find all (s) | repeated detection | revisits | incursions | false targets / run | kinematic violations |\n";
-  std::cout << "|---|---|---|---|---|---|---|---|\n";
-  for (auto it = b["algorithms"].begin(); it != b["algorithms"].end(); ++it) {
-    const json& a = it.value();
-    const std::string t = a["mean_time_all_s"].is_null()
-                              ? "N/A"
-                              : printf_string("%.1f", a["mean_time_all_s"].get<double>());
-    std::cout << printf_string(
-        "| %s | %.0f %% | %s | %.2f %% | %.2f %% | %d | %.2f | %d |\n", it.key().c_str(),
-        100 * a["success_rate"].get<double>(), t.c_str(), 100 * a["repeat_rate"].get<double>(),
-        100 * a["revisit_rate"].get<double>(), a["incursions"].get<int>(),
-        a["false_targets"].get<double>(), a["kinematic_violations"].get<int>());
-  }
-}
-
-void print_table(const json& b) {
-  std::cout << b["scenario"].get<std::string>() << ", " << b["runs"].get<int>() << " runs\n";
-  std::cout << "algorithm   success  mean time all (s)  repeat rate  revisits  incursions  false targets/run\n";
-  for (auto it = b["algorithms"].begin(); it != b["algorithms"].end(); ++it) {
-    const json& a = it.value();
-    const std::string t = a["mean_time_all_s"].is_null()
-                              ? "N/A"
-                              : printf_string("%.1f", a["mean_time_all_s"].get<double>());
-    std::cout << printf_string("%-10s  %6.1f%%  %17s  %10.2f%%  %7.2f%%  %10d  %17.2f\n",
-                               it.key().c_str(), 100 * a["success_rate"].get<double>(), t.c_str(),
-                               100 * a["repeat_rate"].get<double>(),
-                               100 * a["revisit_rate"].get<double>(), a["incursions"].get<int>(),
-                               a["false_targets"].get<double>());
-  }
-}
-
-void draw_bench(const json& b, const std::string& out) {
-  std::vector<Curve> curves;
-  int targets = 0;
-  for (auto it = b["algorithms"].begin(); it != b["algorithms"].end(); ++it) {
-    const json& f = it.value()["found_vs_time"];
-    Curve c;
-    c.label = it.key();
-    c.t_s = f["t_s"].get<std::vector<double>>();
-    c.found = f["mean_found"].get<std::vector<double>>();
-    targets = f["targets"].get<int>();
-    curves.push_back(c);
-  }
-  draw_found_vs_time(curves, targets,
-                     b["scenario"].get<std::string>() + ": mean targets found vs time, " +
-                         std::to_string(b["runs"].get<int>()) + " runs",
-                     out);
-}
-
-void cmd_bench(const BenchArgs& a) {
-  int shard_i = 0, shard_n = 1;
-  if (!a.shard.empty()) {
-    char slash = 0;
-    std::istringstream is(a.shard);
-    if (!(is >> shard_i >> slash >> shard_n) || slash != '/' || shard_n < 1 || shard_i < 0 || shard_i >= shard_n)
-      throw diffeomap::Error("--shard " + a.shard + ": must be i/n with 0 <= i < n");
-  }
-  for (const auto& name : a.algorithms)
-    if (!parse_algorithm(name)) throw diffeomap::Error("--algorithms: unknown algorithm \"" + name + "\"");
-  auto world = load_world(a.scenario, a.map, false, a.sets);
-  const double horizon = a.horizon >= 0 ? a.horizon : world->scenario.horizon_s;
-  std::vector<int> runs;
-  for (int r = 0; r < a.runs; ++r)
-    if (r % shard_n == shard_i) runs.push_back(r);
-  struct Job {
-    std::string alg;
-    int run;
-  };
-  std::vector<Job> jobs;
-  for (const auto& alg : a.algorithms)
-    for (int r : runs) jobs.push_back({alg, r});
-  std::map<std::string, std::vector<RunRecord>> records;
-  for (const auto& alg : a.algorithms) records[alg].resize(runs.size());
-  int threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::min<int>(threads, static_cast<int>(std::max<size_t>(1, jobs.size())));
-  Progress progress(static_cast<int>(jobs.size()));
-  std::atomic<size_t> next{0};
-  std::mutex err_m;
-  std::string error;
-  auto worker = [&]() {
-    for (;;) {
-      const size_t j = next++;
-      if (j >= jobs.size()) return;
-      try {
-        const auto t0 = std::chrono::steady_clock::now();
-        RunOptions opt;
-        opt.horizon_s = horizon;
-        const auto res = run_once(*world, *parse_algorithm(jobs[j].alg), a.seed + jobs[j].run, opt);
-        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const size_t slot = std::find(runs.begin(), runs.end(), jobs[j].run) - runs.begin();
-        records[jobs[j].alg][slot] = record_of(res, s);
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(err_m);
-        if (error.empty()) error = e.what();
-      }
-      progress.tick(jobs[j].alg);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
-  if (!error.empty()) throw diffeomap::Error(error);
-  const int targets = world->scenario.random_means > 0 ? world->scenario.random_means
-                                                       : static_cast<int>(world->scenario.means.size());
-  json b = bench_json(world->scenario.name, static_cast<int>(runs.size()), horizon, world->scenario.dt_s, targets,
-                      a.algorithms, records);
-  if (!a.sets.empty()) b["overrides"] = a.sets;
-  if (!a.shard.empty()) {
-    b["shard"] = a.shard;
-    b["total_runs"] = a.runs;
-  }
-  b["horizon_s"] = horizon;
-  b["dt_s"] = world->scenario.dt_s;
-  b["targets"] = targets;
-  b["elapsed_s"] = progress.seconds();
-  b["threads"] = threads;
-  if (!a.out.empty()) {
-    fs::create_directories(a.out);
-    const std::string base = (fs::path(a.out) / (world->scenario.name + "_bench")).string();
-    write_text_atomically(base + ".json", dump(b));
-    draw_bench(b, base + "_found.png");
-  }
-  std::fprintf(stderr, "searchsim: %zu runs in %.1f s on %d threads\n", jobs.size(), progress.seconds(), threads);
-  if (a.json) std::cout << dump(b);
-  else if (a.markdown) print_markdown(b);
-  else print_table(b);
-}
-
-// ---- merge ----
-
-void cmd_merge(const std::vector<std::string>& files, bool as_json, bool markdown, const std::string& out) {
-  std::map<std::string, std::vector<RunRecord>> records;
-  std::vector<std::string> order;
-  std::string name;
-  double horizon = 0, dt = 1;
-  int targets = 0;
-  std::set<std::pair<std::string, std::uint64_t>> seen;
-  for (const auto& f : files) {
-    std::ifstream in(f);
-    if (!in) throw diffeomap::Error(f + ": cannot open");
-    json j;
-    try {
-      in >> j;
-    } catch (const json::exception&) {
-      throw diffeomap::Error(f + ": not valid JSON");
-    }
-    const std::string where = fs::path(f).filename().string();
-    if (!j.is_object() || !j.contains("algorithms") || !j.contains("scenario") || !j.contains("horizon_s"))
-      throw diffeomap::Error(where + ": not a searchsim bench result (missing scenario/algorithms/horizon_s)");
-    if (name.empty()) {
-      name = j["scenario"].get<std::string>();
-      horizon = j["horizon_s"].get<double>();
-      dt = j.value("dt_s", 1.0);
-      targets = j.value("targets", 0);
-    } else if (j["scenario"].get<std::string>() != name || std::abs(j["horizon_s"].get<double>() - horizon) > 1e-9) {
-      throw diffeomap::Error(where + ": scenario or horizon differs from the first shard");
-    }
-    for (auto it = j["algorithms"].begin(); it != j["algorithms"].end(); ++it) {
-      if (!records.count(it.key())) order.push_back(it.key());
-      if (!it.value().contains("per_run")) throw diffeomap::Error(where + ": algorithms." + it.key() + ": no per_run records");
-      size_t k = 0;
-      for (const json& r : it.value()["per_run"]) {
-        RunRecord rec = record_from_json(r, where + ": algorithms." + it.key() + ".per_run[" + std::to_string(k++) + "]");
-        if (!seen.insert({it.key(), rec.seed}).second)
-          throw diffeomap::Error(where + ": algorithms." + it.key() + ": seed " + std::to_string(rec.seed) +
-                                 " appears in two shards");
-        if (targets == 0) targets = static_cast<int>(rec.found_time_s.size());
-        records[it.key()].push_back(rec);
-      }
-    }
-  }
-  if (order.empty()) throw diffeomap::Error("merge: no results");
-  int runs = static_cast<int>(records[order.front()].size());
-  for (const auto& a : order)
-    if (static_cast<int>(records[a].size()) != runs) throw diffeomap::Error("merge: algorithms have different run counts");
-  json b = bench_json(name, runs, horizon, dt, targets, order, records);
-  b["horizon_s"] = horizon;
-  b["dt_s"] = dt;
-  b["targets"] = targets;
-  if (!out.empty()) {
-    fs::create_directories(out);
-    const std::string base = (fs::path(out) / (name + "_bench")).string();
-    write_text_atomically(base + ".json", dump(b));
-    draw_bench(b, base + "_found.png");
-  }
-  if (as_json) std::cout << dump(b);
-  else if (markdown) print_markdown(b);
-  else print_table(b);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -453,32 +145,7 @@ int main(int argc, char** argv) {
   run->add_option("--set", ra.sets, "Override a scenario field before validation, e.g. coverage.gain=1 (repeatable)");
   run->callback([&] { cmd_run(ra); });
 
-  BenchArgs ba;
-  auto* bench = app.add_subcommand("bench", "Table 2: every algorithm R times (seeds 1..R)");
-  bench->add_option("scenario", ba.scenario, "Scenario JSON")->required()->check(CLI::ExistingFile);
-  bench->add_option("--runs,-r", ba.runs, "Runs per algorithm")->check(CLI::Range(1, 1000000));
-  bench->add_flag("--json", ba.json, "Print the results as JSON");
-  bench->add_option("--threads,-t", ba.threads, "Worker threads (default: hardware threads)")->check(CLI::Range(0, 256));
-  bench->add_option("--shard", ba.shard, "Only runs r with r mod n = i (i/n); join with `searchsim merge`");
-  bench->add_option("--seed", ba.seed, "Seed of run 0 (run r uses seed + r)");
-  bench->add_option("--map", ba.map, "auto, identity, or a .dmap path");
-  bench->add_option("--algorithms", ba.algorithms, "Subset of coverage, sweep, random")->delimiter(',');
-  bench->add_option("--out,-o", ba.out, "Directory for the JSON result and the found-vs-time picture");
-  bench->add_option("--horizon", ba.horizon, "Override the scenario's horizon, seconds");
-  bench->add_option("--set", ba.sets, "Override a scenario field before validation, e.g. coverage.preset=paper");
-  bench->add_flag("--markdown", ba.markdown, "Print the results as a Markdown table (docs/results.md)");
-  bench->callback([&] { cmd_bench(ba); });
-
-  std::vector<std::string> merge_files;
-  bool merge_json = false;
-  std::string merge_out;
-  auto* merge = app.add_subcommand("merge", "Join the JSON results of `bench --shard` runs");
-  merge->add_option("results", merge_files, "bench --json outputs of the shards")->required()->check(CLI::ExistingFile);
-  merge->add_flag("--json", merge_json, "Print the merged results as JSON");
-  merge->add_option("--out,-o", merge_out, "Directory for the merged JSON and picture");
-  bool merge_md = false;
-  merge->add_flag("--markdown", merge_md, "Print the merged results as a Markdown table");
-  merge->callback([&] { cmd_merge(merge_files, merge_json, merge_md, merge_out); });
+  add_bench_commands(app);
 
   SafetyOptions sa;
   bool safety_json = false;

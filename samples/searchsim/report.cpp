@@ -8,6 +8,8 @@
 #include <sstream>
 #include <unistd.h>
 
+#include <boost/math/distributions/students_t.hpp>
+
 #include "diffeomap/error.hpp"
 
 namespace searchsim {
@@ -61,9 +63,41 @@ RunRecord record_from_json(const json& j, const std::string& where) {
   return r;
 }
 
+namespace {
+
+/// Two-sided 95 % coverage: the normal quantile z(0.975) of the Wilson interval and the
+/// tail probability of the t quantile.
+constexpr double kZ95 = 1.959963984540054;
+constexpr double kTail95 = 0.025;
+
+}  // namespace
+
+std::optional<Interval> wilson_interval95(int successes, int runs) {
+  if (runs <= 0) return std::nullopt;
+  const double n = runs, p = successes / n, z2 = kZ95 * kZ95;
+  const double centre = (p + z2 / (2 * n)) / (1 + z2 / n);
+  const double half = kZ95 / (1 + z2 / n) * std::sqrt(p * (1 - p) / n + z2 / (4 * n * n));
+  return Interval{std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+std::optional<Interval> mean_interval95(const std::vector<double>& values) {
+  const std::size_t n = values.size();
+  if (n < 2) return std::nullopt;
+  double mean = 0.0;
+  for (double v : values) mean += v;
+  mean /= double(n);
+  double ss = 0.0;
+  for (double v : values) ss += (v - mean) * (v - mean);
+  const double sd = std::sqrt(ss / double(n - 1));
+  const boost::math::students_t t(double(n - 1));
+  const double half = boost::math::quantile(boost::math::complement(t, kTail95)) * sd / std::sqrt(double(n));
+  return Interval{mean - half, mean + half};
+}
+
 json summarize(const std::vector<RunRecord>& records, int targets, double horizon_s, double sample_s) {
   int successes = 0;
   double sum_time = 0.0;
+  std::vector<double> times_all;  // of the successful runs
   long long obs = 0, rep = 0, rev = 0;
   int incursions = 0, violations = 0, false_total = 0;
   double cpu = 0.0;
@@ -78,6 +112,7 @@ json summarize(const std::vector<RunRecord>& records, int targets, double horizo
     if (all) {
       ++successes;
       sum_time += last;
+      times_all.push_back(last);
     }
     obs += r.observations;
     rep += r.repeated;
@@ -103,6 +138,9 @@ json summarize(const std::vector<RunRecord>& records, int targets, double horizo
   out["successes"] = successes;
   out["success_rate"] = n ? double(successes) / n : 0.0;
   out["mean_time_all_s"] = successes ? json(sum_time / successes) : json(nullptr);
+  const auto interval_json = [](const std::optional<Interval>& i) { return i ? json{i->low, i->high} : json(nullptr); };
+  out["success_ci95"] = interval_json(wilson_interval95(successes, n));
+  out["time_all_ci95_s"] = interval_json(mean_interval95(times_all));
   out["repeat_rate"] = obs ? double(rep) / double(obs) : 0.0;
   out["revisit_rate"] = obs ? double(rev) / double(obs) : 0.0;
   out["incursions"] = incursions;
@@ -179,6 +217,19 @@ std::string run_log_csv(const World& world, const RunResult& run) {
       os << ',' << tr.found[k] << '\n';
     }
   return os.str();
+}
+
+json read_json_file(const std::string& path) {
+  const std::string name = std::filesystem::path(path).filename().string();
+  std::ifstream in(path);
+  if (!in) throw diffeomap::Error(name + ": cannot open (" + path + ")");
+  json j;
+  try {
+    in >> j;
+  } catch (const json::exception&) {
+    throw diffeomap::Error(name + ": not valid JSON");
+  }
+  return j;
 }
 
 void write_text_atomically(const std::string& path, const std::string& text) {

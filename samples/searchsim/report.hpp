@@ -4,6 +4,7 @@
 /// of one run (JSON and CSV).
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,9 +28,25 @@ struct RunRecord {
 /// Turns a run result into its record.
 RunRecord record_of(const RunResult& r, double cpu_s);
 
+/// A two-sided confidence interval [low, high].
+struct Interval {
+  double low = 0.0;   ///< lower bound
+  double high = 0.0;  ///< upper bound
+};
+
+/// Wilson score 95 % interval of a success probability from `successes` of `runs` (fractions in
+/// [0, 1]; good at 0 % and 100 %, where the normal interval collapses); nullopt when runs = 0.
+std::optional<Interval> wilson_interval95(int successes, int runs);
+
+/// Student-t 95 % interval of the mean of `values` (mean ± t(0.975, n-1)·sd/√n, in the values'
+/// unit); nullopt with fewer than 2 values.
+std::optional<Interval> mean_interval95(const std::vector<double>& values);
+
 /// Table 2's numbers for one algorithm over its runs.
 /// @param records the runs; @param horizon_s success horizon; @param dt_s step (found_vs_time grid)
-/// @return {"runs", "successes", "success_rate", "mean_time_all_s" (null when no success),
+/// @return {"runs", "successes", "success_rate", "success_ci95" ([low, high], Wilson),
+///          "mean_time_all_s" (null when no success), "time_all_ci95_s" ([low, high] s, Student t
+///          over the successful runs; null with fewer than 2),
 ///          "repeat_rate", "incursions", "kinematic_violations", "false_targets" (mean per run),
 ///          "false_targets_total", "found_vs_time": {"t_s": [...], "mean_found": [...]},
 ///          "cpu_s", "per_run": [...]}
@@ -47,6 +64,10 @@ nlohmann::json run_log_json(const World& world, const RunResult& run);
 std::string run_log_csv(const World& world, const RunResult& run);
 /// Metrics of one run as JSON (time_all_s, success, found_time_s, repeat_rate, incursions, ...).
 nlohmann::json run_metrics_json(const RunResult& run);
+
+/// Reads a JSON file.
+/// @throws diffeomap::Error "NAME: cannot open (PATH)" or "NAME: not valid JSON" (NAME = file name)
+nlohmann::json read_json_file(const std::string& path);
 
 /// Writes text atomically (temporary file beside it, then rename).
 /// @throws diffeomap::Error when it cannot be written
