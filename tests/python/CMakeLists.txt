@@ -35,3 +35,7 @@ foreach(_t ${_pytests})
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(python:${_n} PROPERTIES ENVIRONMENT "${_env}" TIMEOUT 300)
 endforeach()
+# The Dask engine (diffeomap.bench) is one of the cluster tests (tests/cluster, ./run test --cluster).
+if(TEST python:test_bench.py)
+  set_tests_properties(python:test_bench.py PROPERTIES LABELS cluster)
+endif()
