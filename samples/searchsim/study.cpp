@@ -33,6 +33,13 @@ T spec_field(const json& spec, const char* key, const T& fallback, const std::st
   }
 }
 
+/// VALUE of `--set PATH=VALUE` for a grid value: a string bare when --set reads it back as that
+/// string (centroid), quoted when it would read as something else ("5", "true").
+std::string override_value(const json& v) {
+  if (!v.is_string() || json::accept(v.get<std::string>())) return v.dump();
+  return v.get<std::string>();
+}
+
 /// The cartesian product of the grid's value lists, as `--set` lists (keys in sorted order).
 std::vector<std::vector<std::string>> override_sets(const json& grid, const std::string& file) {
   std::vector<std::vector<std::string>> sets{{}};
@@ -44,7 +51,7 @@ std::vector<std::vector<std::string>> override_sets(const json& grid, const std:
     for (const auto& partial : sets)
       for (const json& v : it.value()) {
         auto s = partial;
-        s.push_back(it.key() + "=" + (v.is_string() ? v.get<std::string>() : v.dump()));
+        s.push_back(it.key() + "=" + override_value(v));
         next.push_back(std::move(s));
       }
     sets = std::move(next);

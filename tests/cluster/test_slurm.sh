@@ -2,7 +2,8 @@
 # Slurm: samples/cluster/bench.sbatch (a job array of 4 shards and a dependent merge job) on a
 # one-node Slurm that this test starts and stops itself (munged, slurmctld, slurmd on localhost,
 # a minimal slurm.conf in a temporary folder, free ports), then the merged result must equal
-# the unsharded bench, run for run. Needs root (slurmd starts the jobs as their user) and the
+# the unsharded bench, run for run; then a small study through samples/cluster/study.sbatch, each
+# cell equal to its unsharded bench. Needs root (slurmd starts the jobs as their user) and the
 # Debian packages slurm-wlm and munge (docs/cli.md, `./run test --cluster`).
 #   test_slurm.sh SEARCHSIM SOURCE_DIR WORK_DIR
 set -euo pipefail
@@ -59,7 +60,10 @@ SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
 ReturnToService=2
 MpiDefault=none
-NodeName=$host NodeAddr=127.0.0.1 CPUs=$(nproc) State=UNKNOWN
+# 4 CPUs whatever the machine has (config_overrides: slurmd does not drain the node for it), so
+# that the 4 shards start in one scheduling pass: each pass here waits about 3 s.
+SlurmdParameters=config_overrides
+NodeName=$host NodeAddr=127.0.0.1 CPUs=4 State=UNKNOWN
 PartitionName=test Nodes=$host Default=YES MaxTime=INFINITE State=UP
 CONF
 export SLURM_CONF=$state/slurm.conf
@@ -72,19 +76,42 @@ for _ in $(seq 1 60); do
 done
 [ "$(sinfo -h -o %T)" = idle ] || { echo "test_slurm: the node did not come up: $(sinfo -h -o %T)" >&2; exit 1; }
 
-bench=("$source/samples/scenario1.json" --runs 8 --horizon 150 --map "$source/tests/golden/scenario1-v1.dmap")
-SHARDS=4 OUT=$work/slurm SEARCHSIM=$searchsim bash "$source/samples/cluster/bench.sbatch" "${bench[@]}"
-# The merge job leaves the merged file; it or a failed job ends the wait (90 s at most).
-for _ in $(seq 1 180); do
-  [ -f "$work/slurm/scenario1_bench.json" ] && break
-  [ -z "$(squeue -h -o %i)" ] && break
-  sleep 0.5
-done
-[ -f "$work/slurm/scenario1_bench.json" ] || {
-  echo "test_slurm: no merged result; jobs: $(squeue -h -o '%i %T %r' | tr '\n' ';')" >&2
-  cat "$work"/slurm/*.log >&2 || true
+# Waits for the merge job's file; the file, an empty queue (a job failed) or 90 s end the wait.
+wait_for() {
+  for _ in $(seq 1 180); do
+    [ -f "$1" ] && return 0
+    [ -z "$(squeue -h -o %i)" ] && break
+    sleep 0.5
+  done
+  [ -f "$1" ] && return 0
+  echo "test_slurm: no $1; jobs: $(squeue -h -o '%i %T %r' | tr '\n' ';')" >&2
+  cat "$(dirname "$1")"/*.log >&2 || true
   exit 1
 }
+
+bench=("$source/samples/scenario1.json" --runs 8 --horizon 150 --map "$source/tests/golden/scenario1-v1.dmap")
+SHARDS=4 OUT=$work/slurm SEARCHSIM=$searchsim bash "$source/samples/cluster/bench.sbatch" "${bench[@]}"
+wait_for "$work/slurm/scenario1_bench.json"
 "$searchsim" bench "${bench[@]}" --threads 1 --quiet --out "$work/whole" > /dev/null
 python3 "$source/tests/cluster/same_results.py" "$work/whole/scenario1_bench.json" "$work/slurm/scenario1_bench.json"
-keep_logs=0
+
+# A study through samples/cluster/study.sbatch: 2 cells x 2 shards, each cell equal to its own
+# unsharded bench.
+cat > "$work/spec.json" <<SPEC
+{"scenarios": ["$source/samples/scenario1.json"], "grid": {"coverage.gain": [0.3, 1.0]},
+ "algorithms": ["coverage"], "runs": 4, "shards": 2, "horizon_s": 150,
+ "map": "$source/tests/golden/scenario1-v1.dmap"}
+SPEC
+"$searchsim" study "$work/spec.json" --dir "$work/study" > /dev/null
+SEARCHSIM=$searchsim bash "$source/samples/cluster/study.sbatch" "$work/study/manifest.json"
+wait_for "$work/study/results/study.json"
+for k in 0 1; do
+  gain=$(python3 -c "import json; print(json.load(open('$work/spec.json'))['grid']['coverage.gain'][$k])")
+  python3 -c "import json, sys; json.dump(json.load(open('$work/study/results/study.json'))['cells'][$k], sys.stdout)" \
+    > "$work/study/cell$k.json"
+  "$searchsim" bench "$source/samples/scenario1.json" --runs 4 --horizon 150 --algorithms coverage \
+    --map "$source/tests/golden/scenario1-v1.dmap" --set coverage.gain="$gain" --threads 1 --quiet --json \
+    > "$work/study/whole$k.json"
+  python3 "$source/tests/cluster/same_results.py" "$work/study/whole$k.json" "$work/study/cell$k.json"
+done
+keep_logs=${KEEP_SLURM_LOGS:-0}

@@ -111,6 +111,13 @@ TEST_CASE("study: scenarios x grid x seeds expand into cells and shard jobs", "[
   // The product in sorted key order: comms.range_km varies slowest.
   CHECK(m.cells[0].overrides == std::vector<std::string>{"comms.range_km=1", "coverage.gain=0.1"});
   CHECK(m.cells[1].overrides == std::vector<std::string>{"comms.range_km=1", "coverage.gain=0.5"});
+  // A string value goes to --set as that string, even when it looks like a number.
+  {
+    const json quoted_spec = {{"grid", {{"coverage.pick", {"greedy"}}, {"name", {"5"}}}}, {"runs", 2}};
+    const Manifest q = expand_study(write_spec(dir, quoted_spec).string(), (dir / "quoted").string());
+    CHECK(q.cells[0].overrides == std::vector<std::string>{"coverage.pick=greedy", "name=\"5\""});
+    CHECK(q.cells[0].label == "5 coverage.pick=greedy name=\"5\"");
+  }
   // Every (cell, shard) exactly once, each with its own output.
   std::set<std::pair<std::string, int>> jobs;
   std::set<std::string> outputs;
