@@ -431,7 +431,10 @@ json merge_results(const std::vector<std::string>& inputs, bool partial) {
     groups[cell].push_back(std::move(s));
   }
   if (manifests.empty() && cells.size() == 1) return merge_group(groups[cells.front()], partial);
-  json out = {{"study", manifests.empty() ? json(nullptr) : json(manifests.front().study)}, {"cells", json::array()}};
+  // The study's name: the manifest's, else the one the shards carry (null for plain shards).
+  json study = manifests.empty() ? groups[cells.front()].front().result.value("study", json(nullptr))
+                                 : json(manifests.front().study);
+  json out = {{"study", study}, {"cells", json::array()}};
   for (const std::string& c : cells) out["cells"].push_back(merge_group(groups[c], partial));
   return out;
 }
