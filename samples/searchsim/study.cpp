@@ -200,7 +200,13 @@ BenchArgs job_bench_args(const StudyCell& cell, int shard, int threads) {
 
 void study_command(const std::string& spec_path, const std::string& dir, const std::string& searchsim_exe) {
   const Manifest m = expand_study(spec_path, dir);
-  fs::create_directories(fs::path(m.dir) / "shards");
+  // Shards of an earlier study in the same folder would be taken for this one's (or refused by
+  // merge with a puzzling message): refused here, before anything is written.
+  const fs::path shards = fs::path(m.dir) / "shards";
+  std::error_code ec;
+  if (fs::is_directory(shards, ec) && !fs::is_empty(shards, ec))
+    throw diffeomap::Error(shards.string() + ": not empty (shards of an earlier study): remove it or choose another --dir");
+  fs::create_directories(shards);
   const std::string manifest = (fs::path(m.dir) / "manifest.json").string();
   std::string lines;
   for (size_t k = 0; k < m.jobs.size(); ++k) lines += job_line(searchsim_exe, manifest, static_cast<int>(k)) + "\n";

@@ -72,6 +72,7 @@ BenchArgs job_bench_args(const StudyCell& cell, int shard, int threads);
 
 /// `searchsim study`: expands, writes DIR/manifest.json and DIR/jobs.txt (one `searchsim job`
 /// command line per job, for GNU parallel or a job array) atomically, prints a summary.
+/// @throws diffeomap::Error as expand_study, or when DIR/shards already holds files
 void study_command(const std::string& spec_path, const std::string& dir, const std::string& searchsim_exe);
 
 /// `searchsim job MANIFEST INDEX`: runs job INDEX and writes its shard result atomically, after

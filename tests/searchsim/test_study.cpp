@@ -248,6 +248,11 @@ TEST_CASE("job: refuses to run when the scenario changed after the study", "[sea
   CHECK_FALSE(fs::exists(dir / "study" / "shards" / "c000-s000.json"));
   CHECK(error_of([&] { job_command((dir / "study" / "manifest.json").string(), 1, 1); }) ==
         "manifest.json: no job 1 (jobs 0..0)");
+  // A new study in a folder that holds an earlier one's shards is refused.
+  write_json(scenario, read_json(kTinyScenario));
+  job_command((dir / "study" / "manifest.json").string(), 0, 1);
+  CHECK(error_of([&] { study_command((dir / "spec.json").string(), (dir / "study").string(), "searchsim"); }) ==
+        (dir / "study" / "shards").string() + ": not empty (shards of an earlier study): remove it or choose another --dir");
 }
 
 TEST_CASE("95 % intervals: Wilson on success rates, Student t on mean times", "[searchsim][study][ci]") {
