@@ -32,7 +32,8 @@ def test_dask_bench_equals_the_cli_run_for_run(tmp_path):
     searchsim = tool("searchsim")
     expected = cli_bench(searchsim, 6)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                                  silence_logs=40) as cluster, distributed.Client(cluster) as client:
+                                  silence_logs=40, local_directory=str(tmp_path / "dask")) as cluster, \
+            distributed.Client(cluster) as client:
         with distributed.get_task_stream(client) as stream:
             got = diffeomap.bench.run(SCENARIO, 6, ALGORITHMS, client, map=MAP, horizon_s=150, searchsim=searchsim,
                                       workdir=tmp_path / "study")
