@@ -60,7 +60,7 @@ std::vector<ConditionReport::Obstacle> per_obstacle(const std::vector<double>& p
     o.p99_ratio = ratio(o.measured, o.estimate);
     rows.push_back(o);
   }
-  std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.p99_ratio > b.p99_ratio; });
+  std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.p99_ratio > b.p99_ratio; });
   return rows;
 }
 
@@ -70,9 +70,11 @@ std::vector<ConditionReport::Contributor> contributors(const formats::DmapFile& 
                                                        const std::vector<Point2>& worst) {
   std::map<int, ConditionReport::Contributor> by_step;
   for (const Point2& x : worst) {
+    // Maps that leave the point where it is have cond 1 and are never named. (The exact box test
+    // here, against the chain's tolerant one, only differs where a map is the identity.)
     Point2 p = x;
     int arg = -1;
-    double largest = 0.0;
+    double largest = 1.0;
     for (std::size_t i = 0; i < chain.size(); ++i) {
       if (!chain[i].cell_box().contains(p)) continue;
       Matrix2 J;
@@ -96,7 +98,7 @@ std::vector<ConditionReport::Contributor> contributors(const formats::DmapFile& 
   }
   std::vector<ConditionReport::Contributor> rows;
   for (const auto& [k, c] : by_step) rows.push_back(c);
-  std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
+  std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
     return a.worst_samples != b.worst_samples ? a.worst_samples > b.worst_samples : a.max_cond > b.max_cond;
   });
   return rows;
@@ -148,7 +150,7 @@ ConditionReport condition_report(const formats::DmapFile& map, const runtime::Ma
 
   std::vector<std::size_t> order(samples.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return conds[a] > conds[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return conds[a] > conds[b]; });
   const std::size_t worst_count =
       samples.empty() ? 0 : std::max<std::size_t>(1, static_cast<std::size_t>(kWorstFraction * samples.size()));
   std::vector<Point2> worst;

@@ -99,13 +99,15 @@ FreeSpace::FreeSpace(Ring region, std::vector<Ring> obstacles)
   for (const Edge& e : edges_) edge_boxes.push_back(e.bbox);
   edge_index_ = BoxGrid(edge_boxes, 2.0);
   obstacle_index_ = ring_index(obstacles_);
-  std::vector<Box2> rows;
-  rows.reserve(region_.size());
+  // Zero-width boxes at the region's left side: the grid is one column of bands in y (nx = 1),
+  // so an edge is stored once per band its y-range meets, not once per bucket of a whole row.
+  std::vector<Box2> bands;
+  bands.reserve(region_.size());
   for (std::size_t i = 0; i < region_.size(); ++i) {
     const Box2 e = bbox_of(region_[i], region_[(i + 1) % region_.size()]);
-    rows.push_back({{box_.min.x(), e.min.y()}, {box_.max.x(), e.max.y()}});
+    bands.push_back({{box_.min.x(), e.min.y()}, {box_.min.x(), e.max.y()}});
   }
-  region_rows_ = BoxGrid(rows);
+  region_rows_ = BoxGrid(bands);
 }
 
 // The winding number is a sum over edges, and only edges whose y-range holds p.y add to it: the
@@ -113,7 +115,8 @@ FreeSpace::FreeSpace(Ring region, std::vector<Ring> obstacles)
 bool FreeSpace::in_region(const Point2& p) const {
   int winding = 0;
   const std::size_t n = region_.size();
-  for (std::int32_t k : region_rows_.at(p)) {
+  // contains() has checked that p lies in the region's box; the bands are queried at their x.
+  for (std::int32_t k : region_rows_.at(Point2(box_.min.x(), p.y()))) {
     const std::size_t i = static_cast<std::size_t>(k);
     winding += winding_step(p, region_[i], region_[(i + 1) % n]);
   }

@@ -140,7 +140,6 @@ void cmd_run(const RunArgs& a) {
     make_output_folder(a.out);
     write_text_atomically(base + "_log.json", run_log_json(*world, r).dump() + "\n");
     write_text_atomically(base + "_log.csv", run_log_csv(*world, r));
-    write_text_atomically(base + "_metrics.json", dump(m));
     // Trajectories at several times (Fig. 7/9): the snapshot times, the last one being the end.
     json pictures = json::array();
     for (size_t k = 0; k < r.trace->snapshot_t_s.size(); ++k) {
@@ -173,6 +172,8 @@ void cmd_run(const RunArgs& a) {
       if (!ffmpeg) std::cerr << "searchsim: note: ffmpeg is not on the PATH: wrote the GIF only\n";
       else if (!w.note.empty()) std::cerr << "searchsim: note: " << w.note << "\n";
     }
+    // Last, so that it lists every file written above, as the printed JSON does.
+    write_text_atomically(base + "_metrics.json", dump(m));
   }
   if (a.json) {
     std::cout << dump(m);

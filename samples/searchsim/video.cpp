@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
+#include <signal.h>
 #include <filesystem>
 #include <spawn.h>
 #include <sys/stat.h>
@@ -64,7 +65,7 @@ VideoWriter::VideoWriter(std::string gif_path, std::string ffmpeg, std::string m
   gif_tmp_ = temporary_beside(gif_path_);
   // Opened here rather than by EGifOpenFileName, which creates the file private (0600): the GIF
   // gets the permissions of the other outputs (0666 less the umask).
-  const int fd = ::open(gif_tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
+  const int fd = ::open(gif_tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd < 0) throw diffeomap::Error(gif_path_ + ": cannot create the GIF (" + std::strerror(errno) + ")");
   int error = 0;
   gif_ = EGifOpenFileHandle(fd, &error);  // owns fd from here
@@ -86,7 +87,7 @@ VideoWriter::VideoWriter(std::string gif_path, std::string ffmpeg, std::string m
   if (ffmpeg.empty()) return;
   mp4_tmp_ = temporary_beside(mp4_path_);
   int fds[2];
-  if (::pipe(fds) != 0) {
+  if (::pipe2(fds, O_CLOEXEC) != 0) {  // ffmpeg gets the read end as stdin only
     ffmpeg_broken_ = true;
     return;
   }
@@ -200,11 +201,14 @@ void VideoWriter::stop_ffmpeg(bool keep) {
     std::signal(SIGPIPE, old_sigpipe_);
   }
   if (ffmpeg_pid_ > 0) {
+    // On an error path there is no point in waiting for ffmpeg to encode every frame.
+    if (!keep) ::kill(ffmpeg_pid_, SIGTERM);
     int status = 0;
-    while (::waitpid(ffmpeg_pid_, &status, 0) < 0 && errno == EINTR) {
+    pid_t waited;
+    while ((waited = ::waitpid(ffmpeg_pid_, &status, 0)) < 0 && errno == EINTR) {
     }
     ffmpeg_pid_ = -1;
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ffmpeg_broken_ = true;
+    if (waited < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) ffmpeg_broken_ = true;
   }
   if (!mp4_tmp_.empty() && (!keep || ffmpeg_broken_)) remove_quietly(mp4_tmp_);
 }

@@ -67,19 +67,18 @@ TEST_CASE("check's condition report on scenario 1's golden map", "[check][condit
   CHECK_THAT(c.p99_ratio, WithinRel(c.measured.p99 / c.estimate.p99, 1e-12));
   // Scenario 1 has one interior obstacle (the U): it sets the estimate wherever it exceeds 1.
   REQUIRE(c.obstacles.size() == map.obstacles.size());
-  int grouped = 0;
   for (const auto& ob : c.obstacles) {
     CHECK(ob.measured.samples == ob.estimate.samples);
-    CHECK(ob.estimate.p50 > 1.0);
-    grouped += ob.measured.samples;
+    CHECK_THAT(ob.perimeter, WithinRel(mapcompiler::obstacle_perimeters(map)[static_cast<std::size_t>(ob.obstacle)], 1e-15));
   }
-  CHECK(grouped <= c.measured.samples);
-  // Every worst sample names the elementary map with the largest own cond.
+  // Every worst sample names the elementary map with the largest own cond (cond(AB) ≤
+  // cond(A)·cond(B): where Jφ is ill-conditioned some factor is), and it is one of the U's.
   int named = 0;
   for (const auto& m : c.contributors) {
     CHECK(m.step >= 0);
     CHECK(static_cast<std::size_t>(m.step) < map.steps.size());
-    CHECK(m.max_cond >= 1.0);
+    CHECK(m.max_cond > 1.0);
+    CHECK(m.obstacle == 0);
     named += m.worst_samples;
   }
   CHECK(named == c.worst_samples);

@@ -23,13 +23,13 @@
 
 namespace diffeomap::runtime {
 
-/// A convex polygon prepared for ray and containment queries.
 /// One edge of a convex polygon as a half-plane: inside is {x : normal·x ≤ offset}.
 struct HalfPlane {
   Vector2 normal;  ///< outward unit normal
   double offset;   ///< unit
 };
 
+/// A convex polygon prepared for ray and containment queries.
 class ConvexPolygon {
  public:
   ConvexPolygon() = default;

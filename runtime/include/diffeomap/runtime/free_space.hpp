@@ -66,8 +66,8 @@ class FreeSpace {
   std::vector<Edge> edges_;
   BoxGrid edge_index_;      // over the edges' boxes: queries near a point or a segment
   BoxGrid obstacle_index_;  // over the obstacles' boxes: contains()
-  // Over the region's edges (item i: region_[i] → region_[i + 1]), each widened to the region's
-  // whole width: a bucket holds every edge a horizontal line through it can cross.
+  // Over the region's edges (item i: region_[i] → region_[i + 1]) by their y-range only: a band
+  // holds every edge a horizontal line through it can cross.
   BoxGrid region_rows_;
   Box2 box_;
   double area_ = 0.0;
