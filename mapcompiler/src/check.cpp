@@ -65,12 +65,6 @@ class Nearby {
   runtime::BoxGrid obstacles_, collapse_points_;
 };
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1)));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
 
 
 std::string pt(const Point2& p) {

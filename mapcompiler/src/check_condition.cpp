@@ -16,20 +16,17 @@ namespace {
 constexpr double kWorstFraction = 0.01;
 constexpr double kFourPi = 4.0 * static_cast<double>(EIGEN_PI);
 
-double box_distance(const Box2& b, const Point2& p) {
+double distance_to_box(const Box2& b, const Point2& p) {
   const Vector2 d = (b.min - p).cwiseMax(p - b.max).cwiseMax(Vector2::Zero());
   return d.norm();
 }
 
-Quantiles quantiles_of(std::vector<double> v) {
+Quantiles quantiles_of(const std::vector<double>& v) {
   Quantiles q;
   q.samples = static_cast<int>(v.size());
-  if (v.empty()) return q;
-  std::sort(v.begin(), v.end());
-  const auto at = [&](double f) { return v[std::min(v.size() - 1, static_cast<std::size_t>(f * (v.size() - 1)))]; };
-  q.p50 = at(0.5);
-  q.p99 = at(0.99);
-  q.max = v.back();
+  q.p50 = quantile(v, 0.5);
+  q.p99 = quantile(v, 0.99);
+  q.max = v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
   return q;
 }
 
@@ -55,8 +52,8 @@ std::vector<ConditionReport::Obstacle> per_obstacle(const std::vector<double>& p
     ConditionReport::Obstacle o;
     o.obstacle = k;
     o.perimeter = perimeters[static_cast<std::size_t>(k)];
-    o.measured = quantiles_of(std::move(g.first));
-    o.estimate = quantiles_of(std::move(g.second));
+    o.measured = quantiles_of(g.first);
+    o.estimate = quantiles_of(g.second);
     o.p99_ratio = ratio(o.measured, o.estimate);
     rows.push_back(o);
   }
@@ -123,7 +120,7 @@ double puncture_estimate(const formats::DmapFile& map, const std::vector<double>
   for (std::size_t i = 0; i < map.obstacles.size(); ++i) {
     const double scale = perimeters[i] / kFourPi;
     // d_i ≥ the distance to the obstacle's box: skip the ring when even that cannot win.
-    if (scale <= best * box_distance(runtime::ring_box(map.obstacles[i]), p)) continue;
+    if (scale <= best * distance_to_box(runtime::ring_box(map.obstacles[i]), p)) continue;
     const double d = runtime::distance_to_ring(map.obstacles[i], p);
     if (d > 0.0 && scale / d > best) {
       best = scale / d;

@@ -1,6 +1,7 @@
 // Contract item 8 in detail: cond(Jφ) beside the puncture estimate. See tabulate_check.hpp.
 #pragma once
 
+#include <algorithm>
 #include <vector>
 
 #include "diffeomap/formats/dmap.hpp"
@@ -8,6 +9,14 @@
 #include "diffeomap/runtime/elementary.hpp"
 
 namespace diffeomap::mapcompiler {
+
+/// The q-quantile of v (the element of rank ⌊q·(n − 1)⌋); 0 for an empty v.
+inline double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
 
 /// The condition report of `check`.
 /// @param samples uniform samples of F (map unit)

@@ -251,17 +251,19 @@ constexpr int kMavFrameGlobalRelativeAlt = 3;
 constexpr int kMavAutopilotPx4 = 12;    // MAV_AUTOPILOT_PX4: the firmware QGroundControl plans most
 constexpr int kMavTypeFixedWing = 1;    // MAV_TYPE_FIXED_WING: constant speed, bounded turn rate
 constexpr int kQgcAltitudeRelative = 1; // QGroundControl's AltitudeMode "relative to launch"
+// NAV_TAKEOFF's param 1 for a fixed wing: the minimum climb pitch, QGroundControl's default.
+constexpr double kTakeoffPitchDeg = 15.0;
 
-json plan_item(int command, int jump_id, const Point2& lonlat, double altitude_m) {
-  // params: 1-3 the command's own (0: no hold, default acceptance radius, pass through; takeoff
-  // pitch 0), 4 yaw (null = NaN: the autopilot's default heading, as QGroundControl writes it),
+json plan_item(int command, int jump_id, const Point2& lonlat, double altitude_m, double param1 = 0.0) {
+  // params: 1-3 the command's own (waypoint: no hold, default acceptance radius, pass through;
+  // takeoff: param 1 the minimum pitch), 4 yaw (null = NaN: the autopilot's default heading, as QGroundControl writes it),
   // 5-7 latitude, longitude, altitude.
   return {{"type", "SimpleItem"},
           {"autoContinue", true},
           {"command", command},
           {"doJumpId", jump_id},
           {"frame", kMavFrameGlobalRelativeAlt},
-          {"params", {0, 0, 0, nullptr, lonlat.y(), lonlat.x(), altitude_m}},
+          {"params", {param1, 0, 0, nullptr, lonlat.y(), lonlat.x(), altitude_m}},
           {"Altitude", altitude_m},
           {"AltitudeMode", kQgcAltitudeRelative},
           {"AMSLAltAboveTerrain", nullptr}};
@@ -279,7 +281,7 @@ json uav_plan(const World& world, const RunResult& run, size_t uav, const Output
   const Point2 home = coords.to_output(path.front());
   json items = json::array();
   int jump_id = 1;
-  items.push_back(plan_item(kMavCmdNavTakeoff, jump_id++, home, altitude_m));
+  items.push_back(plan_item(kMavCmdNavTakeoff, jump_id++, home, altitude_m, kTakeoffPitchDeg));
   for (size_t k : kept)
     if (k > 0) items.push_back(plan_item(kMavCmdNavWaypoint, jump_id++, coords.to_output(path[k]), altitude_m));
   return {{"fileType", "Plan"},

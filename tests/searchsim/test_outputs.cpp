@@ -302,6 +302,8 @@ TEST_CASE("the .plan files carry QGroundControl's structure and replay the flown
       CHECK(it["frame"] == 3);                     // MAV_FRAME_GLOBAL_RELATIVE_ALT
       REQUIRE(it["params"].size() == 7);
       CHECK(it["params"][6].get<double>() == Approx(t.world->scenario.height_m));
+      // A fixed wing's takeoff climbs at QGroundControl's default minimum pitch; waypoints hold 0.
+      CHECK(it["params"][0].get<double>() == (k == 0 ? 15.0 : 0.0));
       waypoints.push_back(
           from_equirectangular({it["params"][5].get<double>(), it["params"][4].get<double>()}, m_per_unit));
     }
