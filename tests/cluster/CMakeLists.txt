@@ -16,6 +16,9 @@ function(diffeomap_cluster_test name)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.sh $<TARGET_FILE:searchsim>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-output/cluster/${name})
   set_tests_properties(cluster:${name} PROPERTIES LABELS cluster TIMEOUT 180)
+  if(DIFFEOMAP_TEST_ENVIRONMENT)  # the sanitizer pass: fontconfig's caches are not leaks
+    set_tests_properties(cluster:${name} PROPERTIES ENVIRONMENT "${DIFFEOMAP_TEST_ENVIRONMENT}")
+  endif()
 endfunction()
 
 if(DIFFEOMAP_GNU_PARALLEL)
