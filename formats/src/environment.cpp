@@ -23,16 +23,6 @@ std::string SourceRing::where() const {
   return s.str();
 }
 
-double signed_area(const Ring& ring) {
-  double a = 0.0;
-  const size_t n = ring.size();
-  for (size_t i = 0; i < n; ++i) {
-    const Point2& p = ring[i];
-    const Point2& q = ring[(i + 1) % n];
-    a += p.x() * q.y() - q.x() * p.y();
-  }
-  return 0.5 * a;
-}
 
 namespace {
 

@@ -39,9 +39,9 @@ void print_both_frames(const Ring& ring, const formats::GeoFrame& frame) {
 void run_validate(const ValidateOptions& o) {
   const formats::Environment env = mapcompiler::load_environment(o.input);
   for (const auto& w : env.warnings) std::cerr << "warning: " << w << "\n";
-  const double region_area = formats::signed_area(env.region);
+  const double region_area = signed_area(env.region);
   double obstacle_area = 0.0;
-  for (const auto& ob : env.obstacles) obstacle_area += formats::signed_area(ob.ring);
+  for (const auto& ob : env.obstacles) obstacle_area += signed_area(ob.ring);
   const char* u = formats::to_string(env.units);
   if (!o.output.empty()) write_file_atomically(o.output, formats::to_geojson(env));
   if (o.json) {
@@ -92,7 +92,7 @@ void run_validate(const ValidateOptions& o) {
   for (size_t i = 0; i < env.obstacles.size(); ++i) {
     const auto& ob = env.obstacles[i];
     std::cout << "  obstacle " << i << ": " << ob.ring.size() << " vertices, area "
-              << formats::signed_area(ob.ring) << " " << u << "^2"
+              << signed_area(ob.ring) << " " << u << "^2"
               << (ob.name.empty() ? "" : ", \"" + ob.name + "\"") << "\n";
     if (env.geo) print_both_frames(ob.ring, *env.geo);
   }

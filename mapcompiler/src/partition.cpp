@@ -604,7 +604,7 @@ Partition decompose(const formats::Environment& env, const HullAndBays& hb,
     }
   }
 
-  const double hull_area = formats::signed_area(out.hull);
+  const double hull_area = signed_area(out.hull);
   for (std::size_t c = 0; c < cells.size(); ++c) {
     for (int g : cells[c]) in[g] = 1;
     const auto cycle = faces.convex_union(in, cells[c]);
@@ -651,7 +651,7 @@ Partition decompose(const formats::Environment& env, const HullAndBays& hb,
     }
     // a free sliver cell thinner than the rounding of its vertices (area below 1e-14 of conv(Q))
     // vanishes in double precision; it is left out rather than written as a degenerate ring
-    if (!pid && (cell.ring.size() < 3 || formats::signed_area(cell.ring) <= 1e-14 * hull_area)) continue;
+    if (!pid && (cell.ring.size() < 3 || signed_area(cell.ring) <= 1e-14 * hull_area)) continue;
     out.cells.push_back(std::move(cell));
   }
 

@@ -388,8 +388,8 @@ PartitionDiff diff_partitions(const formats::Environment& env_a, const Partition
                               const Partition& b, const std::string& png, const std::string& label_a,
                               const std::string& label_b) {
   PartitionDiff d;
-  d.area_a = formats::signed_area(a.hull);
-  d.area_b = formats::signed_area(b.hull);
+  d.area_a = signed_area(a.hull);
+  d.area_b = signed_area(b.hull);
   d.cells_a = static_cast<int>(a.cells.size());
   d.cells_b = static_cast<int>(b.cells.size());
   for (const auto& o : a.obstacles) d.pieces_a += static_cast<int>(o.pieces.size());
@@ -415,9 +415,9 @@ PartitionDiff diff_partitions(const formats::Environment& env_a, const Partition
         break;
       }
   for (std::size_t i = 0; i < a.cells.size(); ++i)
-    if (!matched_a[i]) d.differing_area += formats::signed_area(a.cells[i].ring);
+    if (!matched_a[i]) d.differing_area += signed_area(a.cells[i].ring);
   for (std::size_t j = 0; j < b.cells.size(); ++j)
-    if (!matched_b[j]) d.differing_area_b += formats::signed_area(b.cells[j].ring);
+    if (!matched_b[j]) d.differing_area_b += signed_area(b.cells[j].ring);
   if (png.empty()) return d;
 
   Box2 box = bounding_box(env_a);

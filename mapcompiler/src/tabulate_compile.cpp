@@ -300,10 +300,10 @@ formats::DmapFile assemble_map(const formats::Environment& env, const CompilePla
   for (const auto& p : hull)
     for (const auto& q : hull) diam = std::max(diam, (p - q).norm());
   m.stats.diameter = diam;
-  m.stats.area_region = formats::signed_area(env.region);
-  m.stats.area_hull = formats::signed_area(hull);
+  m.stats.area_region = signed_area(env.region);
+  m.stats.area_hull = signed_area(hull);
   double obst = 0.0;
-  for (const auto& ob : env.obstacles) obst += formats::signed_area(ob.ring);
+  for (const auto& ob : env.obstacles) obst += signed_area(ob.ring);
   m.stats.area_free = m.stats.area_region - obst;
   m.stats.grid_n = o.tabulate.grid_n;
   tabulate(m, o.tabulate);

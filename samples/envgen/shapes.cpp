@@ -12,7 +12,7 @@ namespace envgen {
 
 namespace {
 
-using diffeomap::formats::signed_area;
+using diffeomap::signed_area;
 using nlohmann::json;
 
 double cross(const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); }

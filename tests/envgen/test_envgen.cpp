@@ -108,14 +108,14 @@ double ring_distance(const Ring& a, const Ring& b) {
 void require_valid(const Environment& env, double clearance) {
   INFO(env.name);
   REQUIRE(on_grid(env.region));
-  REQUIRE(diffeomap::formats::signed_area(env.region) > 0.0);
+  REQUIRE(diffeomap::signed_area(env.region) > 0.0);
   REQUIRE(ring_simple(env.region));
   REQUIRE(env.shapes.size() == env.obstacles.size());
   for (std::size_t k = 0; k < env.obstacles.size(); ++k) {
     INFO("obstacle " << k << " (" << env.shapes[k] << ")");
     const Ring& o = env.obstacles[k];
     REQUIRE(on_grid(o));
-    REQUIRE(diffeomap::formats::signed_area(o) > 0.0);
+    REQUIRE(diffeomap::signed_area(o) > 0.0);
     REQUIRE(ring_simple(o));
     for (const Point2& p : o) REQUIRE(inside(p, env.region));
     REQUIRE(ring_distance(o, env.region) >= clearance);

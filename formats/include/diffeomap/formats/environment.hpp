@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "diffeomap/formats/geo.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/types.hpp"
 
 namespace diffeomap::formats {
@@ -91,8 +92,5 @@ RawEnvironment parse_environment(const std::string& text, const std::string& pat
 /// frame (to ~1e-9 m).
 std::string to_geojson(const Environment& env);
 
-/// Signed area of a ring (positive when counter-clockwise), in unit². Floating-point shoelace:
-/// for reporting, never for geometric decisions.
-double signed_area(const Ring& ring);
 
 }  // namespace diffeomap::formats
