@@ -23,6 +23,9 @@ add_library(searchsim_core STATIC
   load.cpp
   bench.cpp
   study.cpp
+  bounds.cpp
+  oracle.cpp
+  explain.cpp
 )
 target_include_directories(searchsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(searchsim_core

@@ -44,9 +44,13 @@ class Coverage final : public Algorithm {
     const rt::StepReport rep = swarm_.step(rt::Sensor(cb));
     for (const rt::Declaration& d : rep.declared) out.declared.push_back(d.cell);
     out.next.resize(swarm_.size());
+    out.notes.resize(swarm_.size());
     for (int i = 0; i < swarm_.size(); ++i) {
-      out.next[i].position = swarm_.uavs()[i].position;
-      out.next[i].heading_rad = swarm_.uavs()[i].heading_rad;
+      const rt::UavState& u = swarm_.uavs()[i];
+      out.next[i].position = u.position;
+      out.next[i].heading_rad = u.heading_rad;
+      out.notes[i] = {u.goal, rep.safety[i] == rt::SafetyAction::blocked, rep.safety[i] == rt::SafetyAction::shortened ||
+                      rep.safety[i] == rt::SafetyAction::escaped, u.detour};
     }
     return out;
   }
@@ -94,6 +98,7 @@ class Baseline final : public Algorithm {
       const rt::UpdateResult u = map_.update(r.cells, r.detected, world_.sensor);
       out.declared.insert(out.declared.end(), u.declared.begin(), u.declared.end());
     }
+    mover_->declared(out.declared);
     out.next = mover_->step(poses);
     return out;
   }

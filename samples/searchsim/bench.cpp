@@ -66,38 +66,59 @@ json bench_json(const std::string& name, int runs, double horizon, double dt, in
   json algs = json::object();
   const double sample = std::max(dt, std::round(horizon / 100.0));
   for (const auto& a : algorithms) algs[a] = summarize(records.at(a), targets, horizon, sample);
-  return {{"scenario", name}, {"runs", runs}, {"algorithms", algs}};
+  json b = {{"scenario", name}, {"runs", runs}, {"algorithms", algs}};
+  // Every algorithm flies the same truths (run r: seed + r), so the first one's bounds are all's.
+  if (!algorithms.empty()) b.update(bounds_summary(records.at(algorithms.front())));
+  return b;
 }
 
 std::string time_text(const json& mean) {
   return mean.is_null() ? "N/A" : printf_string("%.1f", mean.get<double>());
 }
 
+/// "x.xx" of a number that may be null (or absent), "N/A" for null.
+std::string number_text(const json& b, const char* key, const char* format) {
+  return !b.contains(key) || b[key].is_null() ? "N/A" : printf_string(format, b[key].get<double>());
+}
+
+/// The line under a table with the bounds (bounds.hpp): the lower bound, and the coverage bound
+/// for sampled targets.
+std::string bounds_line(const json& b) {
+  std::string s = "lower bound on the time to find all (mean over runs): " + number_text(b, "bound_s", "%.1f") + " s";
+  if (b.contains("coverage_bound") && !b["coverage_bound"].is_null())
+    s += "; coverage bound (expected targets in the best sweepable area): " + number_text(b, "coverage_bound", "%.2f");
+  return s + "\n";
+}
+
 void print_markdown(const json& b) {
   std::cout << "| " << b["scenario"].get<std::string>() << " (" << b["runs"].get<int>()
-            << " runs) | success | mean time to find all (s) | repeated detection | revisits | incursions | false targets / run | kinematic violations |\n";
-  std::cout << "|---|---|---|---|---|---|---|---|\n";
+            << " runs) | success | mean time to find all (s) | ratio to bound | found at horizon | repeated detection | revisits | incursions | false targets / run | kinematic violations |\n";
+  std::cout << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (auto it = b["algorithms"].begin(); it != b["algorithms"].end(); ++it) {
     const json& a = it.value();
     std::cout << printf_string(
-        "| %s | %.0f %% | %s | %.2f %% | %.2f %% | %d | %.2f | %d |\n", it.key().c_str(),
+        "| %s | %.0f %% | %s | %s | %s | %.2f %% | %.2f %% | %d | %.2f | %d |\n", it.key().c_str(),
         100 * a["success_rate"].get<double>(), time_text(a["mean_time_all_s"]).c_str(),
+        number_text(a, "ratio_to_bound", "%.2f").c_str(), number_text(a, "found_at_horizon", "%.2f").c_str(),
         100 * a["repeat_rate"].get<double>(), 100 * a["revisit_rate"].get<double>(), a["incursions"].get<int>(),
         a["false_targets"].get<double>(), a["kinematic_violations"].get<int>());
   }
+  std::cout << "\n" << bounds_line(b);
 }
 
 void print_table(const json& b) {
   std::cout << b["scenario"].get<std::string>() << ", " << b["runs"].get<int>() << " runs\n";
-  std::cout << "algorithm   success  mean time all (s)  repeat rate  revisits  incursions  false targets/run\n";
+  std::cout << "algorithm   success  mean time all (s)  ratio to bound  found at horizon  repeat rate  revisits  incursions  false targets/run\n";
   for (auto it = b["algorithms"].begin(); it != b["algorithms"].end(); ++it) {
     const json& a = it.value();
-    std::cout << printf_string("%-10s  %6.1f%%  %17s  %10.2f%%  %7.2f%%  %10d  %17.2f\n",
+    std::cout << printf_string("%-10s  %6.1f%%  %17s  %14s  %16s  %10.2f%%  %7.2f%%  %10d  %17.2f\n",
                                it.key().c_str(), 100 * a["success_rate"].get<double>(),
-                               time_text(a["mean_time_all_s"]).c_str(), 100 * a["repeat_rate"].get<double>(),
+                               time_text(a["mean_time_all_s"]).c_str(), number_text(a, "ratio_to_bound", "%.2f").c_str(),
+                               number_text(a, "found_at_horizon", "%.2f").c_str(), 100 * a["repeat_rate"].get<double>(),
                                100 * a["revisit_rate"].get<double>(), a["incursions"].get<int>(),
                                a["false_targets"].get<double>());
   }
+  std::cout << bounds_line(b);
 }
 
 /// "[lo, hi]" of a confidence interval in percent, or "-" when there is none.
@@ -208,7 +229,7 @@ json bench_result(const BenchArgs& a) {
         const auto res = run_once(*world, *parse_algorithm(jobs[j].alg), a.seed + jobs[j].run, opt);
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const size_t slot = std::find(runs.begin(), runs.end(), jobs[j].run) - runs.begin();
-        records[jobs[j].alg][slot] = record_of(res, s);
+        records[jobs[j].alg][slot] = record_of(*world, res, s, horizon);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(err_m);
         if (error.empty()) error = e.what();

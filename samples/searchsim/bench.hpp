@@ -21,7 +21,7 @@ struct BenchArgs {
   std::string shard;                    ///< "i/n": only runs r with r mod n = i ("" = all)
   std::uint64_t seed = 1;               ///< seed of run 0 (run r uses seed + r)
   std::string map = "auto";             ///< auto, identity or a .dmap path
-  std::vector<std::string> algorithms{"coverage", "sweep", "random"};  ///< algorithms to run
+  std::vector<std::string> algorithms{"coverage", "sweep", "random", "oracle"};  ///< algorithms to run
   std::string out;                      ///< directory for the JSON and picture ("" = none)
   double horizon = -1.0;                ///< horizon override, s (< 0: the scenario's)
   bool markdown = false;                ///< print a Markdown table

@@ -31,7 +31,7 @@ void add_bench_commands(CLI::App& app) {
   bench->add_option("--shard", ba.shard, "Only runs r with r mod n = i (i/n); join with `searchsim merge`");
   bench->add_option("--seed", ba.seed, "Seed of run 0 (run r uses seed + r)");
   bench->add_option("--map", ba.map, "auto, identity, or a .dmap path");
-  bench->add_option("--algorithms", ba.algorithms, "Subset of coverage, sweep, random")->delimiter(',');
+  bench->add_option("--algorithms", ba.algorithms, "Subset of coverage, sweep, random, oracle")->delimiter(',');
   bench->add_option("--out,-o", ba.out, "Directory for the JSON result and the found-vs-time picture");
   bench->add_option("--horizon", ba.horizon, "Override the scenario's horizon, seconds");
   bench->add_option("--set", ba.sets, "Override a scenario field before validation, e.g. coverage.preset=paper");

@@ -63,6 +63,7 @@ struct RunArgs {
   std::string map = "auto";
   double horizon = -1.0;
   bool full = false;
+  bool explain = false;
   std::vector<std::string> sets;
 };
 
@@ -105,6 +106,7 @@ void cmd_run(const RunArgs& a) {
   opt.trace = !a.out.empty();
   opt.horizon_s = horizon;
   opt.stop_when_all_found = !a.full;
+  opt.explain = a.explain;
   // Pictures at a quarter, half, three quarters and the end of the run. The end is known only
   // after the run, so a traced run is replayed (same seed, same run) with those times.
   double end = horizon;
@@ -136,10 +138,12 @@ void cmd_run(const RunArgs& a) {
   m["algorithm"] = to_string(r.algorithm);
   m["seed"] = r.seed;
   m["map"] = world->map_path;
+  if (r.explanation) m["explanation"] = explanation_json(*r.explanation);
   if (!a.out.empty()) {
     make_output_folder(a.out);
     write_text_atomically(base + "_log.json", run_log_json(*world, r).dump() + "\n");
     write_text_atomically(base + "_log.csv", run_log_csv(*world, r));
+    if (r.explanation) write_text_atomically(base + "_explain.json", dump(explanation_json(*r.explanation)));
     // Trajectories at several times (Fig. 7/9): the snapshot times, the last one being the end.
     json pictures = json::array();
     for (size_t k = 0; k < r.trace->snapshot_t_s.size(); ++k) {
@@ -186,6 +190,7 @@ void cmd_run(const RunArgs& a) {
               << " %, incursions " << r.metrics.incursions << ", false targets "
               << r.metrics.false_targets << ", kinematic violations "
               << r.metrics.kinematic_violations << "\n";
+    if (r.explanation) std::cout << explanation_table(*r.explanation);
     if (!a.out.empty())
       std::cout << "wrote log, metrics, pictures, GeoJSON and KML" << (a.video ? ", video" : "") << " under "
                 << a.out << "\n";
@@ -202,8 +207,9 @@ int main(int argc, char** argv) {
   RunArgs ra;
   auto* run = app.add_subcommand("run", "Simulate one run: metrics, per-step log and pictures");
   run->add_option("scenario", ra.scenario, "Scenario JSON (docs/scenarios.md)")->required()->check(CLI::ExistingFile);
-  run->add_option("--algorithm,-a", ra.algorithm, "coverage (the paper's Algorithm 1), sweep or random")
-      ->check(CLI::IsMember({"coverage", "sweep", "random"}));
+  run->add_option("--algorithm,-a", ra.algorithm,
+                  "coverage (the paper's Algorithm 1), sweep, random, or oracle (knows the targets)")
+      ->check(CLI::IsMember({"coverage", "sweep", "random", "oracle"}));
   run->add_option("--seed,-s", ra.seed, "Seed of the run (bench run r uses seed 1 + r)");
   run->add_flag("--json", ra.json, "Print the metrics as JSON");
   auto* run_out = run->add_option("--out,-o", ra.out,
@@ -215,6 +221,9 @@ int main(int argc, char** argv) {
   run->add_option("--map", ra.map, "auto (cached .dmap beside the environment), identity, or a .dmap path");
   run->add_option("--horizon", ra.horizon, "Override the scenario's horizon, seconds");
   run->add_flag("--full", ra.full, "Keep flying after every target is found, up to the horizon");
+  run->add_flag("--explain", ra.explain,
+                "Per UAV: goal switches, steps held by the safety step, detours, time near an undeclared "
+                "target (a table; in the --out folder as _explain.json; in --json as \"explanation\")");
   run->add_option("--set", ra.sets, "Override a scenario field before validation, e.g. coverage.gain=1 (repeatable)");
   run->callback([&] { cmd_run(ra); });
 

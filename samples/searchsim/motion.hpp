@@ -42,6 +42,8 @@ class Mover {
   virtual ~Mover() = default;
   /// Next pose of every UAV.
   virtual std::vector<Pose2> step(const std::vector<Pose2>& poses) = 0;
+  /// The cells the shared map declared this step, before step() (planners that care: the oracle).
+  virtual void declared(const std::vector<int>& /*cells*/) {}
 };
 
 /// One free stretch of a sweep lane.

@@ -10,14 +10,17 @@
 
 #include <boost/math/distributions/students_t.hpp>
 
+#include "bounds.hpp"
 #include "diffeomap/error.hpp"
 
 namespace searchsim {
 
 using nlohmann::json;
 
-RunRecord record_of(const RunResult& r, double cpu_s) {
+RunRecord record_of(const World& world, const RunResult& r, double cpu_s, double horizon_s) {
   RunRecord rec;
+  rec.bound_s = time_bound_s(world, r.truth);
+  rec.coverage_bound = coverage_bound(world, r.truth, horizon_s);
   rec.seed = r.seed;
   rec.found_time_s = r.metrics.found_time_s;
   rec.observations = r.metrics.observations;
@@ -41,7 +44,9 @@ json to_json(const RunRecord& r) {
           {"incursions", r.incursions},
           {"kinematic_violations", r.kinematic_violations},
           {"false_targets", r.false_targets},
-          {"cpu_s", r.cpu_s}};
+          {"cpu_s", r.cpu_s},
+          {"bound_s", r.bound_s ? json(*r.bound_s) : json(nullptr)},
+          {"coverage_bound", r.coverage_bound ? json(*r.coverage_bound) : json(nullptr)}};
 }
 
 RunRecord record_from_json(const json& j, const std::string& where) {
@@ -57,6 +62,10 @@ RunRecord record_from_json(const json& j, const std::string& where) {
     r.kinematic_violations = j.at("kinematic_violations").get<int>();
     r.false_targets = j.at("false_targets").get<int>();
     r.cpu_s = j.value("cpu_s", 0.0);
+    // Results written before the bounds existed have none.
+    if (j.contains("bound_s") && !j["bound_s"].is_null()) r.bound_s = j["bound_s"].get<double>();
+    if (j.contains("coverage_bound") && !j["coverage_bound"].is_null())
+      r.coverage_bound = j["coverage_bound"].get<double>();
   } catch (const json::exception& e) {
     throw diffeomap::Error(where + ": bad run record (" + std::string(e.what()) + ")");
   }
@@ -101,9 +110,12 @@ json summarize(const std::vector<RunRecord>& records, int targets, double horizo
   long long obs = 0, rep = 0, rev = 0;
   int incursions = 0, violations = 0, false_total = 0;
   double cpu = 0.0;
+  double ratio_sum = 0.0, found_sum = 0.0;
+  int ratios = 0;
   json per_run = json::array();
   for (const RunRecord& r : records) {
     double last = 0.0;
+    for (double t : r.found_time_s) found_sum += !std::isnan(t) && t <= horizon_s + 1e-9 ? 1.0 : 0.0;
     bool all = static_cast<int>(r.found_time_s.size()) == targets;
     for (double t : r.found_time_s) {
       if (std::isnan(t) || t > horizon_s + 1e-9) all = false;
@@ -113,6 +125,7 @@ json summarize(const std::vector<RunRecord>& records, int targets, double horizo
       ++successes;
       sum_time += last;
       times_all.push_back(last);
+      if (r.bound_s && *r.bound_s > 0.0) ratio_sum += last / *r.bound_s, ++ratios;
     }
     obs += r.observations;
     rep += r.repeated;
@@ -147,10 +160,23 @@ json summarize(const std::vector<RunRecord>& records, int targets, double horizo
   out["kinematic_violations"] = violations;
   out["false_targets"] = n ? double(false_total) / n : 0.0;
   out["false_targets_total"] = false_total;
+  out["ratio_to_bound"] = ratios ? json(ratio_sum / ratios) : json(nullptr);
+  out["found_at_horizon"] = n ? found_sum / n : 0.0;
   out["found_vs_time"] = {{"t_s", fvt_t}, {"mean_found", fvt_f}, {"targets", targets}};
   out["cpu_s"] = cpu;
   out["per_run"] = per_run;
   return out;
+}
+
+json bounds_summary(const std::vector<RunRecord>& records) {
+  double bound = 0.0, coverage = 0.0;
+  int bounds = 0, coverages = 0;
+  for (const RunRecord& r : records) {
+    if (r.bound_s) bound += *r.bound_s, ++bounds;
+    if (r.coverage_bound) coverage += *r.coverage_bound, ++coverages;
+  }
+  return {{"bound_s", bounds ? json(bound / bounds) : json(nullptr)},
+          {"coverage_bound", coverages ? json(coverage / coverages) : json(nullptr)}};
 }
 
 json run_metrics_json(const RunResult& run) {

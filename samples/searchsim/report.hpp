@@ -23,10 +23,12 @@ struct RunRecord {
   int kinematic_violations = 0;       ///< limit violations
   int false_targets = 0;              ///< false declarations
   double cpu_s = 0.0;                 ///< wall time of the run on its thread
+  std::optional<double> bound_s;      ///< the run's lower bound on the time to find all (bounds.hpp)
+  std::optional<double> coverage_bound;  ///< sampled targets: expected targets in the best sweepable area
 };
 
-/// Turns a run result into its record.
-RunRecord record_of(const RunResult& r, double cpu_s);
+/// Turns a run result into its record, with the run's bounds (bounds.hpp) over `horizon_s`.
+RunRecord record_of(const World& world, const RunResult& r, double cpu_s, double horizon_s);
 
 /// A two-sided confidence interval [low, high].
 struct Interval {
@@ -48,9 +50,15 @@ std::optional<Interval> mean_interval95(const std::vector<double>& values);
 ///          "mean_time_all_s" (null when no success), "time_all_ci95_s" ([low, high] s, Student t
 ///          over the successful runs; null with fewer than 2),
 ///          "repeat_rate", "incursions", "kinematic_violations", "false_targets" (mean per run),
+///          "ratio_to_bound" (mean over the successful runs with a positive bound of time to find
+///          all / that run's bound_s; null when none), "found_at_horizon" (mean targets found),
 ///          "false_targets_total", "found_vs_time": {"t_s": [...], "mean_found": [...]},
 ///          "cpu_s", "per_run": [...]}
 nlohmann::json summarize(const std::vector<RunRecord>& records, int targets, double horizon_s, double sample_s);
+
+/// The mean of the records' bound_s and of their coverage_bound (null where no record has one):
+/// {"bound_s", "coverage_bound"}, the top-level fields of a bench result.
+nlohmann::json bounds_summary(const std::vector<RunRecord>& records);
 
 /// A record as JSON and back.
 nlohmann::json to_json(const RunRecord& r);

@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "bounds.hpp"
+#include "oracle.hpp"
 
 namespace searchsim {
 
@@ -16,6 +18,7 @@ const char* to_string(AlgorithmKind a) {
     case AlgorithmKind::coverage: return "coverage";
     case AlgorithmKind::sweep: return "sweep";
     case AlgorithmKind::random: return "random";
+    case AlgorithmKind::oracle: return "oracle";
   }
   return "?";
 }
@@ -24,6 +27,7 @@ std::optional<AlgorithmKind> parse_algorithm(const std::string& name) {
   if (name == "coverage") return AlgorithmKind::coverage;
   if (name == "sweep") return AlgorithmKind::sweep;
   if (name == "random") return AlgorithmKind::random;
+  if (name == "oracle") return AlgorithmKind::oracle;
   return std::nullopt;
 }
 
@@ -79,6 +83,9 @@ RunResult run_once(const World& world, AlgorithmKind algorithm, std::uint64_t se
                                                          5.0 * world.fov.dx2, streams.planner,
                                                          static_cast<int>(res.truth.start.size())));
       break;
+    case AlgorithmKind::oracle:
+      algo = make_baseline(world, res.truth, std::make_unique<OracleMover>(world, res.truth));
+      break;
   }
 
   DIFFEOMAP_ASSERT(opt.frame_every_steps >= 1, "frame_every_steps must be at least 1");
@@ -86,6 +93,10 @@ RunResult run_once(const World& world, AlgorithmKind algorithm, std::uint64_t se
   const int steps = static_cast<int>(std::floor(horizon / s.dt_s + 1e-9));
   res.horizon_s = horizon;
   if (opt.trace) res.trace.emplace();
+  std::optional<ExplainRecorder> explain;
+  if (opt.explain)
+    explain.emplace(fov_far_reach(world.fov), s.dt_s, static_cast<int>(res.truth.start.size()), res.truth.targets,
+                    sensor.target_cells());
   size_t next_snapshot = 0;
   std::vector<double> snaps = opt.snapshot_times;
   std::sort(snaps.begin(), snaps.end());
@@ -96,6 +107,7 @@ RunResult run_once(const World& world, AlgorithmKind algorithm, std::uint64_t se
     StepOutput out = algo->step(poses, sensor, streams.sensing);
     referee.observe(out.readings);
     referee.declare(out.declared, t);
+    if (explain) explain->record(t, poses, out.readings, out.notes, referee.metrics().found_time_s);
     res.steps = k;
     const bool all = referee.metrics().time_all_s.has_value();
     const bool last = k == steps || (all && opt.stop_when_all_found);
@@ -121,6 +133,7 @@ RunResult run_once(const World& world, AlgorithmKind algorithm, std::uint64_t se
     poses = std::move(out.next);
   }
   res.metrics = referee.metrics();
+  if (explain) res.explanation = explain->result();
   return res;
 }
 

@@ -14,15 +14,16 @@
 #include "diffeomap/formats/scenario.hpp"
 #include "diffeomap/runtime/probability_map.hpp"
 #include "diffeomap/runtime/transform.hpp"
+#include "explain.hpp"
 #include "geometry.hpp"
 #include "motion.hpp"
 #include "world.hpp"
 
 namespace searchsim {
 
-/// The three algorithms of Table 2.
-enum class AlgorithmKind { coverage, sweep, random };
-/// "coverage" / "sweep" / "random".
+/// The algorithms of Table 2: the paper's three and the oracle that knows the targets (oracle.hpp).
+enum class AlgorithmKind { coverage, sweep, random, oracle };
+/// "coverage" / "sweep" / "random" / "oracle".
 const char* to_string(AlgorithmKind a);
 /// Parses an algorithm name; nullopt when unknown.
 std::optional<AlgorithmKind> parse_algorithm(const std::string& name);
@@ -74,6 +75,7 @@ struct RunResult {
   double horizon_s = 0.0;                             ///< horizon simulated
   int steps = 0;                                      ///< steps simulated
   std::optional<Trace> trace;                         ///< when requested
+  std::optional<Explanation> explanation;             ///< when requested (RunOptions::explain)
   /// True when every target was found within the horizon.
   bool success() const { return metrics.time_all_s.has_value(); }
 };
@@ -93,6 +95,7 @@ struct FrameState {
 /// Options of one run.
 struct RunOptions {
   bool trace = false;                 ///< keep the per-step trace
+  bool explain = false;               ///< tally the run's Explanation (explain.hpp)
   std::vector<double> snapshot_times; ///< times (s) of probability-map snapshots (with trace)
   bool stop_when_all_found = true;    ///< end the run when every target is found
   double horizon_s = -1.0;            ///< override of the scenario's horizon (< 0: scenario)
@@ -110,6 +113,7 @@ struct StepOutput {
   std::vector<Reading> readings;  ///< per UAV: the cells it saw at its current pose and the outcomes
   std::vector<int> declared;      ///< cells declared targets in this step
   std::vector<Pose2> next;        ///< poses after the step's move
+  std::vector<UavStepNote> notes; ///< per UAV: goal, safety step, detour (empty: not reported)
 };
 
 /// Interface of a search algorithm inside the run loop. One step senses at the current poses

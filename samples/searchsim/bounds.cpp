@@ -1,0 +1,229 @@
+// Lower bound, coverage bound and min-makespan assignment (see bounds.hpp).
+#include "bounds.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numeric>
+
+#include "diffeomap/error.hpp"
+
+namespace searchsim {
+
+namespace rt = diffeomap::runtime;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Slack on lengths compared with the reach, so that rounding never lengthens a bound (unit).
+constexpr double kLengthSlack = 1e-9;
+/// Most looks declaration_looks counts before it calls a cell undeclarable.
+constexpr int kMaxLooks = 100000;
+
+/// Whole steps needed to cover `length` at `step_length` per step.
+double steps_for(double length, double step_length) {
+  return length <= kLengthSlack ? 0.0 : std::ceil(length / step_length - 1e-9);
+}
+
+/// Best tour (by tour_makespan) of every subset of targets for one UAV, by walking every order:
+/// best[mask] and its order.
+void best_tours_of(const TourCosts& c, int uav, std::vector<double>& best, std::vector<std::vector<int>>& order) {
+  const int n = static_cast<int>(c.declare.size());
+  best.assign(std::size_t(1) << n, kInf);
+  order.assign(best.size(), {});
+  best[0] = 0.0;
+  std::vector<int> seq;
+  // arrival: of the last target of seq; finish: max over seq of arrival + declare.
+  std::function<void(unsigned, double, double)> walk = [&](unsigned mask, double arrival, double finish) {
+    for (int j = 0; j < n; ++j) {
+      if (mask & (1u << j)) continue;
+      const double a = seq.empty() ? c.from_start[uav][j]
+                                   : std::max(arrival + c.between[seq.back()][j], c.from_start[uav][j]);
+      const double f = std::max(finish, a + c.declare[j]);
+      const unsigned m = mask | (1u << j);
+      seq.push_back(j);
+      if (f < best[m]) {
+        best[m] = f;
+        order[m] = seq;
+      }
+      walk(m, a, f);
+      seq.pop_back();
+    }
+  };
+  walk(0u, 0.0, 0.0);
+}
+
+MakespanPlan exact_plan(const TourCosts& c) {
+  const int uavs = static_cast<int>(c.from_start.size());
+  const int n = static_cast<int>(c.declare.size());
+  const unsigned full = (1u << n) - 1u;
+  std::vector<std::vector<double>> best(uavs);
+  std::vector<std::vector<std::vector<int>>> order(uavs);
+  for (int u = 0; u < uavs; ++u) best_tours_of(c, u, best[u], order[u]);
+  // g[u][S]: the smallest makespan of targets S shared among UAVs 0..u; pick[u][S]: UAV u's part.
+  std::vector<std::vector<double>> g(uavs, std::vector<double>(full + 1, kInf));
+  std::vector<std::vector<unsigned>> pick(uavs, std::vector<unsigned>(full + 1, 0));
+  g[0] = best[0];
+  for (unsigned s = 0; s <= full; ++s) pick[0][s] = s;
+  for (int u = 1; u < uavs; ++u)
+    for (unsigned s = 0; s <= full; ++s)
+      for (unsigned t = s;; t = (t - 1) & s) {  // every subset t of s (t = 0 last)
+        const double v = std::max(g[u - 1][s & ~t], best[u][t]);
+        if (v < g[u][s]) {
+          g[u][s] = v;
+          pick[u][s] = t;
+        }
+        if (t == 0) break;
+      }
+  MakespanPlan plan;
+  plan.makespan = g[uavs - 1][full];
+  plan.tours.assign(uavs, {});
+  unsigned s = full;
+  for (int u = uavs - 1; u >= 0; --u) {
+    plan.tours[u] = order[u][pick[u][s]];
+    s &= ~pick[u][s];
+  }
+  return plan;
+}
+
+MakespanPlan greedy_plan(const TourCosts& c) {
+  const int uavs = static_cast<int>(c.from_start.size());
+  const int n = static_cast<int>(c.declare.size());
+  MakespanPlan plan;
+  plan.tours.assign(uavs, {});
+  std::vector<double> finish(uavs, 0.0);
+  for (int j = 0; j < n; ++j) {
+    int best_u = 0;
+    double best_f = kInf;
+    for (int u = 0; u < uavs; ++u) {
+      std::vector<int> t = plan.tours[u];
+      t.push_back(j);
+      const double f = tour_makespan(c, u, t);
+      if (f < best_f) best_f = f, best_u = u;
+    }
+    plan.tours[best_u].push_back(j);
+    finish[best_u] = best_f;
+  }
+  plan.makespan = uavs ? *std::max_element(finish.begin(), finish.end()) : 0.0;
+  return plan;
+}
+
+/// The largest odds factor one look can apply to a cell seen from distance d ∈ [d_x1, reach]:
+/// a detection multiplies the odds by P(D|d)/p_a, a miss by (1 − P(D|d))/(1 − p_a).
+double best_look_ratio(const rt::SensorParams& s, const rt::FovShape& fov) {
+  const double near_pd = rt::detection_probability(s, Point2(0, 0), Point2(fov.dx1, 0));
+  const double far_pd = rt::detection_probability(s, Point2(0, 0), Point2(fov_far_reach(fov), 0));
+  const double hit = s.false_alarm > 0 ? near_pd / s.false_alarm : kInf;
+  const double miss = s.false_alarm < 1 ? (1 - far_pd) / (1 - s.false_alarm) : kInf;
+  return std::max(hit, miss);
+}
+
+}  // namespace
+
+double tour_makespan(const TourCosts& c, int uav, const std::vector<int>& tour) {
+  double arrival = 0.0, finish = 0.0;
+  for (size_t i = 0; i < tour.size(); ++i) {
+    const int j = tour[i];
+    arrival = i == 0 ? c.from_start[uav][j] : std::max(arrival + c.between[tour[i - 1]][j], c.from_start[uav][j]);
+    finish = std::max(finish, arrival + c.declare[j]);
+  }
+  return finish;
+}
+
+MakespanPlan min_makespan(const TourCosts& c) {
+  DIFFEOMAP_ASSERT(!c.from_start.empty(), "a plan needs at least one UAV");
+  if (c.declare.size() <= static_cast<size_t>(kMaxExactTargets)) return exact_plan(c);
+  return greedy_plan(c);
+}
+
+double fov_far_reach(const rt::FovShape& fov) { return std::hypot(fov.dx2, fov.dy); }
+
+std::optional<int> declaration_looks(double prior_tp, const rt::SensorParams& s, const rt::FovShape& fov) {
+  if (prior_tp <= 0.0) return std::nullopt;
+  if (prior_tp > s.p_max) return 1;
+  const double ratio = best_look_ratio(s, fov);
+  if (std::isinf(ratio)) return 1;
+  if (ratio <= 1.0) return std::nullopt;
+  const double threshold = s.p_max / (1 - s.p_max);
+  double odds = prior_tp / (1 - prior_tp);
+  for (int n = 1; n <= kMaxLooks; ++n) {
+    odds *= ratio;
+    if (odds > threshold) return n;
+  }
+  return std::nullopt;
+}
+
+std::optional<double> time_bound_s(const World& w, const GroundTruth& truth) {
+  const Scenario& s = w.scenario;
+  const int uavs = static_cast<int>(truth.start.size());
+  const int n = static_cast<int>(truth.targets.size());
+  if (n == 0) return 0.0;
+  const std::vector<double> prior =
+      rt::make_prior(w.grid, w.blocked, rt::prior_kind(s), truth.means, s.sigma);
+  const double reach = fov_far_reach(w.fov) + kLengthSlack;
+  const double step_length = s.speed * s.dt_s;
+  TourCosts c;
+  std::vector<Point2> centre(n);
+  c.declare.resize(n);
+  for (int j = 0; j < n; ++j) {
+    const std::optional<int> found_in = w.grid.cell_of(truth.targets[j]);
+    if (!found_in || w.blocked[*found_in]) return std::nullopt;
+    const int cell = *found_in;
+    centre[j] = w.grid.center(cell);
+    if (s.update == diffeomap::formats::MapUpdate::fov) {
+      c.declare[j] = 0.0;
+      continue;
+    }
+    const std::optional<int> looks = declaration_looks(prior[cell], w.sensor, w.fov);
+    if (!looks) return std::nullopt;
+    c.declare[j] = std::ceil(double(*looks) / uavs) - 1.0;
+  }
+  c.from_start.assign(uavs, std::vector<double>(n));
+  for (int u = 0; u < uavs; ++u)
+    for (int j = 0; j < n; ++j)
+      c.from_start[u][j] = steps_for((centre[j] - truth.start[u].position).norm() - reach, step_length);
+  c.between.assign(n, std::vector<double>(n));
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) c.between[i][j] = steps_for((centre[i] - centre[j]).norm() - 2 * reach, step_length);
+  if (n <= kMaxExactTargets) return min_makespan(c).makespan * s.dt_s;
+  // Beyond the exact size: the hardest single target (each UAV alone, its direct leg).
+  double worst = 0.0;
+  for (int j = 0; j < n; ++j) {
+    double best = kInf;
+    for (int u = 0; u < uavs; ++u) best = std::min(best, c.from_start[u][j] + c.declare[j]);
+    worst = std::max(worst, best);
+  }
+  return worst * s.dt_s;
+}
+
+double expected_targets_in_best_area(const World& w, const std::vector<Point2>& means, double swept_area) {
+  const int cells = w.grid.cells();
+  std::vector<double> density(cells, 0.0);
+  for (const Point2& mu : means) {
+    // N(μ, σ²)'s mass per cell (the `mass` prior of one mean), restricted to the free cells.
+    const std::vector<double> mass = rt::make_prior(w.grid, w.blocked, rt::PriorKind::mass, {mu}, w.scenario.sigma);
+    const double total = std::accumulate(mass.begin(), mass.end(), 0.0);
+    if (total <= 0.0) continue;
+    for (int c = 0; c < cells; ++c) density[c] += mass[c] / total;
+  }
+  std::sort(density.begin(), density.end(), std::greater<double>());
+  const double cell_area = w.grid.dx * w.grid.dy;
+  double remaining = swept_area / cell_area, expected = 0.0;
+  for (int c = 0; c < cells && remaining > 0.0; ++c) {
+    expected += density[c] * std::min(1.0, remaining);
+    remaining -= 1.0;
+  }
+  return expected;
+}
+
+double sweepable_area(const World& w, double horizon_s) {
+  return w.scenario.uav_count * 2.0 * w.fov.dy * w.scenario.speed * horizon_s;
+}
+
+std::optional<double> coverage_bound(const World& w, const GroundTruth& truth, double horizon_s) {
+  if (w.scenario.truth != diffeomap::formats::TargetTruth::sampled) return std::nullopt;
+  return expected_targets_in_best_area(w, truth.means, sweepable_area(w, horizon_s));
+}
+
+}  // namespace searchsim

@@ -1,0 +1,121 @@
+// The oracle (see oracle.hpp).
+#include "oracle.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "bounds.hpp"
+#include "diffeomap/geometry.hpp"
+
+namespace searchsim {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/// How far out the oracle flies for another look, in far reaches of the field of view: far
+/// enough that the turn back (θ_max per step) ends with the cell ahead.
+constexpr double kGoRoundReaches = 2.5;
+/// Directions tried for that point, starting straight ahead.
+constexpr int kGoRoundDirections = 8;
+
+/// Length of an obstacle-free path from a to b (the straight line when the planner has none).
+double path_length(const PathPlanner& planner, const Point2& a, const Point2& b) {
+  const auto p = planner.path(a, b);
+  if (!p) return (b - a).norm();
+  double l = 0.0;
+  Point2 at = a;
+  for (const Point2& q : *p) l += (q - at).norm(), at = q;
+  return l;
+}
+
+/// The tour costs the oracle plans with: path lengths at v_max in steps, one step to declare.
+TourCosts oracle_costs(const World& w, const GroundTruth& truth, const std::vector<Point2>& aim) {
+  const double step = w.limits.speed * w.limits.dt;
+  const int n = static_cast<int>(aim.size()), uavs = static_cast<int>(truth.start.size());
+  TourCosts c;
+  c.declare.assign(n, 1.0);
+  c.from_start.assign(uavs, std::vector<double>(n));
+  for (int u = 0; u < uavs; ++u)
+    for (int j = 0; j < n; ++j) c.from_start[u][j] = std::ceil(path_length(*w.planner, truth.start[u].position, aim[j]) / step);
+  c.between.assign(n, std::vector<double>(n, 0.0));
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      c.between[i][j] = c.between[j][i] = std::ceil(path_length(*w.planner, aim[i], aim[j]) / step);
+  return c;
+}
+
+}  // namespace
+
+OracleMover::OracleMover(const World& w, const GroundTruth& truth) : world_(w) {
+  const int uavs = static_cast<int>(truth.start.size());
+  for (const Point2& t : truth.targets) {
+    const std::optional<int> c = w.grid.cell_of(t);
+    cell_.push_back(c ? *c : -1);
+    aim_.push_back(c ? w.grid.center(*c) : t);
+  }
+  done_.assign(aim_.size(), 0);
+  tours_ = min_makespan(oracle_costs(w, truth, aim_)).tours;
+  next_.assign(uavs, 0);
+  heading_for_.assign(uavs, -1);
+  follow_.resize(uavs);
+}
+
+void OracleMover::declared(const std::vector<int>& cells) {
+  for (int c : cells)
+    for (size_t j = 0; j < cell_.size(); ++j)
+      if (cell_[j] == c) done_[j] = 1;
+}
+
+int OracleMover::current_target(int uav, const Point2& at) {
+  std::vector<int>& tour = tours_[uav];
+  while (next_[uav] < tour.size() && done_[tour[next_[uav]]]) ++next_[uav];
+  if (next_[uav] < tour.size()) return tour[next_[uav]];
+  int nearest = -1;  // its own tour is done: the nearest undeclared target
+  double best = kInf;
+  for (size_t j = 0; j < aim_.size(); ++j)
+    if (!done_[j] && (aim_[j] - at).norm() < best) best = (aim_[j] - at).norm(), nearest = static_cast<int>(j);
+  return nearest;
+}
+
+void OracleMover::head_for(int uav, const Point2& at, int j) {
+  const auto p = world_.planner->path(at, aim_[j]);
+  follow_[uav].waypoints.clear();
+  if (p) follow_[uav].waypoints.assign(p->begin(), p->end());
+  else follow_[uav].waypoints.push_back(aim_[j]);
+  heading_for_[uav] = j;
+}
+
+void OracleMover::go_round(int uav, const Pose2& pose, int j) {
+  const double out = kGoRoundReaches * fov_far_reach(world_.fov);
+  for (int k = 0; k < kGoRoundDirections; ++k) {
+    const double a = pose.heading_rad + 2.0 * diffeomap::kPi * k / kGoRoundDirections;
+    const Point2 p = aim_[j] + out * Vector2(std::cos(a), std::sin(a));
+    if (!world_.free.contains(p, world_.margin)) continue;
+    const auto there = world_.planner->path(pose.position, p);
+    const auto back = world_.planner->path(p, aim_[j]);
+    if (!there || !back) continue;
+    follow_[uav].waypoints.assign(there->begin(), there->end());
+    follow_[uav].waypoints.insert(follow_[uav].waypoints.end(), back->begin(), back->end());
+    heading_for_[uav] = j;
+    return;
+  }
+  head_for(uav, pose.position, j);
+}
+
+std::vector<Pose2> OracleMover::step(const std::vector<Pose2>& poses) {
+  std::vector<Pose2> next(poses.size());
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const int uav = static_cast<int>(i);
+    const int j = current_target(uav, poses[i].position);
+    if (j < 0) {
+      next[i] = poses[i];
+      continue;
+    }
+    if (heading_for_[uav] != j) head_for(uav, poses[i].position, j);
+    else if (follow_[uav].done()) go_round(uav, poses[i], j);
+    next[i] = follow_[uav].step(poses[i], world_.limits, world_.free);
+  }
+  return next;
+}
+
+}  // namespace searchsim

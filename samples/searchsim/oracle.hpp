@@ -1,0 +1,48 @@
+#pragma once
+/// @file oracle.hpp
+/// The oracle of Table 2 (issue 14): it knows where the targets are and flies a min-makespan
+/// assignment of them to the UAVs (bounds.hpp's min_makespan on obstacle-free path lengths),
+/// each UAV straight at its next target's cell along the baselines' visibility-graph paths, with
+/// the baselines' kinematics, shared map and declaration rule (TP > P_max), judged by the same
+/// referee. It passes over a target (the field of view sees a cell 73-273 m ahead, so the cell
+/// passes through it on the approach); when the cell is still undeclared on arrival it flies out
+/// to a free point a few footprints away and comes back. A UAV whose tour is done helps with the
+/// nearest undeclared target. It is a good plan, not an optimum: the lower bound is the floor.
+
+#include <memory>
+#include <vector>
+
+#include "motion.hpp"
+#include "sim.hpp"
+
+namespace searchsim {
+
+/// The oracle's motion planner.
+class OracleMover final : public Mover {
+ public:
+  /// @param world the world (free space, planner, limits, grid); @param truth the run's truth
+  OracleMover(const World& world, const GroundTruth& truth);
+  std::vector<Pose2> step(const std::vector<Pose2>& poses) override;
+  void declared(const std::vector<int>& cells) override;
+  /// The planned visiting order of UAV i (target indices; for tests).
+  const std::vector<int>& tour(int i) const { return tours_[i]; }
+
+ private:
+  /// The UAV's current target, or −1 when every target is declared.
+  int current_target(int uav, const Point2& at);
+  /// Waypoints of UAV `uav` from `at` to target `j` (a straight leg when the planner has no path).
+  void head_for(int uav, const Point2& at, int j);
+  /// Waypoints out to a free point a few footprints from target j and back, for another look.
+  void go_round(int uav, const Pose2& pose, int j);
+
+  const World& world_;
+  std::vector<Point2> aim_;              // per target: its cell centre
+  std::vector<int> cell_;                // per target: its cell
+  std::vector<std::uint8_t> done_;       // per target: declared
+  std::vector<std::vector<int>> tours_;  // per UAV: the planned order
+  std::vector<size_t> next_;             // per UAV: index of its current target in its tour
+  std::vector<int> heading_for_;         // per UAV: the target its waypoints lead to (−1: none)
+  std::vector<PathFollower> follow_;
+};
+
+}  // namespace searchsim
