@@ -26,6 +26,7 @@ add_library(searchsim_core STATIC
   bounds.cpp
   oracle.cpp
   explain.cpp
+  scenario_sets.cpp
 )
 target_include_directories(searchsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(searchsim_core

@@ -31,6 +31,7 @@
 #include "render.hpp"
 #include "report.hpp"
 #include "safety.hpp"
+#include "scenario_sets.hpp"
 #include "sim.hpp"
 #include "video.hpp"
 
@@ -245,6 +246,22 @@ int main(int argc, char** argv) {
   safety->add_option("--threads,-t", sa.threads, "Worker threads (default: hardware threads)")->check(CLI::Range(0, 256));
   safety->add_flag("--json", safety_json, "Print the totals as JSON");
   safety->callback([&] { safety_command(sa, safety_json); });
+
+  SetOptions so;
+  auto* scenarios = app.add_subcommand("scenarios", "Scenario sets for measuring robustness (docs/scenarios.md)");
+  scenarios->require_subcommand(1);
+  auto* generate = scenarios->add_subcommand(
+      "generate", "Write a frozen set of random scenarios: envgen environments, targets in bays, corners and "
+                  "behind obstacles, random starts");
+  generate->add_option("--dir,-d", so.dir, "Directory for the environments, scenarios and cached maps")->required();
+  generate->add_option("--name", so.name, "Set name: scenarios are NAME-NNN (default measuring)");
+  generate->add_option("--seed", so.seed, "Seed of the environments and targets (default 1)");
+  generate->add_option("--count,-n", so.count, "Scenarios (default 30)")->check(CLI::Range(1, 100000));
+  generate->add_option("--targets", so.targets, "Targets per scenario (default 6)")->check(CLI::Range(1, 1000));
+  generate->add_flag("--quiet,-q", so.quiet, "No progress on stderr");
+  generate->callback([&] {
+    for (const std::string& f : generate_set(so)) std::cout << f << "\n";
+  });
 
   try {
     app.parse(argc, argv);

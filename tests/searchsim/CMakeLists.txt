@@ -4,7 +4,7 @@
 # `searchsim safety` and a small safety suite.
 if(TARGET searchsim_core)
   diffeomap_add_test(test_searchsim SOURCES test_searchsim.cpp test_bad_scenarios.cpp test_search_quality.cpp
-                     test_outputs.cpp test_study.cpp LIBS searchsim_core PkgConfig::SEARCHSIM_GIF)
+                     test_outputs.cpp test_study.cpp test_bounds.cpp LIBS searchsim_core PkgConfig::SEARCHSIM_GIF)
   target_compile_definitions(test_searchsim PRIVATE SEARCHSIM_EXE="$<TARGET_FILE:searchsim>")
   # test_outputs reads the KML back with Python's XML parser (kml_summary.py), a reader that is
   # not the writer; without a python3 that test case is left out.
