@@ -18,35 +18,45 @@ constexpr double kGoRoundReaches = 2.5;
 /// Directions tried for that point, starting straight ahead.
 constexpr int kGoRoundDirections = 8;
 
-/// Length of an obstacle-free path from a to b (the straight line when the planner has none).
-double path_length(const PathPlanner& planner, const Point2& a, const Point2& b) {
-  const auto p = planner.path(a, b);
-  if (!p) return (b - a).norm();
+/// Length of the polyline from a through `path` (the straight line when there is none).
+double path_length(const std::optional<std::vector<Point2>>& path, const Point2& a, const Point2& b) {
+  if (!path) return (b - a).norm();
   double l = 0.0;
   Point2 at = a;
-  for (const Point2& q : *p) l += (q - at).norm(), at = q;
+  for (const Point2& q : *path) l += (q - at).norm(), at = q;
   return l;
 }
 
+}  // namespace
+
 /// The tour costs the oracle plans with: path lengths at v_max in steps, one step to declare.
-TourCosts oracle_costs(const World& w, const GroundTruth& truth, const std::vector<Point2>& aim) {
+TourCosts OracleMover::costs(const GroundTruth& truth) const {
+  const World& w = world_;
+  const std::vector<Point2>& aim = aim_;
   const double step = w.limits.speed * w.limits.dt;
   const int n = static_cast<int>(aim.size()), uavs = static_cast<int>(truth.start.size());
   TourCosts c;
   c.declare.assign(n, 1.0);
   c.from_start.assign(uavs, std::vector<double>(n));
   for (int u = 0; u < uavs; ++u)
-    for (int j = 0; j < n; ++j) c.from_start[u][j] = std::ceil(path_length(*w.planner, truth.start[u].position, aim[j]) / step);
+    for (int j = 0; j < n; ++j) {
+      const Point2& from = truth.start[u].position;
+      c.from_start[u][j] = std::ceil(path_length(path(from, aim[j]), from, aim[j]) / step);
+    }
   c.between.assign(n, std::vector<double>(n, 0.0));
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j)
-      c.between[i][j] = c.between[j][i] = std::ceil(path_length(*w.planner, aim[i], aim[j]) / step);
+      c.between[i][j] = c.between[j][i] = std::ceil(path_length(path(aim[i], aim[j]), aim[i], aim[j]) / step);
   return c;
 }
 
-}  // namespace
+std::optional<std::vector<Point2>> OracleMover::path(const Point2& a, const Point2& b) const {
+  if (auto p = world_.planner->path(a, b)) return p;
+  return fallback_.path(a, b);
+}
 
-OracleMover::OracleMover(const World& w, const GroundTruth& truth) : world_(w) {
+OracleMover::OracleMover(const World& w, const GroundTruth& truth)
+    : world_(w), fallback_(w.free, w.margin * kFallbackMarginShare) {
   const int uavs = static_cast<int>(truth.start.size());
   for (const Point2& t : truth.targets) {
     const std::optional<int> c = w.grid.cell_of(t);
@@ -54,7 +64,7 @@ OracleMover::OracleMover(const World& w, const GroundTruth& truth) : world_(w) {
     aim_.push_back(c ? w.grid.center(*c) : t);
   }
   done_.assign(aim_.size(), 0);
-  tours_ = min_makespan(oracle_costs(w, truth, aim_)).tours;
+  tours_ = min_makespan(costs(truth)).tours;
   next_.assign(uavs, 0);
   heading_for_.assign(uavs, -1);
   follow_.resize(uavs);
@@ -78,7 +88,7 @@ int OracleMover::current_target(int uav, const Point2& at) {
 }
 
 void OracleMover::head_for(int uav, const Point2& at, int j) {
-  const auto p = world_.planner->path(at, aim_[j]);
+  const auto p = path(at, aim_[j]);
   follow_[uav].waypoints.clear();
   if (p) follow_[uav].waypoints.assign(p->begin(), p->end());
   else follow_[uav].waypoints.push_back(aim_[j]);
@@ -91,8 +101,8 @@ void OracleMover::go_round(int uav, const Pose2& pose, int j) {
     const double a = pose.heading_rad + 2.0 * diffeomap::kPi * k / kGoRoundDirections;
     const Point2 p = aim_[j] + out * Vector2(std::cos(a), std::sin(a));
     if (!world_.free.contains(p, world_.margin)) continue;
-    const auto there = world_.planner->path(pose.position, p);
-    const auto back = world_.planner->path(p, aim_[j]);
+    const auto there = path(pose.position, p);
+    const auto back = path(p, aim_[j]);
     if (!there || !back) continue;
     follow_[uav].waypoints.assign(there->begin(), there->end());
     follow_[uav].waypoints.insert(follow_[uav].waypoints.end(), back->begin(), back->end());

@@ -12,10 +12,15 @@
 #include <memory>
 #include <vector>
 
+#include "bounds.hpp"
 #include "motion.hpp"
 #include "sim.hpp"
 
 namespace searchsim {
+
+/// The oracle's second planner keeps this share of the baselines' margin from obstacles: targets
+/// behind passages narrower than twice the margin stay reachable (steer keeps every step free).
+inline constexpr double kFallbackMarginShare = 1.0 / 3.0;
 
 /// The oracle's motion planner.
 class OracleMover final : public Mover {
@@ -28,14 +33,20 @@ class OracleMover final : public Mover {
   const std::vector<int>& tour(int i) const { return tours_[i]; }
 
  private:
+  /// The tour costs the plan minimises: path lengths at v_max in steps, one step to declare.
+  TourCosts costs(const GroundTruth& truth) const;
   /// The UAV's current target, or −1 when every target is declared.
   int current_target(int uav, const Point2& at);
-  /// Waypoints of UAV `uav` from `at` to target `j` (a straight leg when the planner has no path).
+  /// The world's path from a to b, else the fallback planner's (passages narrower than twice the
+  /// world's margin), else nullopt.
+  std::optional<std::vector<Point2>> path(const Point2& a, const Point2& b) const;
+  /// Waypoints of UAV `uav` from `at` to target `j` (a straight leg when no planner has a path).
   void head_for(int uav, const Point2& at, int j);
   /// Waypoints out to a free point a few footprints from target j and back, for another look.
   void go_round(int uav, const Pose2& pose, int j);
 
   const World& world_;
+  PathPlanner fallback_;                 // margin world.margin · kFallbackMarginShare
   std::vector<Point2> aim_;              // per target: its cell centre
   std::vector<int> cell_;                // per target: its cell
   std::vector<std::uint8_t> done_;       // per target: declared
