@@ -30,6 +30,11 @@ if(TARGET mapcompiler)
   add_dependencies(test_geo_cli mapcompiler)
 endif()
 
+# the contract's limits: docs/transformation.md's table against diffeomap/contract.hpp (issue 17)
+diffeomap_add_test(test_contract_limits
+  SOURCES test_contract_limits.cpp
+  LIBS diffeomap::formats)
+
 # pictures of compiled maps: warped grid, points, cond(Jφ) (issue 4 item 5)
 diffeomap_add_test(test_render_map
   SOURCES test_render_map.cpp

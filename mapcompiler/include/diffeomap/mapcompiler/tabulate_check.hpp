@@ -9,31 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "diffeomap/contract.hpp"
 #include "diffeomap/formats/dmap.hpp"
 
 namespace diffeomap::mapcompiler {
-
-/// The bounds of contract item 2 (transformation.md §6, revised 2026-12-16), as fractions of
-/// diam(Q). Next to an obstacle that ends as a puncture cond(Jφ) grows like 1/dist, and φ⁻¹
-/// amplifies the rounding of φ(p) by that factor: the bounds ask for what double precision can give.
-namespace contract {
-/// 2a: the backward error |φ(φ⁻¹(q)) − q| is bounded by this fraction of diam(Q) …
-inline constexpr double kBackwardLimit = 1e-10;
-/// … at sampled q of conv(Q) at least this fraction of diam(Q) from every collapse point.
-inline constexpr double kBackwardMinDistance = 1e-6;
-/// 2b: the forward round trip |φ⁻¹(φ(p)) − p| is bounded by this fraction of diam(Q) …
-inline constexpr double kForwardLimit = 1e-9;
-/// … where dist(p, ∂F) is at least this fraction of diam(Q);
-inline constexpr double kForwardFarDistance = 1e-4;
-/// closer to ∂F, by this fraction of dist(p, ∂F), and φ⁻¹(φ(p)) must lie in F.
-inline constexpr double kForwardNearFraction = 0.5;
-/// 2b's bound on |φ⁻¹(φ(p)) − p| for a point at `dist_to_boundary` = dist(p, ∂F) (unit) in a
-/// map of diameter `diam` (unit).
-inline constexpr double forward_bound(double dist_to_boundary, double diam) {
-  return dist_to_boundary >= kForwardFarDistance * diam ? kForwardLimit * diam
-                                                        : kForwardNearFraction * dist_to_boundary;
-}
-}  // namespace contract
 
 /// One measured property.
 struct CheckMetric {

@@ -21,6 +21,7 @@
 #include "diffeomap/runtime/elementary.hpp"
 #include "diffeomap/runtime/span.hpp"
 #include "diffeomap/runtime/transform.hpp"
+#include "diffeomap/contract.hpp"  // the table accuracy MapOptions keeps
 
 namespace diffeomap::runtime {
 
@@ -38,6 +39,10 @@ struct MapOptions {
   /// 1e-3·diam); on scenario1 it measures p99 7.7e-5·diam, max 3.0e-4·diam, 1.3% exact lookups.
   double requalify_tol = 3e-4;
 };
+// Re-qualified cells meet the tolerance at their probes: the default must stay inside the
+// contract's largest table error (item 3), with room for the error between probes.
+static_assert(MapOptions{}.requalify_tol < contract::kTableMaxError,
+              "MapOptions::requalify_tol must keep the contract's table accuracy (contract.hpp)");
 
 /// A compiled transformation map, ready for lookups. Lengths in the map's unit (km for samples).
 class Map final : public Transform {
