@@ -15,7 +15,7 @@ add_library(diffeomap_mapcompiler
   src/tabulate.cpp
   src/check.cpp
   src/check_condition.cpp
-  src/tabulate_compile.cpp
+  src/compile.cpp
 )
 add_library(diffeomap::mapcompiler ALIAS diffeomap_mapcompiler)
 add_library(diffeomap::compiler ALIAS diffeomap_mapcompiler)

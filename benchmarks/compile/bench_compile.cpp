@@ -10,7 +10,7 @@
 #include "city/city.hpp"
 #include "diffeomap/formats/dmap.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
-#include "diffeomap/mapcompiler/tabulate.hpp"
+#include "diffeomap/mapcompiler/compile.hpp"
 
 using namespace diffeomap;
 

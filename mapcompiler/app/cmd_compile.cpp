@@ -11,7 +11,7 @@
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/dmap.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
-#include "diffeomap/mapcompiler/tabulate.hpp"
+#include "diffeomap/mapcompiler/compile.hpp"
 
 namespace diffeomap::app {
 namespace {

@@ -7,7 +7,7 @@
 #include "diffeomap/mapcompiler/decomposition.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
 #include "diffeomap/mapcompiler/render.hpp"
-#include "diffeomap/mapcompiler/tabulate.hpp"
+#include "diffeomap/mapcompiler/compile.hpp"
 
 namespace diffeomap::app {
 namespace {

@@ -11,7 +11,7 @@
 #include "diffeomap/formats/io.hpp"
 #include "diffeomap/mapcompiler/decomposition.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
-#include "diffeomap/mapcompiler/tabulate.hpp"
+#include "diffeomap/mapcompiler/compile.hpp"
 
 namespace py = pybind11;
 

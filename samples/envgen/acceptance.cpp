@@ -31,7 +31,7 @@
 #include "diffeomap/formats/io.hpp"
 #include "diffeomap/mapcompiler/decomposition.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
-#include "diffeomap/mapcompiler/tabulate.hpp"
+#include "diffeomap/mapcompiler/compile.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "diffeomap/text.hpp"
 #include "envgen/envgen.hpp"

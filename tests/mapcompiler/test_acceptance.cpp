@@ -46,7 +46,7 @@
 #include "diffeomap/error.hpp"
 #include "diffeomap/mapcompiler/decomposition.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
-#include "diffeomap/mapcompiler/tabulate.hpp"
+#include "diffeomap/mapcompiler/compile.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "diffeomap/mapcompiler/transformation.hpp"
 #include "envgen/envgen.hpp"
@@ -97,7 +97,7 @@ mc::CompileOptions compile_options(mc::DecompositionMethod method = mc::Decompos
 /// True for a metric a grid of kGrid nodes exempts. The table-resolution metrics (ids "3.*", the
 /// tables against the exact maps, and "6.table", the resampling weights against area(F)) measure
 /// how finely the tables resolve φ, which is a matter of the grid the user asks for, not of the
-/// construction: compile's own verification (tabulate_compile.cpp) skips them below 256 nodes and
+/// construction: compile's own verification (compile.cpp) skips them below 256 nodes and
 /// only notes that the grid is too coarse. Everything else (containment, round trips, det Jφ,
 /// Jφ against finite differences, continuity, coverage, identity on ∂Q) holds at any grid.
 bool exempt(const mc::CheckMetric& m) {

@@ -12,7 +12,7 @@
 
 #include "../common/cli_run.hpp"
 #include "diffeomap/error.hpp"
-#include "diffeomap/mapcompiler/decomposition.hpp"
+#include "diffeomap/mapcompiler/partition.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
 #include "diffeomap/mapcompiler/render.hpp"
 

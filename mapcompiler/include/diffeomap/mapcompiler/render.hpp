@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "diffeomap/formats/environment.hpp"
-#include "diffeomap/mapcompiler/decomposition.hpp"
+#include "diffeomap/mapcompiler/partition.hpp"
 
 typedef struct _cairo cairo_t;  // cairo's own declaration; include <cairo.h> to draw yourself
 
@@ -56,7 +56,7 @@ struct View {
 View fit_view(const Box2& world, int width, int height, double margin);
 
 /// Bounding box of an environment's region.
-Box2 bounding_box(const formats::Environment& env);
+Box2 region_box(const formats::Environment& env);
 
 /// Draws the chosen layers of a partition on `cr` (white background not included).
 /// @param cr cairo context @param view world→pixel transform @param env environment (file units)

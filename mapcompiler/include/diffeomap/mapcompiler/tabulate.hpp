@@ -1,8 +1,7 @@
 #pragma once
 /// @file tabulate.hpp
-/// The compilation pipeline (environment → decomposition → φ → tables → DmapFile), the
-/// tabulation itself (design notes §5) and a table evaluator with exact fallback, as `query` and
-/// `check` use it.
+/// The tabulation of a map (design notes §5) and a table evaluator with exact fallback, as
+/// `query` and `check` use it. The whole pipeline (environment → tables) is in compile.hpp.
 
 #include <functional>
 #include <memory>
@@ -11,9 +10,6 @@
 
 #include "diffeomap/formats/dmap.hpp"
 #include "diffeomap/formats/environment.hpp"
-#include "diffeomap/mapcompiler/decomposition.hpp"
-#include "diffeomap/mapcompiler/tabulate_check.hpp"
-#include "diffeomap/mapcompiler/transformation.hpp"
 #include "diffeomap/runtime/elementary.hpp"
 
 namespace diffeomap::mapcompiler {
@@ -37,58 +33,6 @@ struct TabulateOptions {
 /// @param map a map whose geometry and steps are set
 /// @param options grid sizes and threads
 void tabulate(formats::DmapFile& map, const TabulateOptions& options);
-
-/// What compile builds before tabulating: the convex pieces of every obstacle and bay, the
-/// partition around them (the Situations report) and φ.
-struct CompilePlan {
-  HullAndBays hull_bays;                 ///< conv(Q) and its bays
-  std::vector<CollapsePolygon> polygons; ///< every obstacle, then every bay, with the pieces collapsed
-  std::optional<Partition> partition;    ///< around the collapsed pieces; empty when it failed (see notes)
-  Transformation transformation;         ///< φ
-  /// Per polygon (obstacles, then bays): the decomposition method that was collapsed.
-  std::vector<DecompositionMethod> methods;
-  std::vector<std::string> notes;        ///< one line per notable decision
-};
-
-/// Decomposes, partitions and builds φ. With DecompositionMethod::automatic every polygon is
-/// tried with the methods of kAutoOrder in turn until its pieces can be collapsed; any other
-/// method is used alone, as asked.
-/// @param env normalised environment @param method decomposition @param transform construction
-/// @throws diffeomap::Error when some polygon cannot be collapsed (naming it and the reason)
-CompilePlan compile_plan(const formats::Environment& env, DecompositionMethod method,
-                         const TransformOptions& transform = {});
-
-/// The partition that `compile` with this method builds: decompose(env, method) for a named
-/// method, compile_plan's choice per polygon for `automatic`.
-/// @throws diffeomap::Error when the environment cannot be decomposed or partitioned
-Partition decompose_as_compiled(const formats::Environment& env, DecompositionMethod method);
-
-/// Whole-compilation parameters.
-struct CompileOptions {
-  DecompositionMethod method = DecompositionMethod::automatic; ///< obstacle decomposition
-  TabulateOptions tabulate;                                ///< grids
-  TransformOptions transform;                              ///< construction of φ
-  /// Run the contract check (check_map with `verify_samples` per side) on the result and reject
-  /// the environment when any metric fails, instead of returning a wrong map.
-  bool verify = true;
-  /// Samples per side for the verification. The default is `check`'s own, with its quadrature,
-  /// so that every map compile accepts passes `mapcompiler check`; fewer are faster but may
-  /// miss a fault that check's samples find.
-  int verify_samples = CheckOptions{}.samples_per_side;
-  /// How the tables are stored. float32 rounds them before the verification, which then
-  /// checks what readers will load; a map whose float tables miss a table-accuracy item is
-  /// refused with the reason (compile with float64 instead).
-  formats::TablePrecision precision = formats::TablePrecision::float64;
-};
-
-/// Compiles a normalised environment into a map: partition (for the Situations report), convex
-/// pieces of every obstacle and bay, the composition φ, the tables and the stats.
-/// @param env normalised environment (load_environment)
-/// @param options method and grids
-/// @param notes receives one line per notable decision (splits, warnings), may be null
-/// @throws diffeomap::Error when the environment cannot be compiled (with the reason)
-formats::DmapFile compile_environment(const formats::Environment& env, const CompileOptions& options,
-                                      std::vector<std::string>* notes = nullptr);
 
 struct MapDomain;
 
