@@ -5,7 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include "diffeomap/mapcompiler/decomposition.hpp"
+#include "diffeomap/geometry.hpp"
+#include "diffeomap/mapcompiler/partition.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
 
 using namespace diffeomap;
@@ -23,7 +24,7 @@ formats::Environment star_environment(int n) {
   env.region = {Point2(0, 0), Point2(100, 0), Point2(100, 100), Point2(0, 100)};
   formats::Obstacle ob;
   for (int i = 0; i < n; ++i) {
-    const double a = 2 * M_PI * i / n;
+    const double a = 2 * kPi * i / n;
     const double r = (i % 2 == 0) ? 40.0 : inner(rng);
     ob.ring.emplace_back(50 + r * std::cos(a), 50 + r * std::sin(a));
   }

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
 
 namespace diffeomap::app {
@@ -19,11 +20,10 @@ struct ValidateOptions {
 
 /// The bounding box of a ring in the local frame (metres) and in lon/lat: `validate` shows both.
 void print_both_frames(const Ring& ring, const formats::GeoFrame& frame) {
-  Point2 lo = ring.front(), hi = lo;
+  const Box2 local = bounding_box(ring);
+  const Point2 &lo = local.min, &hi = local.max;
   double lon_lo = 180.0, lon_hi = -180.0, lat_lo = 90.0, lat_hi = -90.0;
   for (const auto& p : ring) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
     const formats::LonLat g = frame.to_lonlat(p);
     lon_lo = std::min(lon_lo, g.lon_deg);
     lon_hi = std::max(lon_hi, g.lon_deg);

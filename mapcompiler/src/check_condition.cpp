@@ -5,7 +5,7 @@
 #include <map>
 #include <numeric>
 
-#include "diffeomap/runtime/box_grid.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/free_space.hpp"
 #include "singular_values.hpp"
 
@@ -14,12 +14,7 @@ namespace {
 
 /// The share of samples, by cond(Jφ), whose elementary maps are examined.
 constexpr double kWorstFraction = 0.01;
-constexpr double kFourPi = 4.0 * static_cast<double>(EIGEN_PI);
-
-double distance_to_box(const Box2& b, const Point2& p) {
-  const Vector2 d = (b.min - p).cwiseMax(p - b.max).cwiseMax(Vector2::Zero());
-  return d.norm();
-}
+constexpr double kFourPi = 4.0 * kPi;
 
 Quantiles quantiles_of(const std::vector<double>& v) {
   Quantiles q;
@@ -120,7 +115,7 @@ double puncture_estimate(const formats::DmapFile& map, const std::vector<double>
   for (std::size_t i = 0; i < map.obstacles.size(); ++i) {
     const double scale = perimeters[i] / kFourPi;
     // d_i ≥ the distance to the obstacle's box: skip the ring when even that cannot win.
-    if (scale <= best * distance_to_box(runtime::ring_box(map.obstacles[i]), p)) continue;
+    if (scale <= best * box_distance(bounding_box(map.obstacles[i]), Box2{p, p})) continue;
     const double d = runtime::distance_to_ring(map.obstacles[i], p);
     if (d > 0.0 && scale / d > best) {
       best = scale / d;

@@ -9,20 +9,13 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/mapcompiler/render.hpp"
 #include "diffeomap/mapcompiler/tabulate.hpp"
 
 namespace diffeomap::mapcompiler {
 namespace {
 
-Box2 ring_box(const Ring& r) {
-  Box2 b{r.front(), r.front()};
-  for (const auto& p : r) {
-    b.min = b.min.cwiseMin(p);
-    b.max = b.max.cwiseMax(p);
-  }
-  return b;
-}
 
 void ring_path(cairo_t* cr, const View& v, const Ring& r) {
   for (std::size_t i = 0; i < r.size(); ++i) {
@@ -95,7 +88,7 @@ void draw_outlines(cairo_t* cr, const View& v, const formats::DmapFile& map, boo
     cairo_set_source_rgb(cr, 0.85, 0.0, 0.0);
     for (const auto& k : map.collapse_points) {
       const Point2 p = v.to_pixel(k);
-      cairo_arc(cr, p.x(), p.y(), 4.0, 0, 2 * M_PI);
+      cairo_arc(cr, p.x(), p.y(), 4.0, 0, 2 * kPi);
       cairo_fill(cr);
     }
   }
@@ -137,8 +130,8 @@ void render_map(const std::string& path, const formats::DmapFile& map, const Map
     throw Error("render: grid lines, point side and cond side must be at least 2");
   if (map.hull.size() < 3 || map.region.size() < 3) throw Error(path + ": map has no region");
   const MapEvaluator ev(map);
-  const Box2 box_f = ring_box(map.region);
-  const Box2 box_q = ring_box(map.hull);
+  const Box2 box_f = bounding_box(map.region);
+  const Box2 box_q = bounding_box(map.hull);
   const int half = o.width / 2;
   const double top = (o.layers & map_layer_text) ? 40.0 : 0.0;
   const double margin = 24.0;
@@ -201,7 +194,7 @@ void render_map(const std::string& path, const formats::DmapFile& map, const Map
           hsv(cr, (i + 0.5) / o.point_side, 0.35 + 0.65 * (j + 0.5) / o.point_side, 0.85);
           for (const auto& [v, p] : {std::pair{&left, x}, std::pair{&right, *y}}) {
             const Point2 q = v->to_pixel(p);
-            cairo_arc(cr, q.x(), q.y(), 3.2, 0, 2 * M_PI);
+            cairo_arc(cr, q.x(), q.y(), 3.2, 0, 2 * kPi);
             cairo_fill(cr);
           }
         }

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <random>
 
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/formats/dmap.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "diffeomap/runtime/elementary.hpp"
@@ -20,7 +21,7 @@ double estimate_by_definition(const formats::DmapFile& map, const Point2& p) {
   const std::vector<double> L = mapcompiler::obstacle_perimeters(map);
   double best = 1.0;
   for (std::size_t i = 0; i < map.obstacles.size(); ++i)
-    best = std::max(best, L[i] / (4.0 * static_cast<double>(EIGEN_PI) * runtime::distance_to_ring(map.obstacles[i], p)));
+    best = std::max(best, L[i] / (4.0 * kPi * runtime::distance_to_ring(map.obstacles[i], p)));
   return best;
 }
 }  // namespace
@@ -31,7 +32,7 @@ TEST_CASE("puncture estimate: L/(4 pi d) next to a square, the floor 1 far away"
   const std::vector<double> L = mapcompiler::obstacle_perimeters(map);
   REQUIRE_THAT(L[0], WithinRel(4.0, 1e-15));
   int owner = -2;
-  CHECK_THAT(mapcompiler::puncture_estimate(map, L, {1.1, 0.5}, &owner), WithinRel(4.0 / (4.0 * static_cast<double>(EIGEN_PI) * 0.1), 1e-12));
+  CHECK_THAT(mapcompiler::puncture_estimate(map, L, {1.1, 0.5}, &owner), WithinRel(4.0 / (4.0 * kPi * 0.1), 1e-12));
   CHECK(owner == 0);
   CHECK(mapcompiler::puncture_estimate(map, L, {10.0, 0.5}, &owner) == 1.0);
   CHECK(owner == -1);

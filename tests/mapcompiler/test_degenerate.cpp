@@ -20,9 +20,10 @@
 
 #include "../common/cli_run.hpp"
 #include "../common/error_checks.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
-#include "diffeomap/mapcompiler/tabulate.hpp"
+#include "diffeomap/mapcompiler/compile.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "diffeomap/runtime/elementary.hpp"
 
@@ -86,13 +87,13 @@ mapcompiler::CompileOptions options() {
 /// dist(p, ∂F) ≥ 1e-4·D, closer at most half that distance and back in F), det Jφ > 0 and φ(p)
 /// in conv(Q). Returns the number of points probed.
 int probe(const formats::DmapFile& map, const Point2& focus, double nearest) {
-  namespace contract = mapcompiler::contract;
+  namespace contract = diffeomap::contract;
   const mapcompiler::MapEvaluator ev(map);
   int probed = 0;
   for (double r : {1e-7, 1e-6, 1e-5, 1e-4, 1e-3}) {
     if (r < nearest) continue;
     for (int a = 0; a < 48; ++a) {
-      const double t = 2.0 * M_PI * (a + 0.37) / 48;
+      const double t = 2.0 * kPi * (a + 0.37) / 48;
       const Point2 p = focus + r * kD * Vector2(std::cos(t), std::sin(t));
       if (!ev.in_free_space(p)) continue;
       double clearance = runtime::distance_to_ring(map.region, p);
@@ -102,7 +103,7 @@ int probe(const formats::DmapFile& map, const Point2& focus, double nearest) {
       const Point2 q = ev.chain().phi(p, &J);
       INFO("p = (" << p.x() << ", " << p.y() << "), dist(p, dF) = " << clearance);
       CHECK(J.determinant() > 0.0);
-      CHECK((runtime::point_in_ring(map.hull, q) || runtime::distance_to_ring(map.hull, q) <= 1e-9 * kD));
+      CHECK((point_in_ring(q, map.hull) || runtime::distance_to_ring(map.hull, q) <= 1e-9 * kD));
       const Point2 back = ev.chain().phi_inv(q);
       CHECK((back - p).norm() <= contract::forward_bound(clearance, kD));
       if (clearance < contract::kForwardFarDistance * kD) CHECK(ev.in_free_space(back));

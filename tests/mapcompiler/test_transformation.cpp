@@ -6,6 +6,7 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/dmap.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/mapcompiler/tabulate.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "diffeomap/mapcompiler/transformation.hpp"
@@ -18,16 +19,6 @@ namespace {
 Ring rect(double x0, double y0, double x1, double y1) { return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}; }
 
 const Ring kSquare = rect(0, 0, 10, 10);
-
-double area(const Ring& r) {
-  double s = 0;
-  for (std::size_t i = 0; i < r.size(); ++i) {
-    const auto& a = r[i];
-    const auto& b = r[(i + 1) % r.size()];
-    s += a.x() * b.y() - a.y() * b.x();
-  }
-  return 0.5 * s;
-}
 
 /// Builds, tabulates and returns a map from obstacles given with their pieces.
 formats::DmapFile make_map(const Ring& region, const std::vector<Ring>& obstacles,
@@ -50,10 +41,10 @@ formats::DmapFile make_map(const Ring& region, const std::vector<Ring>& obstacle
   for (const auto& p : region)
     for (const auto& q : region) diam = std::max(diam, (p - q).norm());
   m.stats.diameter = diam;
-  m.stats.area_region = area(region);
-  m.stats.area_free = area(region);
-  for (const auto& o : obstacles) m.stats.area_free -= area(o);
-  m.stats.area_hull = area(region);
+  m.stats.area_region = signed_area(region);
+  m.stats.area_free = signed_area(region);
+  for (const auto& o : obstacles) m.stats.area_free -= signed_area(o);
+  m.stats.area_hull = signed_area(region);
   TabulateOptions to;
   to.grid_n = grid;
   to.density_n = 200;
@@ -157,7 +148,7 @@ TEST_CASE("random convex obstacles meet the contract", "[transformation][random]
       const int nv = 3 + static_cast<int>(U(rng) * 5);
       Ring r;
       for (int v = 0; v < nv; ++v) {
-        const double t = 2 * M_PI * (v + 0.3 * U(rng)) / nv;
+        const double t = 2 * kPi * (v + 0.3 * U(rng)) / nv;
         const double rad = 0.6 + 0.6 * U(rng);
         r.emplace_back(cx + rad * std::cos(t), cy + rad * std::sin(t));
       }

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "../common/cli_run.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/elementary.hpp"
 #include "diffeomap/text.hpp"
 
@@ -82,7 +83,7 @@ void independent_check(const std::string& dmap, const std::vector<Ring>& obstacl
     }
     const Point2 p(r[0], r[1]);
     for (const auto& ob : obstacles)
-      if (runtime::point_in_ring(ob, p) && runtime::distance_to_ring(ob, p) > 1e-3) ++inside;
+      if (point_in_ring(p, ob) && runtime::distance_to_ring(ob, p) > 1e-3) ++inside;
     back_in += printf_string("%.17g %.17g\n", p.x(), p.y());
   }
   CHECK(missing == 0);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/elementary.hpp"
 
 using namespace diffeomap;
@@ -76,7 +77,7 @@ void check_chain_on_square(const runtime::MapChain& chain, const Ring& obstacle,
   int n = 0;
   for (int t = 0; t < 5000; ++t) {
     const Point2 p(U(rng), U(rng));
-    if (runtime::point_in_ring(obstacle, p) || runtime::distance_to_ring(obstacle, p) < 1e-6) continue;
+    if (point_in_ring(p, obstacle) || runtime::distance_to_ring(obstacle, p) < 1e-6) continue;
     Matrix2 J;
     const Point2 q = chain.phi(p, &J);
     CHECK(J.determinant() > 0.0);
@@ -88,7 +89,7 @@ void check_chain_on_square(const runtime::MapChain& chain, const Ring& obstacle,
     const Point2 q(U(rng), U(rng));
     if ((q - centre).norm() < 1e-6) continue;
     const Point2 p = chain.phi_inv(q);
-    CHECK(!runtime::point_in_ring(obstacle, p));
+    CHECK(!point_in_ring(p, obstacle));
     CHECK((chain.phi(p) - q).norm() < 1e-11);
   }
 }
