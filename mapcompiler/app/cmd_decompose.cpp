@@ -9,7 +9,7 @@
 #include "commands.hpp"
 #include "diffeomap/mapcompiler/decomposition.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
-#include "diffeomap/mapcompiler/tabulate.hpp"
+#include "diffeomap/mapcompiler/compile.hpp"
 
 namespace diffeomap::app {
 namespace {
@@ -43,92 +43,101 @@ nlohmann::json decomposition_json(const Ring& ring, const mapcompiler::PolygonDe
   return o;
 }
 
-void run_decompose(const DecomposeOptions& o) {
-  const auto method = mapcompiler::parse_method(o.method);
-  const formats::Environment env = mapcompiler::load_environment(o.input);
-  for (const auto& w : env.warnings) std::cerr << "warning: " << w << "\n";
-  const auto t0 = std::chrono::steady_clock::now();
-  const mapcompiler::Partition part = mapcompiler::decompose_as_compiled(env, method);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-
+/// Counts and shape measures over every piece of a partition.
+struct PieceSummary {
   int pieces = 0, bay_pieces = 0, steiner = 0, fallbacks = 0;
-  double min_angle = 180.0, worst_aspect = 0.0;
+  double min_angle = 180.0, worst_aspect = 0.0;  ///< degrees; diameter / width
+  std::map<int, int> situations;                 ///< cells per Situation number (0: no piece)
+  bool any_piece() const { return pieces + bay_pieces > 0; }
+};
+
+PieceSummary summarise(const mapcompiler::Partition& part) {
+  PieceSummary s;
   auto measure = [&](const mapcompiler::PolygonDecomposition& d) {
-    steiner += d.steiner_points;
-    fallbacks += d.fallback ? 1 : 0;
+    s.steiner += d.steiner_points;
+    s.fallbacks += d.fallback ? 1 : 0;
     for (const auto& p : d.pieces) {
       const auto q = mapcompiler::piece_quality(p);
-      min_angle = std::min(min_angle, q.min_angle_deg);
-      worst_aspect = std::max(worst_aspect, q.aspect_ratio);
+      s.min_angle = std::min(s.min_angle, q.min_angle_deg);
+      s.worst_aspect = std::max(s.worst_aspect, q.aspect_ratio);
     }
   };
   for (const auto& d : part.obstacles) {
-    pieces += static_cast<int>(d.pieces.size());
+    s.pieces += static_cast<int>(d.pieces.size());
     measure(d);
   }
   for (const auto& d : part.bay_pieces) {
-    bay_pieces += static_cast<int>(d.pieces.size());
+    s.bay_pieces += static_cast<int>(d.pieces.size());
     measure(d);
   }
-  std::map<int, int> situations;
-  for (const auto& c : part.cells) ++situations[c.situation];
-  const bool any_piece = pieces + bay_pieces > 0;
+  for (const auto& c : part.cells) ++s.situations[mapcompiler::situation_number(c.situation)];
+  return s;
+}
 
-  if (o.json) {
-    nlohmann::json j;
-    j["file"] = o.input;
-    j["units"] = formats::to_string(env.units);
-    j["method"] = mapcompiler::to_string(method);
-    j["methods"] = nlohmann::json::array();
-    for (std::size_t i = 0; i < part.obstacles.size(); ++i)
-      j["methods"].push_back({{"obstacle", i}, {"method", mapcompiler::to_string(part.obstacles[i].method)}});
-    for (std::size_t i = 0; i < part.bay_pieces.size(); ++i)
-      j["methods"].push_back({{"bay", i}, {"method", mapcompiler::to_string(part.bay_pieces[i].method)}});
-    j["region"] = {{"ring", ring_json(env.region)}};
-    j["hull"] = {{"ring", ring_json(part.hull)}};
-    j["obstacles"] = nlohmann::json::array();
-    for (std::size_t i = 0; i < env.obstacles.size(); ++i)
-      j["obstacles"].push_back(decomposition_json(env.obstacles[i].ring, part.obstacles[i]));
-    j["bays"] = nlohmann::json::array();
-    for (std::size_t i = 0; i < part.bays.size(); ++i)
-      j["bays"].push_back(decomposition_json(part.bays[i], part.bay_pieces[i]));
-    j["cells"] = nlohmann::json::array();
-    for (const auto& c : part.cells) {
-      nlohmann::json cj;
-      cj["ring"] = ring_json(c.ring);
-      if (c.piece && !c.piece->bay) {
-        cj["piece"] = {c.piece->polygon, c.piece->piece};
-      } else {
-        cj["piece"] = nullptr;
-      }
-      if (c.piece && c.piece->bay) cj["bay_piece"] = {c.piece->polygon, c.piece->piece};
-      cj["situation"] = c.situation;
-      cj["common_edges"] = c.common_edges;
-      j["cells"].push_back(cj);
-    }
-    j["dividing_lines"] = nlohmann::json::array();
-    for (const auto& s : part.dividing_lines) j["dividing_lines"].push_back(segment_json(s));
-    nlohmann::json sit = nlohmann::json::object();
-    for (const auto& [k, v] : situations) sit[std::to_string(k)] = v;
-    j["stats"] = {{"obstacles", env.obstacles.size()},
-                  {"pieces", pieces},
-                  {"bays", part.bays.size()},
-                  {"bay_pieces", bay_pieces},
-                  {"cells", part.cells.size()},
-                  {"situations", sit},
-                  {"dividing_lines", part.dividing_lines.size()},
-                  {"steiner_points", steiner},
-                  {"cgal_fallbacks", fallbacks},
-                  {"min_piece_angle_deg", any_piece ? nlohmann::json(min_angle) : nlohmann::json(nullptr)},
-                  {"max_piece_aspect_ratio", any_piece ? nlohmann::json(worst_aspect) : nlohmann::json(nullptr)},
-                  {"time_ms", ms}};
-    std::cout << j.dump(2) << "\n";
-    return;
+nlohmann::json cell_json(const mapcompiler::Cell& c) {
+  nlohmann::json cj;
+  cj["ring"] = ring_json(c.ring);
+  if (c.piece && !c.piece->bay) {
+    cj["piece"] = {c.piece->polygon, c.piece->piece};
+  } else {
+    cj["piece"] = nullptr;
   }
+  if (c.piece && c.piece->bay) cj["bay_piece"] = {c.piece->polygon, c.piece->piece};
+  cj["situation"] = mapcompiler::situation_number(c.situation);
+  cj["common_edges"] = c.common_edges;
+  return cj;
+}
+
+/// Everything `decompose --json` prints.
+nlohmann::json decompose_json(const DecomposeOptions& o, mapcompiler::DecompositionMethod method,
+                              const formats::Environment& env, const mapcompiler::Partition& part,
+                              const PieceSummary& s, double ms) {
+  nlohmann::json j;
+  j["file"] = o.input;
+  j["units"] = formats::to_string(env.units);
+  j["method"] = mapcompiler::to_string(method);
+  j["methods"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < part.obstacles.size(); ++i)
+    j["methods"].push_back({{"obstacle", i}, {"method", mapcompiler::to_string(part.obstacles[i].method)}});
+  for (std::size_t i = 0; i < part.bay_pieces.size(); ++i)
+    j["methods"].push_back({{"bay", i}, {"method", mapcompiler::to_string(part.bay_pieces[i].method)}});
+  j["region"] = {{"ring", ring_json(env.region)}};
+  j["hull"] = {{"ring", ring_json(part.hull)}};
+  j["obstacles"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < env.obstacles.size(); ++i)
+    j["obstacles"].push_back(decomposition_json(env.obstacles[i].ring, part.obstacles[i]));
+  j["bays"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < part.bays.size(); ++i)
+    j["bays"].push_back(decomposition_json(part.bays[i], part.bay_pieces[i]));
+  j["cells"] = nlohmann::json::array();
+  for (const auto& c : part.cells) j["cells"].push_back(cell_json(c));
+  j["dividing_lines"] = nlohmann::json::array();
+  for (const auto& seg : part.dividing_lines) j["dividing_lines"].push_back(segment_json(seg));
+  nlohmann::json sit = nlohmann::json::object();
+  for (const auto& [k, v] : s.situations) sit[std::to_string(k)] = v;
+  j["stats"] = {{"obstacles", env.obstacles.size()},
+                {"pieces", s.pieces},
+                {"bays", part.bays.size()},
+                {"bay_pieces", s.bay_pieces},
+                {"cells", part.cells.size()},
+                {"situations", sit},
+                {"dividing_lines", part.dividing_lines.size()},
+                {"steiner_points", s.steiner},
+                {"cgal_fallbacks", s.fallbacks},
+                {"min_piece_angle_deg", s.any_piece() ? nlohmann::json(s.min_angle) : nlohmann::json(nullptr)},
+                {"max_piece_aspect_ratio", s.any_piece() ? nlohmann::json(s.worst_aspect) : nlohmann::json(nullptr)},
+                {"time_ms", ms}};
+  return j;
+}
+
+/// The text report of `decompose`.
+void print_decomposition(const DecomposeOptions& o, mapcompiler::DecompositionMethod method,
+                         const formats::Environment& env, const mapcompiler::Partition& part, const PieceSummary& s,
+                         double ms) {
   std::cout << o.input << ": method " << mapcompiler::to_string(method) << ", units "
             << formats::to_string(env.units) << "\n";
   std::cout << "  conv(Q): " << part.hull.size() << " vertices; " << part.bays.size() << " bay(s) with "
-            << bay_pieces << " piece(s)\n";
+            << s.bay_pieces << " piece(s)\n";
   for (std::size_t i = 0; i < env.obstacles.size(); ++i) {
     const auto& d = part.obstacles[i];
     std::cout << "  obstacle " << i << (env.obstacles[i].name.empty() ? "" : " \"" + env.obstacles[i].name + "\"")
@@ -141,11 +150,26 @@ void run_decompose(const DecomposeOptions& o) {
   std::cout << "  cells: " << part.cells.size() << " convex cells tiling conv(Q), "
             << part.dividing_lines.size() << " dividing line segment(s)\n";
   std::cout << "  situations:";
-  for (const auto& [k, v] : situations) std::cout << " " << k << ":" << v;
+  for (const auto& [k, v] : s.situations) std::cout << " " << k << ":" << v;
   std::cout << "  (0 = cell without obstacle)\n";
-  if (any_piece)
-    std::cout << "  pieces: smallest angle " << min_angle << " deg, worst aspect ratio " << worst_aspect << "\n";
+  if (s.any_piece())
+    std::cout << "  pieces: smallest angle " << s.min_angle << " deg, worst aspect ratio " << s.worst_aspect << "\n";
   std::cout << "  time: " << ms << " ms\n";
+}
+
+void run_decompose(const DecomposeOptions& o) {
+  const auto method = mapcompiler::parse_method(o.method);
+  const formats::Environment env = mapcompiler::load_environment(o.input);
+  for (const auto& w : env.warnings) std::cerr << "warning: " << w << "\n";
+  const auto t0 = std::chrono::steady_clock::now();
+  const mapcompiler::Partition part = mapcompiler::decompose_as_compiled(env, method);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const PieceSummary summary = summarise(part);
+  if (o.json) {
+    std::cout << decompose_json(o, method, env, part, summary, ms).dump(2) << "\n";
+    return;
+  }
+  print_decomposition(o, method, env, part, summary, ms);
 }
 
 }  // namespace

@@ -151,8 +151,6 @@ void check_rings(const std::vector<const Tracked*>& rings, const std::vector<std
       }
       if (!CGAL::do_intersect(s, t)) continue;
       // Name the contact: a vertex touching an edge (pinch) or two edges crossing.
-      const auto& pe = rings[e.ring]->pts;
-      const auto& pf = rings[f.ring]->pts;
       std::ostringstream m;
       auto vertex_label = [&](const Edge& g, int end) {
         const auto& pts = rings[g.ring]->pts;
@@ -168,8 +166,6 @@ void check_rings(const std::vector<const Tracked*>& rings, const std::vector<std
         auto [src, p] = vertex_label(f, end);
         if (s.has_on(kp(p))) detail = "vertex " + std::to_string(src) + " at " + fmt(p);
       }
-      (void)pe;
-      (void)pf;
       if (e.ring == f.ring) {
         const Edge& first = e.index < f.index ? e : f;
         const Edge& second = e.index < f.index ? f : e;
@@ -259,31 +255,47 @@ std::string join_features(const std::vector<int>& f) {
   return s;
 }
 
-}  // namespace
+/// The input rings, cleaned and checked one by one.
+struct CleanInput {
+  Tracked region;
+  std::vector<Tracked> obstacles;  ///< one per raw obstacle
+  int dropped = 0;                 ///< repeated or collinear vertices removed
+};
 
-formats::Environment normalize_environment(const formats::RawEnvironment& raw) {
-  const std::string& path = raw.path;
-  formats::Environment env;
-  env.path = path;
-  env.units = raw.units;
-  env.geo = raw.geo;
-  env.warnings = raw.warnings;
+CleanInput clean_input(const formats::RawEnvironment& raw) {
+  CleanInput in;
+  in.region = clean_and_check(raw.region, raw.path, in.dropped);
+  in.obstacles.reserve(raw.obstacles.size());
+  for (const auto& o : raw.obstacles) in.obstacles.push_back(clean_and_check(o, raw.path, in.dropped));
+  return in;
+}
 
-  int dropped = 0;
-  const Tracked region = clean_and_check(raw.region, path, dropped);
-  std::vector<Tracked> obstacles;
-  obstacles.reserve(raw.obstacles.size());
-  for (const auto& o : raw.obstacles) obstacles.push_back(clean_and_check(o, path, dropped));
-  if (dropped > 0) {
-    env.warnings.push_back(path + ": removed " + std::to_string(dropped) +
-                           " repeated or collinear vertices");
+/// The obstacles responsible for a free space that is empty or falls apart (at most five named):
+/// all of them, or only those reaching the region boundary (only they can split it).
+std::string obstacle_list(const formats::RawEnvironment& raw, const CleanInput& in, bool only_reaching_boundary) {
+  std::string list;
+  int listed = 0, more = 0;
+  for (size_t i = 0; i < in.obstacles.size(); ++i) {
+    if (only_reaching_boundary && strictly_inside(in.obstacles[i], in.region)) continue;
+    if (listed < 5) {
+      list += (listed ? ", " : "") + raw.obstacles[i].where();
+      ++listed;
+    } else {
+      ++more;
+    }
   }
+  if (more > 0) list += " and " + std::to_string(more) + " more";
+  return list;
+}
 
-  // Exact Boolean operations: free space = region minus the union of the obstacles.
-  const EPolygon eregion = to_exact(region);
+/// Exact Boolean operations: free space = region minus the union of the obstacles, which must be
+/// one connected part. @throws Error naming the obstacles otherwise
+EPolygonWithHoles free_space_of(const formats::RawEnvironment& raw, const CleanInput& in) {
+  const std::string& path = raw.path;
+  const EPolygon eregion = to_exact(in.region);
   std::vector<EPolygon> eobst;
-  for (size_t i = 0; i < obstacles.size(); ++i) {
-    eobst.push_back(to_exact(obstacles[i]));
+  for (size_t i = 0; i < in.obstacles.size(); ++i) {
+    eobst.push_back(to_exact(in.obstacles[i]));
     if (!CGAL::do_intersect(eregion, eobst.back())) {
       throw Error(path + ": " + raw.obstacles[i].where() +
                   ": obstacle lies wholly outside the region");
@@ -297,47 +309,36 @@ formats::Environment normalize_environment(const formats::RawEnvironment& raw) {
   }
   std::vector<EPolygonWithHoles> parts;
   free_set.polygons_with_holes(std::back_inserter(parts));
-  // Both errors name the obstacles responsible (at most a few): all of them when nothing is left,
-  // those reaching the region boundary when the free space falls apart (only they can split it).
-  auto list_obstacles = [&](bool only_reaching_boundary) {
-    std::string list;
-    int listed = 0, more = 0;
-    for (size_t i = 0; i < obstacles.size(); ++i) {
-      if (only_reaching_boundary && strictly_inside(obstacles[i], region)) continue;
-      if (listed < 5) {
-        list += (listed ? ", " : "") + raw.obstacles[i].where();
-        ++listed;
-      } else {
-        ++more;
-      }
-    }
-    if (more > 0) list += " and " + std::to_string(more) + " more";
-    return list;
-  };
   if (parts.empty()) {
-    throw Error(path + ": " + raw.region.where() + ": the obstacles (" + list_obstacles(false) +
+    throw Error(path + ": " + raw.region.where() + ": the obstacles (" + obstacle_list(raw, in, false) +
                 ") cover the whole region; no free space is left");
   }
   if (parts.size() > 1) {
-    const std::string reaching = list_obstacles(true);
+    const std::string reaching = obstacle_list(raw, in, true);
     throw Error(path + ": the obstacles split the free space into " +
                 std::to_string(parts.size()) + " disconnected parts; a search region must be " +
                 (reaching.empty()
-                     ? "connected (the obstacles " + list_obstacles(false) + " enclose a pocket)"
+                     ? "connected (the obstacles " + obstacle_list(raw, in, false) + " enclose a pocket)"
                      : "connected (obstacles reaching the region boundary: " + reaching + ")"));
   }
-  const EPolygonWithHoles& pwh = parts.front();
+  return parts.front();
+}
 
-  // Back to doubles, cleaned again (rounded intersection points may add collinear vertices), and
-  // checked once more as a whole: rings simple, pairwise disjoint, no pinch.
+/// The free space's rings back in doubles, cleaned again (rounded intersection points may add
+/// collinear vertices): the region boundary first, then one ring per hole.
+struct FreeRings {
   std::vector<Tracked> rings;
-  std::vector<std::string> labels;
+  std::vector<std::string> labels;  ///< "PATH: region boundary", "PATH: obstacle H"
+};
+
+FreeRings free_rings(const std::string& path, const EPolygonWithHoles& pwh) {
+  FreeRings out;
   int dropped_after = 0;
   auto add_ring = [&](const EPolygon& p, bool reverse, const std::string& label) {
     Tracked t = from_exact(p, reverse);
     Tracked c = clean(t.pts, path + ": " + label, dropped_after);
-    rings.push_back(std::move(c));
-    labels.push_back(path + ": " + label);
+    out.rings.push_back(std::move(c));
+    out.labels.push_back(path + ": " + label);
   };
   add_ring(pwh.outer_boundary(), pwh.outer_boundary().orientation() == CGAL::CLOCKWISE,
            "region boundary");
@@ -345,15 +346,26 @@ formats::Environment normalize_environment(const formats::RawEnvironment& raw) {
   for (auto it = pwh.holes_begin(); it != pwh.holes_end(); ++it, ++h) {
     add_ring(*it, it->orientation() == CGAL::CLOCKWISE, "obstacle " + std::to_string(h));
   }
+  return out;
+}
 
-  // Provenance: which source features form each final obstacle. A source obstacle lies in the
-  // closure of exactly one final obstacle (or is part of a bay). A single vertex does not decide
-  // it: one vertex may lie on the boundary of a second obstacle that merely touches it there.
-  // So the obstacle goes to the hole ring holding all its vertices in its closure, or at least
-  // one strictly inside (robust to the rounding of intersection vertices).
-  std::vector<std::vector<int>> features(rings.size());
-  std::vector<bool> in_hole(obstacles.size(), false);
-  std::vector<std::vector<size_t>> sources(rings.size());  // source rings united into each ring
+/// Which source features form each final ring (index 0, the region, holds none).
+struct Provenance {
+  std::vector<std::vector<int>> features;  ///< source feature indices per ring
+  std::vector<std::vector<size_t>> sources;  ///< source obstacles united into each ring
+  std::vector<bool> in_hole;               ///< per source obstacle: it is part of a final obstacle
+};
+
+/// A source obstacle lies in the closure of exactly one final obstacle (or is part of a bay). A
+/// single vertex does not decide it: one vertex may lie on the boundary of a second obstacle that
+/// merely touches it there. So the obstacle goes to the hole ring holding all its vertices in its
+/// closure, or at least one strictly inside (robust to the rounding of intersection vertices).
+Provenance provenance(const formats::RawEnvironment& raw, const std::vector<Tracked>& obstacles,
+                      const std::vector<Tracked>& rings) {
+  Provenance pv;
+  pv.features.resize(rings.size());
+  pv.in_hole.assign(obstacles.size(), false);
+  pv.sources.resize(rings.size());
   std::vector<std::vector<KP>> hole_polys(rings.size());
   std::vector<CGAL::Bbox_2> hole_boxes(rings.size());
   for (size_t r = 1; r < rings.size(); ++r) {
@@ -384,66 +396,97 @@ formats::Environment normalize_environment(const formats::RawEnvironment& raw) {
       }
     }
     if (best > 0 && (best_closed == obstacles[i].pts.size() || best_inside)) {
-      sources[best].push_back(i);
-      auto& f = features[best];
+      pv.sources[best].push_back(i);
+      auto& f = pv.features[best];
       if (std::find(f.begin(), f.end(), raw.obstacles[i].feature) == f.end()) {
         f.push_back(raw.obstacles[i].feature);
       }
-      in_hole[i] = true;
+      pv.in_hole[i] = true;
     }
   }
-  // Label the rings with their source features for the final contact check. These rings are
-  // results of the Boolean operations, so a contact within one of them is a pinch of the free
-  // space made by the obstacles (e.g. a bay whose tip touches the opposite boundary), never a
-  // self-intersection in the file.
-  for (size_t r = 1; r < rings.size(); ++r) {
-    labels[r] = path + ": obstacle (feature " + join_features(features[r]) + ")";
+  return pv;
+}
+
+/// The final rings checked once more as a whole: simple, pairwise disjoint, no pinch. They are
+/// labelled with their source features: these rings are results of the Boolean operations, so a
+/// contact within one of them is a pinch of the free space made by the obstacles (e.g. a bay
+/// whose tip touches the opposite boundary), never a self-intersection in the file.
+void check_free_rings(const formats::RawEnvironment& raw, const FreeRings& final_rings, const Provenance& pv) {
+  const std::string& path = raw.path;
+  std::vector<std::string> labels = final_rings.labels;
+  for (size_t r = 1; r < final_rings.rings.size(); ++r) {
+    labels[r] = path + ": obstacle (feature " + join_features(pv.features[r]) + ")";
   }
-  {
-    std::string bays;
-    for (size_t i = 0; i < obstacles.size(); ++i) {
-      if (!in_hole[i]) bays += (bays.empty() ? "" : ", ") + raw.obstacles[i].where();
-    }
-    if (!bays.empty()) labels[0] = path + ": region boundary with the bays of " + bays;
+  std::string bays;
+  for (size_t i = 0; i < pv.in_hole.size(); ++i) {
+    if (!pv.in_hole[i]) bays += (bays.empty() ? "" : ", ") + raw.obstacles[i].where();
   }
+  if (!bays.empty()) labels[0] = path + ": region boundary with the bays of " + bays;
   std::vector<const Tracked*> ptrs;
-  for (const auto& r : rings) ptrs.push_back(&r);
+  for (const auto& r : final_rings.rings) ptrs.push_back(&r);
   check_rings(ptrs, labels,
               "touch at a single point, so the free space pinches there; move them apart or "
               "make them overlap",
               "touches itself at a single point, so the free space pinches there; move the "
               "obstacles apart or make them overlap");
+}
 
-  env.region = rings[0].pts;
+/// The final obstacles, named after their first source feature, with a warning for every union
+/// and every bay.
+void add_obstacles(const formats::RawEnvironment& raw, const std::vector<Tracked>& rings, const Provenance& pv,
+                   formats::Environment& env) {
+  const std::string& path = raw.path;
   for (size_t r = 1; r < rings.size(); ++r) {
     formats::Obstacle o;
     o.ring = rings[r].pts;
-    o.features = features[r];
-    for (size_t i = 0; i < obstacles.size(); ++i) {
-      if (!features[r].empty() && raw.obstacles[i].feature == features[r].front()) {
+    o.features = pv.features[r];
+    for (size_t i = 0; i < raw.obstacles.size(); ++i) {
+      if (!pv.features[r].empty() && raw.obstacles[i].feature == pv.features[r].front()) {
         o.name = raw.obstacles[i].name;
         break;
       }
     }
     // Counted by source ring, not by feature: the holes of one Polygon feature and the rings
     // of a WKT file share a feature index.
-    if (sources[r].size() > 1) {
+    if (pv.sources[r].size() > 1) {
       std::string list;
-      for (size_t k = 0; k < sources[r].size(); ++k) {
-        list += (k ? ", " : "") + raw.obstacles[sources[r][k]].where();
+      for (size_t k = 0; k < pv.sources[r].size(); ++k) {
+        list += (k ? ", " : "") + raw.obstacles[pv.sources[r][k]].where();
       }
       env.warnings.push_back(path + ": obstacles (" + list +
                              ") overlap or touch and were united into one");
     }
     env.obstacles.push_back(std::move(o));
   }
-  for (size_t i = 0; i < obstacles.size(); ++i) {
-    if (!in_hole[i]) {
+  for (size_t i = 0; i < pv.in_hole.size(); ++i) {
+    if (!pv.in_hole[i]) {
       env.warnings.push_back(path + ": " + raw.obstacles[i].where() +
                              ": obstacle touches or crosses the region boundary and was cut "
                              "out of the region as a bay");
     }
   }
+}
+
+}  // namespace
+
+formats::Environment normalize_environment(const formats::RawEnvironment& raw) {
+  const std::string& path = raw.path;
+  formats::Environment env;
+  env.path = path;
+  env.units = raw.units;
+  env.geo = raw.geo;
+  env.warnings = raw.warnings;
+
+  const CleanInput in = clean_input(raw);
+  if (in.dropped > 0) {
+    env.warnings.push_back(path + ": removed " + std::to_string(in.dropped) +
+                           " repeated or collinear vertices");
+  }
+  const FreeRings final_rings = free_rings(path, free_space_of(raw, in));
+  const Provenance pv = provenance(raw, in.obstacles, final_rings.rings);
+  check_free_rings(raw, final_rings, pv);
+  env.region = final_rings.rings[0].pts;
+  add_obstacles(raw, final_rings.rings, pv, env);
   return env;
 }
 

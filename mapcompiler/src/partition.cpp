@@ -27,7 +27,7 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
-#include "diffeomap/mapcompiler/decomposition.hpp"
+#include "diffeomap/mapcompiler/partition.hpp"
 
 namespace diffeomap::mapcompiler {
 namespace {
@@ -105,7 +105,6 @@ class Lines {
     const Point2 d = to_point(through) - o;
     const double dn = d.norm();
     std::vector<std::pair<double, std::size_t>> cand;
-    double tmin = std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k < approx_.size(); ++k) {
       const Point2 a = approx_[k].a, e = approx_[k].b - approx_[k].a;
       const double den = d.x() * e.y() - d.y() * e.x();
@@ -121,9 +120,7 @@ class Lines {
       if (u < -slack_u || u > 1 + slack_u) continue;
       if (t < -1e-7) continue;
       cand.emplace_back(t, k);
-      if (t > 1e-7) tmin = std::min(tmin, t);
     }
-    (void)tmin;
     std::sort(cand.begin(), cand.end());
     const ERay ray(from, through);
     std::optional<EP> best;
@@ -333,44 +330,51 @@ Partition decompose(const formats::Environment& env, DecompositionMethod method)
   return decompose(env, hb, std::move(obstacles), std::move(bays));
 }
 
-Partition decompose(const formats::Environment& env, const HullAndBays& hb,
-                    std::vector<PolygonDecomposition> obstacles, std::vector<PolygonDecomposition> bays) {
-  DIFFEOMAP_ASSERT(obstacles.size() == env.obstacles.size() && bays.size() == hb.bays.size(),
-                   "decompose needs one decomposition per obstacle and per bay");
-  Partition out;
-  const Ring& q = env.region;
-  if (q.size() < 3) throw Error(env.path + ": region: fewer than three vertices");
-  std::vector<EP> qp;
-  for (const auto& p : q) qp.push_back(ep(p));
-  out.hull = hb.hull;
-  out.bays = hb.bays;
-  out.obstacles = std::move(obstacles);
-  out.bay_pieces = std::move(bays);
-  const std::vector<std::size_t>& on_hull = hb.on_hull;
+namespace {
+
+/// Every obstacle, then every bay, with its pieces.
+std::vector<Material> material_of(const formats::Environment& env, const Partition& out) {
   std::vector<Material> material;
   for (std::size_t i = 0; i < env.obstacles.size(); ++i)
     material.push_back({&env.obstacles[i].ring, &out.obstacles[i], false, static_cast<int>(i)});
   for (std::size_t i = 0; i < out.bays.size(); ++i)
     material.push_back({&out.bays[i], &out.bay_pieces[i], true, static_cast<int>(i)});
+  return material;
+}
 
+/// The hull's lids between consecutive vertices of Q on ∂conv(Q), as exact segments' ends.
+struct HullLids {
+  std::vector<std::pair<EP, EP>> lids;  ///< consecutive on-hull vertices of Q
+  std::set<EP, LessXY> points;          ///< Q's vertices on ∂conv(Q)
+  /// True when `at` lies on a lid (exactly).
+  bool on_lid(const EP& at) const {
+    for (const auto& [a, b] : lids)
+      if (CGAL::collinear(a, b, at) && CGAL::collinear_are_ordered_along_line(a, at, b)) return true;
+    return false;
+  }
+};
+
+HullLids hull_lids(const std::vector<EP>& qp, const std::vector<std::size_t>& on_hull) {
+  HullLids h;
+  for (std::size_t k = 0; k < on_hull.size(); ++k) h.lids.emplace_back(qp[on_hull[k]], qp[on_hull[(k + 1) % on_hull.size()]]);
+  for (std::size_t i : on_hull) h.points.insert(qp[i]);
+  return h;
+}
+
+/// Steps 1-2: the lids on the hull and every piece edge, each once.
+Lines initial_lines(const HullLids& hull, const std::vector<Material>& material) {
   Lines lines;
-  for (std::size_t k = 0; k < on_hull.size(); ++k)
-    lines.add(qp[on_hull[k]], qp[on_hull[(k + 1) % on_hull.size()]], true);
+  for (const auto& [a, b] : hull.lids) lines.add(a, b, true);
   for (const auto& m : material)
     for (const auto& piece : m.dec->pieces)
       for (std::size_t k = 0; k < piece.size(); ++k) lines.add(ep(piece[k]), ep(piece[(k + 1) % piece.size()]), true);
-  std::set<EP, LessXY> hull_points;
-  for (std::size_t i : on_hull) hull_points.insert(qp[i]);
+  return lines;
+}
 
-  std::vector<std::pair<EP, EP>> extensions;
-  auto extend = [&](const EP& from, const EP& through) {
-    const auto hit = lines.shoot(from, through);
-    if (!hit) throw Error(env.path + ": partition: a dividing line from " + fmt(to_point(from)) + " leaves conv(Q)");
-    lines.add(from, *hit, false);
-    extensions.emplace_back(from, *hit);
-  };
-
-  // ---- 3. dividing lines: extensions of the decomposing lines ----
+/// Step 3: each decomposing line is extended beyond its ends, where the extension leaves the
+/// polygon, until it meets the hull, an obstacle or an earlier line (added to `lines`).
+void add_dividing_lines(const formats::Environment& env, const HullLids& hull, const std::vector<Material>& material,
+                        Lines& lines) {
   for (const auto& m : material) {
     const Ring& r = *m.ring;
     std::map<EP, std::size_t, LessXY> index;
@@ -379,7 +383,7 @@ Partition decompose(const formats::Environment& env, const HullAndBays& hb,
       for (int end = 0; end < 2; ++end) {
         const EP at = ep(end ? cut.b : cut.a);
         const EP from = ep(end ? cut.a : cut.b);
-        if (hull_points.count(at)) continue;
+        if (hull.points.count(at)) continue;
         const EP beyond = at + (at - from);
         const auto it = index.find(at);
         if (it != index.end()) {
@@ -388,23 +392,23 @@ Partition decompose(const formats::Environment& env, const HullAndBays& hb,
           const EP next = ep(r[(k + 1) % r.size()]);
           // exterior wedge at a CCW vertex: from the direction to prev ccw to the one to next
           if (!in_wedge(at, prev, next, beyond)) continue;
-        } else {
+        } else if (hull.on_lid(at)) {
           // a Steiner point on an edge: the continuation leaves the polygon, unless that edge
           // is a lid on the hull
-          bool on_lid = false;
-          for (std::size_t k = 0; k < on_hull.size() && !on_lid; ++k) {
-            const EP& a = qp[on_hull[k]];
-            const EP& b = qp[on_hull[(k + 1) % on_hull.size()]];
-            on_lid = CGAL::collinear(a, b, at) && CGAL::collinear_are_ordered_along_line(a, at, b);
-          }
-          if (on_lid) continue;
+          continue;
         }
-        extend(at, beyond);
+        const auto hit = lines.shoot(at, beyond);
+        if (!hit) throw Error(env.path + ": partition: a dividing line from " + fmt(to_point(at)) + " leaves conv(Q)");
+        lines.add(at, *hit, false);
       }
     }
   }
+}
 
-  // ---- 4. radial lines where the free space still has a reflex angle ----
+/// Step 4: at every obstacle vertex where the free space still has an angle > π, the incident
+/// edge whose extension is shorter is extended until it meets a line (added to `lines`).
+void add_radial_lines(const formats::Environment& env, const HullLids& hull, const std::vector<Material>& material,
+                      Lines& lines) {
   for (const auto& m : material) {
     std::vector<EP> verts;
     for (const auto& piece : m.dec->pieces)
@@ -412,7 +416,7 @@ Partition decompose(const formats::Environment& env, const HullAndBays& hb,
     std::sort(verts.begin(), verts.end(), LessXY());
     verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
     for (const EP& v : verts) {
-      if (hull_points.count(v)) continue;
+      if (hull.points.count(v)) continue;
       const std::vector<EP> star = lines.star(v);
       // a gap > π exists iff all other directions lie strictly left of one direction d_i
       for (std::size_t i = 0; i < star.size(); ++i) {
@@ -432,91 +436,56 @@ Partition decompose(const formats::Environment& env, const HullAndBays& hb,
         const auto h2 = lines.shoot(v, t2);
         if (!h1 || !h2) throw Error(env.path + ": partition: a radial line from " + fmt(to_point(v)) + " leaves conv(Q)");
         const bool first = CGAL::compare_distance_to_point(v, *h1, *h2) != CGAL::LARGER;
-        const EP hit = first ? *h1 : *h2;
-        lines.add(v, hit, false);
-        extensions.emplace_back(v, hit);
+        lines.add(v, first ? *h1 : *h2, false);
         break;
       }
     }
   }
+}
 
-  // ---- 5. arrangement, faces, cells ----
-  Arr arr;
-  CGAL::insert(arr, lines.segments().begin(), lines.segments().end());
-  int next_id = 0;
-  for (auto f = arr.faces_begin(); f != arr.faces_end(); ++f) f->set_data(f->is_unbounded() ? -1 : next_id++);
-  const Faces faces(arr);
+/// Which piece lies in a face of the arrangement.
+struct PieceId {
+  bool bay;
+  int polygon, piece;
+};
 
-  struct PieceId {
-    bool bay;
-    int polygon, piece;
-  };
-  std::vector<std::optional<PieceId>> face_piece(faces.size());
-  {
-    // the face of a piece lies left of the arrangement halfedge leaving its vertex a towards b
-    std::map<std::pair<double, double>, Arr::Vertex_const_handle> vertex_at;
-    for (auto v = arr.vertices_begin(); v != arr.vertices_end(); ++v) {
-      const Point2 p = to_point(v->point());
-      if (EP(p.x(), p.y()) == v->point()) vertex_at[{p.x(), p.y()}] = v;
-    }
-    for (const auto& m : material)
-      for (std::size_t k = 0; k < m.dec->pieces.size(); ++k) {
-        const Ring& piece = m.dec->pieces[k];
-        const EP a = ep(piece[0]), b = ep(piece[1]);
-        const auto vit = vertex_at.find({piece[0].x(), piece[0].y()});
-        std::optional<int> id;
-        if (vit != vertex_at.end()) {
-          auto h = vit->second->incident_halfedges();  // halfedges whose target is a
-          const auto first = h;
-          do {
-            const EP& x = h->source()->point();
-            if (CGAL::orientation(a, b, x) == CGAL::COLLINEAR && CGAL::collinear_are_ordered_along_line(a, x, b)) {
-              id = h->twin()->face()->data();  // the twin leaves a towards b; its face is on the left
-              break;
-            }
-          } while (++h != first);
-        }
-        if (!id || *id < 0)
-          throw Error(env.path + ": partition: internal error: piece " + std::to_string(k) + " is not a face");
-        if (face_piece[*id]) throw Error(env.path + ": partition: internal error: two pieces in one face");
-        face_piece[*id] = PieceId{m.bay, m.index, static_cast<int>(k)};
-      }
+/// The piece in each face of the arrangement (by face index), if any: the face of a piece lies
+/// left of the arrangement halfedge leaving its vertex a towards b.
+std::vector<std::optional<PieceId>> pieces_of_faces(const formats::Environment& env, const Arr& arr,
+                                                     std::size_t face_count, const std::vector<Material>& material) {
+  std::vector<std::optional<PieceId>> face_piece(face_count);
+  std::map<std::pair<double, double>, Arr::Vertex_const_handle> vertex_at;
+  for (auto v = arr.vertices_begin(); v != arr.vertices_end(); ++v) {
+    const Point2 p = to_point(v->point());
+    if (EP(p.x(), p.y()) == v->point()) vertex_at[{p.x(), p.y()}] = v;
   }
-
-  std::vector<int> owner(faces.size(), -1);
-  std::vector<std::vector<int>> cells;
-  std::vector<char> in(faces.size(), 0);
-  auto try_add = [&](std::vector<int>& cell, int f) {
-    for (int g : cell) in[g] = 1;
-    in[f] = 1;
-    std::vector<int> members = cell;
-    members.push_back(f);
-    const bool ok = faces.convex_union(in, members).has_value();
-    for (int g : members) in[g] = 0;
-    if (ok) cell.push_back(f);
-    return ok;
-  };
-  auto candidates = [&](const std::vector<int>& cell) {
-    std::vector<int> c;
-    for (int g : cell)
-      for (const Halfedge& h : faces.ccb(g)) {
-        const int t = h->twin()->face()->data();
-        if (t >= 0 && owner[t] < 0 && !face_piece[t]) c.push_back(t);
+  for (const auto& m : material)
+    for (std::size_t k = 0; k < m.dec->pieces.size(); ++k) {
+      const Ring& piece = m.dec->pieces[k];
+      const EP a = ep(piece[0]), b = ep(piece[1]);
+      const auto vit = vertex_at.find({piece[0].x(), piece[0].y()});
+      std::optional<int> id;
+      if (vit != vertex_at.end()) {
+        auto h = vit->second->incident_halfedges();  // halfedges whose target is a
+        const auto first = h;
+        do {
+          const EP& x = h->source()->point();
+          if (CGAL::orientation(a, b, x) == CGAL::COLLINEAR && CGAL::collinear_are_ordered_along_line(a, x, b)) {
+            id = h->twin()->face()->data();  // the twin leaves a towards b; its face is on the left
+            break;
+          }
+        } while (++h != first);
       }
-    std::sort(c.begin(), c.end());
-    c.erase(std::unique(c.begin(), c.end()), c.end());
-    std::stable_sort(c.begin(), c.end(), [&](int a, int b) { return faces.area(a) > faces.area(b); });
-    return c;
-  };
-  for (std::size_t f = 0; f < faces.size(); ++f)
-    if (face_piece[f]) {
-      owner[f] = static_cast<int>(cells.size());
-      cells.push_back({static_cast<int>(f)});
+      if (!id || *id < 0)
+        throw Error(env.path + ": partition: internal error: piece " + std::to_string(k) + " is not a face");
+      if (face_piece[*id]) throw Error(env.path + ": partition: internal error: two pieces in one face");
+      face_piece[*id] = PieceId{m.bay, m.index, static_cast<int>(k)};
     }
-  const std::size_t piece_cells = cells.size();
-  // When f does not fit alone: fill the convex hull of cell ∪ f with every face inside it, if
-  // all of them are free and unowned (e.g. a tooth of a comb with the slot beside it and the
-  // face below both).
+  return face_piece;
+}
+
+/// The bounding box of each face (outward-rounded intervals of its exact vertices).
+std::vector<Box2> face_boxes(const Faces& faces) {
   std::vector<Box2> face_box(faces.size());
   for (std::size_t f = 0; f < faces.size(); ++f) {
     Box2 bx{Point2(1e300, 1e300), Point2(-1e300, -1e300)};
@@ -528,142 +497,272 @@ Partition decompose(const formats::Environment& env, const HullAndBays& hb,
     }
     face_box[f] = bx;
   }
-  auto try_add_hull = [&](std::vector<int>& cell, int c) {
+  return face_box;
+}
+
+/// The faces of each cell and the cell owning each face.
+struct CellFaces {
+  std::vector<std::vector<int>> cells;  ///< face indices per cell; piece cells first
+  std::vector<int> owner;               ///< cell per face (every face is owned at the end)
+};
+
+/// Step 5: each piece grows by adjacent free faces (round robin, largest first) while the union
+/// stays convex; remaining free faces are merged among themselves the same way.
+class CellGrower {
+ public:
+  CellGrower(const Faces& faces, const std::vector<std::optional<PieceId>>& face_piece)
+      : faces_(faces), face_piece_(face_piece), face_box_(face_boxes(faces)), in_(faces.size(), 0) {
+    out_.owner.assign(faces.size(), -1);
+  }
+
+  CellFaces grow() && {
+    for (std::size_t f = 0; f < faces_.size(); ++f)
+      if (face_piece_[f]) {
+        out_.owner[f] = static_cast<int>(out_.cells.size());
+        out_.cells.push_back({static_cast<int>(f)});
+      }
+    grow_piece_cells(out_.cells.size());
+    grow_free_cells();
+    return std::move(out_);
+  }
+
+ private:
+  /// True when the union of `members` is one convex cycle.
+  bool convex(const std::vector<int>& members) {
+    for (int g : members) in_[g] = 1;
+    const bool ok = faces_.convex_union(in_, members).has_value();
+    for (int g : members) in_[g] = 0;
+    return ok;
+  }
+
+  /// Adds f to the cell if the union stays convex.
+  bool try_add(std::vector<int>& cell, int f) {
+    std::vector<int> members = cell;
+    members.push_back(f);
+    const bool ok = convex(members);
+    if (ok) cell.push_back(f);
+    return ok;
+  }
+
+  /// Unowned free faces adjacent to the cell, largest first.
+  std::vector<int> candidates(const std::vector<int>& cell) const {
+    std::vector<int> c;
+    for (int g : cell)
+      for (const Halfedge& h : faces_.ccb(g)) {
+        const int t = h->twin()->face()->data();
+        if (t >= 0 && out_.owner[t] < 0 && !face_piece_[t]) c.push_back(t);
+      }
+    std::sort(c.begin(), c.end());
+    c.erase(std::unique(c.begin(), c.end()), c.end());
+    std::stable_sort(c.begin(), c.end(), [&](int a, int b) { return faces_.area(a) > faces_.area(b); });
+    return c;
+  }
+
+  /// When f does not fit alone: fill the convex hull of cell ∪ f with every face inside it, if
+  /// all of them are free and unowned (e.g. a tooth of a comb with the slot beside it and the
+  /// face below both).
+  bool try_add_hull(std::vector<int>& cell, int c) {
     for (int f : candidates(cell)) {
       std::vector<EP> pts;
       for (int g : cell)
-        for (const Halfedge& h : faces.ccb(g)) pts.push_back(h->source()->point());
-      for (const Halfedge& h : faces.ccb(f)) pts.push_back(h->source()->point());
+        for (const Halfedge& h : faces_.ccb(g)) pts.push_back(h->source()->point());
+      for (const Halfedge& h : faces_.ccb(f)) pts.push_back(h->source()->point());
       std::vector<EP> hull;
       CGAL::convex_hull_2(pts.begin(), pts.end(), std::back_inserter(hull), EK());
       Box2 hb{Point2(1e300, 1e300), Point2(-1e300, -1e300)};
       for (int g : cell) {
-        hb.min = hb.min.cwiseMin(face_box[g].min);
-        hb.max = hb.max.cwiseMax(face_box[g].max);
+        hb.min = hb.min.cwiseMin(face_box_[g].min);
+        hb.max = hb.max.cwiseMax(face_box_[g].max);
       }
-      hb.min = hb.min.cwiseMin(face_box[f].min);
-      hb.max = hb.max.cwiseMax(face_box[f].max);
+      hb.min = hb.min.cwiseMin(face_box_[f].min);
+      hb.max = hb.max.cwiseMax(face_box_[f].max);
       std::vector<int> members = cell;
       bool ok = true;
-      for (std::size_t g = 0; g < faces.size() && ok; ++g) {
+      for (std::size_t g = 0; g < faces_.size() && ok; ++g) {
         if (std::find(cell.begin(), cell.end(), static_cast<int>(g)) != cell.end()) continue;
-        const Box2& gb = face_box[g];
+        const Box2& gb = face_box_[g];
         if (gb.min.x() > hb.max.x() || gb.max.x() < hb.min.x() || gb.min.y() > hb.max.y() || gb.max.y() < hb.min.y())
           continue;
         bool inside = true;
-        for (const Halfedge& h : faces.ccb(g)) {
+        for (const Halfedge& h : faces_.ccb(g)) {
           for (std::size_t k = 0; k < hull.size() && inside; ++k)
             inside = CGAL::orientation(hull[k], hull[(k + 1) % hull.size()], h->source()->point()) != CGAL::RIGHT_TURN;
           if (!inside) break;
         }
         if (!inside) continue;
-        if (face_piece[g] || owner[g] >= 0) ok = false;
+        if (face_piece_[g] || out_.owner[g] >= 0) ok = false;
         members.push_back(static_cast<int>(g));
       }
       if (!ok) continue;
-      for (int x : members) in[x] = 1;
-      ok = faces.convex_union(in, members).has_value();
-      for (int x : members) in[x] = 0;
-      if (!ok) continue;
-      for (int x : members) owner[x] = c;
+      if (!convex(members)) continue;
+      for (int x : members) out_.owner[x] = c;
       cell = std::move(members);
       return true;
     }
     return false;
-  };
-  for (bool grew = true; grew;) {
-    grew = false;
-    for (std::size_t c = 0; c < piece_cells; ++c) {
-      bool added = false;
-      for (int f : candidates(cells[c]))
-        if (try_add(cells[c], f)) {
-          owner[f] = static_cast<int>(c);
-          added = true;
-          break;
-        }
-      if (!added) added = try_add_hull(cells[c], static_cast<int>(c));
-      grew |= added;
-    }
   }
-  std::vector<int> order(faces.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return faces.area(a) > faces.area(b); });
-  for (int f : order) {
-    if (owner[f] >= 0) continue;
-    const int c = static_cast<int>(cells.size());
-    owner[f] = c;
-    cells.push_back({f});
+
+  /// Piece cells take turns, each one face (or one hull fill) per round, until none grows.
+  void grow_piece_cells(std::size_t piece_cells) {
     for (bool grew = true; grew;) {
       grew = false;
-      for (int g : candidates(cells[c]))
-        if (try_add(cells[c], g)) {
-          owner[g] = c;
-          grew = true;
-          break;
-        }
-    }
-  }
-
-  const double hull_area = signed_area(out.hull);
-  for (std::size_t c = 0; c < cells.size(); ++c) {
-    for (int g : cells[c]) in[g] = 1;
-    const auto cycle = faces.convex_union(in, cells[c]);
-    for (int g : cells[c]) in[g] = 0;
-    if (!cycle) throw Error(env.path + ": partition: internal error: cell " + std::to_string(c) + " is not convex");
-    const std::vector<EP> pts = cycle_points(*cycle);
-    Cell cell;
-    for (const EP& p : pts) {
-      const Point2 d = to_point(p);
-      if (cell.ring.empty() || cell.ring.back() != d) cell.ring.push_back(d);  // rounding may merge two
-    }
-    while (cell.ring.size() > 1 && cell.ring.front() == cell.ring.back()) cell.ring.pop_back();
-    std::optional<PieceId> pid;
-    for (int g : cells[c])
-      if (face_piece[g]) pid = face_piece[g];
-    if (pid) {
-      cell.piece = PieceRef{pid->bay, pid->polygon, pid->piece};
-      const Ring& piece = pid->bay ? out.bay_pieces[pid->polygon].pieces[pid->piece]
-                                   : out.obstacles[pid->polygon].pieces[pid->piece];
-      std::vector<std::pair<EP, EP>> common;
-      for (const auto& [a, b] : sides(piece)) {
-        for (std::size_t k = 0; k < pts.size(); ++k) {
-          const EP& c0 = pts[k];
-          const EP& c1 = pts[(k + 1) % pts.size()];
-          if (CGAL::collinear(c0, c1, a) && CGAL::collinear(c0, c1, b) &&
-              CGAL::collinear_are_ordered_along_line(c0, a, c1) && CGAL::collinear_are_ordered_along_line(c0, b, c1)) {
-            common.emplace_back(a, b);
+      for (std::size_t c = 0; c < piece_cells; ++c) {
+        auto& cells = out_.cells;
+        bool added = false;
+        for (int f : candidates(cells[c]))
+          if (try_add(cells[c], f)) {
+            out_.owner[f] = static_cast<int>(c);
+            added = true;
             break;
           }
-        }
-      }
-      cell.common_edges = static_cast<int>(common.size());
-      switch (common.size()) {
-        case 0: cell.situation = 1; break;
-        case 1: cell.situation = 2; break;
-        case 2: {
-          const bool parallel = CGAL::parallel(ES(common[0].first, common[0].second), ES(common[1].first, common[1].second));
-          cell.situation = parallel ? 3 : 4;
-          break;
-        }
-        case 3: cell.situation = 5; break;
-        default: cell.situation = 6; break;
+        if (!added) added = try_add_hull(cells[c], static_cast<int>(c));
+        grew |= added;
       }
     }
-    // a free sliver cell thinner than the rounding of its vertices (area below 1e-14 of conv(Q))
-    // vanishes in double precision; it is left out rather than written as a degenerate ring
-    if (!pid && (cell.ring.size() < 3 || signed_area(cell.ring) <= 1e-14 * hull_area)) continue;
-    out.cells.push_back(std::move(cell));
   }
 
-  // dividing lines: arrangement edges between two different cells, neither side a piece
+  /// Free cells: the largest unowned face starts one, which grows as far as it stays convex.
+  void grow_free_cells() {
+    std::vector<int> order(faces_.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return faces_.area(a) > faces_.area(b); });
+    for (int f : order) {
+      if (out_.owner[f] >= 0) continue;
+      const int c = static_cast<int>(out_.cells.size());
+      out_.owner[f] = c;
+      out_.cells.push_back({f});
+      for (bool grew = true; grew;) {
+        grew = false;
+        for (int g : candidates(out_.cells[c]))
+          if (try_add(out_.cells[c], g)) {
+            out_.owner[g] = c;
+            grew = true;
+            break;
+          }
+      }
+    }
+  }
+
+  const Faces& faces_;
+  const std::vector<std::optional<PieceId>>& face_piece_;
+  const std::vector<Box2> face_box_;
+  std::vector<char> in_;  // scratch membership flags for convex_union, all 0 between calls
+  CellFaces out_;
+};
+
+/// The Situation of Prop. 7 from the piece sides that lie on the cell's boundary.
+Situation situation_of(const std::vector<std::pair<EP, EP>>& common) {
+  switch (common.size()) {
+    case 0: return Situation::no_common_edge;
+    case 1: return Situation::one_common_edge;
+    case 2:
+      return CGAL::parallel(ES(common[0].first, common[0].second), ES(common[1].first, common[1].second))
+                 ? Situation::two_parallel_edges
+                 : Situation::two_adjacent_edges;
+    case 3: return Situation::three_common_edges;
+    default: return Situation::four_common_edges;
+  }
+}
+
+/// The piece's maximal sides that lie on the cell boundary `pts` (exactly).
+std::vector<std::pair<EP, EP>> common_sides(const Ring& piece, const std::vector<EP>& pts) {
+  std::vector<std::pair<EP, EP>> common;
+  for (const auto& [a, b] : sides(piece)) {
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      const EP& c0 = pts[k];
+      const EP& c1 = pts[(k + 1) % pts.size()];
+      if (CGAL::collinear(c0, c1, a) && CGAL::collinear(c0, c1, b) &&
+          CGAL::collinear_are_ordered_along_line(c0, a, c1) && CGAL::collinear_are_ordered_along_line(c0, b, c1)) {
+        common.emplace_back(a, b);
+        break;
+      }
+    }
+  }
+  return common;
+}
+
+/// The cell made of `members`: its rounded ring and, for a piece cell, the piece and Situation.
+/// Nothing for a free sliver thinner than the rounding of its vertices.
+std::optional<Cell> make_cell(const formats::Environment& env, const Faces& faces, const Partition& out,
+                              const std::vector<std::optional<PieceId>>& face_piece, const std::vector<int>& members,
+                              std::size_t index, double hull_area) {
+  std::vector<char> in(faces.size(), 0);
+  for (int g : members) in[g] = 1;
+  const auto cycle = faces.convex_union(in, members);
+  if (!cycle) throw Error(env.path + ": partition: internal error: cell " + std::to_string(index) + " is not convex");
+  const std::vector<EP> pts = cycle_points(*cycle);
+  Cell cell;
+  for (const EP& p : pts) {
+    const Point2 d = to_point(p);
+    if (cell.ring.empty() || cell.ring.back() != d) cell.ring.push_back(d);  // rounding may merge two
+  }
+  while (cell.ring.size() > 1 && cell.ring.front() == cell.ring.back()) cell.ring.pop_back();
+  std::optional<PieceId> pid;
+  for (int g : members)
+    if (face_piece[g]) pid = face_piece[g];
+  if (pid) {
+    cell.piece = PieceRef{pid->bay, pid->polygon, pid->piece};
+    const Ring& piece = pid->bay ? out.bay_pieces[pid->polygon].pieces[pid->piece]
+                                 : out.obstacles[pid->polygon].pieces[pid->piece];
+    const auto common = common_sides(piece, pts);
+    cell.common_edges = static_cast<int>(common.size());
+    cell.situation = situation_of(common);
+  }
+  // a free sliver cell thinner than the rounding of its vertices (area below 1e-14 of conv(Q))
+  // vanishes in double precision; it is left out rather than written as a degenerate ring
+  if (!pid && (cell.ring.size() < 3 || signed_area(cell.ring) <= 1e-14 * hull_area)) return std::nullopt;
+  return cell;
+}
+
+/// The dividing lines: arrangement edges between two different cells, neither side a piece.
+std::vector<Segment2> dividing_edges(const Arr& arr, const std::vector<std::optional<PieceId>>& face_piece,
+                                     const std::vector<int>& owner) {
+  std::vector<Segment2> out;
   for (auto e = arr.edges_begin(); e != arr.edges_end(); ++e) {
     const int f1 = e->face()->data();
     const int f2 = e->twin()->face()->data();
     if (f1 < 0 || f2 < 0) continue;
     if (face_piece[f1] || face_piece[f2]) continue;
     if (owner[f1] == owner[f2]) continue;
-    out.dividing_lines.push_back({to_point(e->source()->point()), to_point(e->target()->point())});
+    out.push_back({to_point(e->source()->point()), to_point(e->target()->point())});
   }
+  return out;
+}
+
+}  // namespace
+
+Partition decompose(const formats::Environment& env, const HullAndBays& hb,
+                    std::vector<PolygonDecomposition> obstacles, std::vector<PolygonDecomposition> bays) {
+  DIFFEOMAP_ASSERT(obstacles.size() == env.obstacles.size() && bays.size() == hb.bays.size(),
+                   "decompose needs one decomposition per obstacle and per bay");
+  Partition out;
+  const Ring& q = env.region;
+  if (q.size() < 3) throw Error(env.path + ": region: fewer than three vertices");
+  std::vector<EP> qp;
+  for (const auto& p : q) qp.push_back(ep(p));
+  out.hull = hb.hull;
+  out.bays = hb.bays;
+  out.obstacles = std::move(obstacles);
+  out.bay_pieces = std::move(bays);
+  const std::vector<Material> material = material_of(env, out);
+  const HullLids hull = hull_lids(qp, hb.on_hull);
+
+  Lines lines = initial_lines(hull, material);
+  add_dividing_lines(env, hull, material, lines);
+  add_radial_lines(env, hull, material, lines);
+
+  Arr arr;
+  CGAL::insert(arr, lines.segments().begin(), lines.segments().end());
+  int next_id = 0;
+  for (auto f = arr.faces_begin(); f != arr.faces_end(); ++f) f->set_data(f->is_unbounded() ? -1 : next_id++);
+  const Faces faces(arr);
+  const auto face_piece = pieces_of_faces(env, arr, faces.size(), material);
+  const CellFaces grown = CellGrower(faces, face_piece).grow();
+
+  const double hull_area = signed_area(out.hull);
+  for (std::size_t c = 0; c < grown.cells.size(); ++c)
+    if (auto cell = make_cell(env, faces, out, face_piece, grown.cells[c], c, hull_area)) out.cells.push_back(std::move(*cell));
+  out.dividing_lines = dividing_edges(arr, face_piece, grown.owner);
   return out;
 }
 

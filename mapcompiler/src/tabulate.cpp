@@ -1,4 +1,4 @@
-// Tabulation of φ, φ⁻¹ and the resampling table; the compilation pipeline; the table evaluator.
+// Tabulation of φ, φ⁻¹ and the resampling table; the table evaluator.
 #include "diffeomap/mapcompiler/tabulate.hpp"
 
 #include <Eigen/LU>
@@ -10,55 +10,13 @@
 #include <thread>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/box_grid.hpp"
 #include "det_integral.hpp"
+#include "map_domain.hpp"
 #include "singular_values.hpp"
 
 namespace diffeomap::mapcompiler {
-/// Domain tests shared by the tabulation and the evaluator.
-struct MapDomain {
-  const formats::DmapFile* map = nullptr;
-  double tol = 0.0;
-  Box2 region_box, hull_box;
-  runtime::BoxGrid obstacles;        // over the obstacles' boxes
-  runtime::BoxGrid collapse_points;  // over K
-
-  explicit MapDomain(const formats::DmapFile& m) : map(&m) {
-    region_box = runtime::ring_box(m.region);
-    hull_box = runtime::ring_box(m.hull);
-    tol = 1e-12 * hull_box.extent().norm();
-    obstacles = runtime::ring_index(m.obstacles);
-    collapse_points = runtime::point_index(m.collapse_points);
-  }
-  static bool in_box(const Box2& b, const Point2& p, double t) {
-    return p.x() >= b.min.x() - t && p.x() <= b.max.x() + t && p.y() >= b.min.y() - t &&
-           p.y() <= b.max.y() + t;
-  }
-  bool in_ring(const Ring& r, const Box2& b, const Point2& p) const {
-    if (!in_box(b, p, tol)) return false;
-    return runtime::point_in_ring(r, p) || runtime::distance_to_ring(r, p) <= tol;
-  }
-  bool in_region(const Point2& p) const { return in_ring(map->region, region_box, p); }
-  bool in_hull(const Point2& p) const { return in_ring(map->hull, hull_box, p); }
-  /// Strictly inside an obstacle (its boundary belongs to the closure of F).
-  bool in_obstacle(const Point2& p) const {
-    for (std::int32_t i : obstacles.at(p)) {
-      const Ring& o = map->obstacles[static_cast<std::size_t>(i)];
-      if (runtime::point_in_ring(o, p) && runtime::distance_to_ring(o, p) > tol) return true;
-    }
-    return false;
-  }
-  bool free(const Point2& p) const { return in_region(p) && !in_obstacle(p); }
-  /// Within r of a collapse point.
-  bool near_k(const Point2& p, double r) const {
-    bool near = false;
-    collapse_points.for_each_in({p - Vector2::Constant(r), p + Vector2::Constant(r)}, [&](std::int32_t k) {
-      near = near || (p - map->collapse_points[static_cast<std::size_t>(k)]).norm() <= r;
-    });
-    return near;
-  }
-};
-
 
 namespace {
 
@@ -135,13 +93,11 @@ bool locate(const GridSpec& g, const Point2& p, int& i, int& j, double& fx, doub
   return true;
 }
 
-/// Marks straddling cells of a node table from exact evaluations at edge midpoints and centres.
-/// value(p) → exact value; dom(p) → domain membership. vals = node values (a, b).
 /// Grid cells whose box meets the cell box of some elementary map (elsewhere φ = φ⁻¹ = identity).
 std::vector<std::uint8_t> touched_cells(const GridSpec& g, const std::vector<formats::MapStep>& steps) {
   std::vector<std::uint8_t> t(g.nodes(), 0);
   for (const auto& s : steps) {
-    const Box2 b = runtime::ring_box(s.cell);
+    const Box2 b = bounding_box(s.cell);
     const int i0 = std::max(0, static_cast<int>(std::floor((b.min.x() - g.origin.x()) / g.spacing.x())) - 1);
     const int j0 = std::max(0, static_cast<int>(std::floor((b.min.y() - g.origin.y()) / g.spacing.y())) - 1);
     const int i1 = std::min(g.size.x() - 1, static_cast<int>(std::ceil((b.max.x() - g.origin.x()) / g.spacing.x())) + 1);
@@ -152,6 +108,8 @@ std::vector<std::uint8_t> touched_cells(const GridSpec& g, const std::vector<for
   return t;
 }
 
+/// Marks straddling cells of a node table from exact evaluations at edge midpoints and centres.
+/// value(p) → exact value; dom(p) → domain membership; (a, b) the node values.
 template <class Value, class Dom>
 void mark_straddle(const GridSpec& g, const std::vector<double>& a, const std::vector<double>& b,
                    std::vector<std::uint8_t>& flags, Value value, Dom dom, double tol, int threads,
@@ -247,131 +205,156 @@ void mark_edges(const GridSpec& g, const std::vector<const Ring*>& rings, std::v
 
 }  // namespace
 
-// ---------------------------------------------------------------------------------------------
-void tabulate(formats::DmapFile& map, const TabulateOptions& o) {
-  DIFFEOMAP_ASSERT(o.grid_n >= 3, "grid needs at least 3 nodes per side");
-  const runtime::MapChain chain(map.steps);
-  const MapDomain dom(map);
-  const Box2 fbox = runtime::ring_box(map.region);
-  const Box2 qbox = runtime::ring_box(map.hull);
-  const double diam = qbox.extent().norm();
-  const double tol = o.straddle_tol * diam;
-  const int threads = std::max(1, o.threads);
+namespace {
 
-  // ---- φ over bbox(F) ----
-  auto& P = map.phi;
-  P.grid = node_grid(fbox, o.grid_n);
+/// What every table is computed from: the exact chain, the domain tests and the options.
+struct TableInputs {
+  const formats::DmapFile& map;
+  const runtime::MapChain& chain;
+  const MapDomain& dom;
+  const TabulateOptions& options;
+  double tol;   ///< straddle tolerance, unit (straddle_tol · diam of the hull's box)
+  int threads;  ///< ≥ 1
+};
+
+/// φ, Jφ and the node flags over bbox(F); cells that straddle ∂F, hold a vertex or are crossed
+/// by an edge of ∂F are flagged for exact evaluation.
+formats::PhiTable phi_table(const TableInputs& in) {
+  formats::PhiTable P;
+  P.grid = node_grid(bounding_box(in.map.region), in.options.grid_n);
   const std::size_t n = P.grid.nodes();
   P.u.assign(n, 0.0);
   P.v.assign(n, 0.0);
   P.jacobian.assign(4 * n, 0.0f);
   P.flags.assign(n, 0);
-  parallel_rows(P.grid.size.y(), threads, o.progress, "phi", [&](int j) {
+  parallel_rows(P.grid.size.y(), in.threads, in.options.progress, "phi", [&](int j) {
     for (int i = 0; i < P.grid.size.x(); ++i) {
       const Point2 x = P.grid.node(i, j);
       const std::size_t k = P.grid.index(i, j);
       Matrix2 J;
-      const Point2 u = chain.phi(x, &J);
+      const Point2 u = in.chain.phi(x, &J);
       P.u[k] = u.x();
       P.v[k] = u.y();
       for (int r = 0; r < 2; ++r)
         for (int c = 0; c < 2; ++c) P.jacobian[4 * k + 2 * r + c] = static_cast<float>(J(r, c));
       std::uint8_t f = 0;
-      if (!dom.in_region(x)) f |= nf::kOutside;
-      else if (dom.in_obstacle(x)) f |= nf::kObstacle;
+      if (!in.dom.in_region(x)) f |= nf::kOutside;
+      else if (in.dom.in_obstacle(x)) f |= nf::kObstacle;
       else f |= nf::kFree;
       P.flags[k] = f;
     }
   });
   mark_straddle(
-      P.grid, P.u, P.v, P.flags, [&](const Point2& p) { return chain.phi(p); },
-      [&](const Point2& p) { return dom.free(p); }, tol, threads, o.progress, "phi-flags",
-      touched_cells(P.grid, map.steps));
-  {
-    std::vector<Point2> verts;
-    for (const auto& ob : map.obstacles) verts.insert(verts.end(), ob.begin(), ob.end());
-    verts.insert(verts.end(), map.region.begin(), map.region.end());
-    mark_points(P.grid, verts, 1, P.flags);
-    std::vector<const Ring*> boundary{&map.region};
-    for (const auto& ob : map.obstacles) boundary.push_back(&ob);
-    mark_edges(P.grid, boundary, P.flags);
-  }
+      P.grid, P.u, P.v, P.flags, [&](const Point2& p) { return in.chain.phi(p); },
+      [&](const Point2& p) { return in.dom.free(p); }, in.tol, in.threads, in.options.progress, "phi-flags",
+      touched_cells(P.grid, in.map.steps));
+  std::vector<Point2> verts;
+  for (const auto& ob : in.map.obstacles) verts.insert(verts.end(), ob.begin(), ob.end());
+  verts.insert(verts.end(), in.map.region.begin(), in.map.region.end());
+  mark_points(P.grid, verts, 1, P.flags);
+  std::vector<const Ring*> boundary{&in.map.region};
+  for (const auto& ob : in.map.obstacles) boundary.push_back(&ob);
+  mark_edges(P.grid, boundary, P.flags);
+  return P;
+}
 
-  // ---- φ⁻¹ over bbox(conv(Q)) ----
-  auto& I = map.phi_inv;
-  I.grid = node_grid(qbox, o.grid_n);
+/// φ⁻¹, |det Jφ⁻¹| and the node flags over bbox(conv(Q)); cells that straddle ∂conv(Q) or lie
+/// next to a collapse point or a hull vertex are flagged for exact evaluation.
+formats::PhiInvTable phi_inv_table(const TableInputs& in) {
+  formats::PhiInvTable I;
+  I.grid = node_grid(bounding_box(in.map.hull), in.options.grid_n);
   const std::size_t m = I.grid.nodes();
   I.x.assign(m, 0.0);
   I.y.assign(m, 0.0);
   I.det.assign(m, 0.0f);
   I.flags.assign(m, 0);
   const double knear = 1.01 * I.grid.spacing.norm();
-  parallel_rows(I.grid.size.y(), threads, o.progress, "phi-inv", [&](int j) {
+  parallel_rows(I.grid.size.y(), in.threads, in.options.progress, "phi-inv", [&](int j) {
     for (int i = 0; i < I.grid.size.x(); ++i) {
       const Point2 y = I.grid.node(i, j);
       const std::size_t k = I.grid.index(i, j);
       Matrix2 Ji;
-      const Point2 x = chain.phi_inv(y, &Ji);
+      const Point2 x = in.chain.phi_inv(y, &Ji);
       I.x[k] = x.x();
       I.y[k] = x.y();
       const double d = std::abs(Ji.determinant());
       I.det[k] = std::isfinite(d) ? static_cast<float>(d) : 0.0f;
       std::uint8_t f = 0;
-      if (!dom.in_hull(y)) {
+      if (!in.dom.in_hull(y)) {
         f |= nf::kOutside;
       } else {
-        if (!dom.near_k(y, dom.tol)) f |= nf::kFree;
-        if (dom.near_k(y, knear)) f |= nf::kCollapse;
+        if (!in.dom.near_k(y, in.dom.tol)) f |= nf::kFree;
+        if (in.dom.near_k(y, knear)) f |= nf::kCollapse;
       }
       I.flags[k] = f;
     }
   });
   mark_straddle(
-      I.grid, I.x, I.y, I.flags, [&](const Point2& p) { return chain.phi_inv(p); },
-      [&](const Point2& p) { return dom.in_hull(p); }, tol, threads, o.progress, "phi-inv-flags",
-      touched_cells(I.grid, map.steps));
-  mark_points(I.grid, map.collapse_points, 2, I.flags);
-  mark_points(I.grid, map.hull, 1, I.flags);
+      I.grid, I.x, I.y, I.flags, [&](const Point2& p) { return in.chain.phi_inv(p); },
+      [&](const Point2& p) { return in.dom.in_hull(p); }, in.tol, in.threads, in.options.progress, "phi-inv-flags",
+      touched_cells(I.grid, in.map.steps));
+  mark_points(I.grid, in.map.collapse_points, 2, I.flags);
+  mark_points(I.grid, in.map.hull, 1, I.flags);
+  return I;
+}
 
-  // ---- resampling table over bbox(conv(Q)) ----
-  auto& R = map.resample;
+/// The resampling table over bbox(conv(Q)): per cell centre its preimage and the cell's area
+/// weight ∫|det Jφ⁻¹| (refined next to K).
+formats::ResampleTable resample_table(const TableInputs& in) {
+  const TabulateOptions& o = in.options;
+  formats::ResampleTable R;
   const int dn = o.density_n > 0 ? o.density_n : std::max(2, o.grid_n / 2);
-  R.grid = centre_grid(qbox, dn);
+  R.grid = centre_grid(bounding_box(in.map.hull), dn);
   const std::size_t r = R.grid.nodes();
   R.x.assign(r, 0.0);
   R.y.assign(r, 0.0);
   R.weight.assign(r, 0.0);
   const double dA = R.grid.spacing.x() * R.grid.spacing.y();
-  parallel_rows(R.grid.size.y(), threads, o.progress, "resample", [&](int j) {
+  parallel_rows(R.grid.size.y(), in.threads, o.progress, "resample", [&](int j) {
     for (int i = 0; i < R.grid.size.x(); ++i) {
       const Point2 w = R.grid.node(i, j);
       const std::size_t k = R.grid.index(i, j);
-      if (!dom.in_hull(w) || dom.near_k(w, dom.tol)) {
+      if (!in.dom.in_hull(w) || in.dom.near_k(w, in.dom.tol)) {
         R.x[k] = w.x();
         R.y[k] = w.y();
         continue;
       }
       Matrix2 Ji;
-      const Point2 x = chain.phi_inv(w, &Ji);
+      const Point2 x = in.chain.phi_inv(w, &Ji);
       R.x[k] = x.x();
       R.y[k] = x.y();
       const double dc = std::abs(Ji.determinant());
       const bool singular = !std::isfinite(dc) || dc > kDetSingular;
-      const int sub = det_subdivision(singular, R.grid.spacing.norm(), [&](double r) { return dom.near_k(w, r); });
+      const int sub = det_subdivision(singular, R.grid.spacing.norm(), [&](double r) { return in.dom.near_k(w, r); });
       if (sub > 1) {
-        R.weight[k] = det_integral(chain, w, R.grid.spacing.x(), R.grid.spacing.y(), sub,
-                                   [&](const Point2& q) { return dom.in_hull(q) && !dom.near_k(q, dom.tol); });
+        R.weight[k] = det_integral(in.chain, w, R.grid.spacing.x(), R.grid.spacing.y(), sub,
+                                   [&](const Point2& q) { return in.dom.in_hull(q) && !in.dom.near_k(q, in.dom.tol); });
       } else {
         R.weight[k] = std::isfinite(dc) ? dc * dA : 0.0;
       }
     }
   });
+  return R;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+void tabulate(formats::DmapFile& map, const TabulateOptions& o) {
+  DIFFEOMAP_ASSERT(o.grid_n >= 3, "grid needs at least 3 nodes per side");
+  const runtime::MapChain chain(map.steps);
+  const MapDomain dom(map);
+  const double diam = bounding_box(map.hull).extent().norm();
+  const TableInputs in{map, chain, dom, o, o.straddle_tol * diam, std::max(1, o.threads)};
+  map.phi = phi_table(in);
+  map.phi_inv = phi_inv_table(in);
+  map.resample = resample_table(in);
 }
 
 // ---------------------------------------------------------------------------------------------
 MapEvaluator::MapEvaluator(const formats::DmapFile& map)
     : map_(map), chain_(map.steps), domain_(std::make_shared<MapDomain>(map)) {
-  diam_ = map.stats.diameter > 0 ? map.stats.diameter : runtime::ring_box(map.hull).extent().norm();
+  diam_ = map.stats.diameter > 0 ? map.stats.diameter : bounding_box(map.hull).extent().norm();
 }
 
 bool MapEvaluator::in_free_space(const Point2& x) const {
@@ -446,7 +429,7 @@ std::optional<double> MapEvaluator::det_inv(const Point2& y, bool exact) const {
 WarpedGrid warped_grid(const MapEvaluator& ev, int lines, int samples) {
   DIFFEOMAP_ASSERT(lines >= 2 && samples >= 2, "warped_grid needs at least 2 lines and 2 samples");
   WarpedGrid out;
-  const Box2 b = runtime::ring_box(ev.map().region);
+  const Box2 b = bounding_box(ev.map().region);
   for (int dir = 0; dir < 2; ++dir) {
     for (int l = 0; l < lines; ++l) {
       std::vector<Point2> cur, img;

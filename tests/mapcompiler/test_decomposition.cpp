@@ -19,7 +19,7 @@
 #include <tuple>
 
 #include "diffeomap/error.hpp"
-#include "diffeomap/mapcompiler/decomposition.hpp"
+#include "diffeomap/mapcompiler/partition.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
 
 using namespace diffeomap;
@@ -407,8 +407,8 @@ std::string check_partition(const formats::Environment& env, const Partition& pa
       if (!inside_tol(piece, cell.ring, eps))
         return "cell " + std::to_string(c) + " does not contain its piece: cell " + ring_str(cell.ring) +
                " piece " + ring_str(piece);
-      if (cell.situation < 1 || cell.situation > 6) return "bad situation";
-    } else if (cell.situation != 0) {
+      if (cell.situation == Situation::none) return "bad situation";
+    } else if (cell.situation != Situation::none) {
       return "empty cell with a situation";
     }
   }
