@@ -21,6 +21,7 @@
 #include <utility>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/mapcompiler/decomposition.hpp"
 
 namespace diffeomap::mapcompiler {
@@ -223,8 +224,9 @@ PolygonDecomposition decompose_paper(const Poly& input) {
     std::sort(cand.begin(), cand.end());
     std::optional<std::size_t> chosen;
     bool tried_steiner = false;
-    for (const auto& [group, weight, j] : cand) {
-      (void)weight;
+    for (const auto& candidate : cand) {
+      const int group = std::get<0>(candidate);     // the weight (get<1>) only ordered them
+      const std::size_t j = std::get<2>(candidate);
       if (group == 2 && !tried_steiner) {
         tried_steiner = true;
         if (auto st = steiner_cut(q, orig, i)) {
@@ -455,7 +457,7 @@ PieceQuality piece_quality(const Ring& piece) {
   for (std::size_t i = 0; i < n; ++i) {
     const Point2 a = piece[prv(i, n)] - piece[i];
     const Point2 b = piece[nxt(i, n)] - piece[i];
-    const double ang = std::atan2(std::abs(a.x() * b.y() - a.y() * b.x()), a.dot(b)) * 180.0 / M_PI;
+    const double ang = std::atan2(std::abs(cross(a, b)), a.dot(b)) * 180.0 / kPi;
     out.min_angle_deg = std::min(out.min_angle_deg, ang);
   }
   double diam = 0.0;

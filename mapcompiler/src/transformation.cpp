@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "diffeomap/runtime/elementary.hpp"
 #include "singular_values.hpp"
@@ -26,7 +27,6 @@ namespace {
 using formats::MapStep;
 using formats::StepKind;
 
-constexpr double kPi = 3.14159265358979323846;
 /// Roots of one piece tree whose collapse is tried before the next decomposition: the largest
 /// pieces first (a big root keeps the point collapse's cell gentle).
 constexpr std::size_t kMaxRootsTried = 4;
@@ -44,15 +44,46 @@ constexpr double kLocalMargin = 0.02;
 /// at least this fraction of the piece's size (its bounding box's diagonal): far footprints keep
 /// the cells local, near ones would squeeze the cell and make its map steep.
 constexpr double kFootprintGapFraction = 0.5;
+/// Where a separating half-plane sits in the gap between a piece and a neighbour, as a fraction
+/// of the gap from the piece: most of the gap goes to the piece's cell (a wider cell is a
+/// gentler map), the rest keeps the neighbour's side clear of rounding.
+constexpr double kSeparatorGapFraction = 0.8;
+/// Samples per side of a cell's bounding box at which a candidate map's cond(J) is scored
+/// (score_step): 28² points resolve the cell's steepest corner at the cost of every candidate
+/// being scored once.
+constexpr int kScoreSamplesPerSide = 28;
+/// Rounds of splitting a piece at a flat corner before a polygon is refused: each round splits
+/// one piece, so this bounds the work on a polygon no root can collapse.
+constexpr int kMaxSplitRounds = 64;
+/// Back collapse (eq. 24 mirrored): depths of the centre behind the shared edge, in edge lengths,
+/// from a shallow wedge (a short cell) to a nearly parallel one (a long cell), tried in turn …
+constexpr double kBackDepths[] = {0.12, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5, 2.5, 4.0, 8.0};
+/// … each with the centre shifted along the edge by these fractions of its length (off-centre
+/// wedges fit beside a neighbour).
+constexpr double kBackShifts[] = {0.0, -0.3, 0.3};
+/// Front collapse (eq. 24): distances of p'' beyond the piece's farthest vertex, in units of
+/// max(that vertex's distance from the shared edge, the edge's length) …
+constexpr double kFrontDistances[] = {0.15, 0.3, 0.6, 1.0, 1.8, 3.0, 5.0};
+/// … each with the direction from the edge's midpoint tilted along the edge by these amounts.
+constexpr double kFrontTilts[] = {0.0, -0.25, 0.25};
 
-double cross(const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); }
+/// How one piece of a collapse plan is collapsed.
+enum class CollapseKind {
+  point,        ///< the root of an obstacle's piece tree: collapsed to a point
+  hull_edge,    ///< a bay's piece with an edge on conv(Q): collapsed onto that edge
+  parent_edge,  ///< collapsed onto the edge it shares with its parent piece
+};
+
+/// One step of a collapse plan; a plan lists the steps in collapse order (leaves first).
+struct PlanStep {
+  int piece = -1;   ///< index into the builder's pieces
+  CollapseKind kind = CollapseKind::point;
+  int parent = -1;  ///< the parent piece (parent_edge only, else -1)
+  int edge = -1;    ///< the piece's edge it collapses onto (hull_edge, parent_edge; else -1)
+};
+using CollapsePlan = std::vector<PlanStep>;
+
 Vector2 perp(const Vector2& v) { return Vector2(-v.y(), v.x()); }
-
-double area(const Ring& r) {
-  double s = 0.0;
-  for (std::size_t i = 0; i < r.size(); ++i) s += cross(r[i], r[(i + 1) % r.size()]);
-  return 0.5 * s;
-}
 
 Point2 centroid(const Ring& r) {
   double a = 0.0;
@@ -171,13 +202,11 @@ std::optional<HalfPlane> separator(const Ring& keep, const Ring& other,
   std::vector<Vector2> axes = edge_normals(keep);
   for (const auto& n : edge_normals(other)) axes.push_back(-n);
   for (const auto& n : axes) {
-    const auto [klo, khi] = project(keep, n);
-    const auto [olo, ohi] = project(other, n);
-    (void)klo;
-    (void)ohi;
-    const double gap = olo - khi;
+    const double keep_hi = project(keep, n).second;
+    const double other_lo = project(other, n).first;
+    const double gap = other_lo - keep_hi;
     if (gap < -tol) continue;
-    const double h = khi + 0.8 * std::max(gap, 0.0);
+    const double h = keep_hi + kSeparatorGapFraction * std::max(gap, 0.0);
     double clear = std::numeric_limits<double>::infinity();
     for (const auto& v : keep) {
       bool ex = false;
@@ -193,12 +222,11 @@ std::optional<HalfPlane> separator(const Ring& keep, const Ring& other,
 }
 
 /// Worst cond(J) of a candidate elementary map on a sample of its free cell points.
-double score_step(const MapStep& step, double diam) {
-  (void)diam;
+double score_step(const MapStep& step) {
   const runtime::ElementaryMap m(step);
   const runtime::ConvexPolygon cell(step.cell), piece(step.piece);
   const Box2 b = cell.box();
-  const int n = 28;
+  const int n = kScoreSamplesPerSide;
   double worst = 1.0;
   double sum = 0.0;
   int count = 0;
@@ -344,13 +372,7 @@ class Builder {
  public:
   Builder(const Ring& region, const std::vector<CollapsePolygon>& polygons, const TransformOptions& o)
       : region_(region), polys_(polygons), opt_(o) {
-    Box2 b;
-    b.min = b.max = region[0];
-    for (const auto& p : region) {
-      b.min = b.min.cwiseMin(p);
-      b.max = b.max.cwiseMax(p);
-    }
-    diam_ = b.extent().norm();
+    diam_ = bounding_box(region).extent().norm();
     tol_ = 1e-10 * diam_;
     clear_ = std::max(opt_.min_clearance * diam_, 1e-9 * diam_);
     for (std::size_t p = 0; p < polygons.size(); ++p) {
@@ -593,7 +615,7 @@ class Builder {
   void collapse_decomposition(int polygon) {
     const double gap = opt_.min_corner_gap_deg * kPi / 180.0;
     const bool is_bay = polys_[static_cast<std::size_t>(polygon)].bay >= 0;
-    for (int attempt = 0; attempt < 64; ++attempt) {
+    for (int round = 0; round < kMaxSplitRounds; ++round) {
       std::vector<int> mem = members(polygon);
       conform(pieces_, mem, tol_ * 100);
       const std::vector<Adjacency> adj = adjacencies(pieces_, mem, tol_ * 100);
@@ -608,61 +630,59 @@ class Builder {
       // candidate roots: largest first (obstacles); bays have the outside as root
       std::vector<int> order = mem;
       std::sort(order.begin(), order.end(), [&](int a, int b) {
-        return std::abs(area(pieces_[static_cast<std::size_t>(a)].ring)) >
-               std::abs(area(pieces_[static_cast<std::size_t>(b)].ring));
+        return std::abs(signed_area(pieces_[static_cast<std::size_t>(a)].ring)) >
+               std::abs(signed_area(pieces_[static_cast<std::size_t>(b)].ring));
       });
-      std::optional<std::vector<std::tuple<int, int, int>>> plan;  // (piece, parent, edge) in collapse order
-      std::pair<int, int> bad{-1, -1};                              // piece, vertex to split at
-      auto try_root = [&](const std::vector<std::pair<int, int>>& starts, int root)
-          -> std::optional<std::vector<std::tuple<int, int, int>>> {
+      std::optional<CollapsePlan> plan;
+      std::pair<int, int> bad{-1, -1};  // piece, vertex to split at
+      auto try_root = [&](const std::vector<std::pair<int, int>>& starts, int root) -> std::optional<CollapsePlan> {
         // BFS tree; edge direction child→parent feasible?
-        std::map<int, std::pair<int, int>> parent;  // child -> (parent, child's edge)
+        std::map<int, PlanStep> parent;  // child -> how it collapses
         std::vector<int> bfs;
         if (root >= 0) {
-          parent[root] = {-1, -1};
+          parent[root] = {root, CollapseKind::point, -1, -1};
           bfs.push_back(root);
         }
         for (const auto& [p, e] : starts) {
           if (parent.count(p)) return std::nullopt;  // two hull edges on one piece
-          parent[p] = {-2, e};
+          parent[p] = {p, CollapseKind::hull_edge, -1, e};
           bfs.push_back(p);
         }
         for (std::size_t q = 0; q < bfs.size(); ++q) {
           const int u = bfs[q];
-          for (const auto& [v, ev] : nb[u]) {
-            (void)ev;
+          for (const auto& neighbour : nb[u]) {
+            const int v = neighbour.first;
             if (parent.count(v)) {
               // a non-tree adjacency (cycle): not supported
-              const auto& pu = parent[u];
-              if (pu.first != v && parent[v].first != u) return std::nullopt;
+              if (parent[u].parent != v && parent[v].parent != u) return std::nullopt;
               continue;
             }
             // v's edge towards u
             int edge = -1;
             for (const auto& [w, ew] : nb[v])
               if (w == u) edge = ew;
-            parent[v] = {u, edge};
+            parent[v] = {v, CollapseKind::parent_edge, u, edge};
             bfs.push_back(v);
           }
         }
         if (bfs.size() != mem.size()) return std::nullopt;
-        std::vector<std::tuple<int, int, int>> seq;
+        CollapsePlan seq;
         for (auto it = bfs.rbegin(); it != bfs.rend(); ++it) {
-          const auto [par, edge] = parent[*it];
-          if (par != -1) {
+          const PlanStep step = parent[*it];
+          if (step.kind != CollapseKind::point) {
             const Ring& r = pieces_[static_cast<std::size_t>(*it)].ring;
-            if (!corner_ok(r, edge, gap)) {
+            if (!corner_ok(r, step.edge, gap)) {
               const std::size_t n = r.size();
-              const std::size_t k0 = static_cast<std::size_t>(edge), k1 = (k0 + 1) % n;
+              const std::size_t k0 = static_cast<std::size_t>(step.edge), k1 = (k0 + 1) % n;
               bad = {*it, interior_angle(r, k0) >= kPi - gap ? static_cast<int>(k0) : static_cast<int>(k1)};
               return std::nullopt;
             }
           }
-          seq.emplace_back(*it, par, edge);
+          seq.push_back(step);
         }
         return seq;
       };
-      std::vector<std::vector<std::tuple<int, int, int>>> plans;
+      std::vector<CollapsePlan> plans;
       if (is_bay) {
         if (roots_edges.empty())
           throw Error(name(polygon) + ": no piece edge lies on the convex hull; cannot collapse it");
@@ -725,15 +745,15 @@ class Builder {
     throw Error(name(polygon) + ": too many splits needed; this construction cannot collapse it");
   }
 
-  /// Collapses pieces in plan order: (piece, parent or -1 for the root, edge shared with the parent).
-  void execute(const std::vector<std::tuple<int, int, int>>& plan) {
-    for (const auto& [piece, par, edge] : plan) {
-      if (par == -1) {
-        collapse_point(piece);
+  /// Collapses pieces in plan order: the root to a point, every other piece onto its edge.
+  void execute(const CollapsePlan& plan) {
+    for (const PlanStep& step : plan) {
+      if (step.kind == CollapseKind::point) {
+        collapse_point(step.piece);
       } else {
-        collapse_edge(piece, edge);
+        collapse_edge(step.piece, step.edge);
       }
-      pieces_[static_cast<std::size_t>(piece)].alive = false;
+      pieces_[static_cast<std::size_t>(step.piece)].alive = false;
     }
   }
 
@@ -754,12 +774,12 @@ class Builder {
   std::vector<Neighbour> others(int self) const {
     std::vector<std::pair<double, Neighbour>> near_first;
     const Piece& me = pieces_[static_cast<std::size_t>(self)];
-    const Box2 box = runtime::ring_box(me.ring);
+    const Box2 box = bounding_box(me.ring);
     const double near = kFootprintGapFraction * box.extent().norm();
     for (std::size_t i = 0; i < pieces_.size(); ++i) {
       const Piece& X = pieces_[i];
       if (static_cast<int>(i) == self || !(X.alive || (X.polygon >= 0 && X.polygon != me.polygon))) continue;
-      const Box2 xb = runtime::ring_box(X.ring);
+      const Box2 xb = bounding_box(X.ring);
       const double gap = box_gap(box, xb);
       if (X.alive || gap >= near) near_first.push_back({gap, {&X, xb}});
     }
@@ -774,33 +794,33 @@ class Builder {
   /// Clips `cell` by separators from every neighbour that overlaps it; false on failure.
   bool separate(Ring& cell, int self, const std::vector<Point2>& exempt, const std::vector<Neighbour>& neighbours) const {
     const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
-    Box2 box = runtime::ring_box(cell);
+    Box2 box = bounding_box(cell);
     for (const Neighbour& X : neighbours) {
       if (cell.size() < 3) return false;
       if (box_gap(box, X.box) > 0.0 || interiors_disjoint(cell, X.piece->ring, tol_)) continue;
       const auto hp = separator(P, X.piece->ring, exempt, tol_ * 100);
       if (!hp) return false;
       cell = clip(cell, *hp, tol_);
-      if (cell.size() >= 3) box = runtime::ring_box(cell);
+      if (cell.size() >= 3) box = bounding_box(cell);
     }
     return cell.size() >= 3;
   }
 
   bool valid(const MapStep& s, const std::vector<Point2>& exempt, const std::vector<Neighbour>& neighbours) const {
-    if (s.cell.size() < 3 || area(s.cell) <= 0.0) return false;
+    if (s.cell.size() < 3 || signed_area(s.cell) <= 0.0) return false;
     for (const auto& v : s.piece) {
       bool ex = false;
       for (const auto& e : exempt) ex |= (v - e).norm() <= tol_ * 100;
       const double viol = violation(s.cell, v);
       if (ex ? viol > tol_ * 100 : viol > -clear_) return false;
     }
-    const Box2 box = runtime::ring_box(s.cell);
+    const Box2 box = bounding_box(s.cell);
     for (const Neighbour& X : neighbours)
       if (box_gap(box, X.box) <= 0.0 && !interiors_disjoint(s.cell, X.piece->ring, tol_ * 10)) return false;
     return true;
   }
 
-  void commit(MapStep s, int self, double score, const char* what) {
+  void commit(MapStep s, int self, double score) {
     const Piece& pc = pieces_[static_cast<std::size_t>(self)];
     const auto& P = polys_[static_cast<std::size_t>(pc.polygon)];
     s.obstacle = P.obstacle;
@@ -808,7 +828,6 @@ class Builder {
     s.piece_index = pc.original;
     s.situation = pc.situation;
     out_.worst_cond = std::max(out_.worst_cond, score);
-    (void)what;
     out_.steps.push_back(s);
   }
 
@@ -831,7 +850,7 @@ class Builder {
       s.cell = cell;
       s.piece = P;
       if (violation(P, c) > -clear_ || !valid(s, {}, neighbours)) continue;
-      const double sc = score_step(s, diam_);
+      const double sc = score_step(s);
       if (sc < best_score) {
         best_score = sc;
         best = s;
@@ -853,7 +872,7 @@ class Builder {
       }
       throw Error(msg.str());
     }
-    commit(*best, self, best_score, "point");
+    commit(*best, self, best_score);
   }
 
   void collapse_edge(int self, int edge) {
@@ -869,8 +888,8 @@ class Builder {
     std::optional<MapStep> best;
     double best_score = std::numeric_limits<double>::infinity();
     // --- mirror of eq. 24: centre behind the shared edge, truncated wedge through it ---
-    for (double depth : {0.12, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5, 2.5, 4.0, 8.0}) {
-      for (double shift : {0.0, -0.3, 0.3}) {
+    for (double depth : kBackDepths) {
+      for (double shift : kBackShifts) {
         const Point2 c = m + shift * len * t - depth * len * nin;
         Ring cell = region_;
         // beyond the shared edge: nin·x ≥ nin·a
@@ -896,7 +915,7 @@ class Builder {
         if (!valid(s, exempt, neighbours)) continue;
         // the whole shared edge must be an edge of the cell
         if (violation(cell, a) > tol_ * 100 || violation(cell, b) > tol_ * 100) continue;
-        const double sc = score_step(s, diam_);
+        const double sc = score_step(s);
         if (sc < best_score) {
           best_score = sc;
           best = s;
@@ -913,8 +932,8 @@ class Builder {
         far = k;
       }
     }
-    for (double lambda : {0.15, 0.3, 0.6, 1.0, 1.8, 3.0, 5.0}) {
-      for (double tilt : {0.0, -0.25, 0.25}) {
+    for (double lambda : kFrontDistances) {
+      for (double tilt : kFrontTilts) {
         Vector2 dir = (P[far] - m).normalized();
         dir = (dir + tilt * t).normalized();
         const Point2 c = P[far] + lambda * std::max(fard, len) * dir;
@@ -932,9 +951,9 @@ class Builder {
         s.centre = c;
         s.cell = {c, a, b};
         s.piece = P;
-        if (area(s.cell) <= 0.0) continue;
+        if (signed_area(s.cell) <= 0.0) continue;
         if (!valid(s, exempt, neighbours)) continue;
-        const double sc = score_step(s, diam_);
+        const double sc = score_step(s);
         if (sc < best_score) {
           best_score = sc;
           best = s;
@@ -956,7 +975,7 @@ class Builder {
       }
       throw Error(msg.str());
     }
-    commit(*best, self, best_score, "edge");
+    commit(*best, self, best_score);
   }
 
   Ring region_;
