@@ -1,9 +1,10 @@
 // `mapcompiler render ENV -o FILE.svg|FILE.png [--layers ...] [--method M]`: a picture of the
 // decomposition and partition (Fig. 5 of the paper).
+#include <filesystem>
 #include <iostream>
 
 #include "commands.hpp"
-#include "diffeomap/mapcompiler/tabulate.hpp"
+#include "diffeomap/mapcompiler/compile.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/mapcompiler/decomposition.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
@@ -50,7 +51,11 @@ void run_render(const RenderCmdOptions& o) {
   ro.width = o.width;
   ro.height = o.height;
   ro.layers = layers;
-  ro.title = o.title.empty() ? o.input + " (" + mapcompiler::to_string(method) + ")" : o.title;
+  // the file's name, not its path: an absolute path would fill the title and say where the
+  // author's checkout was
+  ro.title = o.title.empty()
+                 ? std::filesystem::path(o.input).filename().string() + " (" + mapcompiler::to_string(method) + ")"
+                 : o.title;
   mapcompiler::render_partition(o.output, env, part, ro);
   std::cout << o.output << ": " << part.cells.size() << " cells drawn\n";
 }

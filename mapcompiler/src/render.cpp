@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 
 namespace diffeomap::mapcompiler {
 namespace {
@@ -176,16 +177,7 @@ View fit_view(const Box2& world, int width, int height, double margin) {
   return v;
 }
 
-Box2 bounding_box(const formats::Environment& env) {
-  Box2 b;
-  b.min = Point2(1e300, 1e300);
-  b.max = Point2(-1e300, -1e300);
-  for (const auto& p : env.region) {
-    b.min = b.min.cwiseMin(p);
-    b.max = b.max.cwiseMax(p);
-  }
-  return b;
-}
+Box2 region_box(const formats::Environment& env) { return bounding_box(env.region); }
 
 void draw_partition(cairo_t* cr, const View& view, const formats::Environment& env, const Partition& part,
                     unsigned layers) {
@@ -201,7 +193,7 @@ void draw_partition(cairo_t* cr, const View& view, const formats::Environment& e
   if (layers & layer_cells) {
     for (const auto& c : part.cells) {
       ring_path(cr, view, c.ring);
-      set(cr, kSituation[std::clamp(c.situation, 0, 6)]);
+      set(cr, kSituation[situation_number(c.situation)]);
       cairo_fill(cr);
     }
   }
@@ -265,14 +257,15 @@ void draw_partition(cairo_t* cr, const View& view, const formats::Environment& e
         const Point2 pc = centroid(piece);
         at = pc;  // on the piece: readable against the grey
       }
-      const std::string text = c.situation ? "S" + std::to_string(c.situation) : "0";
-      const double size = c.situation ? base : base * 0.8;
+      const int number = situation_number(c.situation);
+      const std::string text = number ? "S" + std::to_string(number) : "0";
+      const double size = number ? base : base * 0.8;
       cairo_set_font_size(cr, size);
       cairo_text_extents_t ext;
       cairo_text_extents(cr, text.c_str(), &ext);
       const Point2 p = view.to_pixel(at);
       cairo_move_to(cr, p.x() - ext.width / 2 - ext.x_bearing, p.y() + ext.height / 2);
-      if (c.situation)
+      if (number)
         cairo_set_source_rgb(cr, 0.05, 0.05, 0.3);
       else
         cairo_set_source_rgb(cr, 0.5, 0.5, 0.5);
@@ -305,21 +298,56 @@ void draw_scale_bar(cairo_t* cr, const View& view, const std::string& units) {
   cairo_restore(cr);
 }
 
-void draw_legend(cairo_t* cr, const View& view, const std::vector<std::string>& extra) {
-  const double fs = std::max(9.0, view.width / 85.0);
-  const double row = fs * 1.5;
-  struct Item {
-    int kind;  // 0 fill, 1 line
-    Rgb color;
-    std::string text;
-  };
-  std::vector<Item> items = {{0, kObstacle, "obstacle / bay"},
-                             {1, kGreen, "decomposing line"},
-                             {1, {0, 0, 0}, "dividing line"}};
+namespace {
+
+/// One row of the partition legend.
+struct LegendItem {
+  bool line;  ///< a line sample (else a filled swatch)
+  Rgb color;
+  std::string text;
+};
+
+std::vector<LegendItem> legend_items() {
+  std::vector<LegendItem> items = {{false, kObstacle, "obstacle / bay"},
+                                   {true, kGreen, "decomposing line"},
+                                   {true, {0, 0, 0}, "dividing line"}};
   const char* names[7] = {"0: no obstacle", "S1: no common edge", "S2: one common edge", "S3: two parallel",
                           "S4: two meeting", "S5: three", "S6: four or more"};
-  for (int s = 0; s < 7; ++s) items.push_back({0, kSituation[s], names[s]});
-  const double w = fs * 13;
+  for (int s = 0; s < 7; ++s) items.push_back({false, kSituation[s], names[s]});
+  return items;
+}
+
+/// The legend's font size (px) for a picture `width_px` wide.
+double legend_font_px(double width_px) { return std::max(9.0, width_px / 85.0); }
+
+/// Width (px) of the legend box at font size `fs`: swatch, gaps and the widest text as cairo sets
+/// it, so that no text runs past the box (or the picture's right edge).
+double legend_width(double fs, const std::vector<std::string>& extra) {
+  cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, 1, 1);
+  cairo_t* cr = cairo_create(s);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, fs);
+  auto advance = [&](const std::string& text) {
+    cairo_text_extents_t ext;
+    cairo_text_extents(cr, text.c_str(), &ext);
+    return ext.x_advance;
+  };
+  double item_text = 0.0, extra_text = 0.0;
+  for (const auto& it : legend_items()) item_text = std::max(item_text, advance(it.text));
+  for (const auto& t : extra) extra_text = std::max(extra_text, advance(t));
+  cairo_destroy(cr);
+  cairo_surface_destroy(s);
+  // swatch at 6 .. 6 + 1.6 fs, text from 12 + 1.6 fs; extra lines from 6; 8 px to the right
+  return std::max({fs * 13, 12 + fs * 1.6 + item_text + 8, 6 + extra_text + 8});
+}
+
+}  // namespace
+
+void draw_legend(cairo_t* cr, const View& view, const std::vector<std::string>& extra) {
+  const double fs = legend_font_px(view.width);
+  const double row = fs * 1.5;
+  const std::vector<LegendItem> items = legend_items();
+  const double w = legend_width(fs, extra);
   const double h = row * (items.size() + extra.size()) + fs;
   const double x0 = view.width - w - 6, y0 = 6;
   cairo_save(cr);
@@ -333,7 +361,7 @@ void draw_legend(cairo_t* cr, const View& view, const std::vector<std::string>& 
   cairo_set_font_size(cr, fs);
   double y = y0 + fs;
   for (const auto& it : items) {
-    if (it.kind == 0) {
+    if (!it.line) {
       cairo_rectangle(cr, x0 + 6, y - fs * 0.75, fs * 1.6, fs * 0.9);
       set(cr, it.color);
       cairo_fill_preserve(cr);
@@ -366,8 +394,9 @@ void render_partition(const std::string& path, const formats::Environment& env, 
   const bool text = o.layers & (layer_situations | layer_legend | layer_scale);
   const double margin = text ? o.width / 14.0 : o.width / 40.0;
   // the legend gets a column of its own on the right
-  const int legend_w = (o.layers & layer_legend) ? static_cast<int>(std::max(9.0, o.width / 85.0) * 13 + 12) : 0;
-  View view = fit_view(bounding_box(env), o.width - legend_w, o.height, margin);
+  const int legend_w =
+      (o.layers & layer_legend) ? static_cast<int>(std::ceil(legend_width(legend_font_px(o.width), {}) + 12)) : 0;
+  View view = fit_view(region_box(env), o.width - legend_w, o.height, margin);
   const double line_scale = o.width;  // keep line widths and fonts tied to the picture size
   view.width = static_cast<int>(line_scale);
   draw_to_file(path, o.width, o.height, [&](cairo_t* cr) {
@@ -420,8 +449,8 @@ PartitionDiff diff_partitions(const formats::Environment& env_a, const Partition
     if (!matched_b[j]) d.differing_area_b += signed_area(b.cells[j].ring);
   if (png.empty()) return d;
 
-  Box2 box = bounding_box(env_a);
-  const Box2 bb = bounding_box(env_b);
+  Box2 box = region_box(env_a);
+  const Box2 bb = region_box(env_b);
   box.min = box.min.cwiseMin(bb.min);
   box.max = box.max.cwiseMax(bb.max);
   const int W = 900, H = 900;
