@@ -610,6 +610,75 @@ class Builder {
     }
   }
 
+  /// Per piece of one polygon: (neighbour, the piece's edge towards it).
+  using PieceAdjacency = std::map<int, std::vector<std::pair<int, int>>>;
+
+  /// A collapse plan from one root, or why there is none.
+  struct PlanAttempt {
+    std::optional<CollapsePlan> plan;
+    std::optional<std::pair<int, int>> split;  ///< piece, vertex: a flat corner at a shared edge
+  };
+
+  /// The BFS tree of a polygon's `member_count` pieces from `root` (an obstacle's piece, or −1)
+  /// and the bay pieces in `starts` (piece, edge on the hull), leaves first; none when the
+  /// adjacency is not a tree or a piece has a corner flatter than π − gap at its edge (`split`
+  /// then names where to split it).
+  PlanAttempt plan_from(const PieceAdjacency& nb, std::size_t member_count, double gap,
+                        const std::vector<std::pair<int, int>>& starts, int root) const {
+    static const std::vector<std::pair<int, int>> kNone;
+    auto neighbours_of = [&](int piece) -> const std::vector<std::pair<int, int>>& {
+      const auto it = nb.find(piece);
+      return it == nb.end() ? kNone : it->second;
+    };
+    PlanAttempt out;
+    // BFS tree; edge direction child→parent feasible?
+    std::map<int, PlanStep> parent;  // child -> how it collapses
+    std::vector<int> bfs;
+    if (root >= 0) {
+      parent[root] = {root, CollapseKind::point, -1, -1};
+      bfs.push_back(root);
+    }
+    for (const auto& [p, e] : starts) {
+      if (parent.count(p)) return out;  // two hull edges on one piece
+      parent[p] = {p, CollapseKind::hull_edge, -1, e};
+      bfs.push_back(p);
+    }
+    for (std::size_t q = 0; q < bfs.size(); ++q) {
+      const int u = bfs[q];
+      for (const auto& neighbour : neighbours_of(u)) {
+        const int v = neighbour.first;
+        if (parent.count(v)) {
+          // a non-tree adjacency (cycle): not supported
+          if (parent[u].parent != v && parent[v].parent != u) return out;
+          continue;
+        }
+        // v's edge towards u
+        int edge = -1;
+        for (const auto& [w, ew] : neighbours_of(v))
+          if (w == u) edge = ew;
+        parent[v] = {v, CollapseKind::parent_edge, u, edge};
+        bfs.push_back(v);
+      }
+    }
+    if (bfs.size() != member_count) return out;
+    CollapsePlan seq;
+    for (auto it = bfs.rbegin(); it != bfs.rend(); ++it) {
+      const PlanStep step = parent[*it];
+      if (step.kind != CollapseKind::point) {
+        const Ring& r = pieces_[static_cast<std::size_t>(*it)].ring;
+        if (!corner_ok(r, step.edge, gap)) {
+          const std::size_t n = r.size();
+          const std::size_t k0 = static_cast<std::size_t>(step.edge), k1 = (k0 + 1) % n;
+          out.split = std::make_pair(*it, interior_angle(r, k0) >= kPi - gap ? static_cast<int>(k0) : static_cast<int>(k1));
+          return out;
+        }
+      }
+      seq.push_back(step);
+    }
+    out.plan = std::move(seq);
+    return out;
+  }
+
   /// Collapses the polygon's current pieces along their adjacency tree, trying up to
   /// kMaxRootsTried roots; splits pieces at flat corners where no root fits.
   void collapse_decomposition(int polygon) {
@@ -620,7 +689,7 @@ class Builder {
       conform(pieces_, mem, tol_ * 100);
       const std::vector<Adjacency> adj = adjacencies(pieces_, mem, tol_ * 100);
       // adjacency lists: neighbour, my edge
-      std::map<int, std::vector<std::pair<int, int>>> nb;
+      PieceAdjacency nb;
       for (const auto& a : adj) {
         nb[a.i].emplace_back(a.j, a.ei);
         nb[a.j].emplace_back(a.i, a.ej);
@@ -633,65 +702,19 @@ class Builder {
         return std::abs(signed_area(pieces_[static_cast<std::size_t>(a)].ring)) >
                std::abs(signed_area(pieces_[static_cast<std::size_t>(b)].ring));
       });
-      std::optional<CollapsePlan> plan;
       std::pair<int, int> bad{-1, -1};  // piece, vertex to split at
-      auto try_root = [&](const std::vector<std::pair<int, int>>& starts, int root) -> std::optional<CollapsePlan> {
-        // BFS tree; edge direction child→parent feasible?
-        std::map<int, PlanStep> parent;  // child -> how it collapses
-        std::vector<int> bfs;
-        if (root >= 0) {
-          parent[root] = {root, CollapseKind::point, -1, -1};
-          bfs.push_back(root);
-        }
-        for (const auto& [p, e] : starts) {
-          if (parent.count(p)) return std::nullopt;  // two hull edges on one piece
-          parent[p] = {p, CollapseKind::hull_edge, -1, e};
-          bfs.push_back(p);
-        }
-        for (std::size_t q = 0; q < bfs.size(); ++q) {
-          const int u = bfs[q];
-          for (const auto& neighbour : nb[u]) {
-            const int v = neighbour.first;
-            if (parent.count(v)) {
-              // a non-tree adjacency (cycle): not supported
-              if (parent[u].parent != v && parent[v].parent != u) return std::nullopt;
-              continue;
-            }
-            // v's edge towards u
-            int edge = -1;
-            for (const auto& [w, ew] : nb[v])
-              if (w == u) edge = ew;
-            parent[v] = {v, CollapseKind::parent_edge, u, edge};
-            bfs.push_back(v);
-          }
-        }
-        if (bfs.size() != mem.size()) return std::nullopt;
-        CollapsePlan seq;
-        for (auto it = bfs.rbegin(); it != bfs.rend(); ++it) {
-          const PlanStep step = parent[*it];
-          if (step.kind != CollapseKind::point) {
-            const Ring& r = pieces_[static_cast<std::size_t>(*it)].ring;
-            if (!corner_ok(r, step.edge, gap)) {
-              const std::size_t n = r.size();
-              const std::size_t k0 = static_cast<std::size_t>(step.edge), k1 = (k0 + 1) % n;
-              bad = {*it, interior_angle(r, k0) >= kPi - gap ? static_cast<int>(k0) : static_cast<int>(k1)};
-              return std::nullopt;
-            }
-          }
-          seq.push_back(step);
-        }
-        return seq;
-      };
       std::vector<CollapsePlan> plans;
       if (is_bay) {
         if (roots_edges.empty())
           throw Error(name(polygon) + ": no piece edge lies on the convex hull; cannot collapse it");
-        plan = try_root(roots_edges, -1);
-        if (plan) plans.push_back(*plan);
+        PlanAttempt a = plan_from(nb, mem.size(), gap, roots_edges, -1);
+        if (a.split) bad = *a.split;
+        if (a.plan) plans.push_back(std::move(*a.plan));
       } else {
         for (int r : order) {
-          plan = try_root({}, r);
-          if (plan) plans.push_back(*plan);
+          PlanAttempt a = plan_from(nb, mem.size(), gap, {}, r);
+          if (a.split) bad = *a.split;
+          if (a.plan) plans.push_back(std::move(*a.plan));
           if (plans.size() >= (blamed(polygon) ? kMaxRootsTriedBlamed : kMaxRootsTried)) break;
         }
       }
@@ -875,25 +898,35 @@ class Builder {
     commit(*best, self, best_score);
   }
 
-  void collapse_edge(int self, int edge) {
+  /// The shared edge a→b of a piece that collapses onto it, in the piece's frame.
+  struct SharedEdge {
+    Point2 a, b;
+    double len;   ///< |b − a|
+    Vector2 t;    ///< unit direction a→b
+    Vector2 nin;  ///< unit normal into the piece
+    Point2 m;     ///< midpoint
+  };
+
+  /// A candidate elementary map and its score (score_step; lower is better).
+  struct Candidate {
+    MapStep step;
+    double score;
+  };
+
+  /// Mirror of eq. 24: the best back collapse (centre behind the shared edge, a truncated wedge
+  /// through it) over the kBackDepths × kBackShifts table; the first of equal scores.
+  std::optional<Candidate> best_back_collapse(int self, const SharedEdge& se, const std::vector<Point2>& exempt,
+                                              const std::vector<Neighbour>& neighbours) const {
     const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
-    const std::size_t n = P.size();
-    const Point2 a = P[static_cast<std::size_t>(edge)], b = P[(static_cast<std::size_t>(edge) + 1) % n];
-    const double len = (b - a).norm();
-    const Vector2 t = (b - a) / len;
-    const Vector2 nin = perp(t);  // into the piece
-    const Point2 m = 0.5 * (a + b);
-    const std::vector<Point2> exempt = {a, b};
-    const std::vector<Neighbour> neighbours = others(self);
-    std::optional<MapStep> best;
+    const Point2 &a = se.a, &b = se.b;
+    std::optional<Candidate> best;
     double best_score = std::numeric_limits<double>::infinity();
-    // --- mirror of eq. 24: centre behind the shared edge, truncated wedge through it ---
     for (double depth : kBackDepths) {
       for (double shift : kBackShifts) {
-        const Point2 c = m + shift * len * t - depth * len * nin;
+        const Point2 c = se.m + shift * se.len * se.t - depth * se.len * se.nin;
         Ring cell = region_;
         // beyond the shared edge: nin·x ≥ nin·a
-        cell = clip(cell, {-nin, -nin.dot(a)}, tol_);
+        cell = clip(cell, {-se.nin, -se.nin.dot(a)}, tol_);
         if (cell.size() < 3) continue;
         // wedge sides: right of c→a and left of c→b
         {
@@ -918,25 +951,42 @@ class Builder {
         const double sc = score_step(s);
         if (sc < best_score) {
           best_score = sc;
-          best = s;
+          best = Candidate{s, sc};
         }
       }
     }
-    // --- eq. 24 from the front: p'' sees every edge of the piece except the shared one ---
+    return best;
+  }
+
+  /// The piece's vertex farthest from the shared edge (into the piece) and that distance.
+  static std::pair<std::size_t, double> farthest_from(const Ring& P, const SharedEdge& se) {
     std::size_t far = 0;
     double fard = -1.0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double d = nin.dot(P[k] - a);
+    for (std::size_t k = 0; k < P.size(); ++k) {
+      const double d = se.nin.dot(P[k] - se.a);
       if (d > fard) {
         fard = d;
         far = k;
       }
     }
+    return {far, fard};
+  }
+
+  /// Eq. 24 from the front: the best front collapse (p'' sees every edge of the piece except the
+  /// shared one) over the kFrontDistances × kFrontTilts table; the first of equal scores.
+  std::optional<Candidate> best_front_collapse(int self, int edge, const SharedEdge& se,
+                                               const std::vector<Point2>& exempt,
+                                               const std::vector<Neighbour>& neighbours) const {
+    const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
+    const std::size_t n = P.size();
+    const auto [far, fard] = farthest_from(P, se);
+    std::optional<Candidate> best;
+    double best_score = std::numeric_limits<double>::infinity();
     for (double lambda : kFrontDistances) {
       for (double tilt : kFrontTilts) {
-        Vector2 dir = (P[far] - m).normalized();
-        dir = (dir + tilt * t).normalized();
-        const Point2 c = P[far] + lambda * std::max(fard, len) * dir;
+        Vector2 dir = (P[far] - se.m).normalized();
+        dir = (dir + tilt * se.t).normalized();
+        const Point2 c = P[far] + lambda * std::max(fard, se.len) * dir;
         bool faces = true;
         for (std::size_t k = 0; k < n && faces; ++k) {
           if (static_cast<int>(k) == edge) continue;
@@ -949,18 +999,36 @@ class Builder {
         MapStep s;
         s.kind = StepKind::edge_front;
         s.centre = c;
-        s.cell = {c, a, b};
+        s.cell = {c, se.a, se.b};
         s.piece = P;
         if (signed_area(s.cell) <= 0.0) continue;
         if (!valid(s, exempt, neighbours)) continue;
         const double sc = score_step(s);
         if (sc < best_score) {
           best_score = sc;
-          best = s;
+          best = Candidate{s, sc};
         }
       }
     }
-    if (!best || !std::isfinite(best_score)) {
+    return best;
+  }
+
+  /// Collapses piece `self` onto its edge `edge` (shared with its parent, or on the hull): the
+  /// best back or front collapse, the back one on equal scores.
+  void collapse_edge(int self, int edge) {
+    const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
+    const std::size_t n = P.size();
+    const Point2 a = P[static_cast<std::size_t>(edge)], b = P[(static_cast<std::size_t>(edge) + 1) % n];
+    const double len = (b - a).norm();
+    const Vector2 t = (b - a) / len;
+    const SharedEdge se{a, b, len, t, perp(t), 0.5 * (a + b)};
+    const std::vector<Point2> exempt = {a, b};
+    const std::vector<Neighbour> neighbours = others(self);
+    std::optional<Candidate> best = best_back_collapse(self, se, exempt, neighbours);
+    std::optional<Candidate> front = best_front_collapse(self, edge, se, exempt, neighbours);
+    if (front && (!best || front->score < best->score)) best = std::move(front);
+    if (!best || !std::isfinite(best->score)) {
+      const double fard = farthest_from(P, se).second;
       std::ostringstream msg;
       msg << name(pieces_[static_cast<std::size_t>(self)].polygon) << ": piece "
           << pieces_[static_cast<std::size_t>(self)].original;
@@ -975,7 +1043,7 @@ class Builder {
       }
       throw Error(msg.str());
     }
-    commit(*best, self, best_score);
+    commit(best->step, self, best->score);
   }
 
   Ring region_;
