@@ -71,13 +71,14 @@ void parallel_rows(int n, int threads, const Progress& progress, const std::stri
   if (progress) progress(stage, 1.0);
 }
 
-Point2 bilinear(const std::vector<double>& a, const std::vector<double>& b, const GridSpec& g, int i,
-                int j, double fx, double fy) {
+/// The point (a, b) interpolated in grid cell (i, j) at fractions (fx, fy), with geometry.hpp's
+/// bilinear: the rounding of the runtime's table lookup.
+Point2 table_point(const std::vector<double>& a, const std::vector<double>& b, const GridSpec& g, int i,
+                   int j, double fx, double fy) {
   const std::size_t i00 = g.index(i, j), i10 = g.index(i + 1, j), i01 = g.index(i, j + 1),
                     i11 = g.index(i + 1, j + 1);
-  const double w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
-  return Point2(w00 * a[i00] + w10 * a[i10] + w01 * a[i01] + w11 * a[i11],
-                w00 * b[i00] + w10 * b[i10] + w01 * b[i01] + w11 * b[i11]);
+  return Point2(diffeomap::bilinear(a[i00], a[i10], a[i01], a[i11], fx, fy),
+                diffeomap::bilinear(b[i00], b[i10], b[i01], b[i11], fx, fy));
 }
 
 /// Locates p in the grid: cell (i, j) and fractions; false when outside the grid box.
@@ -158,7 +159,7 @@ void mark_straddle(const GridSpec& g, const std::vector<double>& a, const std::v
         const Point2 p = g.node(i, j) + 0.5 * h;
         const bool fp = dom(p);
         any_free |= fp;
-        s = probe_bad(p, f00, touched[k00], bilinear(a, b, g, i, j, 0.5, 0.5));
+        s = probe_bad(p, f00, touched[k00], table_point(a, b, g, i, j, 0.5, 0.5));
       }
       if (s && any_free) straddle[k00] = 1;
     }
@@ -375,7 +376,7 @@ std::optional<Point2> MapEvaluator::phi(const Point2& x, bool exact) const {
   if (exact || t.grid.nodes() == 0 || !locate(t.grid, x, i, j, fx, fy) ||
       (t.flags[t.grid.index(i, j)] & nf::kStraddle))
     return chain_.phi(x);
-  return bilinear(t.u, t.v, t.grid, i, j, fx, fy);
+  return table_point(t.u, t.v, t.grid, i, j, fx, fy);
 }
 
 std::optional<Matrix2> MapEvaluator::jacobian(const Point2& x, bool exact) const {
@@ -391,10 +392,9 @@ std::optional<Matrix2> MapEvaluator::jacobian(const Point2& x, bool exact) const
   }
   const GridSpec& g = t.grid;
   const std::size_t k[4] = {g.index(i, j), g.index(i + 1, j), g.index(i, j + 1), g.index(i + 1, j + 1)};
-  const double w[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
-  J.setZero();
-  for (int c = 0; c < 4; ++c)
-    for (int e = 0; e < 4; ++e) J(e / 2, e % 2) += w[c] * t.jacobian[4 * k[c] + e];
+  for (int e = 0; e < 4; ++e)
+    J(e / 2, e % 2) = diffeomap::bilinear<double>(t.jacobian[4 * k[0] + e], t.jacobian[4 * k[1] + e],
+                                                  t.jacobian[4 * k[2] + e], t.jacobian[4 * k[3] + e], fx, fy);
   return J;
 }
 
@@ -406,7 +406,7 @@ std::optional<Point2> MapEvaluator::phi_inv(const Point2& y, bool exact) const {
   if (exact || t.grid.nodes() == 0 || !locate(t.grid, y, i, j, fx, fy) ||
       (t.flags[t.grid.index(i, j)] & nf::kStraddle))
     return chain_.phi_inv(y);
-  return bilinear(t.x, t.y, t.grid, i, j, fx, fy);
+  return table_point(t.x, t.y, t.grid, i, j, fx, fy);
 }
 
 std::optional<double> MapEvaluator::det_inv(const Point2& y, bool exact) const {
@@ -421,8 +421,8 @@ std::optional<double> MapEvaluator::det_inv(const Point2& y, bool exact) const {
     return std::abs(Ji.determinant());
   }
   const GridSpec& g = t.grid;
-  return (1 - fx) * (1 - fy) * t.det[g.index(i, j)] + fx * (1 - fy) * t.det[g.index(i + 1, j)] +
-         (1 - fx) * fy * t.det[g.index(i, j + 1)] + fx * fy * t.det[g.index(i + 1, j + 1)];
+  return diffeomap::bilinear<double>(t.det[g.index(i, j)], t.det[g.index(i + 1, j)], t.det[g.index(i, j + 1)],
+                                     t.det[g.index(i + 1, j + 1)], fx, fy);
 }
 
 // ---------------------------------------------------------------------------------------------
