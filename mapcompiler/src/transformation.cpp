@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "diffeomap/runtime/elementary.hpp"
 #include "singular_values.hpp"
@@ -26,7 +27,6 @@ namespace {
 using formats::MapStep;
 using formats::StepKind;
 
-constexpr double kPi = 3.14159265358979323846;
 /// Roots of one piece tree whose collapse is tried before the next decomposition: the largest
 /// pieces first (a big root keeps the point collapse's cell gentle).
 constexpr std::size_t kMaxRootsTried = 4;
@@ -44,15 +44,46 @@ constexpr double kLocalMargin = 0.02;
 /// at least this fraction of the piece's size (its bounding box's diagonal): far footprints keep
 /// the cells local, near ones would squeeze the cell and make its map steep.
 constexpr double kFootprintGapFraction = 0.5;
+/// Where a separating half-plane sits in the gap between a piece and a neighbour, as a fraction
+/// of the gap from the piece: most of the gap goes to the piece's cell (a wider cell is a
+/// gentler map), the rest keeps the neighbour's side clear of rounding.
+constexpr double kSeparatorGapFraction = 0.8;
+/// Samples per side of a cell's bounding box at which a candidate map's cond(J) is scored
+/// (score_step): 28² points resolve the cell's steepest corner at the cost of every candidate
+/// being scored once.
+constexpr int kScoreSamplesPerSide = 28;
+/// Rounds of splitting a piece at a flat corner before a polygon is refused: each round splits
+/// one piece, so this bounds the work on a polygon no root can collapse.
+constexpr int kMaxSplitRounds = 64;
+/// Back collapse (eq. 24 mirrored): depths of the centre behind the shared edge, in edge lengths,
+/// from a shallow wedge (a short cell) to a nearly parallel one (a long cell), tried in turn …
+constexpr double kBackDepths[] = {0.12, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5, 2.5, 4.0, 8.0};
+/// … each with the centre shifted along the edge by these fractions of its length (off-centre
+/// wedges fit beside a neighbour).
+constexpr double kBackShifts[] = {0.0, -0.3, 0.3};
+/// Front collapse (eq. 24): distances of p'' beyond the piece's farthest vertex, in units of
+/// max(that vertex's distance from the shared edge, the edge's length) …
+constexpr double kFrontDistances[] = {0.15, 0.3, 0.6, 1.0, 1.8, 3.0, 5.0};
+/// … each with the direction from the edge's midpoint tilted along the edge by these amounts.
+constexpr double kFrontTilts[] = {0.0, -0.25, 0.25};
 
-double cross(const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); }
+/// How one piece of a collapse plan is collapsed.
+enum class CollapseKind {
+  point,        ///< the root of an obstacle's piece tree: collapsed to a point
+  hull_edge,    ///< a bay's piece with an edge on conv(Q): collapsed onto that edge
+  parent_edge,  ///< collapsed onto the edge it shares with its parent piece
+};
+
+/// One step of a collapse plan; a plan lists the steps in collapse order (leaves first).
+struct PlanStep {
+  int piece = -1;   ///< index into the builder's pieces
+  CollapseKind kind = CollapseKind::point;
+  int parent = -1;  ///< the parent piece (parent_edge only, else -1)
+  int edge = -1;    ///< the piece's edge it collapses onto (hull_edge, parent_edge; else -1)
+};
+using CollapsePlan = std::vector<PlanStep>;
+
 Vector2 perp(const Vector2& v) { return Vector2(-v.y(), v.x()); }
-
-double area(const Ring& r) {
-  double s = 0.0;
-  for (std::size_t i = 0; i < r.size(); ++i) s += cross(r[i], r[(i + 1) % r.size()]);
-  return 0.5 * s;
-}
 
 Point2 centroid(const Ring& r) {
   double a = 0.0;
@@ -171,13 +202,11 @@ std::optional<HalfPlane> separator(const Ring& keep, const Ring& other,
   std::vector<Vector2> axes = edge_normals(keep);
   for (const auto& n : edge_normals(other)) axes.push_back(-n);
   for (const auto& n : axes) {
-    const auto [klo, khi] = project(keep, n);
-    const auto [olo, ohi] = project(other, n);
-    (void)klo;
-    (void)ohi;
-    const double gap = olo - khi;
+    const double keep_hi = project(keep, n).second;
+    const double other_lo = project(other, n).first;
+    const double gap = other_lo - keep_hi;
     if (gap < -tol) continue;
-    const double h = khi + 0.8 * std::max(gap, 0.0);
+    const double h = keep_hi + kSeparatorGapFraction * std::max(gap, 0.0);
     double clear = std::numeric_limits<double>::infinity();
     for (const auto& v : keep) {
       bool ex = false;
@@ -193,12 +222,11 @@ std::optional<HalfPlane> separator(const Ring& keep, const Ring& other,
 }
 
 /// Worst cond(J) of a candidate elementary map on a sample of its free cell points.
-double score_step(const MapStep& step, double diam) {
-  (void)diam;
+double score_step(const MapStep& step) {
   const runtime::ElementaryMap m(step);
   const runtime::ConvexPolygon cell(step.cell), piece(step.piece);
   const Box2 b = cell.box();
-  const int n = 28;
+  const int n = kScoreSamplesPerSide;
   double worst = 1.0;
   double sum = 0.0;
   int count = 0;
@@ -344,13 +372,7 @@ class Builder {
  public:
   Builder(const Ring& region, const std::vector<CollapsePolygon>& polygons, const TransformOptions& o)
       : region_(region), polys_(polygons), opt_(o) {
-    Box2 b;
-    b.min = b.max = region[0];
-    for (const auto& p : region) {
-      b.min = b.min.cwiseMin(p);
-      b.max = b.max.cwiseMax(p);
-    }
-    diam_ = b.extent().norm();
+    diam_ = bounding_box(region).extent().norm();
     tol_ = 1e-10 * diam_;
     clear_ = std::max(opt_.min_clearance * diam_, 1e-9 * diam_);
     for (std::size_t p = 0; p < polygons.size(); ++p) {
@@ -588,17 +610,86 @@ class Builder {
     }
   }
 
+  /// Per piece of one polygon: (neighbour, the piece's edge towards it).
+  using PieceAdjacency = std::map<int, std::vector<std::pair<int, int>>>;
+
+  /// A collapse plan from one root, or why there is none.
+  struct PlanAttempt {
+    std::optional<CollapsePlan> plan;
+    std::optional<std::pair<int, int>> split;  ///< piece, vertex: a flat corner at a shared edge
+  };
+
+  /// The BFS tree of a polygon's `member_count` pieces from `root` (an obstacle's piece, or −1)
+  /// and the bay pieces in `starts` (piece, edge on the hull), leaves first; none when the
+  /// adjacency is not a tree or a piece has a corner flatter than π − gap at its edge (`split`
+  /// then names where to split it).
+  PlanAttempt plan_from(const PieceAdjacency& nb, std::size_t member_count, double gap,
+                        const std::vector<std::pair<int, int>>& starts, int root) const {
+    static const std::vector<std::pair<int, int>> kNone;
+    auto neighbours_of = [&](int piece) -> const std::vector<std::pair<int, int>>& {
+      const auto it = nb.find(piece);
+      return it == nb.end() ? kNone : it->second;
+    };
+    PlanAttempt out;
+    // BFS tree; edge direction child→parent feasible?
+    std::map<int, PlanStep> parent;  // child -> how it collapses
+    std::vector<int> bfs;
+    if (root >= 0) {
+      parent[root] = {root, CollapseKind::point, -1, -1};
+      bfs.push_back(root);
+    }
+    for (const auto& [p, e] : starts) {
+      if (parent.count(p)) return out;  // two hull edges on one piece
+      parent[p] = {p, CollapseKind::hull_edge, -1, e};
+      bfs.push_back(p);
+    }
+    for (std::size_t q = 0; q < bfs.size(); ++q) {
+      const int u = bfs[q];
+      for (const auto& neighbour : neighbours_of(u)) {
+        const int v = neighbour.first;
+        if (parent.count(v)) {
+          // a non-tree adjacency (cycle): not supported
+          if (parent[u].parent != v && parent[v].parent != u) return out;
+          continue;
+        }
+        // v's edge towards u
+        int edge = -1;
+        for (const auto& [w, ew] : neighbours_of(v))
+          if (w == u) edge = ew;
+        parent[v] = {v, CollapseKind::parent_edge, u, edge};
+        bfs.push_back(v);
+      }
+    }
+    if (bfs.size() != member_count) return out;
+    CollapsePlan seq;
+    for (auto it = bfs.rbegin(); it != bfs.rend(); ++it) {
+      const PlanStep step = parent[*it];
+      if (step.kind != CollapseKind::point) {
+        const Ring& r = pieces_[static_cast<std::size_t>(*it)].ring;
+        if (!corner_ok(r, step.edge, gap)) {
+          const std::size_t n = r.size();
+          const std::size_t k0 = static_cast<std::size_t>(step.edge), k1 = (k0 + 1) % n;
+          out.split = std::make_pair(*it, interior_angle(r, k0) >= kPi - gap ? static_cast<int>(k0) : static_cast<int>(k1));
+          return out;
+        }
+      }
+      seq.push_back(step);
+    }
+    out.plan = std::move(seq);
+    return out;
+  }
+
   /// Collapses the polygon's current pieces along their adjacency tree, trying up to
   /// kMaxRootsTried roots; splits pieces at flat corners where no root fits.
   void collapse_decomposition(int polygon) {
     const double gap = opt_.min_corner_gap_deg * kPi / 180.0;
     const bool is_bay = polys_[static_cast<std::size_t>(polygon)].bay >= 0;
-    for (int attempt = 0; attempt < 64; ++attempt) {
+    for (int round = 0; round < kMaxSplitRounds; ++round) {
       std::vector<int> mem = members(polygon);
       conform(pieces_, mem, tol_ * 100);
       const std::vector<Adjacency> adj = adjacencies(pieces_, mem, tol_ * 100);
       // adjacency lists: neighbour, my edge
-      std::map<int, std::vector<std::pair<int, int>>> nb;
+      PieceAdjacency nb;
       for (const auto& a : adj) {
         nb[a.i].emplace_back(a.j, a.ei);
         nb[a.j].emplace_back(a.i, a.ej);
@@ -608,70 +699,22 @@ class Builder {
       // candidate roots: largest first (obstacles); bays have the outside as root
       std::vector<int> order = mem;
       std::sort(order.begin(), order.end(), [&](int a, int b) {
-        return std::abs(area(pieces_[static_cast<std::size_t>(a)].ring)) >
-               std::abs(area(pieces_[static_cast<std::size_t>(b)].ring));
+        return std::abs(signed_area(pieces_[static_cast<std::size_t>(a)].ring)) >
+               std::abs(signed_area(pieces_[static_cast<std::size_t>(b)].ring));
       });
-      std::optional<std::vector<std::tuple<int, int, int>>> plan;  // (piece, parent, edge) in collapse order
-      std::pair<int, int> bad{-1, -1};                              // piece, vertex to split at
-      auto try_root = [&](const std::vector<std::pair<int, int>>& starts, int root)
-          -> std::optional<std::vector<std::tuple<int, int, int>>> {
-        // BFS tree; edge direction child→parent feasible?
-        std::map<int, std::pair<int, int>> parent;  // child -> (parent, child's edge)
-        std::vector<int> bfs;
-        if (root >= 0) {
-          parent[root] = {-1, -1};
-          bfs.push_back(root);
-        }
-        for (const auto& [p, e] : starts) {
-          if (parent.count(p)) return std::nullopt;  // two hull edges on one piece
-          parent[p] = {-2, e};
-          bfs.push_back(p);
-        }
-        for (std::size_t q = 0; q < bfs.size(); ++q) {
-          const int u = bfs[q];
-          for (const auto& [v, ev] : nb[u]) {
-            (void)ev;
-            if (parent.count(v)) {
-              // a non-tree adjacency (cycle): not supported
-              const auto& pu = parent[u];
-              if (pu.first != v && parent[v].first != u) return std::nullopt;
-              continue;
-            }
-            // v's edge towards u
-            int edge = -1;
-            for (const auto& [w, ew] : nb[v])
-              if (w == u) edge = ew;
-            parent[v] = {u, edge};
-            bfs.push_back(v);
-          }
-        }
-        if (bfs.size() != mem.size()) return std::nullopt;
-        std::vector<std::tuple<int, int, int>> seq;
-        for (auto it = bfs.rbegin(); it != bfs.rend(); ++it) {
-          const auto [par, edge] = parent[*it];
-          if (par != -1) {
-            const Ring& r = pieces_[static_cast<std::size_t>(*it)].ring;
-            if (!corner_ok(r, edge, gap)) {
-              const std::size_t n = r.size();
-              const std::size_t k0 = static_cast<std::size_t>(edge), k1 = (k0 + 1) % n;
-              bad = {*it, interior_angle(r, k0) >= kPi - gap ? static_cast<int>(k0) : static_cast<int>(k1)};
-              return std::nullopt;
-            }
-          }
-          seq.emplace_back(*it, par, edge);
-        }
-        return seq;
-      };
-      std::vector<std::vector<std::tuple<int, int, int>>> plans;
+      std::pair<int, int> bad{-1, -1};  // piece, vertex to split at
+      std::vector<CollapsePlan> plans;
       if (is_bay) {
         if (roots_edges.empty())
           throw Error(name(polygon) + ": no piece edge lies on the convex hull; cannot collapse it");
-        plan = try_root(roots_edges, -1);
-        if (plan) plans.push_back(*plan);
+        PlanAttempt a = plan_from(nb, mem.size(), gap, roots_edges, -1);
+        if (a.split) bad = *a.split;
+        if (a.plan) plans.push_back(std::move(*a.plan));
       } else {
         for (int r : order) {
-          plan = try_root({}, r);
-          if (plan) plans.push_back(*plan);
+          PlanAttempt a = plan_from(nb, mem.size(), gap, {}, r);
+          if (a.split) bad = *a.split;
+          if (a.plan) plans.push_back(std::move(*a.plan));
           if (plans.size() >= (blamed(polygon) ? kMaxRootsTriedBlamed : kMaxRootsTried)) break;
         }
       }
@@ -725,15 +768,15 @@ class Builder {
     throw Error(name(polygon) + ": too many splits needed; this construction cannot collapse it");
   }
 
-  /// Collapses pieces in plan order: (piece, parent or -1 for the root, edge shared with the parent).
-  void execute(const std::vector<std::tuple<int, int, int>>& plan) {
-    for (const auto& [piece, par, edge] : plan) {
-      if (par == -1) {
-        collapse_point(piece);
+  /// Collapses pieces in plan order: the root to a point, every other piece onto its edge.
+  void execute(const CollapsePlan& plan) {
+    for (const PlanStep& step : plan) {
+      if (step.kind == CollapseKind::point) {
+        collapse_point(step.piece);
       } else {
-        collapse_edge(piece, edge);
+        collapse_edge(step.piece, step.edge);
       }
-      pieces_[static_cast<std::size_t>(piece)].alive = false;
+      pieces_[static_cast<std::size_t>(step.piece)].alive = false;
     }
   }
 
@@ -754,12 +797,12 @@ class Builder {
   std::vector<Neighbour> others(int self) const {
     std::vector<std::pair<double, Neighbour>> near_first;
     const Piece& me = pieces_[static_cast<std::size_t>(self)];
-    const Box2 box = runtime::ring_box(me.ring);
+    const Box2 box = bounding_box(me.ring);
     const double near = kFootprintGapFraction * box.extent().norm();
     for (std::size_t i = 0; i < pieces_.size(); ++i) {
       const Piece& X = pieces_[i];
       if (static_cast<int>(i) == self || !(X.alive || (X.polygon >= 0 && X.polygon != me.polygon))) continue;
-      const Box2 xb = runtime::ring_box(X.ring);
+      const Box2 xb = bounding_box(X.ring);
       const double gap = box_gap(box, xb);
       if (X.alive || gap >= near) near_first.push_back({gap, {&X, xb}});
     }
@@ -774,33 +817,33 @@ class Builder {
   /// Clips `cell` by separators from every neighbour that overlaps it; false on failure.
   bool separate(Ring& cell, int self, const std::vector<Point2>& exempt, const std::vector<Neighbour>& neighbours) const {
     const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
-    Box2 box = runtime::ring_box(cell);
+    Box2 box = bounding_box(cell);
     for (const Neighbour& X : neighbours) {
       if (cell.size() < 3) return false;
       if (box_gap(box, X.box) > 0.0 || interiors_disjoint(cell, X.piece->ring, tol_)) continue;
       const auto hp = separator(P, X.piece->ring, exempt, tol_ * 100);
       if (!hp) return false;
       cell = clip(cell, *hp, tol_);
-      if (cell.size() >= 3) box = runtime::ring_box(cell);
+      if (cell.size() >= 3) box = bounding_box(cell);
     }
     return cell.size() >= 3;
   }
 
   bool valid(const MapStep& s, const std::vector<Point2>& exempt, const std::vector<Neighbour>& neighbours) const {
-    if (s.cell.size() < 3 || area(s.cell) <= 0.0) return false;
+    if (s.cell.size() < 3 || signed_area(s.cell) <= 0.0) return false;
     for (const auto& v : s.piece) {
       bool ex = false;
       for (const auto& e : exempt) ex |= (v - e).norm() <= tol_ * 100;
       const double viol = violation(s.cell, v);
       if (ex ? viol > tol_ * 100 : viol > -clear_) return false;
     }
-    const Box2 box = runtime::ring_box(s.cell);
+    const Box2 box = bounding_box(s.cell);
     for (const Neighbour& X : neighbours)
       if (box_gap(box, X.box) <= 0.0 && !interiors_disjoint(s.cell, X.piece->ring, tol_ * 10)) return false;
     return true;
   }
 
-  void commit(MapStep s, int self, double score, const char* what) {
+  void commit(MapStep s, int self, double score) {
     const Piece& pc = pieces_[static_cast<std::size_t>(self)];
     const auto& P = polys_[static_cast<std::size_t>(pc.polygon)];
     s.obstacle = P.obstacle;
@@ -808,7 +851,6 @@ class Builder {
     s.piece_index = pc.original;
     s.situation = pc.situation;
     out_.worst_cond = std::max(out_.worst_cond, score);
-    (void)what;
     out_.steps.push_back(s);
   }
 
@@ -831,7 +873,7 @@ class Builder {
       s.cell = cell;
       s.piece = P;
       if (violation(P, c) > -clear_ || !valid(s, {}, neighbours)) continue;
-      const double sc = score_step(s, diam_);
+      const double sc = score_step(s);
       if (sc < best_score) {
         best_score = sc;
         best = s;
@@ -853,28 +895,38 @@ class Builder {
       }
       throw Error(msg.str());
     }
-    commit(*best, self, best_score, "point");
+    commit(*best, self, best_score);
   }
 
-  void collapse_edge(int self, int edge) {
+  /// The shared edge a→b of a piece that collapses onto it, in the piece's frame.
+  struct SharedEdge {
+    Point2 a, b;
+    double len;   ///< |b − a|
+    Vector2 t;    ///< unit direction a→b
+    Vector2 nin;  ///< unit normal into the piece
+    Point2 m;     ///< midpoint
+  };
+
+  /// A candidate elementary map and its score (score_step; lower is better).
+  struct Candidate {
+    MapStep step;
+    double score;
+  };
+
+  /// Mirror of eq. 24: the best back collapse (centre behind the shared edge, a truncated wedge
+  /// through it) over the kBackDepths × kBackShifts table; the first of equal scores.
+  std::optional<Candidate> best_back_collapse(int self, const SharedEdge& se, const std::vector<Point2>& exempt,
+                                              const std::vector<Neighbour>& neighbours) const {
     const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
-    const std::size_t n = P.size();
-    const Point2 a = P[static_cast<std::size_t>(edge)], b = P[(static_cast<std::size_t>(edge) + 1) % n];
-    const double len = (b - a).norm();
-    const Vector2 t = (b - a) / len;
-    const Vector2 nin = perp(t);  // into the piece
-    const Point2 m = 0.5 * (a + b);
-    const std::vector<Point2> exempt = {a, b};
-    const std::vector<Neighbour> neighbours = others(self);
-    std::optional<MapStep> best;
+    const Point2 &a = se.a, &b = se.b;
+    std::optional<Candidate> best;
     double best_score = std::numeric_limits<double>::infinity();
-    // --- mirror of eq. 24: centre behind the shared edge, truncated wedge through it ---
-    for (double depth : {0.12, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5, 2.5, 4.0, 8.0}) {
-      for (double shift : {0.0, -0.3, 0.3}) {
-        const Point2 c = m + shift * len * t - depth * len * nin;
+    for (double depth : kBackDepths) {
+      for (double shift : kBackShifts) {
+        const Point2 c = se.m + shift * se.len * se.t - depth * se.len * se.nin;
         Ring cell = region_;
         // beyond the shared edge: nin·x ≥ nin·a
-        cell = clip(cell, {-nin, -nin.dot(a)}, tol_);
+        cell = clip(cell, {-se.nin, -se.nin.dot(a)}, tol_);
         if (cell.size() < 3) continue;
         // wedge sides: right of c→a and left of c→b
         {
@@ -896,28 +948,45 @@ class Builder {
         if (!valid(s, exempt, neighbours)) continue;
         // the whole shared edge must be an edge of the cell
         if (violation(cell, a) > tol_ * 100 || violation(cell, b) > tol_ * 100) continue;
-        const double sc = score_step(s, diam_);
+        const double sc = score_step(s);
         if (sc < best_score) {
           best_score = sc;
-          best = s;
+          best = Candidate{s, sc};
         }
       }
     }
-    // --- eq. 24 from the front: p'' sees every edge of the piece except the shared one ---
+    return best;
+  }
+
+  /// The piece's vertex farthest from the shared edge (into the piece) and that distance.
+  static std::pair<std::size_t, double> farthest_from(const Ring& P, const SharedEdge& se) {
     std::size_t far = 0;
     double fard = -1.0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double d = nin.dot(P[k] - a);
+    for (std::size_t k = 0; k < P.size(); ++k) {
+      const double d = se.nin.dot(P[k] - se.a);
       if (d > fard) {
         fard = d;
         far = k;
       }
     }
-    for (double lambda : {0.15, 0.3, 0.6, 1.0, 1.8, 3.0, 5.0}) {
-      for (double tilt : {0.0, -0.25, 0.25}) {
-        Vector2 dir = (P[far] - m).normalized();
-        dir = (dir + tilt * t).normalized();
-        const Point2 c = P[far] + lambda * std::max(fard, len) * dir;
+    return {far, fard};
+  }
+
+  /// Eq. 24 from the front: the best front collapse (p'' sees every edge of the piece except the
+  /// shared one) over the kFrontDistances × kFrontTilts table; the first of equal scores.
+  std::optional<Candidate> best_front_collapse(int self, int edge, const SharedEdge& se,
+                                               const std::vector<Point2>& exempt,
+                                               const std::vector<Neighbour>& neighbours) const {
+    const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
+    const std::size_t n = P.size();
+    const auto [far, fard] = farthest_from(P, se);
+    std::optional<Candidate> best;
+    double best_score = std::numeric_limits<double>::infinity();
+    for (double lambda : kFrontDistances) {
+      for (double tilt : kFrontTilts) {
+        Vector2 dir = (P[far] - se.m).normalized();
+        dir = (dir + tilt * se.t).normalized();
+        const Point2 c = P[far] + lambda * std::max(fard, se.len) * dir;
         bool faces = true;
         for (std::size_t k = 0; k < n && faces; ++k) {
           if (static_cast<int>(k) == edge) continue;
@@ -930,18 +999,36 @@ class Builder {
         MapStep s;
         s.kind = StepKind::edge_front;
         s.centre = c;
-        s.cell = {c, a, b};
+        s.cell = {c, se.a, se.b};
         s.piece = P;
-        if (area(s.cell) <= 0.0) continue;
+        if (signed_area(s.cell) <= 0.0) continue;
         if (!valid(s, exempt, neighbours)) continue;
-        const double sc = score_step(s, diam_);
+        const double sc = score_step(s);
         if (sc < best_score) {
           best_score = sc;
-          best = s;
+          best = Candidate{s, sc};
         }
       }
     }
-    if (!best || !std::isfinite(best_score)) {
+    return best;
+  }
+
+  /// Collapses piece `self` onto its edge `edge` (shared with its parent, or on the hull): the
+  /// best back or front collapse, the back one on equal scores.
+  void collapse_edge(int self, int edge) {
+    const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
+    const std::size_t n = P.size();
+    const Point2 a = P[static_cast<std::size_t>(edge)], b = P[(static_cast<std::size_t>(edge) + 1) % n];
+    const double len = (b - a).norm();
+    const Vector2 t = (b - a) / len;
+    const SharedEdge se{a, b, len, t, perp(t), 0.5 * (a + b)};
+    const std::vector<Point2> exempt = {a, b};
+    const std::vector<Neighbour> neighbours = others(self);
+    std::optional<Candidate> best = best_back_collapse(self, se, exempt, neighbours);
+    std::optional<Candidate> front = best_front_collapse(self, edge, se, exempt, neighbours);
+    if (front && (!best || front->score < best->score)) best = std::move(front);
+    if (!best || !std::isfinite(best->score)) {
+      const double fard = farthest_from(P, se).second;
       std::ostringstream msg;
       msg << name(pieces_[static_cast<std::size_t>(self)].polygon) << ": piece "
           << pieces_[static_cast<std::size_t>(self)].original;
@@ -956,7 +1043,7 @@ class Builder {
       }
       throw Error(msg.str());
     }
-    commit(*best, self, best_score, "edge");
+    commit(best->step, self, best->score);
   }
 
   Ring region_;

@@ -9,7 +9,8 @@
 #include <tuple>
 
 #include "diffeomap/error.hpp"
-#include "diffeomap/mapcompiler/tabulate.hpp"
+#include "diffeomap/geometry.hpp"
+#include "diffeomap/mapcompiler/compile.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "singular_values.hpp"
 
@@ -156,13 +157,8 @@ formats::DmapFile compile_environment(const formats::Environment& env, const Com
     // The construction needs every piece to keep a clearance of min_clearance·diam(Q) from the
     // other material: features closer than that are the likely cause, and the clearer reason.
     // The clearance as build_transformation measures it: a fraction of the bounding box diagonal.
-    Point2 lo = env.region.front(), hi = env.region.front();
-    for (const auto& p : env.region) {
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
     const double fraction = std::max(o.transform.min_clearance, 1e-9);
-    const std::string close = close_features(env, fraction * (hi - lo).norm(), fraction);
+    const std::string close = close_features(env, fraction * bounding_box(env.region).extent().norm(), fraction);
     if (!close.empty()) throw Error(env.path + ": " + close + " (" + what + ")");
     throw Error(env.path + ": " + what);
   }
@@ -197,7 +193,7 @@ CollapsePolygon collapse_polygon(const Ring& ring, DecompositionMethod method, c
 void set_situations(const Partition& part, std::vector<formats::MapStep>& steps) {
   std::map<std::tuple<bool, int, int>, int> situation;
   for (const auto& c : part.cells)
-    if (c.piece) situation[{c.piece->bay, c.piece->polygon, c.piece->piece}] = c.situation;
+    if (c.piece) situation[{c.piece->bay, c.piece->polygon, c.piece->piece}] = situation_number(c.situation);
   for (auto& s : steps) {
     const bool bay = s.bay >= 0;
     const auto it = situation.find({bay, bay ? s.bay : s.obstacle, s.piece_index});
@@ -286,7 +282,7 @@ formats::DmapFile assemble_map(const formats::Environment& env, const CompilePla
     for (const auto& c : part->cells) {
       formats::CellRecord r;
       r.ring = c.ring;
-      r.situation = c.situation;
+      r.situation = situation_number(c.situation);
       r.common_edges = c.common_edges;
       if (c.piece) {
         r.bay = c.piece->bay;
