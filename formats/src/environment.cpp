@@ -336,12 +336,8 @@ void project_to_local(RawEnvironment& env, const std::optional<LonLat>& origin) 
   if (origin) {
     centre = *origin;
   } else {
-    Point2 lo = env.region.points.front(), hi = lo;
-    for (const auto& p : env.region.points) {
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-    centre = {0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y())};
+    const Box2 box = bounding_box(env.region.points);
+    centre = {0.5 * (box.min.x() + box.max.x()), 0.5 * (box.min.y() + box.max.y())};
   }
   const GeoFrame frame(centre);
   for (SourceRing* r : rings) {
@@ -359,14 +355,9 @@ void project_to_local(RawEnvironment& env, const std::optional<LonLat>& origin) 
     }
   }
   // Warnings, measured in the frame the compiler will use.
-  Point2 lo = env.region.points.front(), hi = lo;
   double worst_scale = 1.0;
-  for (const auto& p : env.region.points) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-    worst_scale = std::max(worst_scale, frame.scale(p));
-  }
-  const double across_m = (hi - lo).norm();
+  for (const auto& p : env.region.points) worst_scale = std::max(worst_scale, frame.scale(p));
+  const double across_m = bounding_box(env.region.points).extent().norm();
   if (across_m > kWideRegionWarnM) {
     std::ostringstream s;
     s.precision(3);

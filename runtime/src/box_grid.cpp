@@ -1,6 +1,9 @@
 #include "diffeomap/runtime/box_grid.hpp"
 
 #include <cmath>
+#include <limits>
+
+#include "diffeomap/geometry.hpp"
 
 namespace diffeomap::runtime {
 
@@ -90,16 +93,17 @@ double BoxGrid::cover(const Box2& query, const Range& r) const {
 }
 
 Box2 ring_box(const Ring& ring) {
-  constexpr double inf = std::numeric_limits<double>::infinity();
-  Box2 b{Point2(inf, inf), Point2(-inf, -inf)};
-  for (const Point2& p : ring) b = {b.min.cwiseMin(p), b.max.cwiseMax(p)};
-  return b;
+  if (ring.empty()) {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    return {Point2(inf, inf), Point2(-inf, -inf)};
+  }
+  return bounding_box(ring);
 }
 
 BoxGrid ring_index(const std::vector<Ring>& rings) {
   std::vector<Box2> boxes;
   boxes.reserve(rings.size());
-  for (const Ring& r : rings) boxes.push_back(ring_box(r));
+  for (const Ring& r : rings) boxes.push_back(bounding_box(r));
   return BoxGrid(boxes);
 }
 

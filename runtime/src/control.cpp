@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include "diffeomap/geometry.hpp"
+
 namespace diffeomap::runtime {
 
 Vector2 rotate(const Vector2& v, double a) {
@@ -12,9 +14,8 @@ Vector2 rotate(const Vector2& v, double a) {
 }
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 double signed_angle(const Vector2& from, const Vector2& to) {
-  return std::atan2(from.x() * to.y() - from.y() * to.x(), from.dot(to));
+  return std::atan2(cross(from, to), from.dot(to));
 }
 }  // namespace
 

@@ -1,5 +1,7 @@
 #include "diffeomap/runtime/coverage.hpp"
 
+#include "diffeomap/geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -42,7 +44,7 @@ Point2 polygon_centroid(const Ring& poly) {
   for (std::size_t i = 0; i < m; ++i) {
     const Point2& p = poly[i];
     const Point2& q = poly[(i + 1) % m];
-    const double w = p.x() * q.y() - q.x() * p.y();
+    const double w = cross(p, q);
     a += w;
     cx += (p.x() + q.x()) * w;
     cy += (p.y() + q.y()) * w;

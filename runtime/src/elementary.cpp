@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 
 namespace diffeomap::runtime {
 
@@ -63,11 +64,7 @@ Interval clip(const std::vector<HalfPlane>& planes, const Point2& base, const Ve
 // ---------------------------------------------------------------------------------------------
 ConvexPolygon::ConvexPolygon(const Ring& ring) : ring_(ring) {
   DIFFEOMAP_ASSERT(ring.size() >= 3, "a convex polygon needs at least three vertices");
-  box_.min = box_.max = ring[0];
-  for (const auto& p : ring) {
-    box_.min = box_.min.cwiseMin(p);
-    box_.max = box_.max.cwiseMax(p);
-  }
+  box_ = bounding_box(ring);
   const std::size_t n = ring.size();
   half_planes_.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {

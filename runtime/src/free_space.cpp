@@ -5,30 +5,9 @@
 #include <limits>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 
 namespace diffeomap::runtime {
-
-namespace {
-double cross(const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); }
-
-Box2 bbox_of(const Point2& a, const Point2& b) {
-  return {a.cwiseMin(b), a.cwiseMax(b)};
-}
-
-// Distance between two boxes (0 when they overlap).
-double box_distance(const Box2& p, const Box2& q) {
-  const double dx = std::max({0.0, p.min.x() - q.max.x(), q.min.x() - p.max.x()});
-  const double dy = std::max({0.0, p.min.y() - q.max.y(), q.min.y() - p.max.y()});
-  return std::hypot(dx, dy);
-}
-}  // namespace
-
-double ring_area(const Ring& ring) {
-  double a = 0.0;
-  const std::size_t n = ring.size();
-  for (std::size_t i = 0; i < n; ++i) a += cross(ring[i], ring[(i + 1) % n]);
-  return 0.5 * a;
-}
 
 double point_segment_distance(const Point2& p, const Point2& a, const Point2& b) {
   const Vector2 ab = b - a;
@@ -47,31 +26,11 @@ double segment_segment_distance(const Point2& a, const Point2& b, const Point2& 
                    point_segment_distance(c, a, b), point_segment_distance(d, a, b)});
 }
 
-namespace {
-/// Edge a→b's contribution to the winding number of the ring around p: nonzero only when the
-/// edge's y-range holds p.y.
-int winding_step(const Point2& p, const Point2& a, const Point2& b) {
-  if (a.y() <= p.y()) return b.y() > p.y() && cross(b - a, p - a) > 0 ? 1 : 0;
-  return b.y() <= p.y() && cross(b - a, p - a) < 0 ? -1 : 0;
-}
-}  // namespace
-
-bool point_in_polygon(const Point2& p, const Ring& ring) {
-  int winding = 0;
-  const std::size_t n = ring.size();
-  for (std::size_t i = 0; i < n; ++i) winding += winding_step(p, ring[i], ring[(i + 1) % n]);
-  return winding != 0;
-}
-
 FreeSpace::FreeSpace(Ring region, std::vector<Ring> obstacles)
     : region_(std::move(region)), obstacles_(std::move(obstacles)) {
   DIFFEOMAP_ASSERT(region_.size() >= 3, "region needs at least three vertices");
-  box_.min = box_.max = region_.front();
-  for (const Point2& p : region_) {
-    box_.min = box_.min.cwiseMin(p);
-    box_.max = box_.max.cwiseMax(p);
-  }
-  const double region_area = ring_area(region_);
+  box_ = bounding_box(region_);
+  const double region_area = signed_area(region_);
   area_ = std::abs(region_area);
   auto add_ring = [&](const Ring& ring, bool inward_left) {
     const std::size_t n = ring.size();
@@ -83,7 +42,7 @@ FreeSpace::FreeSpace(Ring region, std::vector<Ring> obstacles)
       if (!(len > 0.0)) continue;
       t /= len;
       const Vector2 left(-t.y(), t.x());
-      edges_.push_back({a, b, bbox_of(a, b), inward_left ? left : Vector2(-left)});
+      edges_.push_back({a, b, bounding_box(a, b), inward_left ? left : Vector2(-left)});
     }
   };
   // Region: F lies inside, i.e. on the left of a CCW ring. Obstacles: F lies outside, i.e. on the
@@ -91,7 +50,7 @@ FreeSpace::FreeSpace(Ring region, std::vector<Ring> obstacles)
   add_ring(region_, region_area > 0);
   for (const Ring& o : obstacles_) {
     DIFFEOMAP_ASSERT(o.size() >= 3, "obstacle needs at least three vertices");
-    const double a = ring_area(o);
+    const double a = signed_area(o);
     area_ -= std::abs(a);
     add_ring(o, a < 0);
   }
@@ -104,7 +63,7 @@ FreeSpace::FreeSpace(Ring region, std::vector<Ring> obstacles)
   std::vector<Box2> bands;
   bands.reserve(region_.size());
   for (std::size_t i = 0; i < region_.size(); ++i) {
-    const Box2 e = bbox_of(region_[i], region_[(i + 1) % region_.size()]);
+    const Box2 e = bounding_box(region_[i], region_[(i + 1) % region_.size()]);
     bands.push_back({{box_.min.x(), e.min.y()}, {box_.min.x(), e.max.y()}});
   }
   region_rows_ = BoxGrid(bands);
@@ -127,7 +86,7 @@ bool FreeSpace::contains(const Point2& p) const {
   if (region_.empty() || !box_.contains(p)) return false;
   if (!in_region(p)) return false;
   for (std::int32_t k : obstacle_index_.at(p))
-    if (point_in_polygon(p, obstacles_[static_cast<std::size_t>(k)])) return false;
+    if (point_in_ring(p, obstacles_[static_cast<std::size_t>(k)])) return false;
   return true;
 }
 
@@ -144,7 +103,7 @@ double FreeSpace::clearance(const Point2& p) const {
 }
 
 double FreeSpace::segment_clearance(const Point2& a, const Point2& b) const {
-  return edge_index_.nearest(bbox_of(a, b), [&](std::int32_t k) { return edge_distance(k, a, b); });
+  return edge_index_.nearest(bounding_box(a, b), [&](std::int32_t k) { return edge_distance(k, a, b); });
 }
 
 double FreeSpace::segment_clearance_at_least(const Point2& a, const Point2& b,
@@ -164,7 +123,7 @@ double FreeSpace::segment_clearance_at_least(const Point2& a, const Point2& b,
     edge_index_.for_each_in(near, [&](std::int32_t e) {
       // The box test has a hair of slack: hypot can round one ulp above the edge's distance.
       if (best < threshold ||
-          box_distance(bbox_of(a, b), edges_[static_cast<std::size_t>(e)].bbox) > threshold * (1 + 1e-12)) return;
+          box_distance(bounding_box(a, b), edges_[static_cast<std::size_t>(e)].bbox) > threshold * (1 + 1e-12)) return;
       best = std::min(best, edge_distance(e, a, b));
     });
   }

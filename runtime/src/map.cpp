@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/text.hpp"
 
 namespace diffeomap::runtime {
@@ -27,10 +28,11 @@ inline bool locate(const Point2& p, const Point2& origin, double inv_dx, double 
   return true;
 }
 
+// bilinear() over four nodes of one channel (float channels are read as double).
 template <class T>
 inline double bilerp(const std::vector<T>& v, std::size_t k00, std::size_t k10, std::size_t k01,
                      std::size_t k11, double a, double b) {
-  return (1 - b) * ((1 - a) * v[k00] + a * v[k10]) + b * ((1 - a) * v[k01] + a * v[k11]);
+  return bilinear<double>(v[k00], v[k10], v[k01], v[k11], a, b);
 }
 
 void check_grid(const formats::GridSpec& g, std::size_t channels_ok, const std::string& name,
@@ -67,8 +69,7 @@ std::vector<std::uint64_t> fast_cells(const formats::GridSpec& g, const std::vec
         for (int s = 0; ok && s < 9; ++s) {
           const double a = kSamples[s][0], b = kSamples[s][1];
           const Point2 x = g.node(i, j) + Vector2(a * g.spacing.x(), b * g.spacing.y());
-          const Point2 t((1 - b) * ((1 - a) * u[k00] + a * u[k10]) + b * ((1 - a) * u[k01] + a * u[k11]),
-                         (1 - b) * ((1 - a) * v[k00] + a * v[k10]) + b * ((1 - a) * v[k01] + a * v[k11]));
+          const Point2 t(bilerp(u, k00, k10, k01, k11, a, b), bilerp(v, k00, k10, k01, k11, a, b));
           const Point2 e = exact(x);
           ok = e.allFinite() && (t - e).norm() <= tol;
         }
@@ -120,7 +121,7 @@ Map::Map(formats::DmapFile file, const std::string& name, const MapOptions& opti
   chain_ = MapChain(file_.steps);
   free_ = FreeSpace(file_.region, file_.obstacles);
   collapse_index_ = point_index(file_.collapse_points);
-  hull_box_ = ring_box(file_.hull);
+  hull_box_ = bounding_box(file_.hull);
   collapse_tol_ = 1e-9 * std::max(1.0, hull_box_.extent().norm());
   f_origin_ = f.grid.origin;
   f_inv_dx_ = 1.0 / f.grid.spacing.x();
@@ -167,8 +168,8 @@ Map::Map(formats::DmapFile file, const std::string& name, const MapOptions& opti
               const Point2 x = o + Vector2((sa + fa) * h.x(), (sb + fb) * h.y());
               const double* p00 = &patch[2 * (sb * (R + 1) + sa)];
               const double* p01 = p00 + 2 * (R + 1);
-              const Point2 t((1 - fb) * ((1 - fa) * p00[0] + fa * p00[2]) + fb * ((1 - fa) * p01[0] + fa * p01[2]),
-                             (1 - fb) * ((1 - fa) * p00[1] + fa * p00[3]) + fb * ((1 - fa) * p01[1] + fa * p01[3]));
+              const Point2 t(bilinear(p00[0], p00[2], p01[0], p01[2], fa, fb),
+                             bilinear(p00[1], p00[3], p01[1], p01[3], fa, fb));
               const Point2 e = chain_.phi(x);
               ok = e.allFinite() && (t - e).norm() <= tol;
             }
@@ -186,7 +187,7 @@ Map::Map(formats::DmapFile file, const std::string& name, const MapOptions& opti
 
   auto clear_i = [&](int i, int j) {
     const Point2 c = g.grid.node(i, j) + 0.5 * g.grid.spacing;
-    if (!point_in_polygon(c, file_.hull) || distance_to_ring(file_.hull, c) <= 0.5 * g.grid.spacing.norm()) return false;
+    if (!point_in_ring(c, file_.hull) || distance_to_ring(file_.hull, c) <= 0.5 * g.grid.spacing.norm()) return false;
     bool near = false;
     const double r = g.grid.spacing.norm();
     collapse_index_.for_each_in({c - Vector2::Constant(r), c + Vector2::Constant(r)}, [&](std::int32_t k) {
@@ -198,7 +199,7 @@ Map::Map(formats::DmapFile file, const std::string& name, const MapOptions& opti
 }
 
 bool Map::in_hull(const Point2& q) const {
-  return hull_box_.contains(q) && point_in_polygon(q, file_.hull);
+  return hull_box_.contains(q) && point_in_ring(q, file_.hull);
 }
 
 bool Map::near_collapse(const Point2& q) const {
@@ -242,8 +243,7 @@ std::optional<Point2> Map::phi_slow(const Point2& p) const {
     const double* p00 = f_patch_uv_.data() + static_cast<std::size_t>(patch) * 2 * (R + 1) * (R + 1) +
                         2 * (sb * (R + 1) + sa);
     const double* p01 = p00 + 2 * (R + 1);
-    return Point2((1 - rb) * ((1 - ra) * p00[0] + ra * p00[2]) + rb * ((1 - ra) * p01[0] + ra * p01[2]),
-                  (1 - rb) * ((1 - ra) * p00[1] + ra * p00[3]) + rb * ((1 - ra) * p01[1] + ra * p01[3]));
+    return Point2(bilinear(p00[0], p00[2], p01[0], p01[2], ra, rb), bilinear(p00[1], p00[3], p01[1], p01[3], ra, rb));
   }
   const std::size_t k00 = static_cast<std::size_t>(j) * f_nx_ + i, k10 = k00 + 1, k01 = k00 + f_nx_,
                     k11 = k01 + 1;

@@ -4,12 +4,12 @@
 #include <cmath>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 #include "memory.hpp"
 
 namespace diffeomap::runtime {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kMaxPaperPrior = 1.0 - 1e-6;
 double normal_cdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
 }  // namespace

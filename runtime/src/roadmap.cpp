@@ -6,6 +6,7 @@
 #include <queue>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 
 namespace diffeomap::runtime {
 
@@ -46,8 +47,8 @@ Roadmap::Roadmap(const FreeSpace& free, double margin, double clearance)
     : free_(&free), half_(0.5 * clearance) {
   DIFFEOMAP_ASSERT(margin > clearance && clearance >= 0.0, "roadmap margin must exceed the clearance");
   std::vector<Point2> cand;
-  push_vertices(free.region(), ring_area(free.region()) > 0, margin, cand);
-  for (const Ring& o : free.obstacles()) push_vertices(o, ring_area(o) < 0, margin, cand);
+  push_vertices(free.region(), signed_area(free.region()) > 0, margin, cand);
+  for (const Ring& o : free.obstacles()) push_vertices(o, signed_area(o) < 0, margin, cand);
   for (const Point2& c : cand)
     if (free.contains(c) && free.clearance(c) >= 0.5 * margin) nodes_.push_back(c);
   const int n = static_cast<int>(nodes_.size());

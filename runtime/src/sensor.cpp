@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "diffeomap/geometry.hpp"
+
 namespace diffeomap::runtime {
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = kPi / 180.0;
 }
 
 FovShape FovShape::from(const SensorParams& s) {
@@ -46,11 +48,9 @@ void fov_cells(const CellGrid& grid, const std::vector<std::uint8_t>& blocked,
                const SensorParams& s, const FovShape& fov, const Point2& uav, double heading_rad,
                std::vector<FovCell>& out) {
   const Ring poly = fov_polygon(fov, s.orientation, uav, heading_rad);
-  Point2 lo = poly[0], hi = poly[0];
-  for (const Point2& p : poly) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
+  const Box2 box = bounding_box(poly);
+  const Point2& lo = box.min;
+  const Point2& hi = box.max;
   const int i0 = std::max(0, static_cast<int>(std::floor((lo.x() - grid.origin.x()) / grid.dx - 0.5)));
   const int i1 = std::min(grid.nx - 1, static_cast<int>(std::ceil((hi.x() - grid.origin.x()) / grid.dx - 0.5)));
   const int j0 = std::max(0, static_cast<int>(std::floor((lo.y() - grid.origin.y()) / grid.dy - 0.5)));

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/text.hpp"
 
 namespace diffeomap::runtime {
@@ -55,7 +56,7 @@ std::optional<Point2> IdentityTransform::phi(const Point2& p) const {
   return p;
 }
 std::optional<Point2> IdentityTransform::phi_inv(const Point2& q) const {
-  if (!point_in_polygon(q, free_.region())) return std::nullopt;
+  if (!point_in_ring(q, free_.region())) return std::nullopt;
   return q;
 }
 std::optional<Matrix2> IdentityTransform::jacobian(const Point2& p) const {
@@ -63,7 +64,7 @@ std::optional<Matrix2> IdentityTransform::jacobian(const Point2& p) const {
   return Matrix2::Identity();
 }
 std::optional<double> IdentityTransform::det_jacobian_inv(const Point2& q) const {
-  if (!point_in_polygon(q, free_.region())) return std::nullopt;
+  if (!point_in_ring(q, free_.region())) return std::nullopt;
   return 1.0;
 }
 

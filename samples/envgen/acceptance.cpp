@@ -97,7 +97,7 @@ std::string default_method() {
 /// The compiler's clearance for a region: TransformOptions::min_clearance × the diagonal of the
 /// region's bounding box (as compile_environment measures it), km.
 double compiler_clearance_km(const diffeomap::Ring& region) {
-  return mc::CompileOptions{}.transform.min_clearance * envgen::ring_box(region).extent().norm();
+  return mc::CompileOptions{}.transform.min_clearance * diffeomap::bounding_box(region).extent().norm();
 }
 
 /// kInputClass or kConstructionClass for a refusal (see the file comment).

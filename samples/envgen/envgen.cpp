@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+
+#include "diffeomap/geometry.hpp"
 #include <limits>
 #include <utility>
 
@@ -12,6 +14,10 @@
 namespace envgen {
 
 namespace {
+
+using diffeomap::bounding_box;
+using diffeomap::kPi;
+using diffeomap::point_in_ring;
 
 // ---- the distributions (envgen.hpp); never tune these to make a number better ----
 constexpr double kWideClearanceFraction = 1e-2;    // of diam
@@ -58,7 +64,7 @@ double ring_distance(const Ring& a, const Ring& b, double stop = 0.0) {
 
 /// True when the edges of the rings keep at least `gap` apart.
 bool rings_apart(const Ring& a, const Ring& b, double gap) {
-  if (!boxes_overlap(ring_box(a), ring_box(b), gap)) return true;
+  if (!boxes_overlap(bounding_box(a), bounding_box(b), gap)) return true;
   return ring_distance(a, b, gap) >= gap;
 }
 
@@ -93,7 +99,7 @@ bool edges_cross(const Ring& r, std::size_t i, std::size_t j) {
 /// The ring moved so that its bounding box is centred on the origin and scaled so that the box's
 /// longer side is `size`.
 Ring centred(Ring r, double size) {
-  const diffeomap::Box2 b = ring_box(r);
+  const diffeomap::Box2 b = bounding_box(r);
   const Point2 mid = 0.5 * (b.min + b.max);
   const double scale = size / b.extent().maxCoeff();
   for (Point2& p : r) p = scale * (p - mid);
@@ -198,7 +204,7 @@ Ring spiral_ring(int turns, double pitch, double wall) {
   }
   Ring r = right_side;
   r.insert(r.end(), left_side.rbegin(), left_side.rend());
-  const diffeomap::Box2 b = ring_box(r);
+  const diffeomap::Box2 b = bounding_box(r);
   for (Point2& p : r) p -= 0.5 * (b.min + b.max);
   return r;
 }
@@ -272,7 +278,7 @@ bool fits(const Ring& candidate, const Layout& layout) {
 bool place_anywhere(Rng& rng, const Ring& local, const std::string& name, Layout& layout) {
   for (int attempt = 0; attempt < kPlacementTries; ++attempt) {
     const Point2 at(uniform(rng, 0.0, kSide), uniform(rng, 0.0, kSide));
-    const Ring candidate = finished(posed(local, uniform(rng, 0.0, 2.0 * M_PI), at));
+    const Ring candidate = finished(posed(local, uniform(rng, 0.0, 2.0 * kPi), at));
     if (!fits(candidate, layout)) continue;
     layout.obstacles.push_back(candidate);
     layout.shapes.push_back(name);
@@ -319,15 +325,15 @@ void place_cluster(Rng& rng, int size, double clearance, Layout& layout) {
       place_anywhere(rng, local, name, layout);
       continue;
     }
-    const diffeomap::Box2 b = ring_box(layout.obstacles[first]);
+    const diffeomap::Box2 b = bounding_box(layout.obstacles[first]);
     const Point2 anchor = 0.5 * (b.min + b.max);
     const std::vector<Ring> members(layout.obstacles.begin() + static_cast<std::ptrdiff_t>(first),
                                     layout.obstacles.end());
     const double target =
         std::max(clearance * uniform(rng, kClusterGapMin, kClusterGapMax), layout.gap + kRoundingSlackKm);
     for (int attempt = 0; attempt < kPlacementTries; ++attempt) {
-      const double heading = uniform(rng, 0.0, 2.0 * M_PI);
-      const Ring turned = posed(local, uniform(rng, 0.0, 2.0 * M_PI), Point2(0, 0));
+      const double heading = uniform(rng, 0.0, 2.0 * kPi);
+      const Ring turned = posed(local, uniform(rng, 0.0, 2.0 * kPi), Point2(0, 0));
       const Vector2 dir(std::cos(heading), std::sin(heading));
       const double t = slide_distance(turned, anchor, dir, members, target);
       const Ring candidate = finished(posed(turned, 0.0, anchor + t * dir));
@@ -422,7 +428,7 @@ double min_feature_distance(const Ring& region, const std::vector<Ring>& obstacl
   for (std::size_t a = 0; a < obstacles.size(); ++a) {
     best = std::min({best, ring_self_distance(obstacles[a]), ring_distance(obstacles[a], region)});
     for (std::size_t b = a + 1; b < obstacles.size(); ++b)
-      if (boxes_overlap(ring_box(obstacles[a]), ring_box(obstacles[b]), best))
+      if (boxes_overlap(bounding_box(obstacles[a]), bounding_box(obstacles[b]), best))
         best = std::min(best, ring_distance(obstacles[a], obstacles[b]));
   }
   return best;

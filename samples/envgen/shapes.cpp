@@ -12,10 +12,11 @@ namespace envgen {
 
 namespace {
 
+using diffeomap::cross;
+using diffeomap::kPi;
+using diffeomap::point_in_ring;
 using diffeomap::signed_area;
 using nlohmann::json;
-
-double cross(const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 /// Metres of a km coordinate that lies on the 1 m grid (exact).
 long long metres(double km) { return std::llround(km * 1000.0); }
@@ -55,28 +56,6 @@ double segment_segment_distance(const Point2& a, const Point2& b, const Point2& 
                    point_segment_distance(c, a, b), point_segment_distance(d, a, b)});
 }
 
-bool point_in_ring(const Point2& p, const Ring& ring) {
-  bool inside = false;
-  for (size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
-    const Point2& a = ring[i];
-    const Point2& b = ring[j];
-    if ((a.y() > p.y()) != (b.y() > p.y())) {
-      const double x = a.x() + (p.y() - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
-      if (p.x() < x) inside = !inside;
-    }
-  }
-  return inside;
-}
-
-diffeomap::Box2 ring_box(const Ring& r) {
-  diffeomap::Box2 b;
-  b.min = b.max = r.front();
-  for (const Point2& p : r) {
-    b.min = b.min.cwiseMin(p);
-    b.max = b.max.cwiseMax(p);
-  }
-  return b;
-}
 
 bool boxes_overlap(const diffeomap::Box2& a, const diffeomap::Box2& b, double pad) {
   return a.min.x() <= b.max.x() + pad && b.min.x() <= a.max.x() + pad &&
@@ -106,7 +85,7 @@ bool simple(const Ring& r) {
         const Point2& p = j == i + 1 ? a : b;
         const Point2& q = j == i + 1 ? d : c;
         const Vector2 u = p - shared, v = q - shared;
-        if (std::abs(u.x() * v.y() - u.y() * v.x()) < 1e-9 * u.norm() * v.norm() && u.dot(v) > 0) return false;
+        if (std::abs(cross(u, v)) < 1e-9 * u.norm() * v.norm() && u.dot(v) > 0) return false;
         continue;
       }
       if (segment_segment_distance(a, b, c, d) < 1e-3) return false;
@@ -135,7 +114,7 @@ Ring without_collinear(const Ring& r) {
 
 Ring star_unit(Rng& rng, int n, double rmin) {
   Ring r;
-  const double step = 2.0 * M_PI / n, phase = uniform(rng, 0.0, step);
+  const double step = 2.0 * kPi / n, phase = uniform(rng, 0.0, step);
   for (int k = 0; k < n; ++k) {
     const double a = phase + step * (k + uniform(rng, -0.35, 0.35));
     const double rho = 0.5 * uniform(rng, rmin, 1.0);
@@ -146,7 +125,7 @@ Ring star_unit(Rng& rng, int n, double rmin) {
 
 Ring convex_unit(Rng& rng, int n) {
   Ring r;
-  const double step = 2.0 * M_PI / n, phase = uniform(rng, 0.0, step);
+  const double step = 2.0 * kPi / n, phase = uniform(rng, 0.0, step);
   for (int k = 0; k < n; ++k) {
     const double a = phase + step * (k + uniform(rng, -0.3, 0.3));
     r.emplace_back(0.5 + 0.5 * std::cos(a), 0.5 + 0.5 * std::sin(a));
@@ -214,7 +193,7 @@ Ring notched_square(Rng& rng) {
 Ring star_region(Rng& rng) {
   const int n = uniform_int(rng, 10, 18);
   Ring r;
-  const double step = 2.0 * M_PI / n, phase = uniform(rng, 0.0, step);
+  const double step = 2.0 * kPi / n, phase = uniform(rng, 0.0, step);
   for (int k = 0; k < n; ++k) {
     const double a = phase + step * (k + uniform(rng, -0.25, 0.25));
     const double rho = 0.5 * kSide * uniform(rng, 0.8, 1.0);

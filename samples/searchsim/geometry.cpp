@@ -15,7 +15,17 @@ namespace {
 double cross(const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 using envgen::boxes_overlap;
-using envgen::ring_box;
+
+/// The bounding box of a ring (at least one vertex); the referee's own (see point_in_ring).
+Box2 ring_box(const Ring& r) {
+  Box2 b;
+  b.min = b.max = r.front();
+  for (const Point2& p : r) {
+    b.min = b.min.cwiseMin(p);
+    b.max = b.max.cwiseMax(p);
+  }
+  return b;
+}
 
 /// Parameters t ∈ [0, 1] along [a, b] where it meets the ring's edges (crossings, touches and the
 /// ends of collinear overlaps), plus 0 and 1, sorted.
@@ -56,6 +66,19 @@ double ring_area(const Ring& ring) {
   double a = 0.0;
   for (size_t i = 0; i < ring.size(); ++i) a += cross(ring[i], ring[(i + 1) % ring.size()]);
   return 0.5 * a;
+}
+
+bool point_in_ring(const Point2& p, const Ring& ring) {
+  bool inside = false;
+  for (size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
+    const Point2& a = ring[i];
+    const Point2& b = ring[j];
+    if ((a.y() > p.y()) != (b.y() > p.y())) {
+      const double x = a.x() + (p.y() - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
+      if (p.x() < x) inside = !inside;
+    }
+  }
+  return inside;
 }
 
 double distance_to_ring(const Point2& p, const Ring& ring) {

@@ -23,9 +23,12 @@ using diffeomap::Vector2;
 /// Signed area of a ring (> 0 when counter-clockwise), unit².
 double ring_area(const Ring& ring);
 
-// Distance from a point to a segment, between two segments, and the even-odd point-in-polygon
-// test: one implementation, shared with the environment generator (envgen/shapes.hpp).
-using envgen::point_in_ring;
+/// Even-odd point-in-polygon test (boundary points may go either way; callers use tolerances).
+/// The referee's own, not geometry.hpp's winding test: it must not share code with what it judges.
+bool point_in_ring(const Point2& p, const Ring& ring);
+
+// Distance from a point to a segment and between two segments: one implementation, shared with
+// the environment generator (envgen/shapes.hpp).
 using envgen::point_segment_distance;
 using envgen::segment_segment_distance;
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/sensor.hpp"
 #include "diffeomap/text.hpp"
 
@@ -152,7 +153,7 @@ void draw_targets(cairo_t* cr, const View& v, const GroundTruth& truth, const st
   cairo_set_line_width(cr, 1.0);
   for (const Point2& m : truth.means)
     if (auto q = f(m)) {
-      cairo_arc(cr, v.x(*q), v.y(*q), 5, 0, 2 * M_PI);
+      cairo_arc(cr, v.x(*q), v.y(*q), 5, 0, 2 * diffeomap::kPi);
       cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
       cairo_stroke(cr);
     }
@@ -189,7 +190,7 @@ void draw_paths(cairo_t* cr, const View& v, const Trace& tr, double t_s,
     cairo_stroke(cr);
     if (auto q0 = f(tr.poses[0][i].position)) {
       color(cr, static_cast<int>(i));
-      cairo_arc(cr, v.x(*q0), v.y(*q0), 4, 0, 2 * M_PI);
+      cairo_arc(cr, v.x(*q0), v.y(*q0), 4, 0, 2 * diffeomap::kPi);
       cairo_fill(cr);
     }
     if (auto q = f(tr.poses[last][i].position)) {
@@ -264,10 +265,10 @@ void draw_uav_dots(cairo_t* cr, const View& v, const std::vector<Pose2>& poses) 
   for (size_t i = 0; i < poses.size(); ++i) {
     const Point2& p = poses[i].position;
     cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_arc(cr, v.x(p), v.y(p), 5, 0, 2 * M_PI);
+    cairo_arc(cr, v.x(p), v.y(p), 5, 0, 2 * diffeomap::kPi);
     cairo_fill(cr);
     color(cr, static_cast<int>(i));
-    cairo_arc(cr, v.x(p), v.y(p), 3.5, 0, 2 * M_PI);
+    cairo_arc(cr, v.x(p), v.y(p), 3.5, 0, 2 * diffeomap::kPi);
     cairo_fill(cr);
   }
 }
@@ -312,7 +313,7 @@ void draw_transformed(const World& world, const RunResult& run, double t_s, cons
       for (int s = 0; s <= 40; ++s) {
         const Point2 p = a + (b - a) * (s / 40.0) + off * n;
         if (auto q = phi(p)) {
-          cairo_arc(c.cr, v.x(*q), v.y(*q), 1.6, 0, 2 * M_PI);
+          cairo_arc(c.cr, v.x(*q), v.y(*q), 1.6, 0, 2 * diffeomap::kPi);
           cairo_fill(c.cr);
         }
       }
@@ -369,7 +370,7 @@ void draw_found_vs_time(const std::vector<Curve>& curves, int targets, const std
   text(c.cr, (x0 + x1) / 2 - 30, y0 + 45, "time (s)");
   cairo_save(c.cr);
   cairo_move_to(c.cr, 22, (y0 + y1) / 2 + 50);
-  cairo_rotate(c.cr, -M_PI / 2);
+  cairo_rotate(c.cr, -diffeomap::kPi / 2);
   cairo_set_source_rgb(c.cr, 0, 0, 0);
   cairo_set_font_size(c.cr, 14);
   cairo_show_text(c.cr, "targets found");

@@ -11,6 +11,7 @@
 #include <boost/math/distributions/students_t.hpp>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 
 namespace searchsim {
 
@@ -184,7 +185,7 @@ json run_log_json(const World& world, const RunResult& run) {
     json uavs = json::array();
     for (const Pose2& p : tr.poses[k]) {
       const auto q = world.map->phi(p.position);
-      uavs.push_back({p.position.x(), p.position.y(), p.heading_rad * 180.0 / M_PI,
+      uavs.push_back({p.position.x(), p.position.y(), p.heading_rad * 180.0 / diffeomap::kPi,
                       q ? json(q->x()) : json(nullptr), q ? json(q->y()) : json(nullptr)});
     }
     steps.push_back({{"t_s", tr.t_s[k]}, {"found", tr.found[k]}, {"uavs", uavs}, {"declared", tr.declared[k]}});
@@ -211,7 +212,7 @@ std::string run_log_csv(const World& world, const RunResult& run) {
       const Pose2& p = tr.poses[k][i];
       const auto q = world.map->phi(p.position);
       os << tr.t_s[k] << ',' << i << ',' << p.position.x() << ',' << p.position.y() << ','
-         << p.heading_rad * 180.0 / M_PI << ',';
+         << p.heading_rad * 180.0 / diffeomap::kPi << ',';
       if (q) os << q->x() << ',' << q->y();
       else os << ',';
       os << ',' << tr.found[k] << '\n';

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/formats/dmap.hpp"
 #include "diffeomap/runtime/box_grid.hpp"
 #include "diffeomap/runtime/elementary.hpp"
@@ -25,7 +26,6 @@ using namespace diffeomap::runtime;
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kPi = 3.14159265358979323846;
 using Rng = std::mt19937_64;
 
 double uni(Rng& r, double a, double b) { return std::uniform_real_distribution<double>(a, b)(r); }
@@ -48,13 +48,6 @@ bool valid(const Box2& b) {
 // Closed boxes meet (a touching edge or corner counts).
 bool meets(const Box2& a, const Box2& b) {
   return a.min.x() <= b.max.x() && b.min.x() <= a.max.x() && a.min.y() <= b.max.y() && b.min.y() <= a.max.y();
-}
-Box2 box_of(const Point2& a, const Point2& b) { return {a.cwiseMin(b), a.cwiseMax(b)}; }
-// Euclidean distance between boxes (0 when they meet).
-double box_distance(const Box2& p, const Box2& q) {
-  const double dx = std::max({0.0, p.min.x() - q.max.x(), q.min.x() - p.max.x()});
-  const double dy = std::max({0.0, p.min.y() - q.max.y(), q.min.y() - p.max.y()});
-  return std::hypot(dx, dy);
 }
 
 // Random boxes: ordinary, points, zero-width, on a coarse lattice (shared edges), inverted
@@ -232,7 +225,7 @@ Query random_query(Rng& r, const std::vector<Box2>& boxes, bool segment) {
     b = kind == 0 ? a : kind == 1 ? Point2(a + Vector2(uni(r, -1, 1), uni(r, -1, 1)))
                                   : Point2(uni(r, -15, 15), uni(r, -15, 15));
   }
-  return {box_of(a, b), a, b};
+  return {bounding_box(a, b), a, b};
 }
 
 // Checks nearest(query, distance) against the minimum over every valid item, with and without
@@ -305,7 +298,7 @@ TEST_CASE("box_grid: nearest equals the brute-force minimum (boxes and segments)
             case 2: b[k] = a[k] + Vector2(0.0, uni(rng, -3, 3)); break;                       // vertical
             default: b[k] = a[k] + Vector2(uni(rng, -3, 3), uni(rng, -3, 3));
           }
-          boxes.push_back(box_of(a[k], b[k]));
+          boxes.push_back(bounding_box(a[k], b[k]));
         }
         const BoxGrid grid(boxes, 2.0);
         for (int q = 0; q < 36; ++q) {
@@ -314,7 +307,7 @@ TEST_CASE("box_grid: nearest equals the brute-force minimum (boxes and segments)
           if (q % 7 == 0) {  // on an item's end point or inside an item
             const std::size_t k = static_cast<std::size_t>(pick(rng, 0, n - 1));
             Q.a = Q.b = a[k] + uni(rng, 0, 1) * (b[k] - a[k]);
-            Q.box = box_of(Q.a, Q.b);
+            Q.box = bounding_box(Q.a, Q.b);
           }
           if (segment)
             check_nearest(rng, grid, boxes, Q.box, [&](std::int32_t i) {
@@ -424,7 +417,7 @@ Scene random_scene(Rng& r, int count) {
   for (int attempt = 0; attempt < 4000 && static_cast<int>(discs.size()) < count; ++attempt) {
     const double rho = uni(r, 0.1, 0.6);
     const Point2 c(uni(r, 0, 10), uni(r, 0, 10));
-    if (!point_in_polygon(c, s.region)) continue;
+    if (!point_in_ring(c, s.region)) continue;
     double to_region = kInf;
     for (std::size_t i = 0; i < s.region.size(); ++i)
       to_region = std::min(to_region, point_segment_distance(c, s.region[i], s.region[(i + 1) % s.region.size()]));
@@ -473,13 +466,13 @@ struct BruteFree {
         edges.push_back({a, b, inward_left ? left : Vector2(-left)});
       }
     };
-    add(region, ring_area(region) > 0);
-    for (const Ring& o : obstacles) add(o, ring_area(o) < 0);
+    add(region, signed_area(region) > 0);
+    for (const Ring& o : obstacles) add(o, signed_area(o) < 0);
   }
   bool contains(const Point2& p) const {
-    if (!point_in_polygon(p, region)) return false;
+    if (!point_in_ring(p, region)) return false;
     for (const Ring& o : obstacles)
-      if (point_in_polygon(p, o)) return false;
+      if (point_in_ring(p, o)) return false;
     return true;
   }
   double clearance(const Point2& p) const {

@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <random>
 
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/control.hpp"
 
 using namespace diffeomap;
@@ -11,10 +12,8 @@ using namespace diffeomap::runtime;
 using Catch::Detail::Approx;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 Vector2 polar(double r, double deg) { return r * Vector2(std::cos(deg * kPi / 180), std::sin(deg * kPi / 180)); }
 
-double cross(const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 // Independent incursion check: does segment a→b enter the interior of the polygon?
 // (a) proper crossing of an edge, (b) a dense sample of the segment strictly inside by more than
@@ -31,7 +30,7 @@ bool enters(const Ring& poly, const Point2& a, const Point2& b) {
   }
   for (int k = 0; k <= 2000; ++k) {
     const Point2 x = a + (b - a) * (k / 2000.0);
-    if (point_in_polygon(x, poly)) {
+    if (point_in_ring(x, poly)) {
       double dmin = 1e300;
       for (std::size_t i = 0; i < n; ++i) dmin = std::min(dmin, point_segment_distance(x, poly[i], poly[(i + 1) % n]));
       if (dmin > 1e-12) return true;
@@ -124,7 +123,7 @@ TEST_CASE("safety: adversarial steps at obstacle corners never enter", "[runtime
       } else {
         REQUIRE(fs.contains(m.next));     // a hair inside (placed there): it steps back out
       }
-      REQUIRE(point_in_polygon(m.next, kSquare));
+      REQUIRE(point_in_ring(m.next, kSquare));
       if (fs.clearance(p) >= cp.clearance_km / 2) REQUIRE(fs.clearance(m.next) >= cp.clearance_km / 2 * 0.999);
       REQUIRE((m.next - p).norm() <= std::max(step.norm(), cp.clearance_km) + 1e-15);
     }

@@ -4,6 +4,7 @@
 #include <memory>
 #include <random>
 
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/coverage.hpp"
 #include "diffeomap/runtime/map.hpp"
 #include "map_fixture.hpp"
@@ -178,7 +179,7 @@ TEST_CASE("push-forward table: every unblocked cell once, in its node", "[runtim
     const std::vector<int> count = occurrences(t, cells);
     int inside = 0;
     for (int c = 0; c < cells.cells(); ++c) {
-      const bool in_hole = point_in_polygon(cells.center(c), hole);
+      const bool in_hole = point_in_ring(cells.center(c), hole);
       inside += in_hole;
       INFO("cell " << c);
       REQUIRE(count[c] == (in_hole ? 0 : 1));
@@ -261,7 +262,7 @@ void check_partition(const PushforwardTable& t, const Box2& qbox, const std::vec
       float best = 0.0f;
       long best_e = -1;
       for (int n = 0; n < t.nodes.cells(); ++n) {
-        if (!point_in_polygon(t.nodes.center(n), cell)) continue;
+        if (!point_in_ring(t.nodes.center(n), cell)) continue;
         for (std::int32_t e = t.first[n]; e < t.first[n + 1]; ++e) {
           const float d = gamma[t.cell[e]];
           mass += d;
@@ -369,7 +370,7 @@ TEST_CASE("push-forward gather vs pull-back and geometry on the identity", "[run
       // Uniform γ: the peak is the first entry visited, a cell whose node is in the polygon.
       REQUIRE(a.peak_node >= 0);
       CHECK(a.peak_cell == push.cell[static_cast<std::size_t>(a.peak_node)]);
-      CHECK(point_in_polygon(push.nodes.center(*push.nodes.cell_of(a.peak)), cell));
+      CHECK(point_in_ring(push.nodes.center(*push.nodes.cell_of(a.peak)), cell));
       REQUIRE(b.peak_node >= 0);
       CHECK(b.peak_cell == u.table.source[static_cast<std::size_t>(b.peak_node)]);
     }

@@ -6,6 +6,7 @@
 #include <random>
 #include <thread>
 
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/runtime/map.hpp"
 #include "diffeomap/runtime/swarm.hpp"
@@ -179,7 +180,7 @@ TEST_CASE("map: a swarm on the real transform never enters the obstacle", "[runt
     const StepReport r = swarm.step_simulated(p.target_means);
     for (const Segment2& s : r.moves) {
       REQUIRE(m->free_space().segment_clearance(s.a, s.b) > 0.0);
-      REQUIRE(!point_in_polygon(s.b, block));
+      REQUIRE(!point_in_ring(s.b, block));
     }
   }
 }

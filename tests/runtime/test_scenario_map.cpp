@@ -8,6 +8,7 @@
 #include <random>
 
 #include "../common/cli_run.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/map.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 
@@ -85,7 +86,7 @@ TEST_CASE("scenario1 map: a swarm never enters the U", "[runtime][scenario1]") {
     const StepReport r = swarm.step_simulated(p.target_means);
     for (const Segment2& s : r.moves) {
       REQUIRE(m->free_space().segment_clearance(s.a, s.b) > 0.0);
-      REQUIRE(!point_in_polygon(s.b, U));
+      REQUIRE(!point_in_ring(s.b, U));
     }
   }
 }

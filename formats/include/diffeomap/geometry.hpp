@@ -1,11 +1,13 @@
 #pragma once
 /// @file geometry.hpp
 /// Floating-point geometry basics shared by every module: π, the 2-D cross product, the shoelace
-/// area, a ring's bounding box, the winding-number point-in-ring test and bilinear weights. Each
+/// area, a ring's bounding box, the distance between boxes, the winding-number point-in-ring test and bilinear weights. Each
 /// is defined here once (as Clipper2's clipper.core.h does), so that every module rounds the same
 /// way. Exact geometric decisions stay with CGAL inside mapcompiler; searchsim's referee keeps its
 /// own copy on purpose (it must not share code with what it judges).
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 
 #include "diffeomap/types.hpp"
@@ -41,6 +43,14 @@ inline Box2 bounding_box(const Ring& ring) {
 
 /// Smallest axis-aligned box holding the two points.
 inline Box2 bounding_box(const Point2& a, const Point2& b) { return {a.cwiseMin(b), a.cwiseMax(b)}; }
+
+/// Euclidean distance between two axis-aligned boxes of one frame; 0 when they overlap or touch.
+/// Units: length of the frame.
+inline double box_distance(const Box2& p, const Box2& q) {
+  const double dx = std::max({0.0, p.min.x() - q.max.x(), q.min.x() - p.max.x()});
+  const double dy = std::max({0.0, p.min.y() - q.max.y(), q.min.y() - p.max.y()});
+  return std::hypot(dx, dy);
+}
 
 /// Edge a→b's contribution to the winding number of a ring around p: +1 for an upward edge with
 /// p on its left, −1 for a downward edge with p on its right, else 0 (half-open in y, so a vertex

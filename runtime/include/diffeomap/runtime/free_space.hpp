@@ -58,7 +58,7 @@ class FreeSpace {
   };
   /// Distance from segment a→b to edge k.
   double edge_distance(std::int32_t k, const Point2& a, const Point2& b) const;
-  /// point_in_polygon(p, region_), visiting only the region's edges whose y-range can hold p.y.
+  /// point_in_ring(p, region_), visiting only the region's edges whose y-range can hold p.y.
   bool in_region(const Point2& p) const;
 
   Ring region_;
@@ -77,9 +77,5 @@ class FreeSpace {
 double point_segment_distance(const Point2& p, const Point2& a, const Point2& b);
 /// Distance between segments a→b and c→d (0 when they intersect or touch).
 double segment_segment_distance(const Point2& a, const Point2& b, const Point2& c, const Point2& d);
-/// Winding-number point-in-polygon test (boundary points: either answer).
-bool point_in_polygon(const Point2& p, const Ring& ring);
-/// Signed area of a ring (positive when counter-clockwise), unit².
-double ring_area(const Ring& ring);
 
 }  // namespace diffeomap::runtime

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/formats/dmap.hpp"
 #include "diffeomap/runtime/elementary.hpp"
 #include "diffeomap/runtime/span.hpp"
@@ -35,7 +36,7 @@ struct MapOptions {
   /// Cells that still fail but lie wholly in F get a refined 4×4 patch of exact values if
   /// bilinear interpolation on the patch meets the same tolerance (kinks of φ cross them).
   /// The default keeps the transformation contract (table vs exact: p99 ≤ 1e-4·diam, max ≤
-  /// 1e-3·diam); on scenario1 it measures p99 7.7e-5·diam, max 3.0e-4·diam, 1.3% exact lookups.
+  /// 1e-3·diam); docs/performance.md ("Map lookup accuracy") has what it measures on the samples.
   double requalify_tol = 3e-4;
 };
 
@@ -71,8 +72,7 @@ class Map final : public Transform {
         // u and v interleaved: the two nodes of a row share one cache line.
         const double* r0 = f_uv_.data() + 2 * k;
         const double* r1 = r0 + 2 * static_cast<std::size_t>(f_nx_);
-        return Point2((1 - b) * ((1 - a) * r0[0] + a * r0[2]) + b * ((1 - a) * r1[0] + a * r1[2]),
-                      (1 - b) * ((1 - a) * r0[1] + a * r0[3]) + b * ((1 - a) * r1[1] + a * r1[3]));
+        return Point2(bilinear(r0[0], r0[2], r1[0], r1[2], a, b), bilinear(r0[1], r0[3], r1[1], r1[3], a, b));
       }
     }
     return phi_slow(p);
