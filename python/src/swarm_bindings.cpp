@@ -11,6 +11,7 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/scenario_search.hpp"
 
 namespace diffeomap::python {
@@ -71,7 +72,7 @@ const std::map<std::string, Setter>& setters() {
       {"gain", nested(&rt::SwarmParams::control, &rt::ControlParams::gain)},
       {"dt_s", nested(&rt::SwarmParams::control, &rt::ControlParams::dt_s)},
       {"v_max_km_s", nested(&rt::SwarmParams::control, &rt::ControlParams::v_max_km_s)},
-      {"max_turn_deg", nested(&rt::SwarmParams::control, &rt::ControlParams::max_turn_deg)},
+      {"max_turn_deg", [](rt::SwarmParams& p, const py::handle& v) { p.control.max_turn_rad = v.cast<double>() * diffeomap::kPi / 180.0; }},
       {"clearance_km", nested(&rt::SwarmParams::control, &rt::ControlParams::clearance_km)},
       {"height_km", nested(&rt::SwarmParams::sensor, &rt::SensorParams::height_km)},
       {"alpha_deg", nested(&rt::SwarmParams::sensor, &rt::SensorParams::alpha_deg)},
@@ -81,8 +82,8 @@ const std::map<std::string, Setter>& setters() {
       {"false_alarm", nested(&rt::SwarmParams::sensor, &rt::SensorParams::false_alarm)},
       {"lambda_", nested(&rt::SwarmParams::sensor, &rt::SensorParams::lambda)},
       {"p_max", nested(&rt::SwarmParams::sensor, &rt::SensorParams::p_max)},
-      {"confirm_looks", nested(&rt::SwarmParams::map, &rt::MapParams::confirm_looks)},
-      {"found_clear_radius_km", nested(&rt::SwarmParams::map, &rt::MapParams::found_clear_radius_km)},
+      {"confirm_looks", nested(&rt::SwarmParams::probability_map, &rt::MapParams::confirm_looks)},
+      {"found_clear_radius_km", nested(&rt::SwarmParams::probability_map, &rt::MapParams::found_clear_radius_km)},
   };
   return s;
 }
@@ -171,7 +172,7 @@ template <class Get>
 auto map_view(Get get) {
   return [get](py::object self, int uav) {
     SwarmHandle& h = self.cast<SwarmHandle&>();
-    return vector_view(get(h.swarm().map(checked_uav(h, uav))), h.swarm().search_grid().grid, self);
+    return vector_view(get(h.swarm().probability_map(checked_uav(h, uav))), h.swarm().search_grid().grid, self);
   };
 }
 
@@ -491,7 +492,7 @@ through the speed limit v_max, the turn limit theta_max and the safety step, so 
                                const rt::SwarmParams& p = h.swarm().params();
                                py::dict d;
                                d["dt_s"] = p.control.dt_s, d["v_max_km_s"] = p.control.v_max_km_s;
-                               d["max_turn_deg"] = p.control.max_turn_deg, d["gain"] = p.control.gain;
+                               d["max_turn_deg"] = p.control.max_turn_rad * 180.0 / diffeomap::kPi, d["gain"] = p.control.gain;
                                d["clearance_km"] = p.control.clearance_km, d["cell_km"] = p.cell_km;
                                d["comm_range_km"] = p.comm_range_km, d["p_max"] = p.sensor.p_max;
                                d["seed"] = p.seed;

@@ -20,7 +20,7 @@ namespace diffeomap::runtime {
 
 namespace {
 constexpr char kMagic[8] = {'D', 'M', 'C', 'K', 'P', 'T', '0', '1'};
-constexpr std::uint32_t kVersion = 2;  // 2: quadrature
+constexpr std::uint32_t kVersion = 3;  // 2: quadrature; 3: turn limit in radians
 
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ull;
@@ -75,10 +75,10 @@ void params(Ar& ar, SwarmParams& p, std::size_t limit) {
   SensorParams& s = p.sensor;
   ar& s.height_km& s.alpha_deg& s.beta_deg& s.gamma_deg& s.p0& s.false_alarm& s.lambda& s.p_max;
   enumv(ar, s.orientation, FovOrientation::axis);
-  enumv(ar, p.map.rule, UpdateRule::fov);
-  ar& p.map.confirm_looks& p.map.found_clear_radius_km& p.map.candidate_tp;
+  enumv(ar, p.probability_map.rule, UpdateRule::fov);
+  ar& p.probability_map.confirm_looks& p.probability_map.found_clear_radius_km& p.probability_map.candidate_tp;
   ControlParams& c = p.control;
-  ar& c.gain& c.dt_s& c.v_max_km_s& c.max_turn_deg& c.clearance_km& c.reaim_directions;
+  ar& c.gain& c.dt_s& c.v_max_km_s& c.max_turn_rad& c.clearance_km& c.reaim_directions;
   ar& p.cell_km& p.density_side& p.comm_range_km;
   enumv(ar, p.fusion, FusionRule::observations);
   enumv(ar, p.prior, PriorKind::mass);
@@ -136,7 +136,7 @@ void CheckpointAccess::save(const Swarm& s, std::ostream& out) {
   {
     boost::archive::binary_oarchive ar(payload, boost::archive::no_header);
     constexpr std::size_t kAny = std::numeric_limits<std::size_t>::max();
-    std::string fp = s.map_->fingerprint();
+    std::string fp = s.transform_->fingerprint();
     seq(ar, fp, kAny);
     SwarmParams p = s.params_;
     params(ar, p, kAny);
@@ -149,7 +149,7 @@ void CheckpointAccess::save(const Swarm& s, std::ostream& out) {
     std::size_t n = s.uavs_.size();
     ar& n;
     for (UavState u : s.uavs_) uav(ar, u, kAny);
-    for (const ProbabilityMap& m : s.maps_) map_state(ar, const_cast<ProbabilityMap&>(m), kAny);
+    for (const ProbabilityMap& m : s.probability_maps_) map_state(ar, const_cast<ProbabilityMap&>(m), kAny);
     for (std::vector<std::int32_t> f : s.found_) seq(ar, f, kAny);
     std::size_t nd = s.declarations_.size();
     ar& nd;
@@ -184,13 +184,13 @@ void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, con
     if (!(std::isfinite(v) && std::abs(v) <= 1e6)) bad("sensor geometry");
   for (double v : {s.p0, s.false_alarm, s.p_max})
     if (!(v >= 0.0 && v <= 1.0)) bad("sensor probability");
-  if (!(p.map.confirm_looks >= 0 && p.map.confirm_looks <= 250)) bad("confirmation look count");
-  if (!(p.map.found_clear_radius_km >= 0.0 && p.map.found_clear_radius_km < 1e6)) bad("clear radius");
-  if (!(p.map.candidate_tp >= 0.0 && p.map.candidate_tp <= 1.0)) bad("candidate_tp");
+  if (!(p.probability_map.confirm_looks >= 0 && p.probability_map.confirm_looks <= 250)) bad("confirmation look count");
+  if (!(p.probability_map.found_clear_radius_km >= 0.0 && p.probability_map.found_clear_radius_km < 1e6)) bad("clear radius");
+  if (!(p.probability_map.candidate_tp >= 0.0 && p.probability_map.candidate_tp <= 1.0)) bad("candidate_tp");
   const ControlParams& c = p.control;
   if (!finite_positive(c.gain) || !finite_positive(c.dt_s) || !finite_positive(c.v_max_km_s))
     bad("control gain, time step or speed");
-  if (!(std::isfinite(c.max_turn_deg) && c.max_turn_deg >= 0.0)) bad("turn limit");
+  if (!(std::isfinite(c.max_turn_rad) && c.max_turn_rad >= 0.0)) bad("turn limit");
   if (!(c.clearance_km >= 0.0 && c.clearance_km < 1e6)) bad("clearance");
   if (!(c.reaim_directions >= 0 && c.reaim_directions <= 10000)) bad("re-aim direction count");
   if (!finite_positive(p.cell_km) || !finite_positive(p.sigma_km)) bad("cell size or sigma");
@@ -284,7 +284,7 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
     std::istringstream rng(rs);
     rng >> s.rng_;
     const std::size_t cells = static_cast<std::size_t>(s.grid_->grid.cells());
-    for (ProbabilityMap& m : s.maps_) {
+    for (ProbabilityMap& m : s.probability_maps_) {
       map_state(ar, m, limit);
       if (m.tp_.size() != cells || m.flags_.size() != cells || m.confirm_.size() != cells)
         throw Error("checkpoint: map size does not match the grid");

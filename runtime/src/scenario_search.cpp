@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 
 namespace diffeomap::runtime {
 
@@ -33,9 +34,9 @@ std::string file_of(const formats::Scenario& s) {
 }  // namespace
 
 double wrap_angle(double a) {
-  a = std::fmod(a + M_PI, 2.0 * M_PI);
-  if (a <= 0.0) a += 2.0 * M_PI;
-  return a - M_PI;
+  a = std::fmod(a + kPi, 2.0 * kPi);
+  if (a <= 0.0) a += 2.0 * kPi;
+  return a - kPi;
 }
 
 RunStreams::RunStreams(std::uint64_t seed) {
@@ -49,7 +50,7 @@ double standard_normal(std::mt19937_64& rng) {
   double u1 = uniform01(rng);
   while (u1 <= 0.0) u1 = uniform01(rng);
   const double u2 = uniform01(rng);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
 }
 
 bool free_with_clearance(const FreeSpace& free, const Point2& p, double clearance) {
@@ -111,7 +112,7 @@ GroundTruth draw_truth(const formats::Scenario& s, const FreeSpace& free, std::m
       if (!p) throw Error(file_of(s) + ": uavs.initial: no free start position found");
       formats::Pose2 pose;
       pose.position = *p;
-      pose.heading_rad = wrap_angle(2.0 * M_PI * uniform01(rng));
+      pose.heading_rad = wrap_angle(2.0 * kPi * uniform01(rng));
       g.start.push_back(pose);
     }
   }
@@ -122,9 +123,9 @@ SensorParams sensor_params(const formats::Scenario& s) {
   SensorParams p;
   const double unit_per_km = 1.0 / s.km_per_unit();
   p.height_km = s.height_m / 1000.0 * unit_per_km;  // in the map's unit
-  p.alpha_deg = s.alpha_rad * 180.0 / M_PI;
-  p.beta_deg = s.beta_rad * 180.0 / M_PI;
-  p.gamma_deg = s.gamma_rad * 180.0 / M_PI;
+  p.alpha_deg = s.alpha_rad * 180.0 / kPi;
+  p.beta_deg = s.beta_rad * 180.0 / kPi;
+  p.gamma_deg = s.gamma_rad * 180.0 / kPi;
   p.p0 = s.p0;
   p.false_alarm = s.false_alarm;
   p.lambda = s.lambda * s.km_per_unit() * s.km_per_unit();  // per unit²
@@ -159,10 +160,10 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   const bool paper = o.preset == "paper";
   SwarmParams p;
   p.sensor = sensor_params(s);
-  p.map = map_params(s);
+  p.probability_map = map_params(s);
   p.control.dt_s = s.dt_s;
   p.control.v_max_km_s = s.speed;
-  p.control.max_turn_deg = s.max_turn_rad * 180.0 / M_PI;
+  p.control.max_turn_rad = s.max_turn_rad;
   // Engineered gain k = 0.3/s: the speed −k·J⁻¹(φ(f) − C̄) then falls off within 330 m of the
   // goal and the footprint settles on it; with k·Δt = 1 a UAV flies turn-limited hexagons around
   // its goal at full speed and its footprint, 73-273 m ahead, never covers the goal

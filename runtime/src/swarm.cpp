@@ -6,12 +6,17 @@
 #include <optional>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 
 namespace diffeomap::runtime {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+// The line of approach of GoalMode::footprint turns in steps of 22.5°, up to 15 turns (±180°).
+constexpr double kStandoffTurnRad = kPi / 8.0;
+constexpr int kStandoffTurns = 15;
+
+// Unit vector of a heading, radians from +x.
+Vector2 heading_vector(double heading_rad) { return {std::cos(heading_rad), std::sin(heading_rad)}; }
 
 // Uniform double in [0, 1) from 53 random bits (portable across standard libraries, unlike
 // std::uniform_real_distribution).
@@ -26,14 +31,14 @@ void yaw_towards(UavState& u, double heading_before, const Vector2& dir, double 
 }
 }  // namespace
 
-Swarm::Swarm(std::shared_ptr<const Transform> map, SwarmParams params, std::vector<UavState> uavs)
-    : map_(std::move(map)), params_(std::move(params)), uavs_(std::move(uavs)), rng_(params_.seed) {
-  DIFFEOMAP_ASSERT(map_ != nullptr, "swarm needs a transform");
+Swarm::Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std::vector<UavState> uavs)
+    : transform_(std::move(transform)), params_(std::move(params)), uavs_(std::move(uavs)), rng_(params_.seed) {
+  DIFFEOMAP_ASSERT(transform_ != nullptr, "swarm needs a transform");
   DIFFEOMAP_ASSERT(!uavs_.empty(), "swarm needs at least one UAV");
   DIFFEOMAP_ASSERT(params_.cell_km > 0 && params_.control.dt_s > 0 && params_.control.v_max_km_s > 0,
                    "cell size, time step and speed must be positive");
   fov_ = FovShape::from(params_.sensor);
-  const FreeSpace& free = map_->free_space();
+  const FreeSpace& free = transform_->free_space();
   auto grid = std::make_shared<SearchGrid>();
   grid->grid = CellGrid::with_cell_size(free.box(), params_.cell_km);
   const int n = grid->grid.cells();
@@ -46,19 +51,19 @@ Swarm::Swarm(std::shared_ptr<const Transform> map, SwarmParams params, std::vect
   const int side = params_.density_side > 0 ? params_.density_side
                                             : std::max(grid->grid.nx, grid->grid.ny);
   if (params_.quadrature == Quadrature::pullback)
-    table_ = std::make_shared<ResamplingTable>(map_->resampling_table(grid->grid, grid->blocked, side));
+    table_ = std::make_shared<ResamplingTable>(transform_->resampling_table(grid->grid, grid->blocked, side));
   else
-    push_ = std::make_shared<PushforwardTable>(runtime::pushforward_table(*map_, grid->grid, grid->blocked, side));
+    push_ = std::make_shared<PushforwardTable>(runtime::pushforward_table(*transform_, grid->grid, grid->blocked, side));
   if (params_.route == RouteMode::roadmap) {
     DIFFEOMAP_ASSERT(params_.route_margin_km > params_.control.clearance_km,
                      "the roadmap margin must exceed the safety clearance");
     roadmap_ = std::make_shared<Roadmap>(free, params_.route_margin_km, params_.control.clearance_km);
   }
-  maps_.reserve(uavs_.size());
+  probability_maps_.reserve(uavs_.size());
   for (std::size_t i = 0; i < uavs_.size(); ++i) {
     DIFFEOMAP_ASSERT(free.contains(uavs_[i].position), "every UAV must start in the free space");
-    maps_.emplace_back(*grid_, params_.map);
-    if (uavs_[i].stage != Stage::T1) maps_.back().set_stage(uavs_[i].stage);
+    probability_maps_.emplace_back(*grid_, params_.probability_map);
+    if (uavs_[i].stage != Stage::T1) probability_maps_.back().set_stage(uavs_[i].stage);
     uavs_[i].goal = uavs_[i].position;
   }
   declared_.assign(static_cast<std::size_t>(n), 0);
@@ -138,7 +143,7 @@ StepReport Swarm::sense_and_fuse(const Sensor& sensor, std::vector<std::vector<i
     outcomes.assign(cells.size(), 0);
     if (sensor) sensor(i, Span<const FovCell>(cells.data(), cells.size()),
                        Span<std::uint8_t>(outcomes.data(), outcomes.size()));
-    const UpdateResult r = maps_[i].update(Span<const FovCell>(cells.data(), cells.size()),
+    const UpdateResult r = probability_maps_[i].update(Span<const FovCell>(cells.data(), cells.size()),
                                            Span<const std::uint8_t>(outcomes.data(), outcomes.size()),
                                            params_.sensor);
     if (params_.stage_switch == StageSwitch::information) {
@@ -166,12 +171,12 @@ StepReport Swarm::sense_and_fuse(const Sensor& sensor, std::vector<std::vector<i
   for (int i = 0; i < n; ++i) report.neighbours[i] = static_cast<int>(neighbours[i].size());
 
   // 3. Fusion (synchronous).
-  if (params_.fusion == FusionRule::consensus) fuse(neighbours);
+  if (params_.fusion == FusionRule::consensus) fuse_consensus(neighbours);
   else fuse_observations(neighbours);
   return report;
 }
 
-void Swarm::fuse(const std::vector<std::vector<int>>& neighbours) {
+void Swarm::fuse_consensus(const std::vector<std::vector<int>>& neighbours) {
   const int n = size();
   const double inv_n = 1.0 / n;
   for (int i = 0; i < n; ++i) {
@@ -190,11 +195,11 @@ void Swarm::fuse(const std::vector<std::vector<int>>& neighbours) {
       for (std::int32_t c : m.touched()) {
         if (stamp_[c] == mark) continue;
         stamp_[c] = mark;
-        double v = w_self * maps_[i].tp()[c];
-        std::uint8_t f = maps_[i].flags()[c];
+        double v = w_self * probability_maps_[i].tp()[c];
+        std::uint8_t f = probability_maps_[i].flags()[c];
         for (int j : neighbours[i]) {
-          v += inv_n * maps_[j].tp()[c];
-          f |= maps_[j].flags()[c];
+          v += inv_n * probability_maps_[j].tp()[c];
+          f |= probability_maps_[j].flags()[c];
         }
         f &= static_cast<std::uint8_t>(cell_flags::kObserved | cell_flags::kFound | cell_flags::kCleared);
         if (f & cell_flags::kCleared) v = 0.0;
@@ -203,12 +208,12 @@ void Swarm::fuse(const std::vector<std::vector<int>>& neighbours) {
         p.flags.push_back(f);
       }
     };
-    visit(maps_[i]);
-    for (int j : neighbours[i]) visit(maps_[j]);
+    visit(probability_maps_[i]);
+    for (int j : neighbours[i]) visit(probability_maps_[j]);
   }
   for (int i = 0; i < n; ++i) {
     const Pending& p = pending_[i];
-    for (std::size_t k = 0; k < p.cell.size(); ++k) maps_[i].assign(p.cell[k], p.tp[k], p.flags[k]);
+    for (std::size_t k = 0; k < p.cell.size(); ++k) probability_maps_[i].assign(p.cell[k], p.tp[k], p.flags[k]);
   }
 }
 
@@ -218,11 +223,11 @@ void Swarm::fuse_observations(const std::vector<std::vector<int>>& neighbours) {
   const std::vector<std::vector<std::int32_t>> found = found_;
   for (int i = 0; i < n; ++i) {
     for (int j : neighbours[i]) {
-      maps_[i].absorb(Span<const FovCell>(seen_[j].data(), seen_[j].size()),
+      probability_maps_[i].absorb(Span<const FovCell>(seen_[j].data(), seen_[j].size()),
                       Span<const std::uint8_t>(outcomes_[j].data(), outcomes_[j].size()), params_.sensor);
       for (std::int32_t c : found[j])
-        if (!(maps_[i].flags()[c] & cell_flags::kFound)) {
-          maps_[i].declare(c);
+        if (!(probability_maps_[i].flags()[c] & cell_flags::kFound)) {
+          probability_maps_[i].declare(c);
           found_[i].push_back(c);
         }
     }
@@ -232,13 +237,11 @@ void Swarm::fuse_observations(const std::vector<std::vector<int>>& neighbours) {
 Swarm::Flight Swarm::fly(int i, const Vector2& desired, StepReport& report) {
   UavState& u = uavs_[i];
   const ControlParams& cp = params_.control;
-  const double theta_max = cp.max_turn_deg * kDeg;
+  const double theta_max = cp.max_turn_rad;
   Vector2 cmd = saturate_speed(desired, cp.v_max_km_s);
   cmd = limit_turn(cmd, u.velocity, u.heading_rad, theta_max);
-  const Vector2 prev_dir = u.velocity.norm() > 0.0
-                               ? Vector2(u.velocity)
-                               : Vector2(std::cos(u.heading_rad), std::sin(u.heading_rad));
-  const SafeMove mv = safety_step(map_->free_space(), u.position, cmd * cp.dt_s, prev_dir,
+  const Vector2 prev_dir = u.velocity.norm() > 0.0 ? Vector2(u.velocity) : heading_vector(u.heading_rad);
+  const SafeMove mv = safety_step(transform_->free_space(), u.position, cmd * cp.dt_s, prev_dir,
                                   theta_max, cp);
   report.safety[i] = mv.action;
   report.moves[i] = Segment2{u.position, mv.next};
@@ -265,140 +268,168 @@ Swarm::Flight Swarm::fly(int i, const Vector2& desired, StepReport& report) {
   return f;
 }
 
-void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport& report) {
+Swarm::Generators Swarm::generators() const {
   const int n = size();
-  const ControlParams& cp = params_.control;
-  const double theta_max = cp.max_turn_deg * kDeg;
-  const Box2 qbox = map_->image_box();
-  // Generators q_j = φ(p_j), from the positions at the start of the step.
-  std::vector<Point2> q(n);
-  std::vector<Matrix2> jac(n);
-  std::vector<std::uint8_t> valid(n, 1);
+  Generators g{std::vector<Point2>(n), std::vector<Matrix2>(n), std::vector<std::uint8_t>(n, 1)};
   for (int i = 0; i < n; ++i) {
-    const auto qi = map_->phi(uavs_[i].position);
-    const auto ji = map_->jacobian(uavs_[i].position);
+    const auto qi = transform_->phi(uavs_[i].position);
+    const auto ji = transform_->jacobian(uavs_[i].position);
     if (!qi || !ji) {
-      valid[i] = 0;
-      q[i] = uavs_[i].position;
-      jac[i] = Matrix2::Identity();
+      g.valid[i] = 0;
+      g.q[i] = uavs_[i].position;
+      g.jacobian[i] = Matrix2::Identity();
     } else {
-      q[i] = *qi;
-      jac[i] = *ji;
+      g.q[i] = *qi;
+      g.jacobian[i] = *ji;
     }
   }
+  return g;
+}
+
+CellMoments Swarm::cell_moments(int i, const std::vector<Point2>& q, const std::vector<int>& neighbours) const {
   std::vector<Point2> others;
-  for (int i = 0; i < n; ++i) {
+  others.reserve(neighbours.size());
+  for (int j : neighbours) others.push_back(q[j]);
+  const Ring cell = voronoi_cell(transform_->image_box(), q[i], Span<const Point2>(others.data(), others.size()));
+  const float* density = probability_maps_[i].density().data();
+  return push_ ? gather_moments(*push_, cell, density) : gather_moments(*table_, cell, density);
+}
+
+Swarm::Target Swarm::pick_target(int i, const CellMoments& mom) const {
+  const UavState& u = uavs_[i];
+  Target t{mom.centroid, std::nullopt, u.goal_node};
+  if (params_.pick != GoalPick::greedy || !(mom.peak_density > 0.0)) return t;
+  const float* density = probability_maps_[i].density().data();
+  long node = mom.peak_node;
+  const long samples = push_ ? static_cast<long>(push_->cell.size()) : static_cast<long>(table_->source.size());
+  auto cell_of_sample = [&](long k) {
+    return push_ ? push_->cell[static_cast<std::size_t>(k)] : table_->source[static_cast<std::size_t>(k)];
+  };
+  if (u.goal_node >= 0 && u.goal_node < samples && u.goal_node != node) {
+    // Hysteresis: stay with a goal still worth it.
+    const std::int32_t s = cell_of_sample(u.goal_node);
+    const double kept = s >= 0 ? density[s] : 0.0;
+    if (kept > 0.0 && kept >= params_.commit_ratio * mom.peak_density) node = u.goal_node;
+  }
+  t.node = node;
+  if (push_) {
+    t.q = push_->image[static_cast<std::size_t>(node)];
+    t.p = grid_->grid.center(cell_of_sample(node));
+  } else {
+    t.q = table_->nodes.center(static_cast<int>(node));
+  }
+  return t;
+}
+
+Swarm::FootprintAim Swarm::footprint_aim(const UavState& u, const Point2& previous_goal) const {
+  // Stand off: aim the airframe d̄ short of the goal on its line of approach, so that it arrives
+  // facing the goal with the footprint centre on it.
+  // The line of approach is fixed once the UAV is within 2 d̄ of the goal: were it re-taken from
+  // the UAV's position, a UAV closer than the footprint's near edge (which cannot see the goal)
+  // would chase a stand-off point that turns with it, and hover by the goal.
+  const double d = fov_.center_offset();
+  const Vector2 to_goal = u.goal - u.position;
+  const bool moved = (u.goal - previous_goal).norm() > 0.5 * d;
+  FootprintAim f{u.approach, std::nullopt};
+  if (moved || to_goal.norm() > 2.0 * d || !(u.approach.norm() > 0.0))
+    f.approach = to_goal.norm() > 1e-9 ? Vector2(to_goal.normalized()) : heading_vector(u.heading_rad);
+  // A stand-off point inside an obstacle: turn the line of approach, alternately either way by
+  // 22.5°, to the nearest one whose stand-off point is in F (else aim at the goal).
+  Point2 standoff = u.goal - d * f.approach;
+  std::optional<Point2> a = transform_->phi(standoff);
+  for (int k = 1; !a && k <= kStandoffTurns; ++k) {
+    const Vector2 dir = rotate(f.approach, (k % 2 ? 1.0 : -1.0) * ((k + 1) / 2) * kStandoffTurnRad);
+    standoff = u.goal - d * dir;
+    if ((a = transform_->phi(standoff))) f.approach = dir;
+  }
+  if (a) f.aim = Aim{*a, standoff};
+  return f;
+}
+
+Swarm::Route Swarm::route(const UavState& u, const Point2& aim_p, const Vector2& law_velocity) const {
+  // The airframe's aim: the goal, or in footprint mode the stand-off point.
+  const bool hidden = !roadmap_->visible(u.position, aim_p);
+  Route r{law_velocity, u.detour};
+  if (hidden) r.detour = true;
+  else if ((aim_p - u.position).norm() < params_.route_release_km) r.detour = false;
+  if (r.detour) {
+    // In sight, the aim itself (what waypoint() would return after testing it again).
+    const Point2 w = hidden ? roadmap_->waypoint(u.position, aim_p) : aim_p;
+    const Vector2 leg = w - u.position;
+    if (leg.norm() > 0.0) r.desired = params_.control.v_max_km_s * leg.normalized();
+  }
+  return r;
+}
+
+bool Swarm::looks_at_goal(const UavState& u, const Flight& f, bool have_goal) const {
+  // Footprint mode: a UAV that (almost) hovers within the footprint's reach of its goal yaws
+  // towards it, so that its sensor, which looks ahead, comes to bear on it. Closer than the near
+  // edge it does not: it flies its loop back to the stand-off point.
+  const double to_goal = (u.goal - u.position).norm();
+  return !f.yawed && params_.goal == GoalMode::footprint && have_goal &&
+         f.applied.norm() < params_.look_speed_fraction * params_.control.v_max_km_s && to_goal >= fov_.dx1 &&
+         to_goal <= fov_.dx2;
+}
+
+Swarm::StageCheck Swarm::stage_check(const UavState& u, bool have_goal) const {
+  // Stage switch T1 → T2 (eq. 8).
+  StageCheck c{false, u.still_steps};
+  if (params_.stage_switch == StageSwitch::position) {
+    Point2 looked_at = u.position;  // the footprint centre in footprint mode
+    if (params_.goal == GoalMode::footprint) looked_at += fov_.center_offset() * heading_vector(u.heading_rad);
+    if (have_goal && (looked_at - u.goal).norm() < params_.stop_tolerance_km) ++c.still_steps;
+    else c.still_steps = 0;
+    c.switch_now = c.still_steps >= params_.stop_steps;
+  } else {
+    double s = 0.0;
+    for (double change : u.recent_change) s += change;
+    c.switch_now = !u.recent_change.empty() && s < params_.stagnation_change;
+  }
+  return c;
+}
+
+void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport& report) {
+  const ControlParams& cp = params_.control;
+  // Generators q_j = φ(p_j), from the positions at the start of the step.
+  const Generators g = generators();
+  for (int i = 0; i < size(); ++i) {
     UavState& u = uavs_[i];
-    others.clear();
-    for (int j : neighbours[i]) others.push_back(q[j]);
-    const Ring cell = voronoi_cell(qbox, q[i], Span<const Point2>(others.data(), others.size()));
-    const float* density = maps_[i].density().data();
-    const CellMoments mom = push_ ? gather_moments(*push_, cell, density) : gather_moments(*table_, cell, density);
+    const CellMoments mom = cell_moments(i, g.q, neighbours[i]);
     u.cell_mass = mom.mass;
+    const bool have_goal = g.valid[i] && mom.mass > 0.0;
+    const Target target = pick_target(i, mom);
+    u.goal_node = target.node;
     Vector2 desired(0.0, 0.0);
-    bool have_goal = valid[i] && mom.mass > 0.0;
-    Point2 target_q = mom.centroid;
-    std::optional<Point2> goal_p;  // the goal in F when known without φ⁻¹
-    if (params_.pick == GoalPick::greedy && mom.peak_density > 0.0) {
-      long node = mom.peak_node;
-      const long samples = push_ ? static_cast<long>(push_->cell.size()) : static_cast<long>(table_->source.size());
-      auto cell_of_sample = [&](long k) {
-        return push_ ? push_->cell[static_cast<std::size_t>(k)] : table_->source[static_cast<std::size_t>(k)];
-      };
-      if (u.goal_node >= 0 && u.goal_node < samples && u.goal_node != node) {
-        // Hysteresis: stay with a goal still worth it.
-        const std::int32_t s = cell_of_sample(u.goal_node);
-        const double kept = s >= 0 ? density[s] : 0.0;
-        if (kept > 0.0 && kept >= params_.commit_ratio * mom.peak_density) node = u.goal_node;
-      }
-      u.goal_node = node;
-      if (push_) {
-        target_q = push_->image[static_cast<std::size_t>(node)];
-        goal_p = grid_->grid.center(cell_of_sample(node));
-      } else {
-        target_q = table_->nodes.center(static_cast<int>(node));
-      }
-    }
     if (have_goal) {
       const Point2 previous_goal = u.goal;
-      if (goal_p) u.goal = *goal_p;
-      else if (const auto g = map_->phi_inv(target_q)) u.goal = *g;
-      Point2 aim_q = target_q;
-      Point2 aim_p = u.goal;  // where the airframe steers for, in F
+      if (target.p) u.goal = *target.p;
+      else if (const auto goal = transform_->phi_inv(target.q)) u.goal = *goal;
+      Aim aim{target.q, u.goal};  // the airframe steers for aim.p, in F
       if (params_.goal == GoalMode::footprint) {
-        // Stand off: aim the airframe d̄ short of the goal on its line of approach, so that it
-        // arrives facing the goal with the footprint centre on it.
-        // The line of approach is fixed once the UAV is within 2 d̄ of the goal: were it re-taken
-        // from the UAV's position, a UAV closer than the footprint's near edge (which cannot see
-        // the goal) would chase a stand-off point that turns with it, and hover by the goal.
-        const double d = fov_.center_offset();
-        const Vector2 to_goal = u.goal - u.position;
-        const bool moved = (u.goal - previous_goal).norm() > 0.5 * d;
-        if (moved || to_goal.norm() > 2.0 * d || !(u.approach.norm() > 0.0))
-          u.approach = to_goal.norm() > 1e-9 ? Vector2(to_goal.normalized())
-                                             : Vector2(std::cos(u.heading_rad), std::sin(u.heading_rad));
-        // A stand-off point inside an obstacle: turn the line of approach, alternately either
-        // way by 22.5°, to the nearest one whose stand-off point is in F (else aim at the goal).
-        Point2 standoff = u.goal - d * u.approach;
-        std::optional<Point2> a = map_->phi(standoff);
-        for (int k = 1; !a && k <= 15; ++k) {
-          const Vector2 dir = rotate(u.approach, (k % 2 ? 1.0 : -1.0) * ((k + 1) / 2) * (kPi / 8.0));
-          standoff = u.goal - d * dir;
-          if ((a = map_->phi(standoff))) u.approach = dir;
-        }
-        if (a) {
-          aim_q = *a;
-          aim_p = standoff;
-        }
+        const FootprintAim f = footprint_aim(u, previous_goal);
+        u.approach = f.approach;
+        if (f.aim) aim = *f.aim;
       }
-      desired = control_velocity(jac[i], q[i], aim_q, cp.gain);
+      desired = control_velocity(g.jacobian[i], g.q[i], aim.q, cp.gain);
       if (!desired.allFinite()) desired.setZero();
       // Detour (RouteMode::roadmap): fly the roadmap's first leg in F at full speed.
       if (roadmap_) {
-        // The airframe's aim: the goal, or in footprint mode the stand-off point.
-        const bool hidden = !roadmap_->visible(u.position, aim_p);
-        if (hidden) u.detour = true;
-        else if ((aim_p - u.position).norm() < params_.route_release_km) u.detour = false;
-        if (u.detour) {
-          // In sight, the aim itself (what waypoint() would return after testing it again).
-          const Point2 w = hidden ? roadmap_->waypoint(u.position, aim_p) : aim_p;
-          const Vector2 leg = w - u.position;
-          if (leg.norm() > 0.0) desired = cp.v_max_km_s * leg.normalized();
-        }
+        const Route r = route(u, aim.p, desired);
+        u.detour = r.detour;
+        desired = r.desired;
       }
     } else {
       u.goal = u.position;
     }
     const Flight f = fly(i, desired, report);
     if (roadmap_ && f.action != SafetyAction::none) u.detour = true;
-    const Vector2 to_goal = u.goal - u.position;
-    if (!f.yawed && params_.goal == GoalMode::footprint && have_goal &&
-        f.applied.norm() < params_.look_speed_fraction * cp.v_max_km_s &&
-        to_goal.norm() >= fov_.dx1 && to_goal.norm() <= fov_.dx2) {
-      // Footprint mode: a UAV that (almost) hovers within the footprint's reach of its goal yaws
-      // towards it, so that its sensor, which looks ahead, comes to bear on it. Closer than the
-      // near edge it does not: it flies its loop back to the stand-off point.
-      yaw_towards(u, f.heading_before, to_goal, theta_max);
-    }
-
-    // Stage switch T1 → T2 (eq. 8).
+    if (looks_at_goal(u, f, have_goal)) yaw_towards(u, f.heading_before, u.goal - u.position, cp.max_turn_rad);
     if (u.stage == Stage::T1) {
-      bool switch_now = false;
-      if (params_.stage_switch == StageSwitch::position) {
-        Point2 looked_at = u.position;  // the footprint centre in footprint mode
-        if (params_.goal == GoalMode::footprint)
-          looked_at += fov_.center_offset() * Vector2(std::cos(u.heading_rad), std::sin(u.heading_rad));
-        if (have_goal && (looked_at - u.goal).norm() < params_.stop_tolerance_km) ++u.still_steps;
-        else u.still_steps = 0;
-        switch_now = u.still_steps >= params_.stop_steps;
-      } else {
-        double s = 0.0;
-        for (double c : u.recent_change) s += c;
-        switch_now = !u.recent_change.empty() && s < params_.stagnation_change;
-      }
-      if (switch_now) {
+      const StageCheck c = stage_check(u, have_goal);
+      u.still_steps = c.still_steps;
+      if (c.switch_now) {
         u.stage = Stage::T2;
-        maps_[i].set_stage(Stage::T2);
+        probability_maps_[i].set_stage(Stage::T2);
       }
     }
   }

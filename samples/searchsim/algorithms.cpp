@@ -52,9 +52,9 @@ class Coverage final : public Algorithm {
   }
 
   std::vector<double> snapshot() const override {
-    std::vector<double> tp = swarm_.map(0).tp();
+    std::vector<double> tp = swarm_.probability_map(0).tp();
     for (int i = 1; i < swarm_.size(); ++i) {
-      const auto& t = swarm_.map(i).tp();
+      const auto& t = swarm_.probability_map(i).tp();
       for (size_t c = 0; c < tp.size(); ++c) tp[c] = std::max(tp[c], t[c]);
     }
     return tp;

@@ -46,10 +46,10 @@ void require_same(const Swarm& a, const Swarm& b) {
     REQUIRE(std::memcmp(x.goal.data(), y.goal.data(), sizeof(double) * 2) == 0);
     REQUIRE(std::memcmp(x.approach.data(), y.approach.data(), sizeof(double) * 2) == 0);
     REQUIRE(std::memcmp(&x.cell_mass, &y.cell_mass, sizeof(double)) == 0);
-    REQUIRE(same_bits(a.map(i).tp(), b.map(i).tp()));
-    REQUIRE(same_bits(a.map(i).density(), b.map(i).density()));
-    REQUIRE(same_bits(a.map(i).flags(), b.map(i).flags()));
-    REQUIRE(same_bits(a.map(i).touched(), b.map(i).touched()));
+    REQUIRE(same_bits(a.probability_map(i).tp(), b.probability_map(i).tp()));
+    REQUIRE(same_bits(a.probability_map(i).density(), b.probability_map(i).density()));
+    REQUIRE(same_bits(a.probability_map(i).flags(), b.probability_map(i).flags()));
+    REQUIRE(same_bits(a.probability_map(i).touched(), b.probability_map(i).touched()));
   }
 }
 
@@ -90,7 +90,7 @@ TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]"
     p.fusion = FusionRule::observations;
     p.goal = GoalMode::footprint;
     p.pick = GoalPick::greedy;
-    p.map.found_clear_radius_km = 0.3;
+    p.probability_map.found_clear_radius_km = 0.3;
   }
   SECTION("roadmap detours, footprint yaw, goal hysteresis") {
     p.route = RouteMode::roadmap;
@@ -237,7 +237,7 @@ TEST_CASE("checkpoint: unusual legal parameters round-trip", "[runtime][checkpoi
   auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
   SwarmParams p = params();
   p.density_side = GENERATE(-1, 0, 1024);
-  p.control.max_turn_deg = 270.0;
+  p.control.max_turn_rad = 1.5 * kPi;  // 270°
   p.look_speed_fraction = 1.5;
   p.stop_steps = 0;
   Swarm a(map, p, uavs());
@@ -247,5 +247,5 @@ TEST_CASE("checkpoint: unusual legal parameters round-trip", "[runtime][checkpoi
   Swarm b = Swarm::restore(map, s);
   require_same(a, b);
   CHECK(b.params().density_side == p.density_side);
-  CHECK(b.params().control.max_turn_deg == 270.0);
+  CHECK(b.params().control.max_turn_rad == 1.5 * kPi);
 }

@@ -13,7 +13,7 @@ SwarmParams params() {
   SwarmParams p;
   p.cell_km = 0.1;
   p.target_means = {{2.5, 2.5}, {7.5, 7.5}};
-  p.map.confirm_looks = 5;  // no declaration in these few steps
+  p.probability_map.confirm_looks = 5;  // no declaration in these few steps
   p.fusion = FusionRule::consensus;  // the paper's eq. 19-20 (the observation test sets its own)
   return p;
 }
@@ -38,7 +38,7 @@ TEST_CASE("fusion: weighted sum of the maps at the start of the exchange", "[run
   for (int i = 0; i < 3; ++i) {
     views.push_back(swarm.view(i));
     REQUIRE(!views.back().empty());
-    local.emplace_back(swarm.search_grid(), swarm.params().map);
+    local.emplace_back(swarm.search_grid(), swarm.params().probability_map);
   }
   // Outcomes: every cell positive for UAV 0, alternate for UAV 1, none for UAV 2.
   std::vector<std::vector<std::uint8_t>> z(3);
@@ -55,12 +55,12 @@ TEST_CASE("fusion: weighted sum of the maps at the start of the exchange", "[run
     const double e0 = w_self * local[0].tp()[c] + w_other * local[1].tp()[c];
     const double e1 = w_self * local[1].tp()[c] + w_other * local[0].tp()[c];
     INFO("cell " << c);
-    REQUIRE(swarm.map(0).tp()[c] == Approx(e0).margin(1e-15));
-    REQUIRE(swarm.map(1).tp()[c] == Approx(e1).margin(1e-15));
-    REQUIRE(swarm.map(2).tp()[c] == local[2].tp()[c]);  // alone: its own map
+    REQUIRE(swarm.probability_map(0).tp()[c] == Approx(e0).margin(1e-15));
+    REQUIRE(swarm.probability_map(1).tp()[c] == Approx(e1).margin(1e-15));
+    REQUIRE(swarm.probability_map(2).tp()[c] == local[2].tp()[c]);  // alone: its own map
   }
   // Observed flags are shared by fusion.
-  for (const FovCell& c : views[1]) CHECK((swarm.map(0).flags()[c.cell] & cell_flags::kObserved));
+  for (const FovCell& c : views[1]) CHECK((swarm.probability_map(0).flags()[c.cell] & cell_flags::kObserved));
 }
 
 TEST_CASE("fusion: weights sum to one (identical maps stay, total mass is conserved)",
@@ -74,7 +74,7 @@ TEST_CASE("fusion: weights sum to one (identical maps stay, total mass is conser
   // No sensing (callback leaves all outcomes 0 but the maps change); compare mass before/after.
   std::vector<ProbabilityMap> local;
   for (int i = 0; i < 5; ++i) {
-    local.emplace_back(swarm.search_grid(), p.map);
+    local.emplace_back(swarm.search_grid(), p.probability_map);
     local[i].update(swarm.view(i), std::vector<std::uint8_t>(swarm.view(i).size(), 0), p.sensor);
   }
   swarm.step(Sensor{});
@@ -83,14 +83,14 @@ TEST_CASE("fusion: weights sum to one (identical maps stay, total mass is conser
   for (int i = 0; i < 5; ++i)
     for (int c = 0; c < n; ++c) {
       before += local[i].tp()[c];
-      after += swarm.map(i).tp()[c];
+      after += swarm.probability_map(i).tp()[c];
     }
   CHECK(after == Approx(before).epsilon(1e-12));
   // Complete graph with ω = 1/N: all maps equal the average afterwards.
   for (int c = 0; c < n; c += 37)
-    for (int i = 1; i < 5; ++i) CHECK(swarm.map(i).tp()[c] == Approx(swarm.map(0).tp()[c]).margin(1e-15));
+    for (int i = 1; i < 5; ++i) CHECK(swarm.probability_map(i).tp()[c] == Approx(swarm.probability_map(0).tp()[c]).margin(1e-15));
   // Untouched cells keep the prior exactly.
-  CHECK(swarm.map(3).tp()[0] == swarm.search_grid().prior[0]);
+  CHECK(swarm.probability_map(3).tp()[0] == swarm.search_grid().prior[0]);
 }
 
 TEST_CASE("observation fusion: each UAV applies its neighbours' looks once", "[runtime][fusion]") {
@@ -107,7 +107,7 @@ TEST_CASE("observation fusion: each UAV applies its neighbours' looks once", "[r
   // Expected: own update, then the neighbour's outcomes (0 <-> 1), UAV 2 alone.
   std::vector<ProbabilityMap> local;
   for (int i = 0; i < 3; ++i) {
-    local.emplace_back(swarm.search_grid(), p.map);
+    local.emplace_back(swarm.search_grid(), p.probability_map);
     local[i].update(views[i], z[i], p.sensor);
   }
   local[0].absorb(views[1], z[1], p.sensor);
@@ -115,6 +115,6 @@ TEST_CASE("observation fusion: each UAV applies its neighbours' looks once", "[r
   swarm.step(z);
   for (int i = 0; i < 3; ++i) {
     INFO("UAV " << i);
-    CHECK(swarm.map(i).tp() == local[i].tp());
+    CHECK(swarm.probability_map(i).tp() == local[i].tp());
   }
 }

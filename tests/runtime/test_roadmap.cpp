@@ -6,6 +6,7 @@
 #include <memory>
 #include <random>
 
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/roadmap.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 
@@ -13,7 +14,6 @@ using namespace diffeomap;
 using namespace diffeomap::runtime;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 const Ring kSquare{{0, 0}, {10, 0}, {10, 10}, {0, 10}};
 // scenario1's U (the notch opens upwards) and a clockwise triangle.
 const Ring kU{{3, 3}, {7, 3}, {7, 7}, {6, 7}, {6, 4.5}, {4, 4.5}, {4, 7}, {3, 7}};
@@ -108,7 +108,7 @@ struct WallCase {
     p.pick = GoalPick::greedy;
     p.control.gain = 0.3;
     p.route = route;
-    p.map.confirm_looks = 100;  // nothing is declared: the goal stays
+    p.probability_map.confirm_looks = 100;  // nothing is declared: the goal stays
     p.seed = 5;
     return p;
   }
@@ -118,7 +118,7 @@ struct WallCase {
     u.heading_rad = kPi / 2;
     Swarm s(map, params(route), {u});
     double best = 1e9;
-    const double theta = s.params().control.max_turn_deg * kPi / 180.0;
+    const double theta = s.params().control.max_turn_rad;
     for (int k = 0; k < steps; ++k) {
       const double before = s.uavs()[0].heading_rad;
       const StepReport r = s.step(Sensor{});
@@ -150,13 +150,13 @@ TEST_CASE("goal = footprint: a hovering UAV yaws onto its goal within the turn l
   p.pick = GoalPick::greedy;
   p.goal = GoalMode::footprint;
   p.control.gain = 0.3;
-  p.map.confirm_looks = 100;
+  p.probability_map.confirm_looks = 100;
   const double d = FovShape::from(p.sensor).center_offset();
   UavState u;
   u.position = {4.85 + d, 5.05};  // at the stand-off distance, but facing away from the goal
   u.heading_rad = 0.0;
   Swarm s(map, p, {u});
-  const double theta = p.control.max_turn_deg * kPi / 180.0;
+  const double theta = p.control.max_turn_rad;
   const std::int32_t goal_cell = *s.search_grid().grid.cell_of(Point2(4.85, 5.05));
   bool seen = false;
   for (int k = 0; k < 6 && !seen; ++k) {
@@ -183,7 +183,7 @@ struct CornerCase {
     p.pick = GoalPick::greedy;
     p.control.gain = 0.3;
     p.route = route;
-    p.map.confirm_looks = 100;
+    p.probability_map.confirm_looks = 100;
     p.seed = 5;
     return p;
   }
@@ -210,7 +210,7 @@ TEST_CASE("a UAV held in a concave corner yaws in place and leaves it", "[runtim
   const UavState u0 = c.uav(p);
   const FreeSpace& free = c.map->free_space();
   // The setting: every direction the turn limit allows runs into a wall within 1e-3 km.
-  const double theta = p.control.max_turn_deg * kPi / 180.0;
+  const double theta = p.control.max_turn_rad;
   for (int k = -12; k <= 12; ++k) {
     const double a = u0.heading_rad + theta * k / 12.0;
     CHECK_FALSE(leg_free(free, u0.position, u0.position + 1e-3 * Vector2(std::cos(a), std::sin(a))));
@@ -254,7 +254,7 @@ TEST_CASE("goal = footprint: a UAV next to its goal backs off until it sees it",
   p.pick = GoalPick::greedy;
   p.goal = GoalMode::footprint;
   p.control.gain = 0.3;
-  p.map.confirm_looks = 100;
+  p.probability_map.confirm_looks = 100;
   const int side = GENERATE(0, 1, 2, 3);     // the UAV east, north, west, south of the goal
   const int facing = GENERATE(0, 1, 2, 3);   // heading 0°, 90°, 180°, 270°
   INFO("side " << side << ", facing " << facing);
@@ -266,7 +266,7 @@ TEST_CASE("goal = footprint: a UAV next to its goal backs off until it sees it",
   const FovShape& fov = s.fov_shape();
   REQUIRE(fov.dx1 > 0.03);  // the goal is not in view from the start
   REQUIRE_FALSE(in_fov(fov, p.sensor.orientation, u.position, u.heading_rad, goal));
-  const double theta = p.control.max_turn_deg * kPi / 180.0;
+  const double theta = p.control.max_turn_rad;
   const FreeSpace& free = map->free_space();
   int steps = -1;
   for (int k = 0; k < 30 && steps < 0; ++k) {
@@ -295,7 +295,7 @@ TEST_CASE("goal = footprint: a stand-off point inside an obstacle turns the line
   p.pick = GoalPick::greedy;
   p.goal = GoalMode::footprint;
   p.control.gain = 0.3;
-  p.map.confirm_looks = 100;
+  p.probability_map.confirm_looks = 100;
   // Roadmap only: with the direct law this UAV first runs into the block's underside, desired
   // direction straight into it, and stays there (the limitation RouteMode::roadmap exists for).
   p.route = RouteMode::roadmap;
@@ -303,7 +303,7 @@ TEST_CASE("goal = footprint: a stand-off point inside an obstacle turns the line
   u.position = {5.05, 4.75};
   u.heading_rad = kPi / 2.0;
   Swarm s(map, p, {u});
-  const double theta = p.control.max_turn_deg * kPi / 180.0;
+  const double theta = p.control.max_turn_rad;
   // The longest run of steps with one goal that is not in view (a new goal, or a look, ends it).
   int longest = 0, run = 0;
   Point2 held_goal = s.uavs()[0].goal;

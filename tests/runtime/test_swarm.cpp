@@ -3,17 +3,16 @@
 #include <memory>
 #include <random>
 
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 
 using namespace diffeomap;
 using namespace diffeomap::runtime;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 const Ring kSquare{{0, 0}, {10, 0}, {10, 10}, {0, 10}};
 const Ring kU{{3, 3}, {7, 3}, {7, 7}, {6, 7}, {6, 4.5}, {4, 4.5}, {4, 7}, {3, 7}};
 
-double cross(const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); }
 bool crosses(const Ring& poly, const Segment2& s) {
   for (std::size_t i = 0; i < poly.size(); ++i) {
     const Point2& c = poly[i];
@@ -23,7 +22,7 @@ bool crosses(const Ring& poly, const Segment2& s) {
     if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0)))
       return true;
   }
-  return point_in_polygon(s.b, poly);
+  return point_in_ring(s.b, poly);
 }
 
 SwarmParams scenario_params() {
@@ -60,7 +59,7 @@ TEST_CASE("swarm: identity map, the loop declares true targets", "[runtime][swar
             ++true_found;
             break;
           }
-      for (const Segment2& s : r.moves) REQUIRE(point_in_polygon(s.b, kSquare));
+      for (const Segment2& s : r.moves) REQUIRE(point_in_ring(s.b, kSquare));
     }
     ++runs;
   }
@@ -104,13 +103,13 @@ TEST_CASE("swarm: stage switch T1 -> T2 when a UAV settles (eq. 8)", "[runtime][
     if (swarm.uavs()[0].stage == Stage::T2) switched_at = k;
   }
   CHECK(switched_at > 0);
-  CHECK(swarm.map(0).stage() == Stage::T2);
+  CHECK(swarm.probability_map(0).stage() == Stage::T2);
 }
 
 TEST_CASE("swarm: fov rule and information stage switch run", "[runtime][swarm]") {
   auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
   SwarmParams p = scenario_params();
-  p.map.rule = UpdateRule::fov;
+  p.probability_map.rule = UpdateRule::fov;
   p.cell_km = 0.25;
   p.stage_switch = StageSwitch::information;
   p.stagnation_steps = 5;
@@ -118,7 +117,7 @@ TEST_CASE("swarm: fov rule and information stage switch run", "[runtime][swarm]"
   Swarm swarm(map, p, five());
   for (int k = 0; k < 60; ++k) swarm.step_simulated(p.target_means);
   double total = 0.0;
-  for (double v : swarm.map(0).tp()) total += v;
+  for (double v : swarm.probability_map(0).tp()) total += v;
   CHECK(total == Catch::Detail::Approx(1.0).epsilon(0.05));  // single-target posterior, fused
 }
 
@@ -160,7 +159,7 @@ TEST_CASE("swarm: step_with_velocities senses and fuses as step() does", "[runti
   CHECK(a.neighbours == b.neighbours);
   CHECK(lloyd.rng() == flown.rng());
   for (int i = 0; i < 5; ++i) {
-    CHECK(lloyd.map(i).tp() == flown.map(i).tp());
+    CHECK(lloyd.probability_map(i).tp() == flown.probability_map(i).tp());
     CHECK(flown.uavs()[i].position == start[i].position);
   }
 }
@@ -179,7 +178,7 @@ TEST_CASE("swarm: no desired velocity takes a UAV into an obstacle", "[runtime][
     const StepReport r = swarm.step_with_velocities(Sensor{}, desired);
     for (std::size_t i = 0; i < r.moves.size(); ++i) {
       REQUIRE(!crosses(kU, r.moves[i]));
-      REQUIRE(point_in_polygon(r.moves[i].b, kSquare));
+      REQUIRE(point_in_ring(r.moves[i].b, kSquare));
       if (r.safety[i] != SafetyAction::none) ++adjusted;
     }
   }

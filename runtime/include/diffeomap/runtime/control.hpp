@@ -5,6 +5,7 @@
 /// (eq. 33), the speed saturation (eq. 34), the turn limit (eq. 35-37), and the safety step that
 /// keeps every segment p_k → p_{k+1} in the free space. Units: km, s, km/s, radians.
 
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/free_space.hpp"
 #include "diffeomap/types.hpp"
 
@@ -15,7 +16,7 @@ struct ControlParams {
   double gain = 1.0;              ///< k of eq. 31, 1/s (k·Δt = 1: the linearised step reaches C̄)
   double dt_s = 1.0;              ///< Δt of eq. 33, s
   double v_max_km_s = 0.1;        ///< v_max of eq. 34 (100 m/s), km/s
-  double max_turn_deg = 60.0;     ///< θ_max of eq. 35-37, degrees per step
+  double max_turn_rad = kPi / 3.0;  ///< θ_max of eq. 35-37, radians per step (60°)
   double clearance_km = 1e-4;     ///< safety margin δ kept between a trajectory and ∂F, km
   int reaim_directions = 12;      ///< directions tried (within ±θ_max) when a step is blocked
 };

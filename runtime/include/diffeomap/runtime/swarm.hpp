@@ -26,6 +26,7 @@
 #include <functional>
 #include <iosfwd>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -107,7 +108,8 @@ enum class Quadrature : std::uint8_t {
 /// Everything that parameterises a search (a scenario file maps onto it).
 struct SwarmParams {
   SensorParams sensor;                ///< field of view and detection model (Table 1)
-  MapParams map;                      ///< update rule, confirmation looks, clear radius
+  MapParams probability_map;          ///< each UAV's probability map: update rule, confirmation
+                                      ///< looks, clear radius
   ControlParams control;              ///< gain, Δt, v_max, θ_max, safety margin
   double cell_km = 0.1;               ///< probability-map cell size over bbox(Q), km
   int density_side = 0;               ///< density cells per side of Q̂ (≤ 0 = probability cells
@@ -183,10 +185,10 @@ class Swarm {
  public:
   /// Builds the search: the probability grid over bbox(Q) (cells whose centre is not in F are
   /// blocked), the prior, the Lloyd gather table of the quadrature (once), and one map per UAV.
-  /// @param map     the transformation (shared, immutable)
+  /// @param transform the transformation (shared, immutable)
   /// @param params  search parameters
   /// @param uavs    initial states (position in F, heading); at least one
-  Swarm(std::shared_ptr<const Transform> map, SwarmParams params, std::vector<UavState> uavs);
+  Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std::vector<UavState> uavs);
 
   /// One step with detections from the caller (see Sensor).
   StepReport step(const Sensor& sensor);
@@ -223,7 +225,7 @@ class Swarm {
   /// UAV states.
   const std::vector<UavState>& uavs() const { return uavs_; }
   /// UAV i's probability map.
-  const ProbabilityMap& map(int uav) const { return maps_[uav]; }
+  const ProbabilityMap& probability_map(int uav) const { return probability_maps_[uav]; }
   /// The shared grid, blocked mask and prior.
   const SearchGrid& search_grid() const { return *grid_; }
   /// The Lloyd-step gather table of Quadrature::pullback.
@@ -239,7 +241,7 @@ class Swarm {
     return *push_;
   }
   /// The transformation.
-  const Transform& transform() const { return *map_; }
+  const Transform& transform() const { return *transform_; }
   /// Parameters.
   const SwarmParams& params() const { return params_; }
   /// Field-of-view rectangle (eq. 1) for the parameters.
@@ -276,7 +278,8 @@ class Swarm {
     std::vector<double> tp;
     std::vector<std::uint8_t> flags;
   };
-  void fuse(const std::vector<std::vector<int>>& neighbours);
+  // FusionRule::consensus (eq. 19-20) and FusionRule::observations.
+  void fuse_consensus(const std::vector<std::vector<int>>& neighbours);
   void fuse_observations(const std::vector<std::vector<int>>& neighbours);
   /// What fly() did to one UAV.
   struct Flight {
@@ -287,12 +290,56 @@ class Swarm {
   };
   // Steps 1-3 of step(): sensing, own-map update and declarations, neighbours, fusion.
   StepReport sense_and_fuse(const Sensor& sensor, std::vector<std::vector<int>>& neighbours);
+  // Steps 4-5 of step(): per UAV, its Voronoi cell, goal, aim, flight and stage switch.
   void control(const std::vector<std::vector<int>>& neighbours, StepReport& report);
+  /// The generators q_j = φ(p_j) and Jφ(p_j) at the start of the step; valid[j] = 0 (and q_j =
+  /// p_j, J = I) where φ is undefined.
+  struct Generators {
+    std::vector<Point2> q;
+    std::vector<Matrix2> jacobian;
+    std::vector<std::uint8_t> valid;
+  };
+  Generators generators() const;
+  // Mass, centroid and peak of UAV i's Voronoi cell in Q̂ among its neighbours' generators.
+  CellMoments cell_moments(int uav, const std::vector<Point2>& q, const std::vector<int>& neighbours) const;
+  /// The point a UAV heads for (GoalPick): in Q̂, in F when known without φ⁻¹, and the
+  /// greedy sample it commits to (UavState::goal_node, unchanged for the centroid).
+  struct Target {
+    Point2 q;
+    std::optional<Point2> p;
+    long node = -1;
+  };
+  Target pick_target(int uav, const CellMoments& moments) const;
+  /// Where the control law steers: q in Q̂ and its preimage p in F (the airframe's aim).
+  struct Aim {
+    Point2 q;
+    Point2 p;
+  };
+  /// GoalMode::footprint: the line of approach and the stand-off aim (none: aim at the goal).
+  struct FootprintAim {
+    Vector2 approach;
+    std::optional<Aim> aim;
+  };
+  FootprintAim footprint_aim(const UavState& u, const Point2& previous_goal) const;
+  /// RouteMode::roadmap: the desired velocity (km/s) and whether the UAV is on a detour.
+  struct Route {
+    Vector2 desired;
+    bool detour = false;
+  };
+  Route route(const UavState& u, const Point2& aim_p, const Vector2& law_velocity) const;
   // Saturation, turn limit and safety step of UAV i's desired velocity (km/s); moves it, sets its
   // velocity and heading, and records the move in the report.
   Flight fly(int uav, const Vector2& desired, StepReport& report);
+  // GoalMode::footprint: whether a UAV that has flown yaws towards its goal.
+  bool looks_at_goal(const UavState& u, const Flight& f, bool have_goal) const;
+  /// The stage rule's verdict (eq. 8) and the new count of steps at the goal.
+  struct StageCheck {
+    bool switch_now = false;
+    int still_steps = 0;
+  };
+  StageCheck stage_check(const UavState& u, bool have_goal) const;
 
-  std::shared_ptr<const Transform> map_;
+  std::shared_ptr<const Transform> transform_;
   SwarmParams params_;
   FovShape fov_;
   std::shared_ptr<SearchGrid> grid_;
@@ -300,7 +347,7 @@ class Swarm {
   std::shared_ptr<const PushforwardTable> push_;   // Quadrature::pushforward only
   std::shared_ptr<const Roadmap> roadmap_;  // RouteMode::roadmap only
   std::vector<UavState> uavs_;
-  std::vector<ProbabilityMap> maps_;
+  std::vector<ProbabilityMap> probability_maps_;  // one per UAV
   std::vector<Declaration> declarations_;
   std::vector<std::uint8_t> declared_;  // per cell: declared by the swarm
   std::mt19937_64 rng_;
