@@ -53,6 +53,7 @@ include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(cereal REQUIRED)
+find_package(fmt REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS serialization)
 find_package(nlohmann_json 3 REQUIRED)
 # GeographicLib (Debian libgeographiclib-dev) ships pkg-config, not a CMake package config.

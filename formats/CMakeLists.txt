@@ -12,8 +12,8 @@ target_include_directories(diffeomap_formats PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(diffeomap_formats
-  PUBLIC Eigen3::Eigen cereal::cereal
-  PRIVATE nlohmann_json::nlohmann_json PkgConfig::GeographicLib)
+  PUBLIC Eigen3::Eigen
+  PRIVATE cereal::cereal fmt::fmt nlohmann_json::nlohmann_json PkgConfig::GeographicLib)
 target_compile_options(diffeomap_formats PRIVATE -Wall -Wextra)
 
 install(TARGETS diffeomap_formats EXPORT diffeomapTargets

@@ -1,5 +1,5 @@
-# diffeomap::runtime — loads .dmap files and drives the search. Eigen, cereal and
-# Boost.Serialization only: never CGAL (checked by tests/runtime: no_cgal and the CGAL-free link).
+# diffeomap::runtime — loads .dmap files and drives the search. Eigen and Boost.Serialization
+# (checkpoints) only, plus diffeomap::formats: never CGAL (checked by tests/runtime: no_cgal and the CGAL-free link).
 add_library(diffeomap_runtime
   src/box_grid.cpp
   src/checkpoint.cpp
@@ -22,7 +22,7 @@ target_include_directories(diffeomap_runtime PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(diffeomap_runtime
   PUBLIC diffeomap::formats Eigen3::Eigen
-  PRIVATE cereal::cereal Boost::serialization)
+  PRIVATE Boost::serialization)
 target_compile_options(diffeomap_runtime PRIVATE -Wall -Wextra)
 
 install(TARGETS diffeomap_runtime EXPORT diffeomapTargets

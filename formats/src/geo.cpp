@@ -4,7 +4,7 @@
 #include <GeographicLib/Constants.hpp>
 #include <GeographicLib/TransverseMercator.hpp>
 #include <algorithm>
-#include <cstdio>
+#include <fmt/format.h>
 
 namespace diffeomap::formats {
 
@@ -61,10 +61,6 @@ double edge_deviation_m(const GeoFrame& frame, const Point2& a, const Point2& b)
   return worst;
 }
 
-std::string format_lonlat(const LonLat& p) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.8f, %.8f", p.lon_deg, p.lat_deg);
-  return buf;
-}
+std::string format_lonlat(const LonLat& p) { return fmt::format("{:.8f}, {:.8f}", p.lon_deg, p.lat_deg); }
 
 }  // namespace diffeomap::formats

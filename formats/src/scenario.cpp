@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 
 namespace diffeomap::formats {
 
@@ -20,7 +21,6 @@ const char* to_string(MapUpdate v) { return v == MapUpdate::cell ? "cell" : "fov
 namespace {
 
 using nlohmann::json;
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
 /// A JSON object being read, with its path for messages. Tracks which members were read so that
@@ -188,14 +188,12 @@ std::optional<GeoFrame> environment_frame(const std::string& environment_path, b
   return env->geo;
 }
 
-}  // namespace
-
-Scenario parse_scenario(const std::string& text, const std::string& path) {
-  const std::string file = std::filesystem::path(path).filename().string();
+/// The scenario text as JSON; a syntax error is one line naming the file (its base name) and the
+/// byte.
+json parse_json(const std::string& text, const std::string& file) {
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) throw Error(file + ": file is empty");
-  json doc;
   try {
-    doc = json::parse(text);
+    return json::parse(text);
   } catch (const json::parse_error& e) {
     // nlohmann's reason sits between " - " and the next ';' ("invalid literal", "ill-formed
     // UTF-8 byte"...): kept, the rest (its exception id, line and column) dropped.
@@ -218,150 +216,236 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   } catch (const json::exception&) {
     throw Error(file + ": not valid JSON");
   }
+}
+
+/// `environment`, resolved relative to the scenario file.
+std::string environment_path(Node& top, const std::string& scenario_path) {
+  const std::string env = top.string("environment");
+  if (env.empty()) top.fail("environment", "must not be empty");
+  namespace fs = std::filesystem;
+  fs::path p(env);
+  if (p.is_relative()) p = fs::path(scenario_path).parent_path() / p;
+  return p.lexically_normal().string();
+}
+
+/// The scenario's frame: its unit and, for a geographic environment, the local frame.
+struct Frame {
+  Units units = Units::km;
+  std::optional<GeoFrame> geo;
+  double unit_per_km() const { return units == Units::km ? 1.0 : 1000.0; }
+};
+
+/// A geographic environment (lon/lat) makes a geographic scenario: positions [lon, lat], lengths
+/// in metres of the environment's local frame. The environment is peeked at here, so that every
+/// reader of scenarios (searchsim, the Python package) sees the same positions.
+Frame read_frame(Node& top, const std::string& environment) {
+  const bool units_given = top.has("units");
+  const std::string units = top.choice("units", {"km", "m", "deg"}, "km");
+  const std::optional<GeoFrame> env_geo = environment_frame(environment, units == "deg", top);
+  if (units_given && units != "deg" && env_geo)
+    top.fail("units", "the environment is geographic (WGS84 lon/lat): say \"deg\" or leave \"units\" out "
+                      "(positions are then [lon, lat], lengths stay metric)");
+  return Frame{env_geo || units == "m" ? Units::m : Units::km, env_geo};
+}
+
+/// A position of the file in the scenario's frame: [lon, lat] projected when geographic.
+Point2 position_in(const Frame& frame, const std::vector<double>& t, const std::string& file,
+                   const std::string& where) {
+  if (!frame.geo) return Point2(t[0], t[1]);
+  if (std::abs(t[0]) > 180.0 || std::abs(t[1]) > 90.0)
+    throw Error(file + ": " + where + ": [lon, lat] outside [-180, 180] x [-90, 90] (a geographic scenario)");
+  return frame.geo->to_local({t[0], t[1]});
+}
+
+/// `time`: control period and mission length, seconds.
+struct TimeSection {
+  double dt_s = 0.0;
+  double horizon_s = 0.0;
+};
+TimeSection read_time(Node t) {
+  TimeSection r;
+  r.dt_s = t.positive("dt_s");
+  r.horizon_s = t.positive("horizon_s");
+  if (r.horizon_s < r.dt_s) t.fail("horizon_s", "must be >= time.dt_s");
+  if (r.horizon_s / r.dt_s > 1e7) t.fail("horizon_s", "more than 1e7 steps");
+  t.finish();
+  return r;
+}
+
+/// A section that holds one length, `member` (in km, or the environment's unit): `grid.cell_km`
+/// (> 0) and `comms.range_km` (≥ 0); returned in the environment unit.
+double read_length_section(Node n, const std::string& member, bool zero_allowed, const Frame& frame) {
+  const double length = (zero_allowed ? n.non_negative(member) : n.positive(member)) * frame.unit_per_km();
+  n.finish();
+  return length;
+}
+
+/// `uavs`: count, initial poses (empty: random), v_max, θ_max and flight height.
+struct UavSection {
+  int count = 0;
+  std::vector<Pose2> poses;
+  double speed = 0.0;
+  double max_turn_rad = 0.0;
+  double height_m = 0.0;
+};
+UavSection read_uavs(Node u, const Frame& frame) {
+  UavSection r;
+  r.count = u.integer_in("count", 1, 1000);
+  const json& init = u.get("initial");
+  if (init.is_string()) {
+    if (init.get<std::string>() != "random")
+      u.fail("initial", "must be \"random\" or a list of [x, y] or [x, y, heading_deg]");
+  } else if (init.is_array()) {
+    if (static_cast<int>(init.size()) != r.count)
+      u.fail("initial", "has " + std::to_string(init.size()) + " poses but uavs.count is " +
+                            std::to_string(r.count));
+    for (size_t i = 0; i < init.size(); ++i) {
+      const std::string where = u.at("initial") + "[" + std::to_string(i) + "]";
+      const auto t = read_tuple(init[i], u.file(), where, true);
+      Pose2 p;
+      p.position = position_in(frame, t, u.file(), where);
+      p.heading_rad = t.size() > 2 ? t[2] * kDeg : 0.0;
+      r.poses.push_back(p);
+    }
+  } else {
+    u.fail("initial", "must be \"random\" or a list of [x, y] or [x, y, heading_deg]");
+  }
+  r.speed = u.positive("speed_km_s") * frame.unit_per_km();
+  r.max_turn_rad = u.number_in("max_turn_deg", 0.0, false, 180.0, true) * kDeg;
+  r.height_m = u.positive("height_m");
+  u.finish();
+  return r;
+}
+
+/// `sensor`: the field of view (eq. 1) and detection model (eq. 2).
+struct SensorSection {
+  double alpha_rad = 0.0, beta_rad = 0.0, gamma_rad = 0.0;
+  double p0 = 0.0, false_alarm = 0.0, lambda = 0.0, p_max = 0.0;
+  FovFrame fov = FovFrame::rotated;
+  MapUpdate update = MapUpdate::cell;
+};
+SensorSection read_sensor(Node n) {
+  SensorSection r;
+  r.alpha_rad = n.number_in("alpha_deg", 0.0, true, 90.0, false) * kDeg;
+  r.beta_rad = n.number_in("beta_deg", 0.0, false, 90.0, false) * kDeg;
+  if (r.alpha_rad + r.beta_rad >= 90.0 * kDeg)
+    n.fail("beta_deg", "alpha_deg + beta_deg must be below 90 (the far edge of the field of view "
+                       "would lie at or beyond the horizon)");
+  r.gamma_rad = n.number_in("gamma_deg", 0.0, false, 90.0, false) * kDeg;
+  r.p0 = n.number_in("p0", 0.0, false, 1.0, true);
+  r.false_alarm = n.number_in("false_alarm", 0.0, true, 1.0, false);
+  if (r.false_alarm >= r.p0) n.fail("false_alarm", "must be < sensor.p0 (else detections carry no information)");
+  r.lambda = n.non_negative("lambda");
+  r.p_max = n.number_in("p_max", 0.0, false, 1.0, false);
+  r.fov = n.choice("fov", {"rotated", "axis"}, "rotated") == "axis" ? FovFrame::axis : FovFrame::rotated;
+  r.update = n.choice("update", {"cell", "fov"}, "cell") == "fov" ? MapUpdate::fov : MapUpdate::cell;
+  n.finish();
+  return r;
+}
+
+/// `targets`: truth, prior, σ and the means (a list, or "random" with a count).
+struct TargetSection {
+  TargetTruth truth = TargetTruth::mean;
+  TargetPrior prior = TargetPrior::paper;
+  double sigma = 0.0;
+  std::vector<Point2> means;
+  int random_means = 0;
+};
+TargetSection read_targets(Node t, const Frame& frame) {
+  TargetSection r;
+  r.truth = t.choice("truth", {"mean", "sampled"}) == "sampled" ? TargetTruth::sampled : TargetTruth::mean;
+  r.prior = t.choice("prior", {"paper", "mass"}) == "mass" ? TargetPrior::mass : TargetPrior::paper;
+  r.sigma = t.positive("sigma_km") * frame.unit_per_km();
+  const json& m = t.get("means");
+  if (m.is_string()) {
+    if (m.get<std::string>() != "random") t.fail("means", "must be a list of [x, y] or \"random\"");
+    r.random_means = t.integer_in("count", 1, 10000);
+  } else if (m.is_array()) {
+    if (m.empty()) t.fail("means", "must hold at least one target");
+    if (m.size() > 10000) t.fail("means", "more than 10000 targets");
+    for (size_t i = 0; i < m.size(); ++i) {
+      const std::string where = t.at("means") + "[" + std::to_string(i) + "]";
+      r.means.push_back(position_in(frame, read_tuple(m[i], t.file(), where, false), t.file(), where));
+    }
+    if (t.has("count")) t.fail("count", "only allowed with \"means\": \"random\"");
+  } else {
+    t.fail("means", "must be a list of [x, y] or \"random\"");
+  }
+  t.finish();
+  return r;
+}
+
+/// `coverage` (optional): the knobs of the cooperative search; lengths in the environment unit.
+CoverageOptions read_coverage(Node c, const Frame& frame) {
+  const double unit_per_km = frame.unit_per_km();
+  CoverageOptions o;
+  o.preset = c.choice("preset", {"engineered", "paper"}, "engineered");
+  if (c.has("goal")) o.goal = c.choice("goal", {"airframe", "footprint"});
+  if (c.has("stage_switch")) o.stage_switch = c.choice("stage_switch", {"position", "information"});
+  if (c.has("fusion")) o.fusion = c.choice("fusion", {"consensus", "observations"});
+  if (c.has("pick")) o.pick = c.choice("pick", {"centroid", "greedy"});
+  if (c.has("confirm_looks")) o.confirm_looks = c.integer_in("confirm_looks", 0, 100);
+  if (c.has("found_clear_radius_km")) o.found_clear_radius = c.non_negative("found_clear_radius_km") * unit_per_km;
+  if (c.has("gain")) o.gain = c.positive("gain");
+  if (c.has("density_side")) o.density_side = c.integer_in("density_side", 0, 4096);
+  if (c.has("stop_tolerance_km")) o.stop_tolerance = c.positive("stop_tolerance_km") * unit_per_km;
+  if (c.has("stop_steps")) o.stop_steps = c.integer_in("stop_steps", 1, 1000000);
+  if (c.has("stagnation_change")) o.stagnation_change = c.non_negative("stagnation_change");
+  if (c.has("stagnation_steps")) o.stagnation_steps = c.integer_in("stagnation_steps", 1, 1000000);
+  if (c.has("clearance_km")) o.clearance = c.positive("clearance_km") * unit_per_km;
+  if (c.has("quadrature")) o.quadrature = c.choice("quadrature", {"pushforward", "pullback"});
+  if (c.has("route")) o.route = c.choice("route", {"direct", "roadmap"});
+  if (c.has("look_speed")) o.look_speed = c.number_in("look_speed", 0.0, true, 1.0, true);
+  if (c.has("commit_ratio")) o.commit_ratio = c.number_in("commit_ratio", 0.0, false, 1.0, true);
+  if (c.has("candidate_tp")) o.candidate_tp = c.number_in("candidate_tp", 0.0, true, 1.0, true);
+  c.finish();
+  return o;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& path) {
+  const std::string file = std::filesystem::path(path).filename().string();
+  const json doc = parse_json(text, file);
   if (!doc.is_object()) throw Error(file + ": (top level): must be a JSON object");
 
   Scenario s;
   s.path = path;
   Node top(doc, file, "");
   s.name = top.has("name") ? top.string("name") : std::filesystem::path(path).stem().string();
+  s.environment_path = environment_path(top, path);
+  const Frame frame = read_frame(top, s.environment_path);
+  s.geo = frame.geo;
+  s.units = frame.units;
 
-  const std::string env = top.string("environment");
-  if (env.empty()) top.fail("environment", "must not be empty");
-  {
-    namespace fs = std::filesystem;
-    fs::path p(env);
-    if (p.is_relative()) p = fs::path(path).parent_path() / p;
-    s.environment_path = p.lexically_normal().string();
-  }
-
-  // A geographic environment (lon/lat) makes a geographic scenario: positions [lon, lat],
-  // lengths in metres of the environment's local frame. The environment is peeked at here, so
-  // that every reader of scenarios (searchsim, the Python package) sees the same positions.
-  const bool units_given = top.has("units");
-  const std::string units = top.choice("units", {"km", "m", "deg"}, "km");
-  const std::optional<GeoFrame> env_geo = environment_frame(s.environment_path, units == "deg", top);
-  if (units_given && units != "deg" && env_geo)
-    top.fail("units", "the environment is geographic (WGS84 lon/lat): say \"deg\" or leave \"units\" out "
-                      "(positions are then [lon, lat], lengths stay metric)");
-  s.geo = env_geo;
-  s.units = s.geo || units == "m" ? Units::m : Units::km;
-  const double unit_per_km = s.units == Units::km ? 1.0 : 1000.0;
-  // Positions of the file in the scenario's frame: [lon, lat] projected when geographic.
-  auto position = [&s, &file](const std::vector<double>& t, const std::string& where) -> Point2 {
-    if (!s.geo) return Point2(t[0], t[1]);
-    if (std::abs(t[0]) > 180.0 || std::abs(t[1]) > 90.0)
-      throw Error(file + ": " + where + ": [lon, lat] outside [-180, 180] x [-90, 90] (a geographic scenario)");
-    return s.geo->to_local({t[0], t[1]});
-  };
-
-  {
-    Node t = top.child("time");
-    s.dt_s = t.positive("dt_s");
-    s.horizon_s = t.positive("horizon_s");
-    if (s.horizon_s < s.dt_s) t.fail("horizon_s", "must be >= time.dt_s");
-    if (s.horizon_s / s.dt_s > 1e7) t.fail("horizon_s", "more than 1e7 steps");
-    t.finish();
-  }
-  {
-    Node g = top.child("grid");
-    s.cell = g.positive("cell_km") * unit_per_km;
-    g.finish();
-  }
-  {
-    Node u = top.child("uavs");
-    s.uav_count = u.integer_in("count", 1, 1000);
-    const json& init = u.get("initial");
-    if (init.is_string()) {
-      if (init.get<std::string>() != "random")
-        u.fail("initial", "must be \"random\" or a list of [x, y] or [x, y, heading_deg]");
-    } else if (init.is_array()) {
-      if (static_cast<int>(init.size()) != s.uav_count)
-        u.fail("initial", "has " + std::to_string(init.size()) + " poses but uavs.count is " +
-                              std::to_string(s.uav_count));
-      for (size_t i = 0; i < init.size(); ++i) {
-        const std::string where = u.at("initial") + "[" + std::to_string(i) + "]";
-        const auto t = read_tuple(init[i], file, where, true);
-        Pose2 p;
-        p.position = position(t, where);
-        p.heading_rad = t.size() > 2 ? t[2] * kDeg : 0.0;
-        s.initial_poses.push_back(p);
-      }
-    } else {
-      u.fail("initial", "must be \"random\" or a list of [x, y] or [x, y, heading_deg]");
-    }
-    s.speed = u.positive("speed_km_s") * unit_per_km;
-    s.max_turn_rad = u.number_in("max_turn_deg", 0.0, false, 180.0, true) * kDeg;
-    s.height_m = u.positive("height_m");
-    u.finish();
-  }
-  {
-    Node n = top.child("sensor");
-    s.alpha_rad = n.number_in("alpha_deg", 0.0, true, 90.0, false) * kDeg;
-    s.beta_rad = n.number_in("beta_deg", 0.0, false, 90.0, false) * kDeg;
-    if (s.alpha_rad + s.beta_rad >= 90.0 * kDeg)
-      n.fail("beta_deg", "alpha_deg + beta_deg must be below 90 (the far edge of the field of view "
-                         "would lie at or beyond the horizon)");
-    s.gamma_rad = n.number_in("gamma_deg", 0.0, false, 90.0, false) * kDeg;
-    s.p0 = n.number_in("p0", 0.0, false, 1.0, true);
-    s.false_alarm = n.number_in("false_alarm", 0.0, true, 1.0, false);
-    if (s.false_alarm >= s.p0) n.fail("false_alarm", "must be < sensor.p0 (else detections carry no information)");
-    s.lambda = n.non_negative("lambda");
-    s.p_max = n.number_in("p_max", 0.0, false, 1.0, false);
-    s.fov = n.choice("fov", {"rotated", "axis"}, "rotated") == "axis" ? FovFrame::axis : FovFrame::rotated;
-    s.update = n.choice("update", {"cell", "fov"}, "cell") == "fov" ? MapUpdate::fov : MapUpdate::cell;
-    n.finish();
-  }
-  {
-    Node c = top.child("comms");
-    s.comms_range = c.non_negative("range_km") * unit_per_km;
-    c.finish();
-  }
-  {
-    Node t = top.child("targets");
-    s.truth = t.choice("truth", {"mean", "sampled"}) == "sampled" ? TargetTruth::sampled : TargetTruth::mean;
-    s.prior = t.choice("prior", {"paper", "mass"}) == "mass" ? TargetPrior::mass : TargetPrior::paper;
-    s.sigma = t.positive("sigma_km") * unit_per_km;
-    const json& m = t.get("means");
-    if (m.is_string()) {
-      if (m.get<std::string>() != "random") t.fail("means", "must be a list of [x, y] or \"random\"");
-      s.random_means = t.integer_in("count", 1, 10000);
-    } else if (m.is_array()) {
-      if (m.empty()) t.fail("means", "must hold at least one target");
-      if (m.size() > 10000) t.fail("means", "more than 10000 targets");
-      for (size_t i = 0; i < m.size(); ++i) {
-        const std::string where = t.at("means") + "[" + std::to_string(i) + "]";
-        s.means.push_back(position(read_tuple(m[i], file, where, false), where));
-      }
-      if (t.has("count")) t.fail("count", "only allowed with \"means\": \"random\"");
-    } else {
-      t.fail("means", "must be a list of [x, y] or \"random\"");
-    }
-    t.finish();
-  }
-  if (top.has("coverage")) {
-    Node c = top.child("coverage");
-    CoverageOptions& o = s.coverage;
-    o.preset = c.choice("preset", {"engineered", "paper"}, "engineered");
-    if (c.has("goal")) o.goal = c.choice("goal", {"airframe", "footprint"});
-    if (c.has("stage_switch")) o.stage_switch = c.choice("stage_switch", {"position", "information"});
-    if (c.has("fusion")) o.fusion = c.choice("fusion", {"consensus", "observations"});
-    if (c.has("pick")) o.pick = c.choice("pick", {"centroid", "greedy"});
-    if (c.has("confirm_looks")) o.confirm_looks = c.integer_in("confirm_looks", 0, 100);
-    if (c.has("found_clear_radius_km")) o.found_clear_radius = c.non_negative("found_clear_radius_km") * unit_per_km;
-    if (c.has("gain")) o.gain = c.positive("gain");
-    if (c.has("density_side")) o.density_side = c.integer_in("density_side", 0, 4096);
-    if (c.has("stop_tolerance_km")) o.stop_tolerance = c.positive("stop_tolerance_km") * unit_per_km;
-    if (c.has("stop_steps")) o.stop_steps = c.integer_in("stop_steps", 1, 1000000);
-    if (c.has("stagnation_change")) o.stagnation_change = c.non_negative("stagnation_change");
-    if (c.has("stagnation_steps")) o.stagnation_steps = c.integer_in("stagnation_steps", 1, 1000000);
-    if (c.has("clearance_km")) o.clearance = c.positive("clearance_km") * unit_per_km;
-    if (c.has("quadrature")) o.quadrature = c.choice("quadrature", {"pushforward", "pullback"});
-    if (c.has("route")) o.route = c.choice("route", {"direct", "roadmap"});
-    if (c.has("look_speed")) o.look_speed = c.number_in("look_speed", 0.0, true, 1.0, true);
-    if (c.has("commit_ratio")) o.commit_ratio = c.number_in("commit_ratio", 0.0, false, 1.0, true);
-    if (c.has("candidate_tp")) o.candidate_tp = c.number_in("candidate_tp", 0.0, true, 1.0, true);
-    c.finish();
-  }
+  const TimeSection time = read_time(top.child("time"));
+  s.dt_s = time.dt_s;
+  s.horizon_s = time.horizon_s;
+  s.cell = read_length_section(top.child("grid"), "cell_km", false, frame);
+  UavSection uavs = read_uavs(top.child("uavs"), frame);
+  s.uav_count = uavs.count;
+  s.initial_poses = std::move(uavs.poses);
+  s.speed = uavs.speed;
+  s.max_turn_rad = uavs.max_turn_rad;
+  s.height_m = uavs.height_m;
+  const SensorSection sensor = read_sensor(top.child("sensor"));
+  s.alpha_rad = sensor.alpha_rad;
+  s.beta_rad = sensor.beta_rad;
+  s.gamma_rad = sensor.gamma_rad;
+  s.p0 = sensor.p0;
+  s.false_alarm = sensor.false_alarm;
+  s.lambda = sensor.lambda;
+  s.p_max = sensor.p_max;
+  s.fov = sensor.fov;
+  s.update = sensor.update;
+  s.comms_range = read_length_section(top.child("comms"), "range_km", true, frame);
+  TargetSection targets = read_targets(top.child("targets"), frame);
+  s.truth = targets.truth;
+  s.prior = targets.prior;
+  s.sigma = targets.sigma;
+  s.means = std::move(targets.means);
+  s.random_means = targets.random_means;
+  if (top.has("coverage")) s.coverage = read_coverage(top.child("coverage"), frame);
   if (s.geo && !s.coverage.clearance) s.coverage.clearance = kGeoClearanceM;  // metres: the geographic default
   top.finish();
   return s;
