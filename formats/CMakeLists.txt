@@ -1,8 +1,11 @@
 # diffeomap::formats — every on-disk format (environment, scenario, .dmap). No CGAL.
 add_library(diffeomap_formats
   src/environment.cpp
+  src/environment_geojson.cpp
+  src/environment_wkt.cpp
   src/geo.cpp
   src/io.cpp
+  src/json_text.cpp
   src/scenario.cpp
   src/dmap.cpp
 )

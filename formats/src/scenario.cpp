@@ -10,6 +10,7 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/geometry.hpp"
+#include "json_text.hpp"
 
 namespace diffeomap::formats {
 
@@ -188,34 +189,10 @@ std::optional<GeoFrame> environment_frame(const std::string& environment_path, b
   return env->geo;
 }
 
-/// The scenario text as JSON; a syntax error is one line naming the file (its base name) and the
-/// byte.
+/// The scenario text as JSON (an empty file is said to be empty); `file` is the base name.
 json parse_json(const std::string& text, const std::string& file) {
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) throw Error(file + ": file is empty");
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    // nlohmann's reason sits between " - " and the next ';' ("invalid literal", "ill-formed
-    // UTF-8 byte"...): kept, the rest (its exception id, line and column) dropped.
-    const std::string what = e.what();
-    const auto dash = what.find(" - ");
-    const std::string reason = dash == std::string::npos ? "" : what.substr(dash + 3, what.find(';', dash) - dash - 3);
-    if (what.find("unexpected end of input") != std::string::npos)
-      throw Error(file + ": byte " + std::to_string(e.byte) + ": truncated JSON (unexpected end of input)");
-    throw Error(file + ": byte " + std::to_string(e.byte) + ": not valid JSON" +
-                (reason.empty() ? std::string() : " (" + reason + ")"));
-  } catch (const json::out_of_range& e) {
-    // nlohmann reports a number beyond the double range (1e400) as out_of_range.406 with the
-    // token but no position: find the token in the text.
-    const std::string what = e.what();
-    const auto a = what.find('\''), b = what.rfind('\'');
-    const std::string token = a != std::string::npos && b > a + 1 ? what.substr(a + 1, b - a - 1) : "";
-    const size_t at = token.empty() ? std::string::npos : text.find(token);
-    throw Error(file + ": " + (at == std::string::npos ? std::string() : "byte " + std::to_string(at) + ": ") +
-                "number " + (token.empty() ? std::string() : "'" + token + "' ") + "overflows a double");
-  } catch (const json::exception&) {
-    throw Error(file + ": not valid JSON");
-  }
+  return detail::parse_json_text(text, file);
 }
 
 /// `environment`, resolved relative to the scenario file.

@@ -327,7 +327,7 @@ TEST_CASE("reject: ring with fewer than three distinct vertices", "[environment]
 }
 
 TEST_CASE("reject: infinite coordinate (1e999 overflows a double)", "[environment][reject]") {
-  expect_rejected("infinite.geojson", {"byte 335", "infinite", "1e999"});
+  expect_rejected("infinite.geojson", {"byte 335", "overflows a double", "1e999"});
 }
 
 TEST_CASE("reject: NaN literal in GeoJSON", "[environment][reject]") {
@@ -364,6 +364,24 @@ TEST_CASE("reject: WKT text after the geometry", "[environment][reject][wkt]") {
 TEST_CASE("reject: WKT wrong geometry type", "[environment][reject][wkt]") {
   expect_rejected("wkt_wrong_type.wkt",
                   {"byte 0", "wrong geometry type \"LINESTRING\"", "POLYGON or MULTIPOLYGON"});
+}
+
+TEST_CASE("WKT is recognised by its keyword, not by a leading letter", "[environment][wkt]") {
+  const std::string ring = "((0 0, 4 0, 4 4, 0 0))";
+  // Leading white space, any case: still WKT.
+  CHECK(parse_environment(" \n\t POLYGON " + ring, "ws.wkt").region.points.size() == 3);
+  CHECK(parse_environment("Polygon " + ring, "mixed.wkt").region.points.size() == 3);
+  CHECK(parse_environment("multipolygon (" + ring + ")", "lower.wkt").region.points.size() == 3);
+  // Other WKT keywords are WKT too, refused by type as before.
+  CHECK_THAT(text_error("GEOMETRYCOLLECTION (POLYGON " + ring + ")"),
+             Contains("byte 0") && Contains("wrong geometry type \"GEOMETRYCOLLECTION\""));
+  CHECK_THAT(text_error("  linestring (0 0, 1 1)"), Contains("byte 2") && Contains("wrong geometry type \"LINESTRING\""));
+  // A word that is no WKT keyword is neither format.
+  CHECK_THAT(text_error("POLYGONS " + ring), Contains("byte 0") && Contains("neither JSON") && Contains("nor WKT"));
+  CHECK_THAT(text_error("hello " + ring), Contains("byte 0") && Contains("neither JSON"));
+  // JSON whose text starts with a letter (a literal) is read as JSON, not misread as WKT.
+  CHECK_THAT(text_error("null"), !Contains("WKT") && !Contains("geometry type"));
+  CHECK_THAT(text_error(" true\n"), !Contains("WKT") && !Contains("geometry type"));
 }
 
 TEST_CASE("reject: WKT non-numeric coordinate", "[environment][reject][wkt]") {
