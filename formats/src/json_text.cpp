@@ -1,6 +1,7 @@
 #include "json_text.hpp"
 
 #include <cctype>
+#include <fmt/format.h>
 
 #include "diffeomap/error.hpp"
 
@@ -19,10 +20,16 @@ std::string json_error_detail(const std::string& what) {
   } else if (auto c = d.find("] "); c != std::string::npos) {
     d = d.substr(c + 2);
   }
-  for (auto& ch : d) {
-    if (ch == '\n' || ch == '\r') ch = ' ';
+  // One printable line: line breaks become spaces, other control and non-ASCII bytes (the
+  // parser quotes what it last read, e.g. an ill-formed UTF-8 byte) are written as \xNN.
+  std::string line;
+  for (const char ch : d) {
+    const unsigned char b = static_cast<unsigned char>(ch);
+    if (ch == '\n' || ch == '\r') line += ' ';
+    else if (b < 0x20 || b >= 0x7f) line += fmt::format("\\x{:02X}", b);
+    else line += ch;
   }
-  return d.empty() ? std::string() : " (" + d + ")";
+  return line.empty() ? std::string() : " (" + line + ")";
 }
 
 /// Byte offset of the overflowing number named in nlohmann's "number overflow parsing 'TOKEN'".
