@@ -35,7 +35,7 @@ struct CellMoments {
 /// ≈ Σ_{c: φ(o_c) ∈ V} γ_c·ΔA_P: each cell is counted exactly once, however φ squeezes it. The
 /// pull-back table (ResamplingTable) instead samples Q̂ at node centres, and misses the cells
 /// that fall between the preimages of the nodes where φ compresses F (next to collapsed
-/// obstacles, 15 % of the free cells of samples/scenario2 at 100 × 100 nodes).
+/// obstacles; docs/performance.md, "Map lookup accuracy", has how many on a sample).
 struct PushforwardTable {
   CellGrid nodes;                    ///< buckets: a grid over the bounding box of Q̂
   std::vector<std::int32_t> first;   ///< nodes.cells() + 1 offsets: node n holds entries
