@@ -60,6 +60,14 @@ Setter nested(S rt::SwarmParams::*outer, T S::*member) {
   return [outer, member](rt::SwarmParams& p, const py::handle& v) { (p.*outer).*member = v.cast<T>(); };
 }
 
+// A keyword in degrees (as scenario files have them) for a parameter held in radians.
+template <class S>
+Setter degrees(S rt::SwarmParams::*outer, double S::*member_rad) {
+  return [outer, member_rad](rt::SwarmParams& p, const py::handle& v) {
+    (p.*outer).*member_rad = v.cast<double>() * diffeomap::kPi / 180.0;
+  };
+}
+
 const std::map<std::string, Setter>& setters() {
   static const std::map<std::string, Setter> s = {
       {"cell_km", field(&rt::SwarmParams::cell_km)},
@@ -72,12 +80,12 @@ const std::map<std::string, Setter>& setters() {
       {"gain", nested(&rt::SwarmParams::control, &rt::ControlParams::gain)},
       {"dt_s", nested(&rt::SwarmParams::control, &rt::ControlParams::dt_s)},
       {"v_max_km_s", nested(&rt::SwarmParams::control, &rt::ControlParams::v_max_km_s)},
-      {"max_turn_deg", [](rt::SwarmParams& p, const py::handle& v) { p.control.max_turn_rad = v.cast<double>() * diffeomap::kPi / 180.0; }},
+      {"max_turn_deg", degrees(&rt::SwarmParams::control, &rt::ControlParams::max_turn_rad)},
       {"clearance_km", nested(&rt::SwarmParams::control, &rt::ControlParams::clearance_km)},
       {"height_km", nested(&rt::SwarmParams::sensor, &rt::SensorParams::height_km)},
-      {"alpha_deg", nested(&rt::SwarmParams::sensor, &rt::SensorParams::alpha_deg)},
-      {"beta_deg", nested(&rt::SwarmParams::sensor, &rt::SensorParams::beta_deg)},
-      {"gamma_deg", nested(&rt::SwarmParams::sensor, &rt::SensorParams::gamma_deg)},
+      {"alpha_deg", degrees(&rt::SwarmParams::sensor, &rt::SensorParams::alpha_rad)},
+      {"beta_deg", degrees(&rt::SwarmParams::sensor, &rt::SensorParams::beta_rad)},
+      {"gamma_deg", degrees(&rt::SwarmParams::sensor, &rt::SensorParams::gamma_rad)},
       {"p0", nested(&rt::SwarmParams::sensor, &rt::SensorParams::p0)},
       {"false_alarm", nested(&rt::SwarmParams::sensor, &rt::SensorParams::false_alarm)},
       {"lambda_", nested(&rt::SwarmParams::sensor, &rt::SensorParams::lambda)},

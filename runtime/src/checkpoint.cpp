@@ -20,7 +20,7 @@ namespace diffeomap::runtime {
 
 namespace {
 constexpr char kMagic[8] = {'D', 'M', 'C', 'K', 'P', 'T', '0', '1'};
-constexpr std::uint32_t kVersion = 3;  // 2: quadrature; 3: turn limit in radians
+constexpr std::uint32_t kVersion = 3;  // 2: quadrature; 3: turn limit and camera angles in radians
 
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ull;
@@ -73,7 +73,7 @@ void enumv(Ar& ar, E& e, E last, E first = E{}) {
 template <class Ar>
 void params(Ar& ar, SwarmParams& p, std::size_t limit) {
   SensorParams& s = p.sensor;
-  ar& s.height_km& s.alpha_deg& s.beta_deg& s.gamma_deg& s.p0& s.false_alarm& s.lambda& s.p_max;
+  ar& s.height_km& s.alpha_rad& s.beta_rad& s.gamma_rad& s.p0& s.false_alarm& s.lambda& s.p_max;
   enumv(ar, s.orientation, FovOrientation::axis);
   enumv(ar, p.probability_map.rule, UpdateRule::fov);
   ar& p.probability_map.confirm_looks& p.probability_map.found_clear_radius_km& p.probability_map.candidate_tp;
@@ -176,7 +176,7 @@ void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, con
   auto bad = [](const std::string& what) { throw Error("checkpoint: implausible " + what); };
   auto finite_positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   const SensorParams& s = p.sensor;
-  for (double v : {s.height_km, s.alpha_deg, s.beta_deg, s.gamma_deg, s.lambda})
+  for (double v : {s.height_km, s.alpha_rad, s.beta_rad, s.gamma_rad, s.lambda})
     if (!std::isfinite(v)) bad("sensor parameter");
   // The field of view must be a finite rectangle no larger than the map's unit can index.
   const FovShape fov = FovShape::from(s);

@@ -123,9 +123,9 @@ SensorParams sensor_params(const formats::Scenario& s) {
   SensorParams p;
   const double unit_per_km = 1.0 / s.km_per_unit();
   p.height_km = s.height_m / 1000.0 * unit_per_km;  // in the map's unit
-  p.alpha_deg = s.alpha_rad * 180.0 / kPi;
-  p.beta_deg = s.beta_rad * 180.0 / kPi;
-  p.gamma_deg = s.gamma_rad * 180.0 / kPi;
+  p.alpha_rad = s.alpha_rad;
+  p.beta_rad = s.beta_rad;
+  p.gamma_rad = s.gamma_rad;
   p.p0 = s.p0;
   p.false_alarm = s.false_alarm;
   p.lambda = s.lambda * s.km_per_unit() * s.km_per_unit();  // per unit²

@@ -7,12 +7,8 @@
 
 namespace diffeomap::runtime {
 
-namespace {
-constexpr double kDeg = kPi / 180.0;
-}
-
 FovShape FovShape::from(const SensorParams& s) {
-  const double a = s.alpha_deg * kDeg, b = s.beta_deg * kDeg, g = s.gamma_deg * kDeg;
+  const double a = s.alpha_rad, b = s.beta_rad, g = s.gamma_rad;
   FovShape f;
   f.dx1 = s.height_km * (std::tan(a) - std::tan(a - b));
   f.dx2 = s.height_km * (std::tan(a + b) - std::tan(a));

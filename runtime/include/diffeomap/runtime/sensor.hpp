@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/grid.hpp"
 #include "diffeomap/types.hpp"
 
@@ -20,9 +21,9 @@ enum class FovOrientation : std::uint8_t {
 /// Sensor and detection parameters (Table 1 of the paper), lengths in km.
 struct SensorParams {
   double height_km = 0.1;          ///< flight height h (Table 1: 100 m)
-  double alpha_deg = 45.0;         ///< α_s: tilt of the optical axis from the vertical
-  double beta_deg = 30.0;          ///< β_s: along-track half-angle around the optical axis
-  double gamma_deg = 30.0;         ///< γ_s: cross-track half-angle
+  double alpha_rad = kPi / 4.0;    ///< α_s: tilt of the optical axis from the vertical, radians (45°)
+  double beta_rad = kPi / 6.0;     ///< β_s: along-track half-angle around the optical axis, radians (30°)
+  double gamma_rad = kPi / 6.0;    ///< γ_s: cross-track half-angle, radians (30°)
   double p0 = 0.9;                 ///< P0 of eq. 2: detection probability at zero range
   double false_alarm = 0.1;        ///< p_a: P(detect | no target in the cell)
   double lambda = 1.0;             ///< λ of eq. 2, in 1/km² (distances in km)
