@@ -1,8 +1,11 @@
 # diffeomap::formats — every on-disk format (environment, scenario, .dmap). No CGAL.
 add_library(diffeomap_formats
   src/environment.cpp
+  src/environment_geojson.cpp
+  src/environment_wkt.cpp
   src/geo.cpp
   src/io.cpp
+  src/json_text.cpp
   src/scenario.cpp
   src/dmap.cpp
 )
@@ -12,8 +15,8 @@ target_include_directories(diffeomap_formats PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(diffeomap_formats
-  PUBLIC Eigen3::Eigen cereal::cereal
-  PRIVATE nlohmann_json::nlohmann_json PkgConfig::GeographicLib)
+  PUBLIC Eigen3::Eigen
+  PRIVATE cereal::cereal fmt::fmt nlohmann_json::nlohmann_json PkgConfig::GeographicLib)
 target_compile_options(diffeomap_formats PRIVATE -Wall -Wextra)
 
 install(TARGETS diffeomap_formats EXPORT diffeomapTargets
