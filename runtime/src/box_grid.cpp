@@ -92,14 +92,6 @@ double BoxGrid::cover(const Box2& query, const Range& r) const {
   return std::min({left, right, bottom, top}) - 1e-9 * std::max(size_.x(), size_.y());
 }
 
-Box2 ring_box(const Ring& ring) {
-  if (ring.empty()) {
-    constexpr double inf = std::numeric_limits<double>::infinity();
-    return {Point2(inf, inf), Point2(-inf, -inf)};
-  }
-  return bounding_box(ring);
-}
-
 BoxGrid ring_index(const std::vector<Ring>& rings) {
   std::vector<Box2> boxes;
   boxes.reserve(rings.size());

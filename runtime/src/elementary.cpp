@@ -378,20 +378,6 @@ std::uint64_t MapChain::signature(const Point2& x) const {
 }
 
 // ---------------------------------------------------------------------------------------------
-bool point_in_ring(const Ring& ring, const Point2& p) {
-  bool inside = false;
-  const std::size_t n = ring.size();
-  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-    const Point2& a = ring[i];
-    const Point2& b = ring[j];
-    if ((a.y() > p.y()) != (b.y() > p.y())) {
-      const double xi = a.x() + (p.y() - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
-      if (p.x() < xi) inside = !inside;
-    }
-  }
-  return inside;
-}
-
 double distance_to_ring(const Ring& ring, const Point2& p) {
   double best = kInf;
   const std::size_t n = ring.size();

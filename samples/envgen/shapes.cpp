@@ -57,7 +57,6 @@ double segment_segment_distance(const Point2& a, const Point2& b, const Point2& 
 }
 
 
-diffeomap::Box2 ring_box(const Ring& r) { return diffeomap::bounding_box(r); }
 
 bool boxes_overlap(const diffeomap::Box2& a, const diffeomap::Box2& b, double pad) {
   return a.min.x() <= b.max.x() + pad && b.min.x() <= a.max.x() + pad &&

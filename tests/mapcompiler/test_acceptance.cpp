@@ -124,7 +124,7 @@ std::vector<std::string> contract_failures(const formats::DmapFile& map) {
 /// The compiler's clearance for a region, km: TransformOptions::min_clearance × the diagonal of
 /// the region's bounding box (as compile_environment measures it).
 double compiler_clearance_km(const Ring& region) {
-  return mc::TransformOptions{}.min_clearance * envgen::ring_box(region).extent().norm();
+  return mc::TransformOptions{}.min_clearance * diffeomap::bounding_box(region).extent().norm();
 }
 
 /// One compilation of one environment.

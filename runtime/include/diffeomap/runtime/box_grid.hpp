@@ -90,9 +90,6 @@ class BoxGrid {
   std::vector<std::int32_t> ids_;
 };
 
-/// The bounding box of a ring (unit); an inverted box for an empty ring. Kept for mapcompiler
-/// until it uses diffeomap::bounding_box (geometry.hpp), as every other module does.
-Box2 ring_box(const Ring& ring);
 /// A BoxGrid over the rings' bounding boxes (item i = rings[i]).
 BoxGrid ring_index(const std::vector<Ring>& rings);
 /// A BoxGrid over points (item i = points[i]).

@@ -149,12 +149,6 @@ class MapChain {
   std::vector<std::uint64_t> fnv_pow_; // signature(): the FNV prime to the power of a skip
 };
 
-/// Kept for mapcompiler until it uses diffeomap::point_in_ring (geometry.hpp); nothing else calls it.
-/// Even-odd point-in-polygon test of a simple ring (double precision; boundary points may go
-/// either way). For the runtime's domain and safety checks, never for compiler decisions.
-bool point_in_ring(const Ring& ring, const Point2& p);
-// The one the runtime uses; declared here too so that both overloads are visible in runtime code.
-using diffeomap::point_in_ring;
 
 /// Euclidean distance from p to the boundary of a ring (unit).
 double distance_to_ring(const Ring& ring, const Point2& p);

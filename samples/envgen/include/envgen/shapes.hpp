@@ -43,9 +43,6 @@ double point_segment_distance(const Point2& p, const Point2& a, const Point2& b)
 /// Distance between the segments [a, b] and [c, d] (0 when they intersect), unit of the coordinates.
 double segment_segment_distance(const Point2& a, const Point2& b, const Point2& c, const Point2& d);
 
-/// The bounding box of a ring (at least one vertex). Kept only for tests/mapcompiler's acceptance
-/// test until it uses diffeomap::bounding_box (geometry.hpp), as envgen itself does.
-diffeomap::Box2 ring_box(const Ring& r);
 /// True when the boxes come within `pad` of each other (pad 0: they overlap or touch).
 bool boxes_overlap(const diffeomap::Box2& a, const diffeomap::Box2& b, double pad);
 
