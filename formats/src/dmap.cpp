@@ -26,6 +26,7 @@ const char* to_string(StepKind kind) {
     case StepKind::edge_front: return "front";
     case StepKind::edge_back: return "back";
     case StepKind::edge_parallel: return "parallel";
+    case StepKind::point_collapse_root: return "point-root";
   }
   return "?";
 }
@@ -290,7 +291,7 @@ void decode_steps(Reader& r, DmapFile& m) {
   for (std::size_t i = 0; i < m.steps.size(); ++i) {
     auto& s = m.steps[i];
     const auto k = r.scalar<std::uint8_t>();
-    if (k > 3) r.fail("step " + std::to_string(i) + ": unknown kind " + std::to_string(k));
+    if (k > static_cast<std::uint8_t>(StepKind::point_collapse_root)) r.fail("step " + std::to_string(i) + ": unknown kind " + std::to_string(k));
     s.kind = static_cast<StepKind>(k);
     s.centre = r.point();
     s.direction = r.point();

@@ -17,7 +17,7 @@ namespace diffeomap::app {
 namespace {
 
 struct CompileCmd {
-  std::string input, output, method = "auto", precision = "double";
+  std::string input, output, method = "auto", precision = "double", point_profile = "linear";
   int grid = 512;
   int density = 0;
   int threads = 0;
@@ -34,6 +34,7 @@ void run_compile(const CompileCmd& o) {
   for (const auto& w : env.warnings) std::cerr << "warning: " << w << "\n";
   mapcompiler::CompileOptions co;
   co.method = mapcompiler::parse_method(o.method);
+  co.transform.point_profile = mapcompiler::parse_point_profile(o.point_profile);
   co.tabulate.grid_n = o.grid;
   co.tabulate.density_n = o.density;
   co.verify = !o.no_verify;
@@ -56,7 +57,7 @@ void run_compile(const CompileCmd& o) {
   const std::string bytes = formats::serialize_dmap(m);
   write_file_atomically(o.output, bytes);
   int point = 0, edge = 0;
-  for (const auto& s : m.steps) (s.kind == formats::StepKind::point_collapse ? point : edge)++;
+  for (const auto& s : m.steps) (formats::is_point_collapse(s.kind) ? point : edge)++;
   if (o.json) {
     nlohmann::json j;
     j["output"] = o.output;
@@ -105,6 +106,10 @@ void register_compile(CLI::App& app) {
                   "the grid nodes: about 2/3 of the file; refused, with the reason, when the float\n"
                   "tables would miss a table-accuracy item of the contract)")
       ->check(CLI::IsMember({"double", "float"}));
+  sub->add_option("--point-profile", o->point_profile,
+                  "radial profile of the point collapses: linear (eq. 23, default) or root\n"
+                  "(g = sqrt(r * linear g): about half the cond(J) next to each obstacle)")
+      ->check(CLI::IsMember({"linear", "root"}));
   sub->add_option("--threads", o->threads, "worker threads (default: hardware, at most 8)");
   sub->add_flag("-q,--quiet", o->quiet, "no progress on stderr");
   sub->add_flag("--progress", o->progress, "draw progress on stderr even when it is not a terminal");

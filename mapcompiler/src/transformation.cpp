@@ -192,6 +192,11 @@ std::optional<HalfPlane> separator(const Ring& keep, const Ring& other,
   return best;
 }
 
+/// The step kind of a point collapse with this radial profile.
+StepKind point_collapse_kind(PointProfile profile) {
+  return profile == PointProfile::root ? StepKind::point_collapse_root : StepKind::point_collapse;
+}
+
 /// Worst cond(J) of a candidate elementary map on a sample of its free cell points.
 double score_step(const MapStep& step, double diam) {
   (void)diam;
@@ -372,7 +377,7 @@ class Builder {
     // outside their cell's box, which is tested first).
     std::vector<runtime::ElementaryMap> maps(out_.steps.begin(), out_.steps.end());
     for (std::size_t i = 0; i < maps.size(); ++i) {
-      if (out_.steps[i].kind != StepKind::point_collapse) continue;
+      if (!formats::is_point_collapse(out_.steps[i].kind)) continue;
       Point2 c = out_.steps[i].centre;
       for (std::size_t j = i + 1; j < maps.size(); ++j) {
         const Box2& b = maps[j].cell_box();
@@ -826,7 +831,7 @@ class Builder {
     for (const auto& c : centres) {
       if (cell.size() < 3) break;
       MapStep s;
-      s.kind = StepKind::point_collapse;
+      s.kind = point_collapse_kind(opt_.point_profile);
       s.centre = c;
       s.cell = cell;
       s.piece = P;
@@ -976,6 +981,20 @@ class Builder {
 };
 
 }  // namespace
+
+const char* to_string(PointProfile profile) {
+  switch (profile) {
+    case PointProfile::linear: return "linear";
+    case PointProfile::root: return "root";
+  }
+  return "?";
+}
+
+PointProfile parse_point_profile(const std::string& name) {
+  if (name == "linear") return PointProfile::linear;
+  if (name == "root") return PointProfile::root;
+  throw Error("unknown point-collapse profile '" + name + "' (expected linear or root)");
+}
 
 Transformation build_transformation(const Ring& region, const std::vector<CollapsePolygon>& polygons,
                                     const TransformOptions& options) {

@@ -50,7 +50,7 @@ py::dict compile(const py::object& env_path, const py::object& out_path, int gri
     formats::write_file_atomically(out, data);
   }
   int point = 0, edge = 0;
-  for (const auto& s : m.steps) (s.kind == formats::StepKind::point_collapse ? point : edge)++;
+  for (const auto& s : m.steps) (formats::is_point_collapse(s.kind) ? point : edge)++;
   py::dict d;
   d["output"] = out;
   d["bytes"] = bytes;

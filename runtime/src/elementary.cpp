@@ -58,6 +58,49 @@ Interval clip(const std::vector<HalfPlane>& planes, const Point2& base, const Ve
   }
   return iv;
 }
+
+/// A 1-D map on a ray with its derivatives: g(a), ∂g/∂a and ∂g/∂(transverse coordinate).
+struct RayValue {
+  double g, ga, gt;
+};
+
+/// The root profile's core radius as a fraction of the cell's size: within it of the centre (in
+/// the image) the profile turns linear again, so that no sample of Q \ K has its preimage closer
+/// to the piece than doubles resolve (design notes §6 items 2 and 6 sample 1e-7·diam from K).
+constexpr double kRootCoreFraction = 1e-5;
+
+/// The root profile of a point collapse (StepKind::point_collapse_root) from eq. 23's linear map
+/// g_lin at the same point: g = k·(sqrt(a·g_lin + ε²) − ε), k = s1/(sqrt(s1² + ε²) − ε), ε the
+/// core radius. Outside the core it is the geometric mean sqrt(a·g_lin) of the identity and
+/// eq. 23, scaled to keep g(s1) = s1 (the identity on the cell boundary); g(h) = 0. Its
+/// radial-to-tangential stretch ratio is about 1/2 + a/(2(a − h)) against eq. 23's a/(a − h):
+/// next to the piece g grows like sqrt(d), so cond ≈ h/(2d) instead of h/d and det J stays
+/// bounded, and the ratio never drops much below 1, so the far part of the cell gains no
+/// tangential stretch.
+/// @param a distance of the point from the centre along the ray (unit), a > h
+/// @param linear eq. 23 at a (g_lin > 0 outside the piece)
+/// @param s1, ds1 where the ray leaves the cell and its derivative in the transverse coordinate
+/// @param core ε (unit)
+RayValue root_profile(double a, const RayValue& linear, double s1, double ds1, double core) {
+  const double S = std::sqrt(a * linear.g + core * core);
+  const double outer = std::sqrt(s1 * s1 + core * core);
+  const double N = outer - core, dN = s1 * ds1 / outer;
+  const double k = s1 / N, dk = (ds1 * N - s1 * dN) / (N * N);
+  const double g = k * (S - core);
+  if (!(g > 0.0)) return {0.0, 0.0, 0.0};
+  return {g, k * (linear.g + a * linear.ga) / (2.0 * S), k * a * linear.gt / (2.0 * S) + dk * (S - core)};
+}
+
+/// The inverse of root_profile on a ray whose cell reaches s1 and piece h: with y = g/k,
+/// a·g_lin(a) = y·(y + 2ε), i.e. a = h + x with x·(h + x) = c, c = y·(y + 2ε)·(s1 − h)/s1,
+/// solved as 2c/(h + sqrt(h² + 4c)) so that it loses no digits next to the piece (x → 0).
+double root_profile_inverse(double g, double h, double s1, double core) {
+  const double k = s1 / (std::sqrt(s1 * s1 + core * core) - core);
+  const double y = g / k;
+  const double c = y * (y + 2.0 * core) * (s1 - h) / s1;
+  const double denominator = h + std::sqrt(h * h + 4.0 * c);
+  return denominator > 0.0 ? h + 2.0 * c / denominator : h;
+}
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -140,6 +183,7 @@ bool ElementaryMap::ray(const Point2& x, Ray& R) const {
   R.e1 = c.ehi;
   switch (kind) {
     case formats::StepKind::point_collapse:
+    case formats::StepKind::point_collapse_root:
     case formats::StepKind::edge_front:
       R.s0 = 0.0;
       R.ds0 = 0.0;
@@ -208,6 +252,12 @@ Point2 ElementaryMap::forward(const Point2& x, Matrix2* jacobian) const {
       g = R.s0 + (a - R.h) * q;
       ga = q;
       gt = R.ds0 - R.dh * q + (a - R.h) * (dL * M - L * dM) / (M * M);
+      if (kind_ == formats::StepKind::point_collapse_root) {
+        const RayValue root = root_profile(a, {g, ga, gt}, R.s1, R.ds1, kRootCoreFraction * scale_);
+        g = root.g;
+        ga = root.ga;
+        gt = root.gt;
+      }
     }
   } else {
     const double N = R.h - R.s0, dN = R.dh - R.ds0;
@@ -246,7 +296,9 @@ Point2 ElementaryMap::inverse(const Point2& y) const {
   const double L = R.s1 - R.s0;
   if (L <= 0.0) return y;
   double a;
-  if (near_kind(kind_)) {
+  if (kind_ == formats::StepKind::point_collapse_root) {
+    a = root_profile_inverse(g, R.h, R.s1, kRootCoreFraction * scale_);
+  } else if (near_kind(kind_)) {
     const double M = R.s1 - R.h;
     a = R.h + (g - R.s0) * M / L;
   } else {

@@ -2,7 +2,9 @@
 // central differences, det J > 0, identity outside the cell and on its fixed boundary.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 #include <random>
+#include <Eigen/SVD>
 
 #include "diffeomap/runtime/elementary.hpp"
 
@@ -20,6 +22,12 @@ MapStep point_step() {
   s.centre = {5.2, 4.9};
   s.cell = {{1, 1}, {9, 0.5}, {9.5, 8}, {2, 9}, {0.5, 5}};
   s.piece = {{4, 4}, {6.5, 4.2}, {6, 6}, {4.5, 6.2}};
+  return s;
+}
+
+MapStep point_root_step() {  // the same collapse with the root profile
+  MapStep s = point_step();
+  s.kind = StepKind::point_collapse_root;
   return s;
 }
 
@@ -56,10 +64,19 @@ MapStep parallel_step() {  // a trapezoid collapsing along +y onto y = 1 through
 struct Case {
   const char* name;
   MapStep step;
+  /// How far from the piece (unit) the Jacobian is compared with central differences: the root
+  /// profile grows like sqrt(d), whose differences with step 1e-6 are only 1e-6-accurate from
+  /// about 1e-3 off the piece.
+  double fd_clearance = 1e-4;
+  /// |φ(p − 1e-9·n) − φ(p + 1e-9·n)| across a piece edge: the linear maps are Lipschitz there,
+  /// the root profile only Hölder-1/2: the outer point maps sqrt(a · q · 1e-9) ≈ 5e-5 from c
+  /// (a ≤ 1.6 its distance from c, q = s1/(s1 − h) ≤ 1.7 here), the inner one onto c.
+  double extension_jump = 1e-6;
 };
 
 std::vector<Case> cases() {
   return {{"point (eq. 23)", point_step()},
+          {"point, root profile (eq. 23)", point_root_step(), 1e-2, 2e-4},
           {"front (eq. 24)", front_step()},
           {"back (eq. 24 mirrored)", back_step()},
           {"parallel (eq. 25)", parallel_step()}};
@@ -132,7 +149,7 @@ TEST_CASE("elementary maps: analytic Jacobian matches central differences, det >
     for (int t = 0; t < 3000; ++t) {
       const Box2 b = cell.box();
       const Point2 p = b.min + Vector2(U(rng) * b.extent().x(), U(rng) * b.extent().y());
-      if (!cell.contains(p, -1e-4) || piece.contains(p, 1e-4)) continue;
+      if (!cell.contains(p, -1e-4) || piece.contains(p, c.fd_clearance)) continue;
       Matrix2 J;
       m.forward(p, &J);
       CHECK(J.determinant() > 0.0);
@@ -184,30 +201,34 @@ TEST_CASE("elementary maps: continuous extension into the piece", "[elementary]"
       for (int k = 1; k < 10; ++k) {
         const Point2 p = a + (k / 10.0) * (b - a);
         const Point2 in = m.forward(p - 1e-9 * nout), out = m.forward(p + 1e-9 * nout);
-        CHECK((in - out).norm() < 1e-6);
+        CHECK((in - out).norm() < c.extension_jump);
       }
     }
   }
 }
 
-TEST_CASE("map chain: composition, inverse backwards, chain-rule Jacobian", "[elementary]") {
-  // scenario1's U as three pieces: teeth collapse onto the base, the base collapses to a point
+/// scenario1's U as three pieces: the teeth collapse onto the base, then the base collapses to a
+/// point with `base_kind` (point_collapse or point_collapse_root); checked on [0, 10]².
+void check_u_chain(StepKind base_kind, unsigned seed) {
   MapStep t1 = back_step();
   MapStep t2 = back_step();
   t2.centre = {3.5, 4.0};
   t2.piece = rect(3, 4.5, 4, 7);
-  t2.cell = {{3, 4.5}, {4, 4.5}, {9.0, 9.5}, {-1.5, 9.5}};
   // keep the two wedges apart: clip both at x = 5
   t1.cell = {{6, 4.5}, {7, 4.5}, {9.5, 7.0}, {9.5, 9.5}, {5.0, 9.5}, {5.0, 5.5}};
   t2.cell = {{3, 4.5}, {4, 4.5}, {5.0, 5.5}, {5.0, 9.5}, {0.5, 9.5}, {0.5, 7.0}};
   MapStep base;
-  base.kind = StepKind::point_collapse;
+  base.kind = base_kind;
   base.centre = {5, 3.75};
   base.piece = rect(3, 3, 7, 4.5);
   base.cell = rect(0.5, 0.5, 9.5, 9.5);
   const runtime::MapChain chain({t1, t2, base});
   const Ring U_shape = {{3, 3}, {7, 3}, {7, 7}, {6, 7}, {6, 4.5}, {4, 4.5}, {4, 7}, {3, 7}};
-  check_chain_on_square(chain, U_shape, base.centre, 3);
+  check_chain_on_square(chain, U_shape, base.centre, seed);
+}
+
+TEST_CASE("map chain: composition, inverse backwards, chain-rule Jacobian", "[elementary]") {
+  check_u_chain(StepKind::point_collapse, 3);
 }
 
 TEST_CASE("map chain with a front collapse (eq. 24) then a point collapse", "[elementary]") {
@@ -225,4 +246,46 @@ TEST_CASE("map chain with a front collapse (eq. 24) then a point collapse", "[el
   const runtime::MapChain chain({spike, body});
   const Ring shape = {{4, 4}, {6, 4}, {8, 5}, {6, 6}, {4, 6}};
   check_chain_on_square(chain, shape, body.centre, 5);
+}
+
+TEST_CASE("map chain: the U with a root-profile point collapse of its base", "[elementary]") {
+  check_u_chain(StepKind::point_collapse_root, 11);
+}
+
+TEST_CASE("root profile: about half of eq. 23's cond next to the piece (outside its core), round trip there",
+          "[elementary]") {
+  const runtime::ElementaryMap linear(point_step()), root(point_root_step());
+  const MapStep s = point_step();
+  auto cond = [](const Matrix2& J) {
+    const Eigen::JacobiSVD<Matrix2> svd(J);
+    return svd.singularValues()(0) / svd.singularValues()(1);
+  };
+  for (std::size_t e = 0; e < s.piece.size(); ++e) {
+    const Point2 a = s.piece[e], b = s.piece[(e + 1) % s.piece.size()];
+    for (double f : {0.3, 0.5, 0.7}) {
+      const Point2 edge_point = a + f * (b - a);
+      const Vector2 ray = (edge_point - s.centre).normalized();
+      for (double d : {1e-9, 1e-7, 1e-5, 1e-3}) {
+        INFO("edge " << e << " at " << f << ", " << d << " beyond it");
+        const Point2 p = edge_point + d * ray;
+        Matrix2 Jl, Jr;
+        linear.forward(p, &Jl);
+        const Point2 q = root.forward(p, &Jr);
+        CHECK(Jr.determinant() > 0.0);
+        const double halved = cond(Jr) / cond(Jl);
+        if (d >= 1e-5) {  // outside the core (1e-5 of the cell size in the image: d ≲ 1e-7 here)
+          CHECK(halved > 0.45);
+          CHECK(halved < 0.55);
+        } else {  // in the core the profile turns back into eq. 23's, never worse
+          CHECK(halved < 1.0 + 1e-6);
+        }
+        // The direction of q − c carries a rounding of eps·|c|/|q − c|, which the inverse scales
+        // by |p − c|: that is the round trip's floor (design notes §6 item 2). The root profile
+        // keeps q about sqrt(d) from c, eq. 23 only d.
+        const double floor = 64.0 * std::numeric_limits<double>::epsilon() * s.centre.norm() *
+                             (p - s.centre).norm() / (q - s.centre).norm();
+        CHECK((root.inverse(q) - p).norm() < 1e-13 + floor);
+      }
+    }
+  }
 }

@@ -98,10 +98,19 @@ enum class StepKind : std::uint8_t {
                       ///< wedge through that edge and the free part beyond the piece stretches back
   edge_parallel = 3,  ///< eq. 25: lines parallel to `direction`; the piece collapses onto the
                       ///< edge where the lines enter the cell
+  point_collapse_root = 4, ///< eq. 23 with the root profile: the piece collapses to the centre,
+                           ///< the ray's free part maps by g = sqrt(r · g_lin(r)) (the geometric
+                           ///< mean of r and eq. 23's linear g_lin), which halves the tangential
+                           ///< compression's cond next to the piece (docs/transformation.md §1)
 };
 
-/// "point", "front", "back" or "parallel".
+/// "point", "front", "back", "parallel" or "point-root".
 const char* to_string(StepKind kind);
+
+/// True for the kinds that collapse their piece to the centre (a point of K).
+inline bool is_point_collapse(StepKind kind) {
+  return kind == StepKind::point_collapse || kind == StepKind::point_collapse_root;
+}
 
 /// One elementary map φ_i with its geometry. φ = φ_k ∘ … ∘ φ_1 in file order.
 struct MapStep {

@@ -24,6 +24,19 @@ struct Attempt {
   bool operator==(const Attempt& o) const { return decomposition == o.decomposition && plan == o.plan; }
 };
 
+/// The radial profile of the point collapses (eq. 23) on the free part of each ray from the centre.
+enum class PointProfile {
+  linear,  ///< eq. 23 as in the paper (StepKind::point_collapse): cond(J) ≈ h/d at distance d
+           ///< from a piece whose boundary lies at distance h from the centre
+  root,    ///< g = sqrt(r · g_lin) (StepKind::point_collapse_root): cond(J) ≈ h/(2d), det J bounded
+};
+
+/// "linear" or "root".
+const char* to_string(PointProfile profile);
+/// The profile named by `name` ("linear" or "root").
+/// @throws diffeomap::Error for any other name, listing the accepted ones
+PointProfile parse_point_profile(const std::string& name);
+
 /// Tuning of the construction.
 struct TransformOptions {
   /// Smallest accepted clearance between a collapsed piece and its cell boundary, as a fraction
@@ -32,6 +45,8 @@ struct TransformOptions {
   /// Angle (degrees) below π that a leaf's corners at the shared edge must keep; flatter corners
   /// are split off first.
   double min_corner_gap_deg = 8.0;
+  /// The radial profile of every point collapse.
+  PointProfile point_profile = PointProfile::linear;
   /// Per input polygon: attempts not to take again (compile's retry after its verification
   /// blamed the polygon); missing entries avoid nothing.
   std::vector<std::vector<Attempt>> avoid;

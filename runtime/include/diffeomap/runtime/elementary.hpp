@@ -8,7 +8,8 @@
 /// Every elementary map works along rays from a centre c (or along parallel lines): on a ray that
 /// meets its convex cell C in the interval [s0, s1], the convex piece H occupies [s0, h1]
 /// ("near" kinds: point_collapse with s0 = 0, edge_back, edge_parallel) or [h0, s1] ("far" kind:
-/// edge_front), and the free part is stretched linearly over all of [s0, s1]. Outside C the map
+/// edge_front), and the free part is stretched linearly over all of [s0, s1] (point_collapse_root:
+/// by the root profile g = sqrt(r · g_lin), see formats::StepKind). Outside C the map
 /// is the identity, and it fixes ∂C except the edge the piece collapses onto, so maps glue
 /// continuously. Inside H the map is extended continuously (H ↦ c, or the projection along the
 /// ray onto the shared edge), which is what the tables store at obstacle nodes.
