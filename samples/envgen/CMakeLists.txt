@@ -17,4 +17,10 @@ if(TARGET diffeomap::mapcompiler)
   target_link_libraries(acceptance PRIVATE envgen diffeomap::mapcompiler CLI11::CLI11
                         nlohmann_json::nlohmann_json Threads::Threads)
   target_compile_options(acceptance PRIVATE -Wall -Wextra)
+
+  # cond_ratio — cond(Jφ) p99 against the puncture estimate on the samples and a fixed subset of
+  # the acceptance tiers (issue 20; samples/envgen/cond_ratio.sh runs it on the fixed list).
+  add_executable(cond_ratio cond_ratio.cpp)
+  target_link_libraries(cond_ratio PRIVATE envgen diffeomap::mapcompiler CLI11::CLI11 Threads::Threads)
+  target_compile_options(cond_ratio PRIVATE -Wall -Wextra)
 endif()
