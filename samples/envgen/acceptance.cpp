@@ -198,13 +198,6 @@ std::vector<Outcome> measure_all(const std::vector<std::pair<envgen::Tier, int>>
   return results;
 }
 
-/// The median of the values (NaN when there are none).
-double median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 /// The summary of one method over one tier's outcomes.
 struct MethodSummary {
@@ -227,8 +220,8 @@ MethodSummary summarize(const std::vector<const Compilation*>& runs) {
     s.check_passed += c->check_passed ? 1 : 0;
     if (c->cond_p99) cond.push_back(*c->cond_p99);
   }
-  s.cond_p99_median = median(cond);
-  s.seconds_median = median(seconds);
+  s.cond_p99_median = envgen::median(cond);
+  s.seconds_median = envgen::median(seconds);
   if (!seconds.empty()) s.seconds_max = *std::max_element(seconds.begin(), seconds.end());
   return s;
 }
@@ -249,8 +242,8 @@ Comparison compare(const std::vector<const Outcome*>& outcomes) {
       b.push_back(*r->compared->cond_p99);
     }
   c.both = static_cast<int>(a.size());
-  c.main_median = median(a);
-  c.compared_median = median(b);
+  c.main_median = envgen::median(a);
+  c.compared_median = envgen::median(b);
   c.ratio = c.main_median / c.compared_median;
   return c;
 }

@@ -23,7 +23,7 @@
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/io.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
-#include "diffeomap/mapcompiler/tabulate.hpp"
+#include "diffeomap/mapcompiler/compile.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "envgen/envgen.hpp"
 
@@ -98,12 +98,6 @@ std::vector<Row> measure_all(const std::vector<Job>& jobs, const Options& o) {
   return rows;
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 /// The jobs: the files, then the tiers' environments written into o.out.
 std::vector<Job> make_jobs(const Options& o) {
@@ -142,7 +136,7 @@ void print(const std::vector<Job>& jobs, const std::vector<Row>& rows, const Opt
   }
   const double largest = ratios.empty() ? std::nan("") : *std::max_element(ratios.begin(), ratios.end());
   std::printf("\nmaps %zu, accepted %zu, refused %d, contract passes %d; ratio median %.2f, max %.2f\n",
-              jobs.size(), ratios.size(), refused, passed, median(ratios), largest);
+              jobs.size(), ratios.size(), refused, passed, envgen::median(ratios), largest);
 }
 
 }  // namespace

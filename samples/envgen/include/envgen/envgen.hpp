@@ -47,7 +47,9 @@
 /// rounded to 1 m (so last-bit differences of libm's sin, cos and pow could only matter at a
 /// rounding tie).
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -121,5 +123,13 @@ Environment l_in_l();
 /// centred in the kSide square. Named "square-spiral".
 /// @param corridor_km corridor (and wall) width, km, in [0.05, 1] (asserted)
 Environment square_spiral(double corridor_km = 0.4);
+
+/// The median of the values (NaN when there are none), for the benchmarks' summaries.
+inline double median(std::vector<double> values) {
+  if (values.empty()) return std::nan("");
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
 
 }  // namespace envgen
