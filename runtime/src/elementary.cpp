@@ -32,10 +32,10 @@ struct Interval {
 /// transverse coordinate t. `base` is c (radial) or t·w (parallel); bounds are in the along
 /// coordinate measured from `base` for radial and as s = u·x for parallel (base·u = 0).
 /// `planes` are a convex polygon's edges in ring order (the interval's edges index into them).
-Interval clip(const std::vector<HalfPlane>& planes, const Point2& base, const Vector2& u,
+Interval clip(const HalfPlane* planes, int count, const Point2& base, const Vector2& u,
               const Vector2& w, bool radial, double snap) {
   Interval iv;
-  for (int i = 0; i < static_cast<int>(planes.size()); ++i) {
+  for (int i = 0; i < count; ++i) {
     const Vector2& n = planes[i].normal;
     const double nu = n.dot(u);
     double nc = planes[i].offset - n.dot(base);
@@ -49,14 +49,21 @@ Interval clip(const std::vector<HalfPlane>& planes, const Point2& base, const Ve
       continue;
     }
     const double b = nc / nu;
-    // radial: db/dθ = −b (n·w)/(n·u); parallel: db/dt = −(n·w)/(n·u)
-    const double db = radial ? -b * n.dot(w) / nu : -n.dot(w) / nu;
     if (nu > 0.0) {
-      if (b < iv.hi) { iv.hi = b; iv.dhi = db; iv.ehi = i; }
+      if (b < iv.hi) { iv.hi = b; iv.ehi = i; }
     } else {
-      if (b > iv.lo) { iv.lo = b; iv.dlo = db; iv.elo = i; }
+      if (b > iv.lo) { iv.lo = b; iv.elo = i; }
     }
   }
+  // The derivatives only of the two active edges: a division per edge fewer on the hot path.
+  const auto derivative = [&](int i, double b) {
+    const Vector2& n = planes[i].normal;
+    const double nu = n.dot(u);
+    // radial: db/dθ = −b (n·w)/(n·u); parallel: db/dt = −(n·w)/(n·u)
+    return radial ? -b * n.dot(w) / nu : -n.dot(w) / nu;
+  };
+  if (iv.ehi >= 0) iv.dhi = derivative(iv.ehi, iv.hi);
+  if (iv.elo >= 0) iv.dlo = derivative(iv.elo, iv.lo);
   return iv;
 }
 
@@ -138,14 +145,22 @@ struct ElementaryMap::Ray {
 };
 
 ElementaryMap::ElementaryMap(const formats::MapStep& step)
-    : kind_(step.kind), centre_(step.centre), direction_(step.direction), cell_(step.cell),
-      piece_(step.piece), step_(step) {
+    : kind_(step.kind), axis_(step.centre), cell_(step.cell), piece_(step.piece), step_(step) {
   scale_ = std::max(cell_.box().extent().norm(), 1e-300);
-  if (kind_ == formats::StepKind::edge_parallel) {
-    const double n = direction_.norm();
+  if (!radial_kind(kind_)) {
+    const double n = step.direction.norm();
     DIFFEOMAP_ASSERT(n > 0.0, "edge_parallel step without a direction");
-    direction_ /= n;
-    step_.direction = direction_;
+    axis_ = step.direction / n;
+    step_.direction = axis_;
+  }
+  std::vector<HalfPlane> planes = cell_.half_planes();
+  planes.insert(planes.end(), piece_.half_planes().begin(), piece_.half_planes().end());
+  cell_edges_ = cell_.edges();
+  plane_count_ = static_cast<int>(planes.size());
+  if (plane_count_ <= kInlinePlanes) {
+    std::copy(planes.begin(), planes.end(), inline_planes_.begin());
+  } else {
+    more_planes_ = std::move(planes);
   }
 }
 
@@ -155,7 +170,7 @@ bool ElementaryMap::ray(const Point2& x, Ray& R) const {
   const formats::StepKind kind = kind_;
   const double snap = 1e-13 * scale_;
   if (radial_kind(kind)) {
-    const Vector2 d = x - centre_;
+    const Vector2 d = x - axis_;
     const double r = d.norm();
     if (r <= 1e-300) {
       R.u = Vector2(1.0, 0.0);
@@ -165,15 +180,16 @@ bool ElementaryMap::ray(const Point2& x, Ray& R) const {
       R.a = r;
     }
     R.w = perp(R.u);
-    R.base = centre_;
+    R.base = axis_;
   } else {
-    R.u = direction_;
+    R.u = axis_;
     R.w = perp(R.u);
     R.a = R.u.dot(x);
     R.base = R.w * R.w.dot(x);
   }
   const bool radial = radial_kind(kind);
-  const Interval c = clip(cell_.half_planes(), R.base, R.u, R.w, radial, snap);
+  const HalfPlane* planes = this->planes();
+  const Interval c = clip(planes, cell_edges_, R.base, R.u, R.w, radial, snap);
   if (c.empty() || (radial && c.hi <= 0.0)) return false;
   R.s1 = c.hi;
   R.ds1 = c.dhi;
@@ -195,7 +211,7 @@ bool ElementaryMap::ray(const Point2& x, Ray& R) const {
   }
   // Outside the cell the map is the identity: the piece's interval is not needed.
   if (R.a < R.s0 || R.a > R.s1) return false;
-  const Interval p = clip(piece_.half_planes(), R.base, R.u, R.w, radial, snap);
+  const Interval p = clip(planes + cell_edges_, plane_count_ - cell_edges_, R.base, R.u, R.w, radial, snap);
   if (near_kind(kind)) {
     if (p.empty() || p.hi < R.s0) {  // the ray grazes or misses the piece: no stretch
       R.h = R.s0;
@@ -321,7 +337,6 @@ std::uint64_t ElementaryMap::signature(const Point2& x) const {
 namespace {
 constexpr std::uint64_t kFnvOffset = 1469598103934665603ull;
 constexpr std::uint64_t kFnvPrime = 1099511628211ull;
-constexpr std::size_t kNone = static_cast<std::size_t>(-1);
 
 double box_tolerance(const Box2& b) { return 1e-12 * (b.extent().norm() + 1.0); }
 
@@ -337,10 +352,10 @@ MapChain::MapChain(const std::vector<formats::MapStep>& steps) {
   for (const auto& s : steps) maps_.emplace_back(s);
   std::vector<Box2> supports;
   supports.reserve(maps_.size());
-  cell_boxes_.reserve(maps_.size());
+  reach_.reserve(maps_.size());
   for (const auto& m : maps_) {
     supports.push_back(support(m));
-    cell_boxes_.push_back(m.cell_box());
+    reach_.push_back(reach(m));
   }
   index_ = BoxGrid(supports);
   fnv_pow_.assign(maps_.size() + 1, 1);
@@ -353,15 +368,61 @@ Box2 MapChain::support(const ElementaryMap& m) {
   return {m.cell_box().min - Vector2::Constant(tol), m.cell_box().max + Vector2::Constant(tol)};
 }
 
-std::size_t MapChain::next_map(const BoxGrid::Items& items, std::size_t after) const {
-  const std::int32_t first = after == kNone ? 0 : static_cast<std::int32_t>(after + 1);
-  const std::int32_t* it = std::lower_bound(items.begin(), items.end(), first);
-  return it == items.end() ? maps_.size() : static_cast<std::size_t>(*it);
+MapChain::Reach MapChain::reach(const ElementaryMap& m) {
+  Reach r;
+  r.box = m.cell_box();
+  const Vector2 extent = r.box.extent();
+  for (int axis = 0; axis < 2; ++axis)
+    r.inverse_width[axis] = extent[axis] > 0.0 ? kOccupancySide / extent[axis] : 0.0;
+  const double margin = 1e-9 * extent.norm() + 4.0 * box_tolerance(r.box);
+  // The kinds whose rays start at the centre (s0 = 0) also move the points between the centre
+  // and the cell. Those lie within the centre's distance from the cell, so the margin covers
+  // them when the centre is on the cell (edge_front's apex) or nearer than half the margin;
+  // otherwise no sub-rectangle is ruled out.
+  const formats::StepKind kind = m.step().kind;
+  const bool rays_from_centre = kind == formats::StepKind::point_collapse ||
+                                kind == formats::StepKind::point_collapse_root ||
+                                kind == formats::StepKind::edge_front;
+  const Point2& centre = m.step().centre;
+  if (rays_from_centre && m.cell().max_violation(centre) > 0.0 &&
+      distance_to_ring(m.cell().ring(), centre) > 0.5 * margin)
+    return r;
+  r.occupied = 0;
+  const Vector2 width = extent / kOccupancySide;
+  for (int row = 0; row < kOccupancySide; ++row) {
+    for (int column = 0; column < kOccupancySide; ++column) {
+      const Point2 lo = r.box.min + Vector2(column * width.x(), row * width.y()) - Vector2::Constant(margin);
+      const Point2 hi = lo + width + Vector2::Constant(2.0 * margin);
+      const Point2 corners[4] = {lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}};
+      bool outside = false;
+      for (const HalfPlane& h : m.cell().half_planes()) {
+        bool all_out = true;
+        for (const Point2& c : corners) all_out = all_out && h.normal.dot(c) - h.offset > 0.0;
+        outside = outside || all_out;
+      }
+      if (!outside) r.occupied |= std::uint64_t{1} << (row * kOccupancySide + column);
+    }
+  }
+  return r;
 }
 
-std::size_t MapChain::previous_map(const BoxGrid::Items& items, std::size_t before) const {
-  const std::int32_t* it = std::lower_bound(items.begin(), items.end(), static_cast<std::int32_t>(before));
-  return it == items.begin() ? kNone : static_cast<std::size_t>(*(it - 1));
+bool MapChain::may_move(std::size_t i, const Point2& p) const {
+  const Reach& r = reach_[i];
+  if (!in_box(r.box, p)) return false;
+  const auto cell = [](double offset, double inverse_width) {
+    return std::clamp(static_cast<int>(offset * inverse_width), 0, kOccupancySide - 1);
+  };
+  const int column = cell(p.x() - r.box.min.x(), r.inverse_width.x());
+  const int row = cell(p.y() - r.box.min.y(), r.inverse_width.y());
+  return (r.occupied >> (row * kOccupancySide + column)) & 1u;
+}
+
+const std::int32_t* MapChain::after(const BoxGrid::Items& items, std::size_t map) {
+  return std::upper_bound(items.begin(), items.end(), static_cast<std::int32_t>(map));
+}
+
+const std::int32_t* MapChain::before(const BoxGrid::Items& items, std::size_t map) {
+  return std::lower_bound(items.begin(), items.end(), static_cast<std::int32_t>(map));
 }
 
 // The maps whose box does not contain the current point are the identity there and are skipped;
@@ -372,12 +433,16 @@ Point2 MapChain::phi(const Point2& x, Matrix2* jacobian) const {
   if (jacobian) jacobian->setIdentity();
   Matrix2 J;
   BoxGrid::Items candidates = index_.at(p);
-  for (std::size_t i = next_map(candidates, kNone); i < maps_.size(); i = next_map(candidates, i)) {
+  for (const std::int32_t* next = candidates.begin(); next != candidates.end();) {
+    const std::size_t i = static_cast<std::size_t>(*next++);
+    if (!may_move(i, p)) continue;
     const ElementaryMap& m = maps_[i];
-    if (!in_box(cell_boxes_[i], p)) continue;
     const Point2 moved = jacobian ? m.forward(p, &J) : m.forward(p);
     if (jacobian) *jacobian = J * *jacobian;
-    if (moved != p) candidates = index_.at(moved);
+    if (moved != p) {
+      candidates = index_.at(moved);
+      next = after(candidates, i);
+    }
     p = moved;
   }
   return p;
@@ -386,11 +451,14 @@ Point2 MapChain::phi(const Point2& x, Matrix2* jacobian) const {
 Point2 MapChain::phi_inv(const Point2& y, Matrix2* jacobian) const {
   Point2 p = y;
   BoxGrid::Items candidates = index_.at(p);
-  for (std::size_t i = previous_map(candidates, maps_.size()); i != kNone; i = previous_map(candidates, i)) {
-    const ElementaryMap& m = maps_[i];
-    if (!in_box(cell_boxes_[i], p)) continue;
-    const Point2 moved = m.inverse(p);
-    if (moved != p) candidates = index_.at(moved);
+  for (const std::int32_t* previous = candidates.end(); previous != candidates.begin();) {
+    const std::size_t i = static_cast<std::size_t>(*--previous);
+    if (!may_move(i, p)) continue;
+    const Point2 moved = maps_[i].inverse(p);
+    if (moved != p) {
+      candidates = index_.at(moved);
+      previous = before(candidates, i);
+    }
     p = moved;
   }
   if (jacobian) {
@@ -413,17 +481,21 @@ std::uint64_t MapChain::signature(const Point2& x) const {
   std::uint64_t s = kFnvOffset;
   std::size_t done = 0;  // maps accounted for
   BoxGrid::Items candidates = index_.at(p);
-  for (std::size_t i = next_map(candidates, kNone); i < maps_.size(); i = next_map(candidates, i)) {
+  for (const std::int32_t* next = candidates.begin(); next != candidates.end();) {
+    const std::size_t i = static_cast<std::size_t>(*next++);
     const ElementaryMap& m = maps_[i];
     s *= fnv_pow_[i - done];
     done = i + 1;
-    if (!in_box(cell_boxes_[i], p)) {
+    if (!may_move(i, p)) {
       s *= kFnvPrime;
       continue;
     }
     s = (s ^ m.signature(p)) * kFnvPrime;
     const Point2 moved = m.forward(p);
-    if (moved != p) candidates = index_.at(moved);
+    if (moved != p) {
+      candidates = index_.at(moved);
+      next = after(candidates, i);
+    }
     p = moved;
   }
   return s * fnv_pow_[maps_.size() - done];

@@ -58,6 +58,8 @@ FreeSpace::FreeSpace(Ring region, std::vector<Ring> obstacles)
   for (const Edge& e : edges_) edge_boxes.push_back(e.bbox);
   edge_index_ = BoxGrid(edge_boxes, 2.0);
   obstacle_index_ = ring_index(obstacles_);
+  obstacle_boxes_.reserve(obstacles_.size());
+  for (const Ring& o : obstacles_) obstacle_boxes_.push_back(bounding_box(o));
   // Zero-width boxes at the region's left side: the grid is one column of bands in y (nx = 1),
   // so an edge is stored once per band its y-range meets, not once per bucket of a whole row.
   std::vector<Box2> bands;
@@ -85,8 +87,10 @@ bool FreeSpace::in_region(const Point2& p) const {
 bool FreeSpace::contains(const Point2& p) const {
   if (region_.empty() || !box_.contains(p)) return false;
   if (!in_region(p)) return false;
-  for (std::int32_t k : obstacle_index_.at(p))
-    if (point_in_ring(p, obstacles_[static_cast<std::size_t>(k)])) return false;
+  for (std::int32_t k : obstacle_index_.at(p)) {
+    const std::size_t i = static_cast<std::size_t>(k);
+    if (obstacle_boxes_[i].contains(p) && point_in_ring(p, obstacles_[i])) return false;
+  }
   return true;
 }
 

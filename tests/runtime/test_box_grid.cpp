@@ -690,6 +690,13 @@ std::vector<formats::MapStep> random_steps(Rng& r, int count) {
       s.cell = convex_polygon(r, o, R, pick(r, 4, 9), true);
     }
     s.centre = o + 0.1 * R * Vector2(uni(r, -1, 1), uni(r, -1, 1));
+    // Now and then the centre on a cell vertex (edge_front's apex) or outside the cell: the rays
+    // from it then move points outside the cell too, which MapChain's occupancy bits must allow.
+    switch (pick(r, 0, 5)) {
+      case 0: s.centre = any_of(r, s.cell); break;
+      case 1: s.centre = o + R * Vector2(uni(r, 1.2, 2.0), uni(r, -0.5, 0.5)); break;
+      default: break;
+    }
     s.piece = convex_polygon(r, s.centre, uni(r, 0.05, 0.3) * R, pick(r, 4, 8), true);
     s.obstacle = k;
     s.piece_index = 0;

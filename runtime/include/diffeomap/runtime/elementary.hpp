@@ -15,6 +15,7 @@
 /// ray onto the shared edge), which is what the tables store at obstacle nodes.
 
 #include <Eigen/LU>  // Matrix2::determinant / inverse for users of the Jacobians
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -64,7 +65,7 @@ class ConvexPolygon {
 };
 
 /// One elementary map φ_i, prepared for evaluation from its file record.
-class ElementaryMap {
+class alignas(64) ElementaryMap {
  public:
   ElementaryMap() = default;
   /// @param step the geometry (cell, piece, centre, kind) as stored in the .dmap file
@@ -74,6 +75,8 @@ class ElementaryMap {
   const formats::MapStep& step() const { return step_; }
   /// Bounding box of the cell: outside it the map is the identity.
   const Box2& cell_box() const { return cell_.box(); }
+  /// The cell (unit).
+  const ConvexPolygon& cell() const { return cell_; }
 
   /// φ_i(x). Identity outside the cell; inside the piece the continuous extension.
   /// @param x point in the plane (unit)
@@ -99,13 +102,24 @@ class ElementaryMap {
   /// `out` partly filled, when x lies outside the cell along it, where the map is the identity.
   bool ray(const Point2& x, Ray& out) const;
 
-  // What evaluation reads comes first (copies of step_'s kind, centre and unit direction), the
-  // file record last: at city scale a point meets maps scattered over memory, and each cache line
-  // a map touches costs more than its arithmetic.
+  /// The half-planes of the cell (the first cell_edges_) and then of the piece.
+  const HalfPlane* planes() const {
+    return plane_count_ <= kInlinePlanes ? inline_planes_.data() : more_planes_.data();
+  }
+
+  // What evaluation reads comes first, from the object's first cache line on (the class is
+  // aligned to one): kind, centre or direction, and the half-planes of cell and piece right
+  // after them, in the object when they fit. At city scale a point meets maps scattered over
+  // memory, and each cache line a map touches costs more than its arithmetic (a city map's cell
+  // and piece have 9 half-planes together on average).
+  static constexpr int kInlinePlanes = 12;
   formats::StepKind kind_ = formats::StepKind::point_collapse;
-  double scale_ = 1.0;
-  Point2 centre_{0.0, 0.0};
-  Vector2 direction_{0.0, 1.0};
+  int cell_edges_ = 0;            // planes()[0, cell_edges_) bound the cell, the rest the piece
+  int plane_count_ = 0;           // cell and piece half-planes together
+  double scale_ = 1.0;            // the cell box's diagonal (unit)
+  Point2 axis_{0.0, 0.0};         // radial kinds: the centre; edge_parallel: the unit direction
+  std::array<HalfPlane, kInlinePlanes> inline_planes_{};  // plane_count_ <= kInlinePlanes
+  std::vector<HalfPlane> more_planes_;                     // plane_count_ > kInlinePlanes
   ConvexPolygon cell_, piece_;
   formats::MapStep step_;
 };
@@ -138,14 +152,30 @@ class MapChain {
   /// The box outside which map i is the identity: its cell's, widened by the tolerance of the
   /// evaluation's box test.
   static Box2 support(const ElementaryMap& m);
-  /// The first map after `after` (or the first, with after = npos) among `candidates` (the maps
-  /// whose support can contain the point: index_.at(p)); size() when there is none.
-  std::size_t next_map(const BoxGrid::Items& candidates, std::size_t after) const;
-  /// The last map before `before` among `candidates`; npos when there is none.
-  std::size_t previous_map(const BoxGrid::Items& candidates, std::size_t before) const;
+  /// Where a map can move a point, read before the map itself: the cell box and which of its
+  /// kOccupancySide² sub-rectangles meet the set where the map is not the identity (bit
+  /// kOccupancySide·row + column). At city scale a third of the maps whose box holds a point
+  /// do not hold it in their cell; the bit skips them without touching their half-planes.
+  /// One cache line each.
+  struct alignas(64) Reach {
+    Box2 box;                 // the cell box (unit)
+    Vector2 inverse_width;    // kOccupancySide / the box's extent, per axis (1/unit)
+    std::uint64_t occupied = ~std::uint64_t{0};
+  };
+  static constexpr int kOccupancySide = 8;
+  /// The reach of one map: a sub-rectangle's bit is clear only when one half-plane of the cell
+  /// leaves the whole sub-rectangle, widened well beyond the evaluation's tolerances, outside.
+  static Reach reach(const ElementaryMap& m);
+  /// True when map i can move p: p passes its box test and lies in an occupied sub-rectangle.
+  bool may_move(std::size_t i, const Point2& p) const;
+  /// Where to resume a walk over `candidates` (the maps whose support can contain the point:
+  /// index_.at(p), in application order) after `map` moved the point: the first candidate
+  /// after it (forward walk), or one past the last before it (backward walk).
+  static const std::int32_t* after(const BoxGrid::Items& candidates, std::size_t map);
+  static const std::int32_t* before(const BoxGrid::Items& candidates, std::size_t map);
 
   std::vector<ElementaryMap> maps_;
-  std::vector<Box2> cell_boxes_;       // maps_[i].cell_box(), side by side for the box test
+  std::vector<Reach> reach_;           // reach(maps_[i]), side by side for the box test
   BoxGrid index_;                      // over the supports: evaluation cost independent of size()
   std::vector<std::uint64_t> fnv_pow_; // signature(): the FNV prime to the power of a skip
 };

@@ -66,6 +66,9 @@ class FreeSpace {
   std::vector<Edge> edges_;
   BoxGrid edge_index_;      // over the edges' boxes: queries near a point or a segment
   BoxGrid obstacle_index_;  // over the obstacles' boxes: contains()
+  // The obstacles' boxes side by side: contains() reads an obstacle's ring only when its box
+  // holds the point (a bucket lists every obstacle whose box meets it).
+  std::vector<Box2> obstacle_boxes_;
   // Over the region's edges (item i: region_[i] → region_[i + 1]) by their y-range only: a band
   // holds every edge a horizontal line through it can cross.
   BoxGrid region_rows_;
