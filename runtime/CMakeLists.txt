@@ -7,7 +7,9 @@ add_library(diffeomap_runtime
   src/coverage.cpp
   src/elementary.cpp
   src/free_space.cpp
+  src/makespan.cpp
   src/map.cpp
+  src/peak_plan.cpp
   src/probability_map.cpp
   src/roadmap.cpp
   src/scenario_search.cpp

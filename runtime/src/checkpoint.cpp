@@ -20,7 +20,8 @@ namespace diffeomap::runtime {
 
 namespace {
 constexpr char kMagic[8] = {'D', 'M', 'C', 'K', 'P', 'T', '0', '1'};
-constexpr std::uint32_t kVersion = 3;  // 2: quadrature; 3: turn limit and camera angles in radians
+constexpr std::uint32_t kVersion = 4;  // 2: quadrature; 3: turn limit and camera angles in radians;
+                                       // 4: the belief-peak plan (GoalPlan::peaks)
 
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ull;
@@ -97,7 +98,28 @@ void params(Ar& ar, SwarmParams& p, std::size_t limit) {
   enumv(ar, p.route, RouteMode::roadmap);
   enumv(ar, p.quadrature, Quadrature::pullback);
   ar& p.route_margin_km& p.route_release_km;
+  enumv(ar, p.plan, GoalPlan::peaks);
+  ar& p.peak_share& p.peak_separation_km& p.plan_max_peaks& p.replan_s& p.plan_hysteresis;
   ar& p.seed;
+}
+/// The belief-peak plan; on load every tour entry must name one of its peaks.
+template <class Ar>
+void peak_plan(Ar& ar, PeakPlan& plan, std::size_t uavs, std::size_t limit) {
+  std::uint64_t n = plan.peaks.size();
+  ar& n;
+  if (n > limit / (2 * sizeof(double))) throw Error("checkpoint: implausible peak count");
+  plan.peaks.resize(static_cast<std::size_t>(n));
+  for (Point2& p : plan.peaks) {
+    point(ar, p);
+    if (!p.allFinite()) throw Error("checkpoint: implausible peak");
+  }
+  plan.tours.resize(uavs);
+  for (std::vector<int>& t : plan.tours) {
+    seq(ar, t, limit);
+    for (int k : t)
+      if (k < 0 || static_cast<std::uint64_t>(k) >= n) throw Error("checkpoint: bad peak index");
+  }
+  ar& plan.planned_step;
 }
 template <class Ar>
 void uav(Ar& ar, UavState& u, std::size_t limit) {
@@ -157,6 +179,8 @@ void CheckpointAccess::save(const Swarm& s, std::ostream& out) {
       ar& d.step& d.uav& d.cell;
       point(ar, d.position);
     }
+    PeakPlan plan = s.plan_;
+    peak_plan(ar, plan, s.uavs_.size(), kAny);
   }
   const std::string bytes = payload.str();
   const std::uint64_t size = bytes.size(), sum = fnv1a(bytes);
@@ -218,6 +242,10 @@ void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, con
   if (p.route == RouteMode::roadmap && !(p.route_margin_km > c.clearance_km && p.route_margin_km < 1e6))
     bad("roadmap margin");
   if (!(p.route_release_km >= 0.0)) bad("roadmap release distance");
+  if (!(p.peak_share > 0.0 && p.peak_share <= 1.0) || !(p.peak_separation_km >= 0.0 && p.peak_separation_km < 1e6) ||
+      p.plan_max_peaks < 0 || p.plan_max_peaks > 1000000 || !finite_positive(p.replan_s) ||
+      !(p.plan_hysteresis >= 0.0 && p.plan_hysteresis < 1.0))
+    bad("belief-peak plan parameter");
   for (const UavState& u : uavs) {
     if (!u.position.allFinite() || !map.free_space().contains(u.position)) bad("UAV position");
     if (u.still_steps < 0 || u.still_steps > 1000000000) bad("UAV step counter");
@@ -307,6 +335,8 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
       if (d.cell < 0 || static_cast<std::size_t>(d.cell) >= cells) throw Error("checkpoint: bad cell index");
       s.declared_[d.cell] = 1;
     }
+    peak_plan(ar, s.plan_, n, limit);
+    if (s.plan_.planned_step > step) throw Error("checkpoint: implausible plan step");
     return s;
   } catch (const Error&) {
     throw;

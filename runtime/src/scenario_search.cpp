@@ -201,6 +201,13 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   p.quadrature = quadrature == "pullback" ? Quadrature::pullback : Quadrature::pushforward;
   p.look_speed_fraction = o.look_speed.value_or(0.5);
   p.commit_ratio = o.commit_ratio.value_or(1.0);
+  // The belief-peak plan: peaks one σ apart, so that each of eq. 38's Gaussians gives one.
+  const std::string plan = o.plan.value_or("voronoi");
+  p.plan = plan == "peaks" ? GoalPlan::peaks : GoalPlan::voronoi;
+  p.peak_separation_km = s.sigma;
+  if (o.peak_share) p.peak_share = *o.peak_share;
+  if (o.replan_s) p.replan_s = *o.replan_s;
+  if (o.plan_hysteresis) p.plan_hysteresis = *o.plan_hysteresis;
   if (o.stop_tolerance) p.stop_tolerance_km = *o.stop_tolerance;
   if (o.stop_steps) p.stop_steps = *o.stop_steps;
   if (o.stagnation_change) p.stagnation_change = *o.stagnation_change;

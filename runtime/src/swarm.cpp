@@ -48,6 +48,7 @@ Swarm::Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std
                            params_.sigma_km);
   grid->prepare();
   grid_ = grid;
+  prior_peak_tp_ = grid->prior.empty() ? 0.0 : *std::max_element(grid->prior.begin(), grid->prior.end());
   const int side = params_.density_side > 0 ? params_.density_side
                                             : std::max(grid->grid.nx, grid->grid.ny);
   if (params_.quadrature == Quadrature::pullback)
@@ -67,6 +68,7 @@ Swarm::Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std
     uavs_[i].goal = uavs_[i].position;
   }
   declared_.assign(static_cast<std::size_t>(n), 0);
+  plan_.tours.assign(uavs_.size(), {});
   stamp_.assign(static_cast<std::size_t>(n), 0);
   pending_.resize(uavs_.size());
   seen_.resize(uavs_.size());
@@ -321,6 +323,79 @@ Swarm::Target Swarm::pick_target(int i, const CellMoments& mom) const {
   return t;
 }
 
+std::optional<Swarm::Target> Swarm::planned_target(int i) const {
+  if (params_.plan != GoalPlan::peaks || plan_.tours[i].empty())
+    return std::nullopt;
+  const Point2 p = plan_.peaks[static_cast<std::size_t>(plan_.tours[i].front())];
+  const std::optional<Point2> q = transform_->phi(p);
+  if (!q) return std::nullopt;
+  return Target{*q, p, -1};
+}
+
+void Swarm::update_plan() {
+  const std::vector<std::int32_t> cells = belief_peaks(*grid_, probability_maps_, params_.peak_share * prior_peak_tp_,
+                                                       params_.peak_separation_km, params_.plan_max_peaks);
+  std::vector<Point2> fresh;
+  fresh.reserve(cells.size());
+  for (std::int32_t c : cells) fresh.push_back(grid_->grid.center(c));
+  const std::vector<int> match = match_peaks(plan_.peaks, fresh, params_.peak_separation_km);
+  const bool due = plan_.planned_step < 0 || (step_ - plan_.planned_step) * params_.control.dt_s >= params_.replan_s;
+  if (same_peaks(match, fresh.size()) && !due) {
+    // The same peaks, perhaps a few cells on: follow them.
+    for (std::size_t k = 0; k < match.size(); ++k) plan_.peaks[k] = fresh[static_cast<std::size_t>(match[k])];
+    return;
+  }
+  plan_ = replan(fresh, match);
+}
+
+PeakPlan Swarm::replan(const std::vector<Point2>& fresh, const std::vector<int>& match) const {
+  const TourCosts costs = plan_costs(fresh);
+  std::vector<std::vector<int>> kept(uavs_.size());
+  std::vector<std::uint8_t> planned(fresh.size(), 0);
+  for (std::size_t u = 0; u < kept.size(); ++u)
+    for (int k : plan_.tours[u])
+      if (const int j = match[static_cast<std::size_t>(k)]; j >= 0) {
+        kept[u].push_back(j);
+        planned[static_cast<std::size_t>(j)] = 1;
+      }
+  std::vector<int> unplanned;
+  for (std::size_t j = 0; j < fresh.size(); ++j)
+    if (!planned[j]) unplanned.push_back(static_cast<int>(j));
+  const MakespanPlan carried = extend_greedily(costs, std::move(kept), unplanned);
+  const MakespanPlan best = min_makespan(costs);
+  const bool first = plan_.planned_step < 0;
+  const bool better = best.makespan < (1.0 - params_.plan_hysteresis) * carried.makespan;
+  return PeakPlan{fresh, first || better ? best.tours : carried.tours, step_};
+}
+
+TourCosts Swarm::plan_costs(const std::vector<Point2>& peaks) const {
+  const std::size_t n = peaks.size();
+  const double step_km = params_.control.v_max_km_s * params_.control.dt_s;
+  TourCosts c;
+  c.from_start.assign(uavs_.size(), std::vector<double>(n, 0.0));
+  for (std::size_t u = 0; u < uavs_.size(); ++u)
+    for (std::size_t j = 0; j < n; ++j) c.from_start[u][j] = travel_km(uavs_[u].position, peaks[j]) / step_km;
+  c.between.assign(n, std::vector<double>(n, 0.0));
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j)
+      c.between[i][j] = c.between[j][i] = travel_km(peaks[i], peaks[j]) / step_km;
+  // The looks a declaration takes at the peak: one past P_max plus the confirmation looks.
+  c.declare.assign(n, static_cast<double>(params_.probability_map.confirm_looks + 1));
+  return c;
+}
+
+double Swarm::travel_km(const Point2& a, const Point2& b) const {
+  if (roadmap_) {
+    const std::vector<Point2> path = roadmap_->path(a, b);
+    if (!path.empty()) {
+      double length = 0.0;
+      for (std::size_t k = 1; k < path.size(); ++k) length += (path[k] - path[k - 1]).norm();
+      return length;
+    }
+  }
+  return (b - a).norm();
+}
+
 Swarm::FootprintAim Swarm::footprint_aim(const UavState& u, const Point2& previous_goal) const {
   // Stand off: aim the airframe d̄ short of the goal on its line of approach, so that it arrives
   // facing the goal with the footprint centre on it.
@@ -392,12 +467,14 @@ void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport&
   const ControlParams& cp = params_.control;
   // Generators q_j = φ(p_j), from the positions at the start of the step.
   const Generators g = generators();
+  if (params_.plan == GoalPlan::peaks) update_plan();
   for (int i = 0; i < size(); ++i) {
     UavState& u = uavs_[i];
     const CellMoments mom = cell_moments(i, g.q, neighbours[i]);
     u.cell_mass = mom.mass;
-    const bool have_goal = g.valid[i] && mom.mass > 0.0;
-    const Target target = pick_target(i, mom);
+    const std::optional<Target> planned = planned_target(i);
+    const bool have_goal = g.valid[i] && (planned || mom.mass > 0.0);
+    const Target target = planned ? *planned : pick_target(i, mom);
     u.goal_node = target.node;
     Vector2 desired(0.0, 0.0);
     if (have_goal) {

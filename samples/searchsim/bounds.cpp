@@ -26,89 +26,6 @@ double steps_for(double length, double step_length) {
   return length <= kLengthSlack ? 0.0 : std::ceil(length / step_length - 1e-9);
 }
 
-/// Best tour (by tour_makespan) of every subset of targets for one UAV, by walking every order:
-/// best[mask] and its order.
-void best_tours_of(const TourCosts& c, int uav, std::vector<double>& best, std::vector<std::vector<int>>& order) {
-  const int n = static_cast<int>(c.declare.size());
-  best.assign(std::size_t(1) << n, kInf);
-  order.assign(best.size(), {});
-  best[0] = 0.0;
-  std::vector<int> seq;
-  // arrival: of the last target of seq; finish: max over seq of arrival + declare.
-  std::function<void(unsigned, double, double)> walk = [&](unsigned mask, double arrival, double finish) {
-    for (int j = 0; j < n; ++j) {
-      if (mask & (1u << j)) continue;
-      const double a = seq.empty() ? c.from_start[uav][j]
-                                   : std::max(arrival + c.between[seq.back()][j], c.from_start[uav][j]);
-      const double f = std::max(finish, a + c.declare[j]);
-      const unsigned m = mask | (1u << j);
-      seq.push_back(j);
-      if (f < best[m]) {
-        best[m] = f;
-        order[m] = seq;
-      }
-      walk(m, a, f);
-      seq.pop_back();
-    }
-  };
-  walk(0u, 0.0, 0.0);
-}
-
-MakespanPlan exact_plan(const TourCosts& c) {
-  const int uavs = static_cast<int>(c.from_start.size());
-  const int n = static_cast<int>(c.declare.size());
-  const unsigned full = (1u << n) - 1u;
-  std::vector<std::vector<double>> best(uavs);
-  std::vector<std::vector<std::vector<int>>> order(uavs);
-  for (int u = 0; u < uavs; ++u) best_tours_of(c, u, best[u], order[u]);
-  // g[u][S]: the smallest makespan of targets S shared among UAVs 0..u; pick[u][S]: UAV u's part.
-  std::vector<std::vector<double>> g(uavs, std::vector<double>(full + 1, kInf));
-  std::vector<std::vector<unsigned>> pick(uavs, std::vector<unsigned>(full + 1, 0));
-  g[0] = best[0];
-  for (unsigned s = 0; s <= full; ++s) pick[0][s] = s;
-  for (int u = 1; u < uavs; ++u)
-    for (unsigned s = 0; s <= full; ++s)
-      for (unsigned t = s;; t = (t - 1) & s) {  // every subset t of s (t = 0 last)
-        const double v = std::max(g[u - 1][s & ~t], best[u][t]);
-        if (v < g[u][s]) {
-          g[u][s] = v;
-          pick[u][s] = t;
-        }
-        if (t == 0) break;
-      }
-  MakespanPlan plan;
-  plan.makespan = g[uavs - 1][full];
-  plan.tours.assign(uavs, {});
-  unsigned s = full;
-  for (int u = uavs - 1; u >= 0; --u) {
-    plan.tours[u] = order[u][pick[u][s]];
-    s &= ~pick[u][s];
-  }
-  return plan;
-}
-
-MakespanPlan greedy_plan(const TourCosts& c) {
-  const int uavs = static_cast<int>(c.from_start.size());
-  const int n = static_cast<int>(c.declare.size());
-  MakespanPlan plan;
-  plan.tours.assign(uavs, {});
-  std::vector<double> finish(uavs, 0.0);
-  for (int j = 0; j < n; ++j) {
-    int best_u = 0;
-    double best_f = kInf;
-    for (int u = 0; u < uavs; ++u) {
-      std::vector<int> t = plan.tours[u];
-      t.push_back(j);
-      const double f = tour_makespan(c, u, t);
-      if (f < best_f) best_f = f, best_u = u;
-    }
-    plan.tours[best_u].push_back(j);
-    finish[best_u] = best_f;
-  }
-  plan.makespan = uavs ? *std::max_element(finish.begin(), finish.end()) : 0.0;
-  return plan;
-}
-
 /// The largest odds factor one look can apply to a cell seen from distance d ∈ [d_x1, reach]:
 /// a detection multiplies the odds by P(D|d)/p_a, a miss by (1 − P(D|d))/(1 − p_a).
 double best_look_ratio(const rt::SensorParams& s, const rt::FovShape& fov) {
@@ -120,22 +37,6 @@ double best_look_ratio(const rt::SensorParams& s, const rt::FovShape& fov) {
 }
 
 }  // namespace
-
-double tour_makespan(const TourCosts& c, int uav, const std::vector<int>& tour) {
-  double arrival = 0.0, finish = 0.0;
-  for (size_t i = 0; i < tour.size(); ++i) {
-    const int j = tour[i];
-    arrival = i == 0 ? c.from_start[uav][j] : std::max(arrival + c.between[tour[i - 1]][j], c.from_start[uav][j]);
-    finish = std::max(finish, arrival + c.declare[j]);
-  }
-  return finish;
-}
-
-MakespanPlan min_makespan(const TourCosts& c) {
-  DIFFEOMAP_ASSERT(!c.from_start.empty(), "a plan needs at least one UAV");
-  if (c.declare.size() <= static_cast<size_t>(kMaxExactTargets)) return exact_plan(c);
-  return greedy_plan(c);
-}
 
 double fov_far_reach(const rt::FovShape& fov) { return std::hypot(fov.dx2, fov.dy); }
 

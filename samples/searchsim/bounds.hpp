@@ -3,7 +3,8 @@
 /// Floors under Table 2's numbers (issue 14): a lower bound on the time to find all targets that
 /// holds for any algorithm under the simulator's rules, the expected number of targets a swarm
 /// can at best sweep within the horizon when targets are sampled, and the min-makespan
-/// assignment of targets to UAVs that both the bound and the oracle (oracle.hpp) solve.
+/// assignment of targets to UAVs (diffeomap/runtime/makespan.hpp) that both the bound and the
+/// oracle (oracle.hpp) solve.
 ///
 /// The time bound, per run (docs/results.md, "Bounds"), relaxes the rules only in ways that make
 /// it smaller:
@@ -23,38 +24,18 @@
 #include <optional>
 #include <vector>
 
+#include "diffeomap/runtime/makespan.hpp"
 #include "sim.hpp"
 
 namespace searchsim {
 
-/// Most targets for which the assignment is solved exactly (brute force over orders, then a
-/// subset DP over UAVs); beyond it the bound is the largest single-target bound and the oracle's
-/// plan is greedy.
-inline constexpr int kMaxExactTargets = 8;
-
-/// Costs of visiting targets, in steps (whole numbers stored as doubles; +inf: impossible).
-struct TourCosts {
-  std::vector<std::vector<double>> from_start;  ///< [uav][target]: steps from the UAV's start
-  std::vector<std::vector<double>> between;     ///< [target][target]: steps from one to the next
-  std::vector<double> declare;                  ///< [target]: steps after its arrival until declared
-};
-
-/// An assignment of targets to UAVs with a visiting order.
-struct MakespanPlan {
-  double makespan = 0.0;                ///< steps until the last UAV has declared its last target
-  std::vector<std::vector<int>> tours;  ///< per UAV: target indices in visiting order
-};
-
-/// The finishing time of one UAV's tour: arrival a_i = max(a_{i−1} + between, from_start) (the
-/// direct leg from the start is a bound too), finishing time max_i (a_i + declare_i); 0 for an
-/// empty tour. Steps.
-double tour_makespan(const TourCosts& costs, int uav, const std::vector<int>& tour);
-
-/// The assignment and orders minimising the longest tour_makespan: exact (every order of every
-/// subset, then a subset DP over the UAVs) for at most kMaxExactTargets targets; otherwise each
-/// target in turn is appended to the tour it lengthens least (a heuristic: `makespan` is then
-/// that plan's, not a minimum).
-MakespanPlan min_makespan(const TourCosts& costs);
+// The min-makespan assignment lives in the runtime (makespan.hpp), which the engineered swarm's
+// belief-peak plan shares; the bound and the oracle use it under these names.
+using diffeomap::runtime::kMaxExactTargets;
+using diffeomap::runtime::MakespanPlan;
+using diffeomap::runtime::min_makespan;
+using diffeomap::runtime::tour_makespan;
+using diffeomap::runtime::TourCosts;
 
 /// The field of view's far reach hypot(d_x2, d_y): no pose farther than this from a point has
 /// it in view (environment unit).

@@ -9,7 +9,8 @@
 # samples/searchsim/sets/ (default: tuning measuring) or a path to a set folder. The maps are
 # compiled once into their caches beside the environments (NAME.dmap, not committed).
 # Environment: RUNS (default 10), ALGORITHMS (default coverage,sweep,random,oracle), THREADS
-# (default 2), OUT (the bench results, default BUILD/sets-results).
+# (default 2), OUT (the bench results, default BUILD/sets-results), SET (space-separated scenario
+# overrides passed to bench as --set, e.g. SET="coverage.preset=paper coverage.confirm_looks=3").
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 build=${1:?usage: measure_sets.sh BUILD [SET...]}
@@ -25,6 +26,8 @@ runs=${RUNS:-10}
 algorithms=${ALGORITHMS:-coverage,sweep,random,oracle}
 threads=${THREADS:-2}
 out=${OUT:-$build/sets-results}
+overrides=()
+for o in ${SET:-}; do overrides+=(--set "$o"); done
 
 dirs=()
 for s in "${sets[@]}"; do
@@ -34,7 +37,7 @@ for s in "${sets[@]}"; do
   mkdir -p "$out/$(basename "$d")"
   for scenario in "$d"/*-[0-9][0-9][0-9].json; do
     result="$out/$(basename "$d")/$(basename "$scenario")"
-    "$exe" bench "$scenario" --runs "$runs" --algorithms "$algorithms" --threads "$threads" --json --quiet > "$result.tmp"
+    "$exe" bench "$scenario" --runs "$runs" --algorithms "$algorithms" --threads "$threads" ${overrides[@]+"${overrides[@]}"} --json --quiet > "$result.tmp"
     mv "$result.tmp" "$result"
     printf '\r%s: %s' "$(basename "$d")" "$(basename "$scenario" .json)" >&2
   done

@@ -32,6 +32,9 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 }
 void require_same(const Swarm& a, const Swarm& b) {
   REQUIRE(a.steps() == b.steps());
+  REQUIRE(a.peak_plan().tours == b.peak_plan().tours);
+  REQUIRE(a.peak_plan().planned_step == b.peak_plan().planned_step);
+  REQUIRE(a.peak_plan().peaks == b.peak_plan().peaks);
   REQUIRE(a.declarations().size() == b.declarations().size());
   for (int i = 0; i < a.size(); ++i) {
     const UavState& x = a.uavs()[i];
@@ -98,6 +101,16 @@ TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]"
     p.pick = GoalPick::greedy;
     p.commit_ratio = 0.8;
   }
+  SECTION("belief-peak plan") {
+    // A replan period that does not divide the save step: the restored plan step decides when
+    // the next periodic replan comes.
+    p.plan = GoalPlan::peaks;
+    p.replan_s = 17.0;
+    p.route = RouteMode::roadmap;
+    p.goal = GoalMode::footprint;
+    p.pick = GoalPick::greedy;
+    p.probability_map.found_clear_radius_km = 1.0;
+  }
   Swarm a(map, p, uavs());
   for (int k = 0; k < 40; ++k) a.step_simulated(p.target_means);
   if (p.goal == GoalMode::footprint) {
@@ -119,6 +132,10 @@ TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]"
     REQUIRE(std::memcmp(x.approach.data(), y.approach.data(), sizeof(double) * 2) == 0);
     REQUIRE(std::memcmp(x.goal.data(), y.goal.data(), sizeof(double) * 2) == 0);
     REQUIRE(x.goal_node == y.goal_node);
+  }
+  if (p.plan == GoalPlan::peaks) {
+    CHECK_FALSE(b.peak_plan().peaks.empty());  // the plan was part of what had to survive
+    CHECK(b.peak_plan().planned_step >= 0);
   }
   if (p.quadrature == Quadrature::pushforward)
     CHECK(b.pushforward_table().cell == a.pushforward_table().cell);

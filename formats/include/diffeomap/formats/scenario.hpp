@@ -77,6 +77,11 @@ struct CoverageOptions {
   std::optional<double> look_speed;           ///< `look_speed`: footprint mode yaws below this × v_max (0..1)
   std::optional<double> commit_ratio;         ///< `commit_ratio`: greedy goal hysteresis (0..1]
   std::optional<double> candidate_tp;         ///< `candidate_tp`: in T2, TP ≥ this keeps γ = TP (0: off)
+  std::optional<std::string> plan;            ///< `plan`: "voronoi" (goal from the Voronoi cell) or
+                                              ///< "peaks" (belief-peak min-makespan plan)
+  std::optional<double> peak_share;           ///< `peak_share`: a peak's TP ≥ this × the prior's largest (0..1]
+  std::optional<double> replan_s;             ///< `replan_s`: peaks plan replanned at least this often, s (> 0)
+  std::optional<double> plan_hysteresis;      ///< `plan_hysteresis`: a new plan must be this much shorter [0..1)
 };
 
 /// Default safety margin δ (`coverage.clearance_km`) of a geographic scenario, metres: a real

@@ -33,6 +33,8 @@
 
 #include "diffeomap/runtime/control.hpp"
 #include "diffeomap/runtime/coverage.hpp"
+#include "diffeomap/runtime/makespan.hpp"
+#include "diffeomap/runtime/peak_plan.hpp"
 #include "diffeomap/runtime/probability_map.hpp"
 #include "diffeomap/runtime/roadmap.hpp"
 #include "diffeomap/runtime/sensor.hpp"
@@ -82,6 +84,24 @@ enum class GoalPick : std::uint8_t {
              ///< between truncated Gaussians (search.md); mass and Voronoi cell are unchanged.
              ///< The UAV keeps its previous goal sample while its γ is at least commit_ratio ×
              ///< the cell's peak (hysteresis: no flip-flop between peaks as the cells move)
+};
+
+/// Where a UAV's goal comes from.
+enum class GoalPlan : std::uint8_t {
+  voronoi,  ///< default, the paper: from its own Voronoi cell (GoalPick)
+  peaks,    ///< engineering option, the belief-peak plan: the swarm extracts the uncleared peaks
+            ///< of its fused belief (belief_peaks: TP averaged over the UAVs' maps ≥ peak_share ×
+            ///< the prior's largest TP, at least peak_separation_km apart, at most plan_max_peaks)
+            ///< and assigns them to the UAVs by a min-makespan plan with visiting orders
+            ///< (makespan.hpp) over roadmap path lengths (straight lines without a roadmap); a
+            ///< UAV's goal is its first planned peak (footprint stand-off, looks and confirmation
+            ///< as for any goal). The plan is kept while the set of peaks is unchanged (each
+            ///< planned peak still has a fresh one within peak_separation_km, which it follows,
+            ///< and no new one appeared); when it changes, or replan_s after the last plan, the
+            ///< new min-makespan plan replaces the current one (its tours on the surviving
+            ///< peaks, new peaks appended greedily) only if it is shorter by plan_hysteresis,
+            ///< so goals do not flip. A UAV without a planned peak falls back on GoalPick. The
+            ///< plan is centralised over the maps of all UAVs (it assumes they are shared)
 };
 
 /// How a UAV heads for a goal hidden behind an obstacle.
@@ -135,6 +155,16 @@ struct SwarmParams {
   RouteMode route = RouteMode::direct;  ///< direct (paper) or around obstacles on a roadmap
   double route_margin_km = 0.1;       ///< roadmap: how far its nodes sit off the boundary, km
   double route_release_km = 1.0;      ///< roadmap: a detour ends this close to a visible goal, km
+  GoalPlan plan = GoalPlan::voronoi;  ///< goals from the Voronoi cell (paper) or a belief-peak plan
+  double peak_share = 0.7;            ///< peaks: a peak's fused TP is ≥ this × the prior's largest
+                                      ///< TP (0..1]
+  double peak_separation_km = 1.0;    ///< peaks: smallest distance between two peaks, and how far
+                                      ///< a planned peak may drift and keep its UAV, km
+  int plan_max_peaks = kMaxExactTargets;  ///< peaks: most peaks planned at once (the highest);
+                                          ///< beyond kMaxExactTargets the plan is greedy
+  double replan_s = 20.0;             ///< peaks: replan at least this often, s (> 0)
+  double plan_hysteresis = 0.1;       ///< peaks: a new plan replaces the current one only when its
+                                      ///< makespan is shorter by this share [0, 1)
   std::uint64_t seed = 1;             ///< seed of the swarm's generator (built-in sensor)
 };
 
@@ -250,6 +280,8 @@ class Swarm {
   int steps() const { return step_; }
   /// Every declaration so far, in order (one per cell).
   const std::vector<Declaration>& declarations() const { return declarations_; }
+  /// The belief-peak plan (GoalPlan::peaks; empty and never planned otherwise).
+  const PeakPlan& peak_plan() const { return plan_; }
   /// The swarm's random generator (used by step_simulated; saved in checkpoints).
   std::mt19937_64& rng() { return rng_; }
 
@@ -310,6 +342,21 @@ class Swarm {
     long node = -1;
   };
   Target pick_target(int uav, const CellMoments& moments) const;
+  /// GoalPlan::peaks: the first planned peak of UAV i (node −1), or nullopt when it has none or
+  /// φ is undefined there.
+  std::optional<Target> planned_target(int uav) const;
+  /// GoalPlan::peaks: extracts the peaks of the fused belief and keeps, follows or replaces the
+  /// plan (see GoalPlan::peaks).
+  void update_plan();
+  /// The plan that replaces the current one when the peaks changed or the plan is due: the
+  /// min-makespan plan over `fresh`, unless the current plan carried over (its tours on the
+  /// peaks `match` pairs, the unpaired fresh peaks appended greedily) is within plan_hysteresis.
+  PeakPlan replan(const std::vector<Point2>& fresh, const std::vector<int>& match) const;
+  /// Tour costs of visiting `peaks` from the UAVs' positions, steps at v_max.
+  TourCosts plan_costs(const std::vector<Point2>& peaks) const;
+  /// Length of the way from a to b: the roadmap's shortest path with a roadmap (straight when it
+  /// has none), else straight, km.
+  double travel_km(const Point2& a, const Point2& b) const;
   /// Where the control law steers: q in Q̂ and its preimage p in F (the airframe's aim).
   struct Aim {
     Point2 q;
@@ -352,6 +399,8 @@ class Swarm {
   std::vector<std::uint8_t> declared_;  // per cell: declared by the swarm
   std::mt19937_64 rng_;
   int step_ = 0;
+  PeakPlan plan_;                       // GoalPlan::peaks
+  double prior_peak_tp_ = 0.0;          // the prior's largest TP (derived from the grid)
   // scratch (not state)
   std::vector<int> stamp_;
   int stamp_counter_ = 0;
