@@ -201,8 +201,10 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   p.quadrature = quadrature == "pullback" ? Quadrature::pullback : Quadrature::pushforward;
   p.look_speed_fraction = o.look_speed.value_or(0.5);
   p.commit_ratio = o.commit_ratio.value_or(1.0);
-  // The belief-peak plan: peaks one σ apart, so that each of eq. 38's Gaussians gives one.
-  const std::string plan = o.plan.value_or("voronoi");
+  // The belief-peak plan (engineered): the fused belief's peaks on a min-makespan plan, so that no
+  // two UAVs serve one region while another flies to two far targets last (docs/results.md,
+  // robustness); peaks one σ apart, so that each of eq. 38's Gaussians gives one.
+  const std::string plan = o.plan.value_or(paper ? "voronoi" : "peaks");
   p.plan = plan == "peaks" ? GoalPlan::peaks : GoalPlan::voronoi;
   p.peak_separation_km = s.sigma;
   if (o.peak_share) p.peak_share = *o.peak_share;
