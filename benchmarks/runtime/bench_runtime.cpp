@@ -169,7 +169,7 @@ BENCHMARK(BM_BilinearRead);
 // One full step of all UAVs: sensing update, fusion, centroids, control and safety. The swarm is
 // warmed up for 20 steps first; every timed iteration is the next step of the same run.
 // `engineered`: searchsim's engineered preset (footprint goals, greedy pick, roadmap detours,
-// whose construction is not timed).
+// whose construction is not timed, and the belief-peak plan).
 void run_control_steps(benchmark::State& state, const std::shared_ptr<const Map>& m, int uavs, int side,
                        bool engineered) {
   SwarmParams p;
@@ -182,6 +182,7 @@ void run_control_steps(benchmark::State& state, const std::shared_ptr<const Map>
     p.goal = GoalMode::footprint;
     p.pick = GoalPick::greedy;
     p.route = RouteMode::roadmap;
+    p.plan = GoalPlan::peaks;
   }
   // The default fusion (observations); DIFFEOMAP_BENCH_FUSION=consensus measures eq. 19-20.
   if (const char* f = std::getenv("DIFFEOMAP_BENCH_FUSION"); f && std::string(f) == "consensus")
