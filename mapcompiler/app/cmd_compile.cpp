@@ -17,7 +17,7 @@ namespace diffeomap::app {
 namespace {
 
 struct CompileCmd {
-  std::string input, output, method = "auto", precision = "double", point_profile = "linear";
+  std::string input, output, method = "auto", precision = "double", point_profile = "linear", edge_score = "box";
   int grid = 512;
   int density = 0;
   int threads = 0;
@@ -35,6 +35,7 @@ void run_compile(const CompileCmd& o) {
   mapcompiler::CompileOptions co;
   co.method = mapcompiler::parse_method(o.method);
   co.transform.point_profile = mapcompiler::parse_point_profile(o.point_profile);
+  co.transform.edge_score = mapcompiler::parse_edge_score(o.edge_score);
   co.tabulate.grid_n = o.grid;
   co.tabulate.density_n = o.density;
   co.verify = !o.no_verify;
@@ -110,6 +111,11 @@ void register_compile(CLI::App& app) {
                   "radial profile of the point collapses: linear (eq. 23, default) or root\n"
                   "(g = sqrt(r * linear g): about half the cond(J) next to each obstacle)")
       ->check(CLI::IsMember({"linear", "root"}));
+  sub->add_option("--edge-score", o->edge_score,
+                  "where the edge collapses' candidate cells are scored: box (a grid of the cell,\n"
+                  "default) or band (also just outside the piece's sides, where a wedge's rays run\n"
+                  "nearly parallel to a side)")
+      ->check(CLI::IsMember({"box", "band"}));
   sub->add_option("--threads", o->threads, "worker threads (default: hardware, at most 8)");
   sub->add_flag("-q,--quiet", o->quiet, "no progress on stderr");
   sub->add_flag("--progress", o->progress, "draw progress on stderr even when it is not a terminal");

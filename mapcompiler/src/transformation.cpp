@@ -52,6 +52,12 @@ constexpr double kSeparatorGapFraction = 0.8;
 /// (score_step): 28² points resolve the cell's steepest corner at the cost of every candidate
 /// being scored once.
 constexpr int kScoreSamplesPerSide = 28;
+/// EdgeScore::side_band: offsets outside each side of the piece but the shared edge, as fractions
+/// of the piece's bounding-box diagonal, from next to the side (where check's nearest uniform
+/// samples sit) to a tenth of the piece out (where a p99 band of a cell ends) …
+constexpr double kSideBandOffsets[] = {0.003, 0.01, 0.03, 0.1};
+/// … at this many points along each side.
+constexpr int kSideBandPointsPerSide = 24;
 /// Rounds of splitting a piece at a flat corner before a polygon is refused: each round splits
 /// one piece, so this bounds the work on a polygon no root can collapse.
 constexpr int kMaxSplitRounds = 64;
@@ -226,32 +232,62 @@ StepKind point_collapse_kind(PointProfile profile) {
   return profile == PointProfile::root ? StepKind::point_collapse_root : StepKind::point_collapse;
 }
 
-/// Worst cond(J) of a candidate elementary map on a sample of its free cell points.
-double score_step(const MapStep& step) {
+/// The n² centres of an n × n grid over a box.
+std::vector<Point2> cell_box_samples_n(const Box2& b, int n) {
+  std::vector<Point2> points;
+  points.reserve(static_cast<std::size_t>(n * n));
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i)
+      points.push_back(b.min + Vector2((i + 0.5) / n * b.extent().x(), (j + 0.5) / n * b.extent().y()));
+  return points;
+}
+
+/// The grid of kScoreSamplesPerSide² points over a cell's bounding box.
+std::vector<Point2> cell_box_samples(const Box2& b) { return cell_box_samples_n(b, kScoreSamplesPerSide); }
+
+/// Points just outside every side of a CCW piece except its edge `skip_edge` (the one it collapses
+/// onto), at kSideBandOffsets of its diagonal: the band where an edge collapse's cond(J) peaks.
+std::vector<Point2> side_band_samples(const Ring& piece, std::size_t skip_edge) {
+  const Box2 b = bounding_box(piece);
+  const double diagonal = b.extent().norm();
+  std::vector<Point2> points;
+  for (std::size_t k = 0; k < piece.size(); ++k) {
+    if (k == skip_edge) continue;
+    const Point2 a = piece[k], e = piece[(k + 1) % piece.size()];
+    const Vector2 side = e - a;
+    const Vector2 outward = Vector2(side.y(), -side.x()).normalized();
+    for (double offset : kSideBandOffsets)
+      for (int i = 0; i < kSideBandPointsPerSide; ++i)
+        points.push_back(a + (i + 0.5) / kSideBandPointsPerSide * side + offset * diagonal * outward);
+  }
+  return points;
+}
+
+/// Score of a candidate elementary map at `points` (those in its free cell count): half its worst
+/// cond(J) plus the mean; infinite when det J ≤ 0 anywhere or no point is in the free cell.
+double score_step(const MapStep& step, const std::vector<Point2>& points) {
   const runtime::ElementaryMap m(step);
   const runtime::ConvexPolygon cell(step.cell), piece(step.piece);
-  const Box2 b = cell.box();
-  const int n = kScoreSamplesPerSide;
   double worst = 1.0;
   double sum = 0.0;
   int count = 0;
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      const Point2 p = b.min + Vector2((i + 0.5) / n * b.extent().x(), (j + 0.5) / n * b.extent().y());
-      if (!cell.contains(p) || piece.contains(p)) continue;
-      Matrix2 J;
-      m.forward(p, &J);
-      const double d = J.determinant();
-      if (!(d > 0.0)) return std::numeric_limits<double>::infinity();
-      const double c = condition_number(J);
-      worst = std::max(worst, c);
-      sum += c;
-      ++count;
-    }
+  for (const Point2& p : points) {
+    if (!cell.contains(p) || piece.contains(p)) continue;
+    Matrix2 J;
+    m.forward(p, &J);
+    const double d = J.determinant();
+    if (!(d > 0.0)) return std::numeric_limits<double>::infinity();
+    const double c = condition_number(J);
+    worst = std::max(worst, c);
+    sum += c;
+    ++count;
   }
   if (count == 0) return std::numeric_limits<double>::infinity();
   return 0.5 * worst + sum / count;
 }
+
+/// Score of a point collapse: its cell box's grid.
+double score_step(const MapStep& step) { return score_step(step, cell_box_samples(bounding_box(step.cell))); }
 
 // ---------------------------------------------------------------------------------------------
 /// A piece of material during the construction.
@@ -912,20 +948,41 @@ class Builder {
     Point2 m;     ///< midpoint
   };
 
-  /// A candidate elementary map and its score (score_step; lower is better).
+  /// A candidate elementary map and its score (score_edge_step; lower is better).
   struct Candidate {
     MapStep step;
     double score;
   };
 
-  /// Mirror of eq. 24: the best back collapse (centre behind the shared edge, a truncated wedge
-  /// through it) over the kBackDepths × kBackShifts table; the first of equal scores.
-  std::optional<Candidate> best_back_collapse(int self, const SharedEdge& se, const std::vector<Point2>& exempt,
-                                              const std::vector<Neighbour>& neighbours) const {
+  /// The points an edge collapse's candidates are scored at besides their cell box's grid: the
+  /// piece's side band under EdgeScore::side_band, else none.
+  std::vector<Point2> edge_score_band(const Ring& piece, std::size_t edge) const {
+    return opt_.edge_score == EdgeScore::side_band ? side_band_samples(piece, edge) : std::vector<Point2>{};
+  }
+
+  /// Score of an edge collapse's candidate (score_step; lower is better): its cell box's grid
+  /// plus `band`.
+  static double score_edge_step(const MapStep& s, const std::vector<Point2>& band) {
+    std::vector<Point2> points = cell_box_samples(bounding_box(s.cell));
+    points.insert(points.end(), band.begin(), band.end());
+    return score_step(s, points);
+  }
+
+  /// The candidate to take: the first of the lowest score; nullopt when there is none.
+  static std::optional<Candidate> choose(const std::vector<Candidate>& candidates) {
+    std::optional<Candidate> best;
+    for (const Candidate& c : candidates)
+      if (!best || c.score < best->score) best = c;
+    return best;
+  }
+
+  /// Mirror of eq. 24: the valid back collapses (centre behind the shared edge, a truncated wedge
+  /// through it) with a finite score, over the kBackDepths × kBackShifts table in table order.
+  std::vector<Candidate> back_collapses(int self, const SharedEdge& se, const std::vector<Point2>& exempt,
+                                        const std::vector<Neighbour>& neighbours, const std::vector<Point2>& band) const {
     const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
     const Point2 &a = se.a, &b = se.b;
-    std::optional<Candidate> best;
-    double best_score = std::numeric_limits<double>::infinity();
+    std::vector<Candidate> out;
     for (double depth : kBackDepths) {
       for (double shift : kBackShifts) {
         const Point2 c = se.m + shift * se.len * se.t - depth * se.len * se.nin;
@@ -953,14 +1010,11 @@ class Builder {
         if (!valid(s, exempt, neighbours)) continue;
         // the whole shared edge must be an edge of the cell
         if (violation(cell, a) > tol_ * 100 || violation(cell, b) > tol_ * 100) continue;
-        const double sc = score_step(s);
-        if (sc < best_score) {
-          best_score = sc;
-          best = Candidate{s, sc};
-        }
+        const double sc = score_edge_step(s, band);
+        if (std::isfinite(sc)) out.push_back(Candidate{s, sc});
       }
     }
-    return best;
+    return out;
   }
 
   /// The piece's vertex farthest from the shared edge (into the piece) and that distance.
@@ -977,16 +1031,14 @@ class Builder {
     return {far, fard};
   }
 
-  /// Eq. 24 from the front: the best front collapse (p'' sees every edge of the piece except the
-  /// shared one) over the kFrontDistances × kFrontTilts table; the first of equal scores.
-  std::optional<Candidate> best_front_collapse(int self, int edge, const SharedEdge& se,
-                                               const std::vector<Point2>& exempt,
-                                               const std::vector<Neighbour>& neighbours) const {
+  /// Eq. 24 from the front: the valid front collapses (p'' sees every edge of the piece except
+  /// the shared one) with a finite score, over the kFrontDistances × kFrontTilts table in order.
+  std::vector<Candidate> front_collapses(int self, int edge, const SharedEdge& se, const std::vector<Point2>& exempt,
+                                         const std::vector<Neighbour>& neighbours, const std::vector<Point2>& band) const {
     const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
     const std::size_t n = P.size();
     const auto [far, fard] = farthest_from(P, se);
-    std::optional<Candidate> best;
-    double best_score = std::numeric_limits<double>::infinity();
+    std::vector<Candidate> out;
     for (double lambda : kFrontDistances) {
       for (double tilt : kFrontTilts) {
         Vector2 dir = (P[far] - se.m).normalized();
@@ -1008,14 +1060,11 @@ class Builder {
         s.piece = P;
         if (signed_area(s.cell) <= 0.0) continue;
         if (!valid(s, exempt, neighbours)) continue;
-        const double sc = score_step(s);
-        if (sc < best_score) {
-          best_score = sc;
-          best = Candidate{s, sc};
-        }
+        const double sc = score_edge_step(s, band);
+        if (std::isfinite(sc)) out.push_back(Candidate{s, sc});
       }
     }
-    return best;
+    return out;
   }
 
   /// Collapses piece `self` onto its edge `edge` (shared with its parent, or on the hull): the
@@ -1029,10 +1078,11 @@ class Builder {
     const SharedEdge se{a, b, len, t, perp(t), 0.5 * (a + b)};
     const std::vector<Point2> exempt = {a, b};
     const std::vector<Neighbour> neighbours = others(self);
-    std::optional<Candidate> best = best_back_collapse(self, se, exempt, neighbours);
-    std::optional<Candidate> front = best_front_collapse(self, edge, se, exempt, neighbours);
-    if (front && (!best || front->score < best->score)) best = std::move(front);
-    if (!best || !std::isfinite(best->score)) {
+    const std::vector<Point2> band = edge_score_band(P, static_cast<std::size_t>(edge));
+    std::vector<Candidate> candidates = back_collapses(self, se, exempt, neighbours, band);
+    for (Candidate& c : front_collapses(self, edge, se, exempt, neighbours, band)) candidates.push_back(std::move(c));
+    const std::optional<Candidate> best = choose(candidates);
+    if (!best) {
       const double fard = farthest_from(P, se).second;
       std::ostringstream msg;
       msg << name(pieces_[static_cast<std::size_t>(self)].polygon) << ": piece "
@@ -1069,19 +1119,47 @@ class Builder {
 
 }  // namespace
 
-const char* to_string(PointProfile profile) {
-  switch (profile) {
-    case PointProfile::linear: return "linear";
-    case PointProfile::root: return "root";
-  }
+namespace {
+
+/// One word of a construction option: the value and its name on the command line.
+template <class Value>
+struct OptionWord {
+  Value value;
+  const char* name;
+};
+
+constexpr OptionWord<PointProfile> kPointProfileWords[] = {{PointProfile::linear, "linear"}, {PointProfile::root, "root"}};
+constexpr OptionWord<EdgeScore> kEdgeScoreWords[] = {{EdgeScore::cell_box, "box"}, {EdgeScore::side_band, "band"}};
+
+template <class Value, std::size_t N>
+const char* name_of(const OptionWord<Value> (&words)[N], Value value) {
+  for (const auto& w : words)
+    if (w.value == value) return w.name;
   return "?";
 }
 
-PointProfile parse_point_profile(const std::string& name) {
-  if (name == "linear") return PointProfile::linear;
-  if (name == "root") return PointProfile::root;
-  throw Error("unknown point-collapse profile '" + name + "' (expected linear or root)");
+/// The value named `name`; `what` names the option in the error ("point-collapse profile").
+template <class Value, std::size_t N>
+Value parse_word(const OptionWord<Value> (&words)[N], const std::string& name, const std::string& what) {
+  std::string expected;
+  for (std::size_t k = 0; k < N; ++k) {
+    if (words[k].name == name) return words[k].value;
+    expected += (k == 0 ? "" : k + 1 == N ? " or " : ", ") + std::string(words[k].name);
+  }
+  throw Error("unknown " + what + " '" + name + "' (expected " + expected + ")");
 }
+
+}  // namespace
+
+const char* to_string(PointProfile profile) { return name_of(kPointProfileWords, profile); }
+
+PointProfile parse_point_profile(const std::string& name) {
+  return parse_word(kPointProfileWords, name, "point-collapse profile");
+}
+
+const char* to_string(EdgeScore score) { return name_of(kEdgeScoreWords, score); }
+
+EdgeScore parse_edge_score(const std::string& name) { return parse_word(kEdgeScoreWords, name, "edge-collapse score"); }
 
 Transformation build_transformation(const Ring& region, const std::vector<CollapsePolygon>& polygons,
                                     const TransformOptions& options) {

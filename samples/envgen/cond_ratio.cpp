@@ -39,6 +39,7 @@ struct Options {
   std::uint64_t seed = 1;             ///< acceptance suite seed
   int grid = 512;                     ///< table nodes on the longer side
   std::string point_profile = "linear";  ///< TransformOptions::point_profile
+  std::string edge_score = "box";        ///< TransformOptions::edge_score
   std::string out;                    ///< directory for the generated environments
   int threads = 2;                    ///< environments compiled at once (each with one thread)
 };
@@ -68,6 +69,7 @@ Row measure(const Job& job, const Options& o) {
     options.tabulate.grid_n = o.grid;
     options.tabulate.threads = 1;
     options.transform.point_profile = mc::parse_point_profile(o.point_profile);
+    options.transform.edge_score = mc::parse_edge_score(o.edge_score);
     const diffeomap::formats::DmapFile map = mc::compile_environment(env, options);
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const mc::CheckReport report = mc::check_map(map);
@@ -115,7 +117,8 @@ std::vector<Job> make_jobs(const Options& o) {
 }
 
 void print(const std::vector<Job>& jobs, const std::vector<Row>& rows, const Options& o) {
-  std::printf("point profile %s, grid %d, seed %llu, %d per tier\n\n", o.point_profile.c_str(), o.grid,
+  std::printf("point profile %s, edge score %s, grid %d, seed %llu, %d per tier\n\n", o.point_profile.c_str(),
+              o.edge_score.c_str(), o.grid,
               static_cast<unsigned long long>(o.seed), o.count);
   std::printf("| map | cond p99 | estimate p99 | ratio | contract | compile s |\n|---|---|---|---|---|---|\n");
   std::vector<double> ratios;
@@ -150,6 +153,7 @@ int main(int argc, char** argv) {
   app.add_option("--grid", o.grid, "table nodes on the longer side (default 512)");
   app.add_option("--point-profile", o.point_profile, "linear (default) or root")
       ->check(CLI::IsMember({"linear", "root"}));
+  app.add_option("--edge-score", o.edge_score, "box (default) or band")->check(CLI::IsMember({"box", "band"}));
   app.add_option("--out", o.out, "directory for the generated environments")->required();
   app.add_option("--threads", o.threads, "environments compiled at once (default 2)");
   CLI11_PARSE(app, argc, argv);

@@ -22,7 +22,8 @@ const Ring kSquare = rect(0, 0, 10, 10);
 
 /// Builds, tabulates and returns a map from obstacles given with their pieces.
 formats::DmapFile make_map(const Ring& region, const std::vector<Ring>& obstacles,
-                           const std::vector<std::vector<Ring>>& pieces, int grid = 97) {
+                           const std::vector<std::vector<Ring>>& pieces, int grid = 97,
+                           const TransformOptions& options = {}) {
   std::vector<CollapsePolygon> polys;
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     CollapsePolygon cp;
@@ -30,7 +31,7 @@ formats::DmapFile make_map(const Ring& region, const std::vector<Ring>& obstacle
     cp.pieces = pieces[i];
     polys.push_back(cp);
   }
-  const Transformation T = build_transformation(region, polys);
+  const Transformation T = build_transformation(region, polys, options);
   formats::DmapFile m;
   m.region = region;
   m.hull = region;
@@ -98,6 +99,27 @@ TEST_CASE("scenario2 pentagon + comb meets the contract", "[transformation][scen
   CHECK(m.steps.size() == 5);
   CHECK(m.collapse_points.size() == 2);
   require_contract(m);
+}
+
+TEST_CASE("edge collapses scored on the piece's side band meet the contract", "[transformation][edge_score]") {
+  // The teeth of scenario 1's U and scenario 2's comb are where a wedge's rays run nearly
+  // parallel to a piece's side; the side band moves their cells (issue 20), the contract stays.
+  TransformOptions band;
+  band.edge_score = EdgeScore::side_band;
+  band.point_profile = PointProfile::root;
+  const std::vector<Ring> u = {rect(3, 3, 7, 4.5), rect(3, 4.5, 4, 7), rect(6, 4.5, 7, 7)};
+  const std::vector<Ring> comb = {rect(4.5, 5, 9, 6), rect(4.5, 2, 5.3, 5), rect(6.5, 2.5, 7.3, 5),
+                                  rect(8.2, 3, 9, 5)};
+  for (const auto& [obstacle, pieces] : {std::pair{kU, u}, std::pair{kComb, comb}}) {
+    const formats::DmapFile m = make_map(kSquare, {obstacle}, {pieces}, 97, band);
+    int edge_steps = 0;
+    for (const auto& s : m.steps) edge_steps += formats::is_point_collapse(s.kind) ? 0 : 1;
+    CHECK(edge_steps == static_cast<int>(pieces.size()) - 1);
+    require_contract(m);
+  }
+  CHECK(parse_edge_score(to_string(EdgeScore::side_band)) == EdgeScore::side_band);
+  CHECK(parse_edge_score(to_string(EdgeScore::cell_box)) == EdgeScore::cell_box);
+  CHECK_THROWS_AS(parse_edge_score("composed"), Error);
 }
 
 TEST_CASE("triangle leaves collapse onto the body", "[transformation]") {

@@ -37,6 +37,19 @@ const char* to_string(PointProfile profile);
 /// @throws diffeomap::Error for any other name, listing the accepted ones
 PointProfile parse_point_profile(const std::string& name);
 
+/// Where an edge collapse's candidate cells (the back wedges and front triangles) are scored.
+enum class EdgeScore {
+  cell_box,   ///< a 28 × 28 grid of the cell's bounding box (the free points among them)
+  side_band,  ///< that grid plus a band just outside the piece's other sides, where a wedge's rays
+              ///< run nearly parallel to a side and cond(J) peaks; the grid barely sees that band
+};
+
+/// "box" or "band".
+const char* to_string(EdgeScore score);
+/// The edge score named by `name` ("box" or "band").
+/// @throws diffeomap::Error for any other name, listing the accepted ones
+EdgeScore parse_edge_score(const std::string& name);
+
 /// Tuning of the construction.
 struct TransformOptions {
   /// Smallest accepted clearance between a collapsed piece and its cell boundary, as a fraction
@@ -47,6 +60,8 @@ struct TransformOptions {
   double min_corner_gap_deg = 8.0;
   /// The radial profile of every point collapse.
   PointProfile point_profile = PointProfile::linear;
+  /// How the candidates of every edge collapse are scored.
+  EdgeScore edge_score = EdgeScore::cell_box;
   /// Per input polygon: attempts not to take again (compile's retry after its verification
   /// blamed the polygon); missing entries avoid nothing.
   std::vector<std::vector<Attempt>> avoid;
