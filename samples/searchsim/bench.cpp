@@ -108,15 +108,15 @@ void print_markdown(const json& b) {
 
 void print_table(const json& b) {
   std::cout << b["scenario"].get<std::string>() << ", " << b["runs"].get<int>() << " runs\n";
-  std::cout << "algorithm   success  mean time all (s)  ratio to bound  found at horizon  repeat rate  revisits  incursions  false targets/run\n";
+  std::cout << "algorithm   success  mean time all (s)  ratio to bound  found at horizon  repeat rate  revisits  incursions  false targets/run  held/run (UAV s)\n";
   for (auto it = b["algorithms"].begin(); it != b["algorithms"].end(); ++it) {
     const json& a = it.value();
-    std::cout << printf_string("%-10s  %6.1f%%  %17s  %14s  %16s  %10.2f%%  %7.2f%%  %10d  %17.2f\n",
+    std::cout << printf_string("%-10s  %6.1f%%  %17s  %14s  %16s  %10.2f%%  %7.2f%%  %10d  %17.2f  %16.1f\n",
                                it.key().c_str(), 100 * a["success_rate"].get<double>(),
                                time_text(a["mean_time_all_s"]).c_str(), number_text(a, "ratio_to_bound", "%.2f").c_str(),
                                number_text(a, "found_at_horizon", "%.2f").c_str(), 100 * a["repeat_rate"].get<double>(),
                                100 * a["revisit_rate"].get<double>(), a["incursions"].get<int>(),
-                               a["false_targets"].get<double>());
+                               a["false_targets"].get<double>(), a.value("mean_held_s", 0.0));
   }
   std::cout << bounds_line(b);
 }

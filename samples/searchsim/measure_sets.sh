@@ -9,7 +9,10 @@
 # samples/searchsim/sets/ (default: tuning measuring) or a path to a set folder. The maps are
 # compiled once into their caches beside the environments (NAME.dmap, not committed).
 # Environment: RUNS (default 10), ALGORITHMS (default coverage,sweep,random,oracle), THREADS
-# (default 2), OUT (the bench results, default BUILD/sets-results).
+# (default 2), OUT (the bench results, default BUILD/sets-results), COMPILE_OPTIONS (when set,
+# even empty: every map is compiled afresh with `mapcompiler compile ENV -o OUT/SET/NAME.dmap
+# $COMPILE_OPTIONS`, e.g. "--point-profile root --edge-score band", and benched with --map, so that
+# the caches beside the environments keep the default maps).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 build=${1:?usage: measure_sets.sh BUILD [SET...]}
@@ -34,7 +37,14 @@ for s in "${sets[@]}"; do
   mkdir -p "$out/$(basename "$d")"
   for scenario in "$d"/*-[0-9][0-9][0-9].json; do
     result="$out/$(basename "$d")/$(basename "$scenario")"
-    "$exe" bench "$scenario" --runs "$runs" --algorithms "$algorithms" --threads "$threads" --json --quiet > "$result.tmp"
+    map_args=()
+    if [ -n "${COMPILE_OPTIONS+set}" ]; then
+      map="$out/$(basename "$d")/$(basename "$scenario" .json).dmap"
+      # shellcheck disable=SC2086  # the options are words
+      "${DIFFEOMAP_MAPCOMPILER:-mapcompiler}" compile "${scenario%.json}.geojson" -o "$map" -q $COMPILE_OPTIONS >/dev/null
+      map_args=(--map "$map")
+    fi
+    "$exe" bench "$scenario" --runs "$runs" --algorithms "$algorithms" --threads "$threads" "${map_args[@]}" --json --quiet > "$result.tmp"
     mv "$result.tmp" "$result"
     printf '\r%s: %s' "$(basename "$d")" "$(basename "$scenario" .json)" >&2
   done
@@ -44,8 +54,8 @@ done
 python3 - "$out" "$runs" "${dirs[@]}" <<'PY'
 import glob, json, math, os, sys
 out, runs, dirs = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
-print(f"| set | algorithm | scenarios | runs | success | incursions | kinematic violations | mean time to find all (s) | mean ratio to bound | mean bound (s) |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+print(f"| set | algorithm | scenarios | runs | success | incursions | kinematic violations | mean time to find all (s) | mean ratio to bound | mean bound (s) | held by the safety step per run (UAV s) |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 for d in dirs:
     name = os.path.basename(d)
     results = [json.load(open(f)) for f in sorted(glob.glob(os.path.join(out, name, "*.json")))]
@@ -54,6 +64,7 @@ for d in dirs:
     mean_bound = sum(bounds) / len(bounds) if bounds else float("nan")
     for a in algs:
         n = ok = inc = kin = 0
+        held = 0.0
         times, ratios = [], []
         for r in results:
             s = r["algorithms"][a]
@@ -61,6 +72,7 @@ for d in dirs:
             kin += s["kinematic_violations"]
             for run in s["per_run"]:
                 n += 1
+                held += run.get("held_s", 0.0)
                 ft = run["found_time_s"]
                 if ft and all(t is not None and t <= r["horizon_s"] + 1e-9 for t in ft):
                     ok += 1
@@ -69,5 +81,5 @@ for d in dirs:
                         ratios.append(max(ft) / run["bound_s"])
         mean = lambda v: f"{sum(v) / len(v):.1f}" if v else "N/A"
         ratio = f"{sum(ratios) / len(ratios):.2f}" if ratios else "N/A"
-        print(f"| {name} | {a} | {len(results)} | {n} | {100.0 * ok / max(n, 1):.1f} % | {inc} | {kin} | {mean(times)} | {ratio} | {mean_bound:.1f} |")
+        print(f"| {name} | {a} | {len(results)} | {n} | {100.0 * ok / max(n, 1):.1f} % | {inc} | {kin} | {mean(times)} | {ratio} | {mean_bound:.1f} | {held / max(n, 1):.1f} |")
 PY

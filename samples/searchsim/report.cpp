@@ -31,6 +31,7 @@ RunRecord record_of(const World& world, const RunResult& r, double cpu_s, double
   rec.kinematic_violations = r.metrics.kinematic_violations;
   rec.false_targets = r.metrics.false_targets;
   rec.cpu_s = cpu_s;
+  rec.held_s = r.held_uav_steps * world.scenario.dt_s;
   return rec;
 }
 
@@ -46,6 +47,7 @@ json to_json(const RunRecord& r) {
           {"kinematic_violations", r.kinematic_violations},
           {"false_targets", r.false_targets},
           {"cpu_s", r.cpu_s},
+          {"held_s", r.held_s},
           {"bound_s", r.bound_s ? json(*r.bound_s) : json(nullptr)},
           {"coverage_bound", r.coverage_bound ? json(*r.coverage_bound) : json(nullptr)}};
 }
@@ -63,6 +65,7 @@ RunRecord record_from_json(const json& j, const std::string& where) {
     r.kinematic_violations = j.at("kinematic_violations").get<int>();
     r.false_targets = j.at("false_targets").get<int>();
     r.cpu_s = j.value("cpu_s", 0.0);
+    r.held_s = j.value("held_s", 0.0);  // results written before it was recorded: none
     // Results written before the bounds existed have none.
     if (j.contains("bound_s") && !j["bound_s"].is_null()) r.bound_s = j["bound_s"].get<double>();
     if (j.contains("coverage_bound") && !j["coverage_bound"].is_null())
@@ -110,7 +113,7 @@ json summarize(const std::vector<RunRecord>& records, int targets, double horizo
   std::vector<double> times_all;  // of the successful runs
   long long obs = 0, rep = 0, rev = 0;
   int incursions = 0, violations = 0, false_total = 0;
-  double cpu = 0.0;
+  double cpu = 0.0, held = 0.0;
   double ratio_sum = 0.0, found_sum = 0.0;
   int ratios = 0;
   json per_run = json::array();
@@ -135,6 +138,7 @@ json summarize(const std::vector<RunRecord>& records, int targets, double horizo
     violations += r.kinematic_violations;
     false_total += r.false_targets;
     cpu += r.cpu_s;
+    held += r.held_s;
     per_run.push_back(to_json(r));
   }
   const int n = static_cast<int>(records.size());
@@ -165,6 +169,7 @@ json summarize(const std::vector<RunRecord>& records, int targets, double horizo
   out["found_at_horizon"] = n ? found_sum / n : 0.0;
   out["found_vs_time"] = {{"t_s", fvt_t}, {"mean_found", fvt_f}, {"targets", targets}};
   out["cpu_s"] = cpu;
+  out["mean_held_s"] = n ? held / n : 0.0;
   out["per_run"] = per_run;
   return out;
 }

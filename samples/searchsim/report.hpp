@@ -23,6 +23,7 @@ struct RunRecord {
   int kinematic_violations = 0;       ///< limit violations
   int false_targets = 0;              ///< false declarations
   double cpu_s = 0.0;                 ///< wall time of the run on its thread
+  double held_s = 0.0;                ///< UAV-seconds the safety step held a UAV in place
   std::optional<double> bound_s;      ///< the run's lower bound on the time to find all (bounds.hpp)
   std::optional<double> coverage_bound;  ///< sampled targets: expected targets in the best sweepable area
 };

@@ -107,6 +107,7 @@ RunResult run_once(const World& world, AlgorithmKind algorithm, std::uint64_t se
     StepOutput out = algo->step(poses, sensor, streams.sensing);
     referee.observe(out.readings);
     referee.declare(out.declared, t);
+    for (const UavStepNote& note : out.notes) res.held_uav_steps += note.held ? 1 : 0;
     if (explain) explain->record(t, poses, out.readings, out.notes, referee.metrics().found_time_s);
     res.steps = k;
     const bool all = referee.metrics().time_all_s.has_value();

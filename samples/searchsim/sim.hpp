@@ -74,6 +74,9 @@ struct RunResult {
   RunMetrics metrics;                                 ///< the referee's tallies
   double horizon_s = 0.0;                             ///< horizon simulated
   int steps = 0;                                      ///< steps simulated
+  /// UAV-steps at which the safety step found no admissible move and held the UAV in place
+  /// (StepOutput::notes; algorithms that report no notes count none).
+  int held_uav_steps = 0;
   std::optional<Trace> trace;                         ///< when requested
   std::optional<Explanation> explanation;             ///< when requested (RunOptions::explain)
   /// True when every target was found within the horizon.

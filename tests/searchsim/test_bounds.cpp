@@ -204,12 +204,18 @@ TEST_CASE("explain: a run's tallies are consistent", "[searchsim][explain]") {
   CHECK(e.goals_reported);
   CHECK(e.near_distance == Approx(fov_far_reach(w->fov)));
   double near = 0.0;
+  int held = 0;
   for (const UavExplanation& u : e.uavs) {
     CHECK(u.near_in_view_s <= u.near_undeclared_s);
     CHECK(u.held_steps + u.shortened_steps <= r.steps + 1);
     near += u.near_undeclared_s;
+    held += u.held_steps;
   }
-  CHECK(near > 0.0);  // every target was found, so some UAV came near each
+  CHECK(near > 0.0);
+  // the run's own tally of held UAV-steps (bench JSON's held_s) is the explanation's sum, and it
+  // is kept without --explain too
+  CHECK(r.held_uav_steps == held);
+  CHECK(run_once(*w, AlgorithmKind::coverage, 2, RunOptions{}).held_uav_steps == held);  // every target was found, so some UAV came near each
   for (const TargetExplanation& t : e.targets) {
     CHECK(t.declared_s.has_value() == r.success());
     CHECK(t.looks_undeclared >= 1);

@@ -152,6 +152,8 @@ TEST_CASE("metrics on a tiny hand-built case", "[searchsim][metrics]") {
   a.observations = 100;
   a.repeated = 10;
   a.false_targets = 1;
+  a.held_s = 3.0;
+  b.held_s = 1.0;
   b.seed = 2;
   b.found_time_s = {30.0, std::nan("")};
   b.observations = 100;
@@ -162,6 +164,7 @@ TEST_CASE("metrics on a tiny hand-built case", "[searchsim][metrics]") {
   CHECK(j["repeat_rate"].get<double>() == Approx(0.2));
   CHECK(j["false_targets"].get<double>() == Approx(0.5));
   CHECK(j["incursions"].get<int>() == 0);
+  CHECK(j["mean_held_s"].get<double>() == Approx(2.0));
   const auto f = j["found_vs_time"]["mean_found"];
   CHECK(f[0].get<double>() == Approx(0.0));   // t = 0
   CHECK(f[2].get<double>() == Approx(0.5));   // t = 20: run a has one
@@ -175,6 +178,7 @@ TEST_CASE("metrics on a tiny hand-built case", "[searchsim][metrics]") {
   CHECK(back.seed == 2);
   CHECK(std::isnan(back.found_time_s[1]));
   CHECK(back.repeated == 30);
+  CHECK(back.held_s == Approx(1.0));
 }
 
 TEST_CASE("the same seed gives the same trajectory, another seed another one", "[searchsim][determinism]") {
