@@ -23,6 +23,7 @@ struct RenderCmdOptions {
   std::string title;
   int width = 900;
   int height = 900;
+  double cond_max = 100.0;
   bool width_set = false;
   bool height_set = false;
 };
@@ -35,6 +36,7 @@ void run_render(const RenderCmdOptions& o) {
     mo.width = o.width_set ? o.width : 1600;
     mo.height = o.height_set ? o.height : 800;
     mo.title = o.title;
+    mo.cond_saturation = o.cond_max;
     const formats::DmapFile map = formats::read_dmap(o.input);
     mapcompiler::render_map(o.output, map, mo);
     std::cout << o.output << ": map drawn (" << map.steps.size() << " elementary maps)\n";
@@ -80,6 +82,8 @@ void register_render(CLI::App& app) {
   cmd->add_option("--height", opts->height, "picture height in pixels (default 900; 800 for a .dmap)")
       ->each([opts](const std::string&) { opts->height_set = true; });
   cmd->add_option("--title", opts->title, "title text (default: file and method)");
+  cmd->add_option("--cond-max", opts->cond_max,
+                  ".dmap: cond(Jphi) at which the heat map is darkest (log scale from 1; default 100)");
   cmd->callback([opts] { run_render(*opts); });
 }
 

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <sstream>
 
 #include "diffeomap/error.hpp"
@@ -50,9 +52,9 @@ void hsv(cairo_t* cr, double h, double s, double v) {
   cairo_set_source_rgb(cr, r, g, b);
 }
 
-/// Heat colour for cond ≥ 1 on a log scale: 1 → pale yellow, ≥ 100 → dark red.
-void heat(cairo_t* cr, double cond) {
-  const double t = std::clamp(std::log10(std::max(cond, 1.0)) / 2.0, 0.0, 1.0);
+/// Heat colour for cond ≥ 1 on a log scale: 1 → pale yellow, ≥ saturation → dark red.
+void heat(cairo_t* cr, double cond, double saturation) {
+  const double t = std::clamp(std::log10(std::max(cond, 1.0)) / std::log10(saturation), 0.0, 1.0);
   cairo_set_source_rgb(cr, 1.0, 1.0 - 0.75 * t, 0.85 * (1.0 - t));
 }
 
@@ -128,6 +130,7 @@ void render_map(const std::string& path, const formats::DmapFile& map, const Map
     throw Error("--width/--height: between 64x32 and 20000 pixels");
   if (o.grid_lines < 2 || o.point_side < 2 || o.cond_side < 2)
     throw Error("render: grid lines, point side and cond side must be at least 2");
+  if (!(o.cond_saturation > 1.0)) throw Error("--cond-max: must be above 1");
   if (map.hull.size() < 3 || map.region.size() < 3) throw Error(path + ": map has no region");
   const MapEvaluator ev(map);
   const Box2 box_f = bounding_box(map.region);
@@ -168,7 +171,7 @@ void render_map(const std::string& path, const formats::DmapFile& map, const Map
             const double c = cond[cg.index(i, j)];
             if (!std::isfinite(c)) continue;
             const Point2 p = v.to_pixel(cg.node(i, j));
-            heat(cr, c);
+            heat(cr, c, o.cond_saturation);
             cairo_rectangle(cr, p.x() - w / 2, p.y() - h / 2, w, h);
             cairo_fill(cr);
           }
@@ -203,14 +206,18 @@ void render_map(const std::string& path, const formats::DmapFile& map, const Map
       text(cr, margin, 26, o.title.empty() ? "free space F (original)" : o.title, 16);
       text(cr, half + margin, 26, "conv(Q) \\ K (transformed by phi; red: collapse points)", 16);
       if (o.layers & map_layer_cond) {
-        const double x0 = o.width - margin - 200, y0 = o.height - 18;
+        char top[32];
+        std::snprintf(top, sizeof top, "%g+", o.cond_saturation);
+        // room for the top label beyond the bar's end: "100+" fits the margin, longer ones shift it
+        const double label_shift = 16.0 * std::max(0.0, static_cast<double>(std::strlen(top)) - 4.0);
+        const double x0 = o.width - margin - 200 - label_shift, y0 = o.height - 18;
         for (int k = 0; k < 200; ++k) {
-          heat(cr, std::pow(10.0, 2.0 * k / 199.0));
+          heat(cr, std::pow(o.cond_saturation, k / 199.0), o.cond_saturation);
           cairo_rectangle(cr, x0 + k, y0 - 10, 1.2, 10);
           cairo_fill(cr);
         }
         text(cr, x0 - 120, y0, "cond(J phi): 1", 12);
-        text(cr, x0 + 204, y0, "100+", 12);
+        text(cr, x0 + 204, y0, top, 12);
       }
     }
   });

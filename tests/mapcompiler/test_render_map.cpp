@@ -81,3 +81,19 @@ TEST_CASE("map pictures: SVG by extension, unknown extension and unwritable path
   tiny.width = 10;
   CHECK_THROWS_AS(render_map(d + "/tiny.png", map, tiny), Error);
 }
+
+TEST_CASE("the heat map's saturation changes the cond picture; one at or below 1 is refused") {
+  // cond_saturation: the comb's cond spans 1-1e4 (docs/transformation.md), the default 100 paints
+  // everything near it the same dark red.
+  const formats::DmapFile map = formats::read_dmap(kGolden);
+  const std::string d = out_dir();
+  MapRenderOptions wide = small(map_layer_cond);
+  render_map(d + "/cond-100.png", map, wide);
+  wide.cond_saturation = 1e4;
+  render_map(d + "/cond-1e4.png", map, wide);
+  const ImageDiff diff = compare_png(d + "/cond-100.png", d + "/cond-1e4.png", 8, d + "/cond-saturation-diff.png");
+  REQUIRE(diff.same_size);
+  CHECK(diff.differing_fraction > 0.01);
+  wide.cond_saturation = 1.0;
+  CHECK_THROWS_AS(render_map(d + "/cond-1.png", map, wide), Error);
+}

@@ -31,6 +31,7 @@ struct MapRenderOptions {
   int grid_lines = 21;              ///< warped grid lines per direction (≥ 2)
   int point_side = 15;              ///< sampled points per side of bbox(F) (≥ 2)
   int cond_side = 160;              ///< heat-map cells per side of bbox(F) (≥ 2)
+  double cond_saturation = 100.0;   ///< cond(Jφ) drawn darkest red, log scale from 1 (> 1)
   std::string title;                ///< drawn above the left panel when not empty
 };
 
