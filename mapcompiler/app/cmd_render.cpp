@@ -82,8 +82,9 @@ void register_render(CLI::App& app) {
   cmd->add_option("--height", opts->height, "picture height in pixels (default 900; 800 for a .dmap)")
       ->each([opts](const std::string&) { opts->height_set = true; });
   cmd->add_option("--title", opts->title, "title text (default: file and method)");
-  cmd->add_option("--cond-max", opts->cond_max,
-                  ".dmap: cond(Jphi) at which the heat map is darkest (log scale from 1; default 100)");
+  cmd->add_option(
+      "--cond-max", opts->cond_max,
+      ".dmap: cond(Jphi) at which the heat map is darkest (log scale from 1; default 100)");
   cmd->callback([opts] { run_render(*opts); });
 }
 

@@ -209,7 +209,8 @@ void render_map(const std::string& path, const formats::DmapFile& map, const Map
         char top[32];
         std::snprintf(top, sizeof top, "%g+", o.cond_saturation);
         // room for the top label beyond the bar's end: "100+" fits the margin, longer ones shift it
-        const double label_shift = 16.0 * std::max(0.0, static_cast<double>(std::strlen(top)) - 4.0);
+        const double label_shift =
+            16.0 * std::max(0.0, static_cast<double>(std::strlen(top)) - 4.0);
         const double x0 = o.width - margin - 200 - label_shift, y0 = o.height - 18;
         for (int k = 0; k < 200; ++k) {
           heat(cr, std::pow(o.cond_saturation, k / 199.0), o.cond_saturation);

@@ -238,12 +238,15 @@ std::vector<Point2> cell_box_samples_n(const Box2& b, int n) {
   points.reserve(static_cast<std::size_t>(n * n));
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i)
-      points.push_back(b.min + Vector2((i + 0.5) / n * b.extent().x(), (j + 0.5) / n * b.extent().y()));
+      points.push_back(b.min +
+                       Vector2((i + 0.5) / n * b.extent().x(), (j + 0.5) / n * b.extent().y()));
   return points;
 }
 
 /// The grid of kScoreSamplesPerSide² points over a cell's bounding box.
-std::vector<Point2> cell_box_samples(const Box2& b) { return cell_box_samples_n(b, kScoreSamplesPerSide); }
+std::vector<Point2> cell_box_samples(const Box2& b) {
+  return cell_box_samples_n(b, kScoreSamplesPerSide);
+}
 
 /// Points just outside every side of a CCW piece except its edge `skip_edge` (the one it collapses
 /// onto), at kSideBandOffsets of its diagonal: the band where an edge collapse's cond(J) peaks.
@@ -258,7 +261,8 @@ std::vector<Point2> side_band_samples(const Ring& piece, std::size_t skip_edge) 
     const Vector2 outward = Vector2(side.y(), -side.x()).normalized();
     for (double offset : kSideBandOffsets)
       for (int i = 0; i < kSideBandPointsPerSide; ++i)
-        points.push_back(a + (i + 0.5) / kSideBandPointsPerSide * side + offset * diagonal * outward);
+        points.push_back(a + (i + 0.5) / kSideBandPointsPerSide * side +
+                         offset * diagonal * outward);
   }
   return points;
 }
@@ -287,7 +291,9 @@ double score_step(const MapStep& step, const std::vector<Point2>& points) {
 }
 
 /// Score of a point collapse: its cell box's grid.
-double score_step(const MapStep& step) { return score_step(step, cell_box_samples(bounding_box(step.cell))); }
+double score_step(const MapStep& step) {
+  return score_step(step, cell_box_samples(bounding_box(step.cell)));
+}
 
 // ---------------------------------------------------------------------------------------------
 /// A piece of material during the construction.
@@ -957,7 +963,8 @@ class Builder {
   /// The points an edge collapse's candidates are scored at besides their cell box's grid: the
   /// piece's side band under EdgeScore::side_band, else none.
   std::vector<Point2> edge_score_band(const Ring& piece, std::size_t edge) const {
-    return opt_.edge_score == EdgeScore::side_band ? side_band_samples(piece, edge) : std::vector<Point2>{};
+    return opt_.edge_score == EdgeScore::side_band ? side_band_samples(piece, edge)
+                                                   : std::vector<Point2>{};
   }
 
   /// Score of an edge collapse's candidate (score_step; lower is better): its cell box's grid
@@ -978,8 +985,10 @@ class Builder {
 
   /// Mirror of eq. 24: the valid back collapses (centre behind the shared edge, a truncated wedge
   /// through it) with a finite score, over the kBackDepths × kBackShifts table in table order.
-  std::vector<Candidate> back_collapses(int self, const SharedEdge& se, const std::vector<Point2>& exempt,
-                                        const std::vector<Neighbour>& neighbours, const std::vector<Point2>& band) const {
+  std::vector<Candidate> back_collapses(int self, const SharedEdge& se,
+                                        const std::vector<Point2>& exempt,
+                                        const std::vector<Neighbour>& neighbours,
+                                        const std::vector<Point2>& band) const {
     const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
     const Point2 &a = se.a, &b = se.b;
     std::vector<Candidate> out;
@@ -1033,8 +1042,10 @@ class Builder {
 
   /// Eq. 24 from the front: the valid front collapses (p'' sees every edge of the piece except
   /// the shared one) with a finite score, over the kFrontDistances × kFrontTilts table in order.
-  std::vector<Candidate> front_collapses(int self, int edge, const SharedEdge& se, const std::vector<Point2>& exempt,
-                                         const std::vector<Neighbour>& neighbours, const std::vector<Point2>& band) const {
+  std::vector<Candidate> front_collapses(int self, int edge, const SharedEdge& se,
+                                         const std::vector<Point2>& exempt,
+                                         const std::vector<Neighbour>& neighbours,
+                                         const std::vector<Point2>& band) const {
     const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
     const std::size_t n = P.size();
     const auto [far, fard] = farthest_from(P, se);
@@ -1080,7 +1091,8 @@ class Builder {
     const std::vector<Neighbour> neighbours = others(self);
     const std::vector<Point2> band = edge_score_band(P, static_cast<std::size_t>(edge));
     std::vector<Candidate> candidates = back_collapses(self, se, exempt, neighbours, band);
-    for (Candidate& c : front_collapses(self, edge, se, exempt, neighbours, band)) candidates.push_back(std::move(c));
+    for (Candidate& c : front_collapses(self, edge, se, exempt, neighbours, band))
+      candidates.push_back(std::move(c));
     const std::optional<Candidate> best = choose(candidates);
     if (!best) {
       const double fard = farthest_from(P, se).second;
@@ -1128,8 +1140,10 @@ struct OptionWord {
   const char* name;
 };
 
-constexpr OptionWord<PointProfile> kPointProfileWords[] = {{PointProfile::linear, "linear"}, {PointProfile::root, "root"}};
-constexpr OptionWord<EdgeScore> kEdgeScoreWords[] = {{EdgeScore::cell_box, "box"}, {EdgeScore::side_band, "band"}};
+constexpr OptionWord<PointProfile> kPointProfileWords[] = {{PointProfile::linear, "linear"},
+                                                           {PointProfile::root, "root"}};
+constexpr OptionWord<EdgeScore> kEdgeScoreWords[] = {{EdgeScore::cell_box, "box"},
+                                                     {EdgeScore::side_band, "band"}};
 
 template <class Value, std::size_t N>
 const char* name_of(const OptionWord<Value> (&words)[N], Value value) {
@@ -1140,7 +1154,8 @@ const char* name_of(const OptionWord<Value> (&words)[N], Value value) {
 
 /// The value named `name`; `what` names the option in the error ("point-collapse profile").
 template <class Value, std::size_t N>
-Value parse_word(const OptionWord<Value> (&words)[N], const std::string& name, const std::string& what) {
+Value parse_word(const OptionWord<Value> (&words)[N], const std::string& name,
+                 const std::string& what) {
   std::string expected;
   for (std::size_t k = 0; k < N; ++k) {
     if (words[k].name == name) return words[k].value;
@@ -1159,7 +1174,9 @@ PointProfile parse_point_profile(const std::string& name) {
 
 const char* to_string(EdgeScore score) { return name_of(kEdgeScoreWords, score); }
 
-EdgeScore parse_edge_score(const std::string& name) { return parse_word(kEdgeScoreWords, name, "edge-collapse score"); }
+EdgeScore parse_edge_score(const std::string& name) {
+  return parse_word(kEdgeScoreWords, name, "edge-collapse score");
+}
 
 Transformation build_transformation(const Ring& region, const std::vector<CollapsePolygon>& polygons,
                                     const TransformOptions& options) {

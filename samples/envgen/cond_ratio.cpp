@@ -117,8 +117,8 @@ std::vector<Job> make_jobs(const Options& o) {
 }
 
 void print(const std::vector<Job>& jobs, const std::vector<Row>& rows, const Options& o) {
-  std::printf("point profile %s, edge score %s, grid %d, seed %llu, %d per tier\n\n", o.point_profile.c_str(),
-              o.edge_score.c_str(), o.grid,
+  std::printf("point profile %s, edge score %s, grid %d, seed %llu, %d per tier\n\n",
+              o.point_profile.c_str(), o.edge_score.c_str(), o.grid,
               static_cast<unsigned long long>(o.seed), o.count);
   std::printf("| map | cond p99 | estimate p99 | ratio | contract | compile s |\n|---|---|---|---|---|---|\n");
   std::vector<double> ratios;
@@ -153,7 +153,8 @@ int main(int argc, char** argv) {
   app.add_option("--grid", o.grid, "table nodes on the longer side (default 512)");
   app.add_option("--point-profile", o.point_profile, "linear (default) or root")
       ->check(CLI::IsMember({"linear", "root"}));
-  app.add_option("--edge-score", o.edge_score, "box (default) or band")->check(CLI::IsMember({"box", "band"}));
+  app.add_option("--edge-score", o.edge_score, "box (default) or band")
+      ->check(CLI::IsMember({"box", "band"}));
   app.add_option("--out", o.out, "directory for the generated environments")->required();
   app.add_option("--threads", o.threads, "environments compiled at once (default 2)");
   CLI11_PARSE(app, argc, argv);

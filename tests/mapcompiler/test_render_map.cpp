@@ -91,7 +91,8 @@ TEST_CASE("the heat map's saturation changes the cond picture; one at or below 1
   render_map(d + "/cond-100.png", map, wide);
   wide.cond_saturation = 1e4;
   render_map(d + "/cond-1e4.png", map, wide);
-  const ImageDiff diff = compare_png(d + "/cond-100.png", d + "/cond-1e4.png", 8, d + "/cond-saturation-diff.png");
+  const ImageDiff diff =
+      compare_png(d + "/cond-100.png", d + "/cond-1e4.png", 8, d + "/cond-saturation-diff.png");
   REQUIRE(diff.same_size);
   CHECK(diff.differing_fraction > 0.01);
   wide.cond_saturation = 1.0;

@@ -101,7 +101,8 @@ TEST_CASE("scenario2 pentagon + comb meets the contract", "[transformation][scen
   require_contract(m);
 }
 
-TEST_CASE("edge collapses scored on the piece's side band meet the contract", "[transformation][edge_score]") {
+TEST_CASE("edge collapses scored on the piece's side band meet the contract",
+          "[transformation][edge_score]") {
   // The teeth of scenario 1's U and scenario 2's comb are where a wedge's rays run nearly
   // parallel to a piece's side; the side band moves their cells (issue 20), the contract stays.
   TransformOptions band;

@@ -211,11 +211,11 @@ TEST_CASE("explain: a run's tallies are consistent", "[searchsim][explain]") {
     near += u.near_undeclared_s;
     held += u.held_steps;
   }
-  CHECK(near > 0.0);
+  CHECK(near > 0.0);  // every target was found, so some UAV came near each
   // the run's own tally of held UAV-steps (bench JSON's held_s) is the explanation's sum, and it
   // is kept without --explain too
   CHECK(r.held_uav_steps == held);
-  CHECK(run_once(*w, AlgorithmKind::coverage, 2, RunOptions{}).held_uav_steps == held);  // every target was found, so some UAV came near each
+  CHECK(run_once(*w, AlgorithmKind::coverage, 2, RunOptions{}).held_uav_steps == held);
   for (const TargetExplanation& t : e.targets) {
     CHECK(t.declared_s.has_value() == r.success());
     CHECK(t.looks_undeclared >= 1);
