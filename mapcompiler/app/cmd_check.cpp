@@ -52,8 +52,10 @@ void print_condition(const mapcompiler::ConditionReport& c) {
   if (!c.obstacles.empty()) std::printf("  cond(J_phi) beside the puncture estimate, obstacles by p99 ratio:\n");
   for (std::size_t k = 0; k < std::min(kListedObstacles, c.obstacles.size()); ++k) {
     const auto& o = c.obstacles[k];
-    std::printf("    obstacle %d (perimeter %.4g): cond p99 %.3g, estimate p99 %.3g, ratio %.2f over %d samples\n",
-                o.obstacle, o.perimeter, o.measured.p99, o.estimate.p99, o.p99_ratio, o.measured.samples);
+    std::printf("    obstacle %d (perimeter %.4g): cond p50 / p99 / max %.3g / %.3g / %.3g, estimate %.3g / %.3g "
+                "/ %.3g, p99 ratio %.2f over %d samples\n",
+                o.obstacle, o.perimeter, o.measured.p50, o.measured.p99, o.measured.max, o.estimate.p50,
+                o.estimate.p99, o.estimate.max, o.p99_ratio, o.measured.samples);
   }
   if (!c.contributors.empty())
     std::printf("  elementary maps most ill-conditioned at the worst 1 %% of samples (%d):\n", c.worst_samples);
