@@ -84,13 +84,20 @@ bool Roadmap::surely_blocked(const Point2& a, const Point2& b) const {
   if (outside_.empty()) return false;
   const Vector2 d = b - a;
   const int samples = static_cast<int>(std::min(1e6, std::ceil(2.0 * d.norm() / raster_cell_))) + 1;
-  for (int k = 0; k <= samples; ++k) {
+  const auto outside = [&](int k) {
     const Point2 p = a + (static_cast<double>(k) / samples) * d;
     const double fx = (p.x() - raster_origin_.x()) / raster_cell_, fy = (p.y() - raster_origin_.y()) / raster_cell_;
-    if (!(fx >= 0.0 && fy >= 0.0)) continue;
+    if (!(fx >= 0.0 && fy >= 0.0)) return false;
     const int i = static_cast<int>(fx), j = static_cast<int>(fy);
-    if (i < raster_nx_ && j < raster_ny_ && outside_[static_cast<std::size_t>(j) * raster_nx_ + i]) return true;
-  }
+    return i < raster_nx_ && j < raster_ny_ && outside_[static_cast<std::size_t>(j) * raster_nx_ + i] != 0;
+  };
+  // Every kCoarseStride-th sample first: an obstacle a few raster cells wide stops the walk
+  // after a stride of its distance rather than a sample, and most legs of a district are hidden.
+  // The fine pass then visits the rest, so the answer is that of every sample.
+  for (int k = 0; k <= samples; k += kCoarseStride)
+    if (outside(k)) return true;
+  for (int k = 0; k <= samples; ++k)
+    if (k % kCoarseStride != 0 && outside(k)) return true;
   return false;
 }
 
@@ -142,6 +149,58 @@ std::vector<Point2> Roadmap::path(const Point2& a, const Point2& b) const {
   out.push_back(a);
   std::reverse(out.begin(), out.end());
   return out;
+}
+
+std::vector<std::pair<int, double>> Roadmap::visible_nodes(const Point2& p, bool arriving) const {
+  std::vector<std::pair<int, double>> out;
+  if (free_ == nullptr || !free_->contains(p)) return out;
+  for (int i = 0; i < static_cast<int>(nodes_.size()); ++i)
+    if (arriving ? visible(nodes_[i], p) : visible(p, nodes_[i])) out.emplace_back(i, (p - nodes_[i]).norm());
+  return out;
+}
+
+std::vector<double> Roadmap::node_distances(const std::vector<std::pair<int, double>>& sources) const {
+  std::vector<double> dist(nodes_.size(), std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+  for (const auto& [i, len] : sources)
+    if (len < dist[i]) {
+      dist[i] = len;
+      open.push({len, i});
+    }
+  while (!open.empty()) {
+    const auto [d, i] = open.top();
+    open.pop();
+    if (d > dist[i]) continue;
+    for (const auto& [j, len] : legs_[i])
+      if (d + len < dist[j]) {
+        dist[j] = d + len;
+        open.push({dist[j], j});
+      }
+  }
+  return dist;
+}
+
+std::vector<std::vector<double>> Roadmap::path_lengths(const std::vector<Point2>& from,
+                                                       const std::vector<Point2>& to) const {
+  const double none = std::numeric_limits<double>::infinity();
+  std::vector<std::vector<double>> lengths(from.size(), std::vector<double>(to.size(), none));
+  if (free_ == nullptr) return lengths;
+  std::vector<std::vector<std::pair<int, double>>> arrivals(to.size());
+  for (std::size_t j = 0; j < to.size(); ++j) arrivals[j] = visible_nodes(to[j], true);
+  for (std::size_t i = 0; i < from.size(); ++i) {
+    if (!free_->contains(from[i])) continue;
+    const std::vector<double> dist = node_distances(visible_nodes(from[i], false));
+    for (std::size_t j = 0; j < to.size(); ++j) {
+      if (!free_->contains(to[j])) continue;
+      if (visible(from[i], to[j])) {
+        lengths[i][j] = (to[j] - from[i]).norm();
+        continue;
+      }
+      for (const auto& [node, len] : arrivals[j]) lengths[i][j] = std::min(lengths[i][j], dist[node] + len);
+    }
+  }
+  return lengths;
 }
 
 Point2 Roadmap::waypoint(const Point2& a, const Point2& b) const {

@@ -369,31 +369,34 @@ PeakPlan Swarm::replan(const std::vector<Point2>& fresh, const std::vector<int>&
 }
 
 TourCosts Swarm::plan_costs(const std::vector<Point2>& peaks) const {
-  const std::size_t n = peaks.size();
+  const std::size_t n = peaks.size(), uavs = uavs_.size();
   const double step_km = params_.control.v_max_km_s * params_.control.dt_s;
+  std::vector<Point2> from;  // the UAVs, then the peaks
+  from.reserve(uavs + n);
+  for (const UavState& u : uavs_) from.push_back(u.position);
+  from.insert(from.end(), peaks.begin(), peaks.end());
+  const std::vector<std::vector<double>> km = travel_km(from, peaks);
   TourCosts c;
-  c.from_start.assign(uavs_.size(), std::vector<double>(n, 0.0));
-  for (std::size_t u = 0; u < uavs_.size(); ++u)
-    for (std::size_t j = 0; j < n; ++j) c.from_start[u][j] = travel_km(uavs_[u].position, peaks[j]) / step_km;
+  c.from_start.assign(uavs, std::vector<double>(n, 0.0));
+  for (std::size_t u = 0; u < uavs; ++u)
+    for (std::size_t j = 0; j < n; ++j) c.from_start[u][j] = km[u][j] / step_km;
   c.between.assign(n, std::vector<double>(n, 0.0));
   for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = i + 1; j < n; ++j)
-      c.between[i][j] = c.between[j][i] = travel_km(peaks[i], peaks[j]) / step_km;
+    for (std::size_t j = i + 1; j < n; ++j) c.between[i][j] = c.between[j][i] = km[uavs + i][j] / step_km;
   // The looks a declaration takes at the peak: one past P_max plus the confirmation looks.
   c.declare.assign(n, static_cast<double>(params_.probability_map.confirm_looks + 1));
   return c;
 }
 
-double Swarm::travel_km(const Point2& a, const Point2& b) const {
-  if (roadmap_) {
-    const std::vector<Point2> path = roadmap_->path(a, b);
-    if (!path.empty()) {
-      double length = 0.0;
-      for (std::size_t k = 1; k < path.size(); ++k) length += (path[k] - path[k - 1]).norm();
-      return length;
-    }
-  }
-  return (b - a).norm();
+std::vector<std::vector<double>> Swarm::travel_km(const std::vector<Point2>& from,
+                                                  const std::vector<Point2>& to) const {
+  std::vector<std::vector<double>> km =
+      roadmap_ ? roadmap_->path_lengths(from, to)
+               : std::vector<std::vector<double>>(from.size(), std::vector<double>(to.size(), std::numeric_limits<double>::infinity()));
+  for (std::size_t i = 0; i < from.size(); ++i)
+    for (std::size_t j = 0; j < to.size(); ++j)
+      if (!std::isfinite(km[i][j])) km[i][j] = (to[j] - from[i]).norm();  // no route: straight
+  return km;
 }
 
 Swarm::FootprintAim Swarm::footprint_aim(const UavState& u, const Point2& previous_goal) const {

@@ -323,3 +323,31 @@ TEST_CASE("goal = footprint: a stand-off point inside an obstacle turns the line
   }
   CHECK(longest < 60);
 }
+
+TEST_CASE("roadmap: path_lengths equals the length of path() for every pair", "[runtime][roadmap]") {
+  const FreeSpace free(kSquare, {kU, kTriangle});
+  const Roadmap map(free, 0.1, 1e-4);
+  std::mt19937_64 rng(11);
+  std::vector<Point2> from, to;
+  for (int k = 0; k < 12; ++k) from.push_back(random_free(free, rng, 0.01));
+  for (int k = 0; k < 15; ++k) to.push_back(random_free(free, rng, 0.01));
+  from.push_back({5.0, 3.5});  // inside the U: no path from it
+  to.push_back({8.5, 8.6});    // inside the triangle: no path to it
+  const std::vector<std::vector<double>> lengths = map.path_lengths(from, to);
+  REQUIRE(lengths.size() == from.size());
+  int detours = 0;
+  for (std::size_t i = 0; i < from.size(); ++i) {
+    REQUIRE(lengths[i].size() == to.size());
+    for (std::size_t j = 0; j < to.size(); ++j) {
+      const std::vector<Point2> path = map.path(from[i], to[j]);
+      INFO("pair " << i << ", " << j);
+      if (path.empty()) {
+        CHECK(std::isinf(lengths[i][j]));
+        continue;
+      }
+      CHECK(lengths[i][j] == Approx(length(path)).epsilon(1e-12));
+      detours += path.size() > 2;
+    }
+  }
+  CHECK(detours > 20);  // most pairs go round the U or the triangle
+}

@@ -42,6 +42,13 @@ class Roadmap {
   /// visible from a); empty when there is none (or a, b are not in F). O((V + 2)·E + V²).
   std::vector<Point2> path(const Point2& a, const Point2& b) const;
 
+  /// The lengths of path(from[i], to[j]) for every pair, from one search per point of `from`
+  /// instead of one per pair: entry [i][j], unit; +∞ where path() finds none (no route, or a
+  /// point not in F). Each point's visible nodes are found once. O(|from|·(V log V + E) +
+  /// (|from| + |to|)·V) segment tests and steps; the lengths equal path()'s up to rounding.
+  std::vector<std::vector<double>> path_lengths(const std::vector<Point2>& from,
+                                                const std::vector<Point2>& to) const;
+
   /// Where to steer from a towards b: b itself when it is visible, else the last vertex of
   /// path(a, b) that is visible from a (the path pulled taut); b when there is no path.
   Point2 waypoint(const Point2& a, const Point2& b) const;
@@ -55,6 +62,16 @@ class Roadmap {
   /// True when a sample of a→b falls in a raster cell wholly outside F (then a→b leaves F and is
   /// not admissible); false says nothing.
   bool surely_blocked(const Point2& a, const Point2& b) const;
+  /// surely_blocked() tries every kCoarseStride-th sample (two per kCoarseStride / 2 raster
+  /// cells) before the others.
+  static constexpr int kCoarseStride = 8;
+
+  /// The nodes visible from p with their distances (empty when p is not in F); `arriving` tests
+  /// the legs node → p, as path() does for its end, else p → node, as for its start.
+  std::vector<std::pair<int, double>> visible_nodes(const Point2& p, bool arriving) const;
+  /// Dijkstra over the nodes from the sources' initial distances: the shortest distance from
+  /// the source to every node (+∞ where unreachable).
+  std::vector<double> node_distances(const std::vector<std::pair<int, double>>& sources) const;
 
   const FreeSpace* free_ = nullptr;
   double half_ = 0.0;

@@ -354,9 +354,9 @@ class Swarm {
   PeakPlan replan(const std::vector<Point2>& fresh, const std::vector<int>& match) const;
   /// Tour costs of visiting `peaks` from the UAVs' positions, steps at v_max.
   TourCosts plan_costs(const std::vector<Point2>& peaks) const;
-  /// Length of the way from a to b: the roadmap's shortest path with a roadmap (straight when it
-  /// has none), else straight, km.
-  double travel_km(const Point2& a, const Point2& b) const;
+  /// Lengths of the ways from each of `from` to each of `to`, entry [i][j]: the roadmap's
+  /// shortest path with a roadmap (straight where it has none), else straight, km.
+  std::vector<std::vector<double>> travel_km(const std::vector<Point2>& from, const std::vector<Point2>& to) const;
   /// Where the control law steers: q in Q̂ and its preimage p in F (the airframe's aim).
   struct Aim {
     Point2 q;
