@@ -377,6 +377,7 @@ CoverageOptions read_coverage(Node c, const Frame& frame) {
   if (c.has("candidate_tp")) o.candidate_tp = c.number_in("candidate_tp", 0.0, true, 1.0, true);
   if (c.has("plan")) o.plan = c.choice("plan", {"voronoi", "peaks"});
   if (c.has("peak_share")) o.peak_share = c.number_in("peak_share", 0.0, false, 1.0, true);
+  if (c.has("peak_reference")) o.peak_reference = c.choice("peak_reference", {"prior", "exhausted"});
   if (c.has("replan_s")) o.replan_s = c.positive("replan_s");
   if (c.has("plan_hysteresis")) o.plan_hysteresis = c.number_in("plan_hysteresis", 0.0, true, 1.0, false);
   c.finish();

@@ -20,8 +20,9 @@ namespace diffeomap::runtime {
 
 namespace {
 constexpr char kMagic[8] = {'D', 'M', 'C', 'K', 'P', 'T', '0', '1'};
-constexpr std::uint32_t kVersion = 4;  // 2: quadrature; 3: turn limit and camera angles in radians;
-                                       // 4: the belief-peak plan (GoalPlan::peaks)
+constexpr std::uint32_t kVersion = 5;  // 2: quadrature; 3: turn limit and camera angles in radians;
+                                       // 4: the belief-peak plan (GoalPlan::peaks); 5: its
+                                       // peak reference
 
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ull;
@@ -99,6 +100,7 @@ void params(Ar& ar, SwarmParams& p, std::size_t limit) {
   enumv(ar, p.quadrature, Quadrature::pullback);
   ar& p.route_margin_km& p.route_release_km;
   enumv(ar, p.plan, GoalPlan::peaks);
+  enumv(ar, p.peak_reference, PeakReference::exhausted);
   ar& p.peak_share& p.peak_separation_km& p.plan_max_peaks& p.replan_s& p.plan_hysteresis;
   ar& p.seed;
 }

@@ -67,6 +67,12 @@ std::vector<std::int32_t> belief_peaks(const SearchGrid& grid, const std::vector
   return peaks;
 }
 
+double fused_top_tp(const SearchGrid& grid, const std::vector<ProbabilityMap>& maps) {
+  DIFFEOMAP_ASSERT(!maps.empty(), "top of no map");
+  const std::vector<double> fused = fused_tp(grid, maps);
+  return std::max(0.0, fused.empty() ? 0.0 : *std::max_element(fused.begin(), fused.end()));
+}
+
 std::vector<int> match_peaks(const std::vector<Point2>& planned, const std::vector<Point2>& fresh, double radius_km) {
   std::vector<int> match(planned.size(), -1);
   std::vector<std::uint8_t> taken(fresh.size(), 0);

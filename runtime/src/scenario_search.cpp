@@ -208,6 +208,7 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   p.plan = plan == "peaks" ? GoalPlan::peaks : GoalPlan::voronoi;
   p.peak_separation_km = s.sigma;
   if (o.peak_share) p.peak_share = *o.peak_share;
+  p.peak_reference = o.peak_reference.value_or("prior") == "exhausted" ? PeakReference::exhausted : PeakReference::prior;
   if (o.replan_s) p.replan_s = *o.replan_s;
   if (o.plan_hysteresis) p.plan_hysteresis = *o.plan_hysteresis;
   if (o.stop_tolerance) p.stop_tolerance_km = *o.stop_tolerance;

@@ -332,9 +332,18 @@ std::optional<Swarm::Target> Swarm::planned_target(int i) const {
   return Target{*q, p, -1};
 }
 
+std::vector<std::int32_t> Swarm::plan_peak_cells() const {
+  const auto peaks_at = [&](double reference_tp) {
+    return belief_peaks(*grid_, probability_maps_, params_.peak_share * reference_tp, params_.peak_separation_km,
+                        params_.plan_max_peaks);
+  };
+  std::vector<std::int32_t> cells = peaks_at(prior_peak_tp_);
+  if (params_.peak_reference == PeakReference::prior || !cells.empty()) return cells;
+  return peaks_at(fused_top_tp(*grid_, probability_maps_));
+}
+
 void Swarm::update_plan() {
-  const std::vector<std::int32_t> cells = belief_peaks(*grid_, probability_maps_, params_.peak_share * prior_peak_tp_,
-                                                       params_.peak_separation_km, params_.plan_max_peaks);
+  const std::vector<std::int32_t> cells = plan_peak_cells();
   std::vector<Point2> fresh;
   fresh.reserve(cells.size());
   for (std::int32_t c : cells) fresh.push_back(grid_->grid.center(c));

@@ -139,14 +139,18 @@ TEST_CASE("the optional coverage block is read and checked", "[scenario]") {
   // The belief-peak plan's options.
   std::string plan = slurp(kSample);
   plan.replace(plan.find("\"comms\": {\"range_km\": 5.0}"), 26,
-               "\"comms\": {\"range_km\": 5.0}, \"coverage\": {\"plan\": \"voronoi\", \"peak_share\": 0.8, \"replan_s\": 30, \"plan_hysteresis\": 0}");
+               "\"comms\": {\"range_km\": 5.0}, \"coverage\": {\"plan\": \"voronoi\", \"peak_share\": 0.8, \"peak_reference\": \"exhausted\", \"replan_s\": 30, \"plan_hysteresis\": 0}");
   const Scenario sp = parse_scenario(plan, kSample);
   CHECK(sp.coverage.plan == std::optional<std::string>("voronoi"));
   CHECK(sp.coverage.peak_share.value_or(0) == Approx(0.8));
+  CHECK(sp.coverage.peak_reference == std::optional<std::string>("exhausted"));
   CHECK(sp.coverage.replan_s.value_or(0) == Approx(30));
   CHECK(sp.coverage.plan_hysteresis == std::optional<double>(0.0));
   CHECK(error_after_edit("\"comms\": {\"range_km\": 5.0}", "\"comms\": {\"range_km\": 5.0}, \"coverage\": {\"plan\": \"tsp\"}") ==
         "scenario1.json: coverage.plan: must be one of \"voronoi\", \"peaks\" (got \"tsp\")");
+  CHECK(error_after_edit("\"comms\": {\"range_km\": 5.0}",
+                         "\"comms\": {\"range_km\": 5.0}, \"coverage\": {\"peak_reference\": \"now\"}") ==
+        "scenario1.json: coverage.peak_reference: must be one of \"prior\", \"exhausted\" (got \"now\")");
   CHECK_THROWS_WITH(parse_scenario(std::string(plan).replace(plan.find("\"plan_hysteresis\": 0"), 20, "\"plan_hysteresis\": 1"), kSample),
                     Catch::StartsWith("scenario1.json: coverage.plan_hysteresis: must be in"));
 }

@@ -61,6 +61,16 @@ SwarmParams peak_params() {
   return p;
 }
 
+/// The 10 km square without obstacles, 0.1 km cells, with the paper's prior of `p`.
+SearchGrid open_grid(const SwarmParams& p) {
+  SearchGrid g;
+  g.grid = CellGrid::with_cell_size(Box2{{0, 0}, {10, 10}}, 0.1);
+  g.blocked.assign(static_cast<std::size_t>(g.grid.cells()), 0);
+  g.prior = make_prior(g.grid, g.blocked, PriorKind::paper, p.target_means, p.sigma_km);
+  g.prepare();
+  return g;
+}
+
 std::vector<UavState> three() {
   std::vector<UavState> u(3);
   const Point2 start[3] = {{1, 5}, {9, 5}, {5, 1}};
@@ -102,11 +112,7 @@ TEST_CASE("makespan: extending a plan keeps its tours as prefixes", "[runtime][p
 
 TEST_CASE("belief peaks: one per prior mean, gone when found", "[runtime][plan]") {
   const SwarmParams p = peak_params();
-  SearchGrid g;
-  g.grid = CellGrid::with_cell_size(Box2{{0, 0}, {10, 10}}, 0.1);
-  g.blocked.assign(static_cast<std::size_t>(g.grid.cells()), 0);
-  g.prior = make_prior(g.grid, g.blocked, PriorKind::paper, p.target_means, p.sigma_km);
-  g.prepare();
+  const SearchGrid g = open_grid(p);
   std::vector<ProbabilityMap> maps;
   for (int i = 0; i < 2; ++i) maps.emplace_back(g, p.probability_map);
   const double top = *std::max_element(g.prior.begin(), g.prior.end());
@@ -120,6 +126,53 @@ TEST_CASE("belief peaks: one per prior mean, gone when found", "[runtime][plan]"
   const std::vector<std::int32_t> after = belief_peaks(g, maps, 0.7 * top, 1.0, 8);
   CHECK(after.size() == p.target_means.size() - 1);
   CHECK(belief_peaks(g, maps, 0.7 * top, 1.0, 2).size() == 2);
+}
+
+TEST_CASE("belief peaks, exhausted reference: the ring around a cleared mean gives the next peaks", "[runtime][plan]") {
+  SwarmParams p = peak_params();
+  p.target_means = {{5, 5}};
+  const SearchGrid g = open_grid(p);
+  std::vector<ProbabilityMap> maps;
+  for (int i = 0; i < 2; ++i) maps.emplace_back(g, p.probability_map);
+  const double prior_top = *std::max_element(g.prior.begin(), g.prior.end());
+  CHECK(fused_top_tp(g, maps) == Approx(prior_top));
+  const std::int32_t found = *g.grid.cell_of(p.target_means[0]);
+  maps[0].declare(found);  // clears 1 km around the found cell
+  // The prior's level: nothing left. The current top: peaks on the ring just outside the disc.
+  CHECK(belief_peaks(g, maps, 0.7 * prior_top, 1.0, 8).empty());
+  const double top = fused_top_tp(g, maps);
+  CHECK(top > 0.0);
+  CHECK(top < prior_top);
+  const std::vector<std::int32_t> ring = belief_peaks(g, maps, 0.7 * top, 1.0, 8);
+  CHECK(ring.size() >= 3);  // at least three around the circle, 1 km (the separation) apart
+  for (std::int32_t c : ring) {
+    const double r = (g.grid.center(c) - g.grid.center(found)).norm();
+    CHECK(r > p.probability_map.found_clear_radius_km);
+    CHECK(r < p.probability_map.found_clear_radius_km + 0.3);
+  }
+}
+
+TEST_CASE("swarm, exhausted reference: UAVs keep planned goals after the prior's peaks are gone", "[runtime][plan][swarm]") {
+  auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
+  SwarmParams p = peak_params();
+  p.target_means = {{5, 5}};
+  // No target and no false alarm: looks only lower the belief, so the mean's peak sinks below the
+  // prior's level and nothing is ever cleared (a sampled target far from its mean, as the plan
+  // sees it).
+  p.sensor.false_alarm = 0.0;
+  const std::vector<Point2> truth;
+  auto planned_uavs_after = [&](PeakReference reference, int steps) {
+    p.peak_reference = reference;
+    Swarm swarm(map, p, three());
+    for (int k = 0; k < steps; ++k) swarm.step_simulated(truth);
+    const auto& tours = swarm.peak_plan().tours;
+    return std::count_if(tours.begin(), tours.end(), [](const std::vector<int>& t) { return !t.empty(); });
+  };
+  // At first both plan the mean; once it is looked at and its TP drops, only `exhausted` plans.
+  CHECK(planned_uavs_after(PeakReference::prior, 1) == 1);
+  CHECK(planned_uavs_after(PeakReference::exhausted, 1) == 1);
+  CHECK(planned_uavs_after(PeakReference::prior, 200) == 0);
+  CHECK(planned_uavs_after(PeakReference::exhausted, 200) > 0);
 }
 
 TEST_CASE("match_peaks: drifted peaks keep their match, a lost or new one changes the set", "[runtime][plan]") {

@@ -80,6 +80,9 @@ struct CoverageOptions {
   std::optional<std::string> plan;            ///< `plan`: "voronoi" (goal from the Voronoi cell) or
                                               ///< "peaks" (belief-peak min-makespan plan)
   std::optional<double> peak_share;           ///< `peak_share`: a peak's TP ≥ this × the prior's largest (0..1]
+  std::optional<std::string> peak_reference;  ///< `peak_reference`: "prior" (peak_share × the prior's
+                                              ///< top) or "exhausted" (× the current fused top once
+                                              ///< no peak reaches the prior's level)
   std::optional<double> replan_s;             ///< `replan_s`: peaks plan replanned at least this often, s (> 0)
   std::optional<double> plan_hysteresis;      ///< `plan_hysteresis`: a new plan must be this much shorter [0..1)
 };

@@ -34,6 +34,11 @@ struct PeakPlan {
 std::vector<std::int32_t> belief_peaks(const SearchGrid& grid, const std::vector<ProbabilityMap>& maps,
                                        double min_tp, double separation_km, int max_peaks);
 
+/// The largest fused TP (TP averaged over `maps`) of a free cell that no map has found or
+/// cleared: the belief's current top, which belief_peaks can be given as a reference.
+/// @return that TP, 0 when every free cell is found or cleared
+double fused_top_tp(const SearchGrid& grid, const std::vector<ProbabilityMap>& maps);
+
 /// Matches the planned peaks with freshly extracted ones: each planned peak, in its index order
 /// (highest first when planned), takes the nearest fresh peak not yet taken within `radius_km`.
 /// @return per planned peak the index of its fresh peak, −1 when none is left within the radius

@@ -104,6 +104,18 @@ enum class GoalPlan : std::uint8_t {
             ///< plan is centralised over the maps of all UAVs (it assumes they are shared)
 };
 
+/// What the belief-peak plan (GoalPlan::peaks) counts as a peak: the level that a peak's fused TP
+/// must reach is peak_share × a reference TP.
+enum class PeakReference : std::uint8_t {
+  prior,      ///< default: the prior's largest TP. Once the peaks near the prior's means are
+              ///< visited and cleared, the belief left around them (targets drawn σ away) lies
+              ///< below that level, and the UAVs fall back on GoalPick
+  exhausted,  ///< engineering option: the prior's largest TP while any peak reaches that level;
+              ///< when none does, the current fused belief's largest uncleared TP, so the rings
+              ///< around cleared discs become peaks and are planned like the first ones. Runs in
+              ///< which some peak stays above the prior's level until the end plan as `prior`
+};
+
 /// How a UAV heads for a goal hidden behind an obstacle.
 enum class RouteMode : std::uint8_t {
   direct,   ///< default, the paper: the control law towards the goal, whatever lies between
@@ -158,6 +170,7 @@ struct SwarmParams {
   GoalPlan plan = GoalPlan::voronoi;  ///< goals from the Voronoi cell (paper) or a belief-peak plan
   double peak_share = 0.7;            ///< peaks: a peak's fused TP is ≥ this × the prior's largest
                                       ///< TP (0..1]
+  PeakReference peak_reference = PeakReference::prior;  ///< peaks: the TP that peak_share scales
   double peak_separation_km = 1.0;    ///< peaks: smallest distance between two peaks, and how far
                                       ///< a planned peak may drift and keep its UAV, km
   int plan_max_peaks = kMaxExactTargets;  ///< peaks: most peaks planned at once (the highest);
@@ -348,6 +361,9 @@ class Swarm {
   /// GoalPlan::peaks: extracts the peaks of the fused belief and keeps, follows or replaces the
   /// plan (see GoalPlan::peaks).
   void update_plan();
+  /// GoalPlan::peaks: the cells of the fused belief's current peaks, at the level that
+  /// peak_reference sets (belief_peaks).
+  std::vector<std::int32_t> plan_peak_cells() const;
   /// The plan that replaces the current one when the peaks changed or the plan is due: the
   /// min-makespan plan over `fresh`, unless the current plan carried over (its tours on the
   /// peaks `match` pairs, the unpaired fresh peaks appended greedily) is within plan_hysteresis.
