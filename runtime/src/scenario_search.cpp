@@ -207,8 +207,14 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   const std::string plan = o.plan.value_or(paper ? "voronoi" : "peaks");
   p.plan = plan == "peaks" ? GoalPlan::peaks : GoalPlan::voronoi;
   p.peak_separation_km = s.sigma;
-  if (o.peak_share) p.peak_share = *o.peak_share;
-  p.peak_reference = o.peak_reference.value_or("prior") == "exhausted" ? PeakReference::exhausted : PeakReference::prior;
+  // Engineered: peaks at 0.95 × the prior's top and, once none is left, at 0.95 × the current
+  // fused top, so the belief left around visited means (sampled targets) is planned too; at 0.7
+  // false alarms keep the eroded peaks near the means above the level and the swarm never leaves
+  // them (docs/results.md, robustness: found at 500 s 1.75 → 2.30 on scenario1_sampled, the
+  // mean-target sets unchanged).
+  p.peak_share = o.peak_share.value_or(paper ? p.peak_share : 0.95);
+  const std::string reference = o.peak_reference.value_or(paper ? "prior" : "exhausted");
+  p.peak_reference = reference == "exhausted" ? PeakReference::exhausted : PeakReference::prior;
   if (o.replan_s) p.replan_s = *o.replan_s;
   if (o.plan_hysteresis) p.plan_hysteresis = *o.plan_hysteresis;
   if (o.stop_tolerance) p.stop_tolerance_km = *o.stop_tolerance;
