@@ -20,9 +20,7 @@ namespace diffeomap::runtime {
 
 namespace {
 constexpr char kMagic[8] = {'D', 'M', 'C', 'K', 'P', 'T', '0', '1'};
-constexpr std::uint32_t kVersion = 5;  // 2: quadrature; 3: turn limit and camera angles in radians;
-                                       // 4: the belief-peak plan (GoalPlan::peaks); 5: its
-                                       // peak reference
+constexpr std::uint32_t kVersion = Swarm::kCheckpointVersion;
 
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ull;

@@ -17,7 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       diffeomap::runtime::IdentityTransform::square(10.0));
   const std::string payload(reinterpret_cast<const char*>(data), size);
   std::string file("DMCKPT01", 8);
-  const std::uint32_t version = 4;  // checkpoint.cpp's kVersion (the seeds are of this version)
+  const std::uint32_t version = diffeomap::runtime::Swarm::kCheckpointVersion;  // the seeds' too
   const std::uint64_t n = payload.size(), sum = diffeomap::runtime::Swarm::checkpoint_checksum(payload);
   file.append(reinterpret_cast<const char*>(&version), sizeof version);
   file.append(reinterpret_cast<const char*>(&n), sizeof n);

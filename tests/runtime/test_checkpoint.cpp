@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <sstream>
 
@@ -265,4 +267,29 @@ TEST_CASE("checkpoint: unusual legal parameters round-trip", "[runtime][checkpoi
   require_same(a, b);
   CHECK(b.params().density_side == p.density_side);
   CHECK(b.params().control.max_turn_rad == 1.5 * kPi);
+}
+
+/// The fuzzer's seed corpus (tests/fuzz/corpus/checkpoint: payloads that fuzz_checkpoint wraps in
+/// an envelope of the current version) must restore: seeds of an older format stop at the first
+/// field that changed, and the fuzzer would then explore only the decoder's error paths.
+TEST_CASE("checkpoint: the fuzz corpus seeds restore at the current version", "[runtime][checkpoint]") {
+  auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
+  const std::filesystem::path corpus = std::filesystem::path(DIFFEOMAP_TESTS_DIR) / "fuzz/corpus/checkpoint";
+  int seeds = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(corpus)) {
+    std::ifstream file(entry.path(), std::ios::binary);
+    const std::string payload((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+    std::string envelope("DMCKPT01", 8);
+    const std::uint32_t version = Swarm::kCheckpointVersion;
+    const std::uint64_t n = payload.size(), sum = Swarm::checkpoint_checksum(payload);
+    envelope.append(reinterpret_cast<const char*>(&version), sizeof version);
+    envelope.append(reinterpret_cast<const char*>(&n), sizeof n);
+    envelope.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+    std::istringstream in(envelope + payload);
+    INFO(entry.path().string());
+    const Swarm s = Swarm::restore(map, in);
+    CHECK(s.steps() >= 20);
+    ++seeds;
+  }
+  CHECK(seeds >= 3);
 }

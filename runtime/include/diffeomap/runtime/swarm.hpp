@@ -298,6 +298,11 @@ class Swarm {
   /// The swarm's random generator (used by step_simulated; saved in checkpoints).
   std::mt19937_64& rng() { return rng_; }
 
+  /// The checkpoint format's version, stored after the magic; restore() reads only this one.
+  /// 2: quadrature; 3: turn limit and camera angles in radians; 4: the belief-peak plan
+  /// (GoalPlan::peaks); 5: its peak reference.
+  static constexpr std::uint32_t kCheckpointVersion = 5;
+
   /// Writes the whole search state (parameters, UAV states, stages, maps, declarations, step
   /// count, generator) as a Boost.Serialization binary archive, with the map's fingerprint.
   void save(std::ostream& out) const;
