@@ -9,9 +9,21 @@ namespace diffeomap::runtime {
 
 namespace {
 
-/// The fused TP per cell: the mean over the maps, −1 where the cell is blocked or some map has
-/// found or cleared it (so it is no peak and no obstacle to one).
+/// True when no 8-neighbour of cell (i, j) has a higher fused TP.
+bool local_maximum(const CellGrid& grid, const std::vector<double>& fused, int i, int j) {
+  const double v = fused[grid.index(i, j)];
+  for (int dj = -1; dj <= 1; ++dj)
+    for (int di = -1; di <= 1; ++di) {
+      const int x = i + di, y = j + dj;
+      if ((di || dj) && x >= 0 && y >= 0 && x < grid.nx && y < grid.ny && fused[grid.index(x, y)] > v) return false;
+    }
+  return true;
+}
+
+}  // namespace
+
 std::vector<double> fused_tp(const SearchGrid& grid, const std::vector<ProbabilityMap>& maps) {
+  DIFFEOMAP_ASSERT(!maps.empty(), "fused TP of no map");
   const int cells = grid.grid.cells();
   const double share = 1.0 / static_cast<double>(maps.size());
   constexpr std::uint8_t kGone = cell_flags::kFound | cell_flags::kCleared;
@@ -29,28 +41,14 @@ std::vector<double> fused_tp(const SearchGrid& grid, const std::vector<Probabili
   return fused;
 }
 
-/// True when no 8-neighbour of cell (i, j) has a higher fused TP.
-bool local_maximum(const CellGrid& grid, const std::vector<double>& fused, int i, int j) {
-  const double v = fused[grid.index(i, j)];
-  for (int dj = -1; dj <= 1; ++dj)
-    for (int di = -1; di <= 1; ++di) {
-      const int x = i + di, y = j + dj;
-      if ((di || dj) && x >= 0 && y >= 0 && x < grid.nx && y < grid.ny && fused[grid.index(x, y)] > v) return false;
-    }
-  return true;
-}
-
-}  // namespace
-
-std::vector<std::int32_t> belief_peaks(const SearchGrid& grid, const std::vector<ProbabilityMap>& maps,
-                                       double min_tp, double separation_km, int max_peaks) {
-  DIFFEOMAP_ASSERT(!maps.empty(), "peaks of no map");
-  const std::vector<double> fused = fused_tp(grid, maps);
+std::vector<std::int32_t> belief_peaks(const CellGrid& grid, const std::vector<double>& fused, double min_tp,
+                                       double separation_km, int max_peaks) {
+  DIFFEOMAP_ASSERT(fused.size() == static_cast<std::size_t>(grid.cells()), "one fused TP per cell");
   std::vector<std::pair<double, std::int32_t>> candidates;
-  for (int j = 0; j < grid.grid.ny; ++j)
-    for (int i = 0; i < grid.grid.nx; ++i) {
-      const std::int32_t c = grid.grid.index(i, j);
-      if (fused[c] >= min_tp && local_maximum(grid.grid, fused, i, j)) candidates.emplace_back(fused[c], c);
+  for (int j = 0; j < grid.ny; ++j)
+    for (int i = 0; i < grid.nx; ++i) {
+      const std::int32_t c = grid.index(i, j);
+      if (fused[c] >= min_tp && local_maximum(grid, fused, i, j)) candidates.emplace_back(fused[c], c);
     }
   std::sort(candidates.begin(), candidates.end(),
             [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
@@ -59,7 +57,7 @@ std::vector<std::int32_t> belief_peaks(const SearchGrid& grid, const std::vector
   const double sep2 = separation_km * separation_km;
   for (const auto& [tp, c] : candidates) {
     if (static_cast<int>(peaks.size()) >= max_peaks) break;
-    const Point2 p = grid.grid.center(c);
+    const Point2 p = grid.center(c);
     if (std::any_of(at.begin(), at.end(), [&](const Point2& q) { return (q - p).squaredNorm() < sep2; })) continue;
     peaks.push_back(c);
     at.push_back(p);
@@ -67,9 +65,7 @@ std::vector<std::int32_t> belief_peaks(const SearchGrid& grid, const std::vector
   return peaks;
 }
 
-double fused_top_tp(const SearchGrid& grid, const std::vector<ProbabilityMap>& maps) {
-  DIFFEOMAP_ASSERT(!maps.empty(), "top of no map");
-  const std::vector<double> fused = fused_tp(grid, maps);
+double fused_top_tp(const std::vector<double>& fused) {
   return std::max(0.0, fused.empty() ? 0.0 : *std::max_element(fused.begin(), fused.end()));
 }
 

@@ -333,13 +333,14 @@ std::optional<Swarm::Target> Swarm::planned_target(int i) const {
 }
 
 std::vector<std::int32_t> Swarm::plan_peak_cells() const {
+  const std::vector<double> fused = fused_tp(*grid_, probability_maps_);
   const auto peaks_at = [&](double reference_tp) {
-    return belief_peaks(*grid_, probability_maps_, params_.peak_share * reference_tp, params_.peak_separation_km,
+    return belief_peaks(grid_->grid, fused, params_.peak_share * reference_tp, params_.peak_separation_km,
                         params_.plan_max_peaks);
   };
   std::vector<std::int32_t> cells = peaks_at(prior_peak_tp_);
   if (params_.peak_reference == PeakReference::prior || !cells.empty()) return cells;
-  return peaks_at(fused_top_tp(*grid_, probability_maps_));
+  return peaks_at(fused_top_tp(fused));
 }
 
 void Swarm::update_plan() {

@@ -116,16 +116,16 @@ TEST_CASE("belief peaks: one per prior mean, gone when found", "[runtime][plan]"
   std::vector<ProbabilityMap> maps;
   for (int i = 0; i < 2; ++i) maps.emplace_back(g, p.probability_map);
   const double top = *std::max_element(g.prior.begin(), g.prior.end());
-  const std::vector<std::int32_t> peaks = belief_peaks(g, maps, 0.7 * top, 1.0, 8);
+  const std::vector<std::int32_t> peaks = belief_peaks(g.grid, fused_tp(g, maps), 0.7 * top, 1.0, 8);
   REQUIRE(peaks.size() == p.target_means.size());
   for (const Point2& m : p.target_means)
     CHECK(std::any_of(peaks.begin(), peaks.end(), [&](std::int32_t c) { return (g.grid.center(c) - m).norm() < 0.1; }));
   // Declared by one UAV only: the fused belief drops the peak; at 0.7 × the top the prior is
   // above the threshold only within 0.85 σ of a mean, well inside the 1 km cleared around a find.
   maps[1].declare(*g.grid.cell_of(p.target_means[2]));
-  const std::vector<std::int32_t> after = belief_peaks(g, maps, 0.7 * top, 1.0, 8);
+  const std::vector<std::int32_t> after = belief_peaks(g.grid, fused_tp(g, maps), 0.7 * top, 1.0, 8);
   CHECK(after.size() == p.target_means.size() - 1);
-  CHECK(belief_peaks(g, maps, 0.7 * top, 1.0, 2).size() == 2);
+  CHECK(belief_peaks(g.grid, fused_tp(g, maps), 0.7 * top, 1.0, 2).size() == 2);
 }
 
 TEST_CASE("belief peaks, exhausted reference: the ring around a cleared mean gives the next peaks", "[runtime][plan]") {
@@ -135,15 +135,15 @@ TEST_CASE("belief peaks, exhausted reference: the ring around a cleared mean giv
   std::vector<ProbabilityMap> maps;
   for (int i = 0; i < 2; ++i) maps.emplace_back(g, p.probability_map);
   const double prior_top = *std::max_element(g.prior.begin(), g.prior.end());
-  CHECK(fused_top_tp(g, maps) == Approx(prior_top));
+  CHECK(fused_top_tp(fused_tp(g, maps)) == Approx(prior_top));
   const std::int32_t found = *g.grid.cell_of(p.target_means[0]);
   maps[0].declare(found);  // clears 1 km around the found cell
   // The prior's level: nothing left. The current top: peaks on the ring just outside the disc.
-  CHECK(belief_peaks(g, maps, 0.7 * prior_top, 1.0, 8).empty());
-  const double top = fused_top_tp(g, maps);
+  CHECK(belief_peaks(g.grid, fused_tp(g, maps), 0.7 * prior_top, 1.0, 8).empty());
+  const double top = fused_top_tp(fused_tp(g, maps));
   CHECK(top > 0.0);
   CHECK(top < prior_top);
-  const std::vector<std::int32_t> ring = belief_peaks(g, maps, 0.7 * top, 1.0, 8);
+  const std::vector<std::int32_t> ring = belief_peaks(g.grid, fused_tp(g, maps), 0.7 * top, 1.0, 8);
   CHECK(ring.size() >= 3);  // at least three around the circle, 1 km (the separation) apart
   for (std::int32_t c : ring) {
     const double r = (g.grid.center(c) - g.grid.center(found)).norm();

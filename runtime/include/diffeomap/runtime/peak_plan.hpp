@@ -25,19 +25,24 @@ struct PeakPlan {
 /// of their 8 neighbours (found or cleared neighbours count as lower), and the highest within
 /// `separation_km` (greedy non-maximum suppression: a cell is a peak unless a higher peak lies
 /// closer than `separation_km`; ties go to the lower cell index), at most `max_peaks` of them.
-/// @param grid          the shared search grid
-/// @param maps          the UAVs' maps (at least one)
+/// @param grid          the shared search grid's cells
+/// @param fused         the fused TP per cell (fused_tp)
 /// @param min_tp        smallest fused TP of a peak
 /// @param separation_km smallest distance between two peaks, km
 /// @param max_peaks     most peaks returned (≥ 0)
 /// @return peak cells
-std::vector<std::int32_t> belief_peaks(const SearchGrid& grid, const std::vector<ProbabilityMap>& maps,
-                                       double min_tp, double separation_km, int max_peaks);
+std::vector<std::int32_t> belief_peaks(const CellGrid& grid, const std::vector<double>& fused, double min_tp,
+                                       double separation_km, int max_peaks);
 
-/// The largest fused TP (TP averaged over `maps`) of a free cell that no map has found or
-/// cleared: the belief's current top, which belief_peaks can be given as a reference.
+/// The fused TP per cell of `grid`: TP averaged over `maps` (at least one), −1 where the cell is
+/// blocked or some map has found or cleared it (no peak, and no obstacle to one). Computed once
+/// per plan step and shared by belief_peaks and fused_top_tp.
+std::vector<double> fused_tp(const SearchGrid& grid, const std::vector<ProbabilityMap>& maps);
+
+/// The largest fused TP (fused_tp) of a free cell that no map has found or cleared: the
+/// belief's current top, which belief_peaks can be given as a reference.
 /// @return that TP, 0 when every free cell is found or cleared
-double fused_top_tp(const SearchGrid& grid, const std::vector<ProbabilityMap>& maps);
+double fused_top_tp(const std::vector<double>& fused);
 
 /// Matches the planned peaks with freshly extracted ones: each planned peak, in its index order
 /// (highest first when planned), takes the nearest fresh peak not yet taken within `radius_km`.
