@@ -113,18 +113,16 @@ std::vector<Point2> Roadmap::path(const Point2& a, const Point2& b) const {
   const int n = static_cast<int>(nodes_.size());
   const int src = n, dst = n + 1;
   std::vector<double> to_b(static_cast<std::size_t>(n), -1.0);
-  for (int i = 0; i < n; ++i)
-    if (visible(nodes_[i], b)) to_b[i] = (nodes_[i] - b).norm();
+  for (const auto& [i, len] : visible_nodes(b, true)) to_b[i] = len;
   std::vector<double> dist(static_cast<std::size_t>(n + 2), std::numeric_limits<double>::infinity());
   std::vector<int> from(static_cast<std::size_t>(n + 2), -1);
   using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-  for (int i = 0; i < n; ++i)
-    if (visible(a, nodes_[i])) {
-      dist[i] = (a - nodes_[i]).norm();
-      from[i] = src;
-      open.push({dist[i], i});
-    }
+  for (const auto& [i, len] : visible_nodes(a, false)) {
+    dist[i] = len;
+    from[i] = src;
+    open.push({len, i});
+  }
   while (!open.empty()) {
     // Not a structured binding: the lambda below captures d and i, which C++17 forbids for
     // bindings (clang rejects it; the fuzz build uses clang).
