@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/geometry.hpp"
@@ -109,74 +108,79 @@ bool Roadmap::visible(const Point2& a, const Point2& b) const {
 std::vector<Point2> Roadmap::path(const Point2& a, const Point2& b) const {
   if (free_ == nullptr || !free_->contains(a) || !free_->contains(b)) return {};
   if (visible(a, b)) return {a, b};
-  // Dijkstra over the nodes, with a as source (index n) and b as sink (index n + 1).
-  const int n = static_cast<int>(nodes_.size());
-  const int src = n, dst = n + 1;
-  std::vector<double> to_b(static_cast<std::size_t>(n), -1.0);
-  for (const auto& [i, len] : visible_nodes(b, true)) to_b[i] = len;
-  std::vector<double> dist(static_cast<std::size_t>(n + 2), std::numeric_limits<double>::infinity());
-  std::vector<int> from(static_cast<std::size_t>(n + 2), -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-  for (const auto& [i, len] : visible_nodes(a, false)) {
-    dist[i] = len;
-    from[i] = src;
-    open.push({len, i});
-  }
-  while (!open.empty()) {
-    // Not a structured binding: the lambda below captures d and i, which C++17 forbids for
-    // bindings (clang rejects it; the fuzz build uses clang).
-    const double d = open.top().first;
-    const int i = open.top().second;
-    open.pop();
-    if (d > dist[i]) continue;
-    if (i == dst) break;
-    auto relax = [&](int j, double len) {
-      if (d + len < dist[j]) {
-        dist[j] = d + len;
-        from[j] = i;
-        open.push({dist[j], j});
-      }
-    };
-    for (const auto& [j, len] : legs_[i]) relax(j, len);
-    if (to_b[i] >= 0.0) relax(dst, to_b[i]);
-  }
-  if (from[dst] < 0) return {};
+  const Search s = search(a, {b});
+  if (s.last_node[0] < 0) return {};
   std::vector<Point2> out{b};
-  for (int i = from[dst]; i != src; i = from[i]) out.push_back(nodes_[i]);
+  for (int i = s.last_node[0]; i >= 0; i = s.parent[i]) out.push_back(nodes_[i]);
   out.push_back(a);
   std::reverse(out.begin(), out.end());
   return out;
 }
 
-std::vector<std::pair<int, double>> Roadmap::visible_nodes(const Point2& p, bool arriving) const {
-  std::vector<std::pair<int, double>> out;
-  if (free_ == nullptr || !free_->contains(p)) return out;
-  for (int i = 0; i < static_cast<int>(nodes_.size()); ++i)
-    if (arriving ? visible(nodes_[i], p) : visible(p, nodes_[i])) out.emplace_back(i, (p - nodes_[i]).norm());
-  return out;
-}
-
-std::vector<double> Roadmap::node_distances(const std::vector<std::pair<int, double>>& sources) const {
-  std::vector<double> dist(nodes_.size(), std::numeric_limits<double>::infinity());
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-  for (const auto& [i, len] : sources)
-    if (len < dist[i]) {
-      dist[i] = len;
-      open.push({len, i});
+Roadmap::Search Roadmap::search(const Point2& a, const std::vector<Point2>& targets) const {
+  // Dijkstra from a over the nodes, A* (the straight distance to the target as the heuristic:
+  // admissible and consistent, every leg being a straight segment) when there is one target.
+  // The legs a → node and node → target enter the queue at their straight length and are tested
+  // for visibility only when popped, so only the nodes nearer than the farthest target's length
+  // (with one target: inside the ellipse |a n| + |n b| < length) are tested, not every node
+  // twice. Lengths add up in the order of a plain Dijkstra from a, so they are its lengths.
+  const int n = static_cast<int>(nodes_.size());
+  enum class Via : std::uint8_t { source_leg, roadmap_leg, target_leg };
+  struct Item {
+    double estimate;  // length from a + the heuristic, unit
+    double length;    // length from a to the node (or target), unit
+    int node;         // the node reached (the target's index for a target leg)
+    int parent;       // the node it is reached from (-1 for a source leg)
+    Via via;
+    bool operator>(const Item& o) const { return estimate > o.estimate; }
+  };
+  const auto heuristic = [&](int i) { return targets.size() == 1 ? (targets[0] - nodes_[i]).norm() : 0.0; };
+  std::vector<Item> heap;
+  heap.reserve(static_cast<std::size_t>(2 * n));
+  for (int i = 0; i < n; ++i) {
+    const double len = (a - nodes_[i]).norm();
+    heap.push_back({len + heuristic(i), len, i, -1, Via::source_leg});
+  }
+  std::make_heap(heap.begin(), heap.end(), std::greater<>());
+  const auto push = [&](const Item& item) {
+    heap.push_back(item);
+    std::push_heap(heap.begin(), heap.end(), std::greater<>());
+  };
+  Search s;
+  s.parent.assign(static_cast<std::size_t>(n), -1);
+  s.length.assign(targets.size(), std::numeric_limits<double>::infinity());
+  s.last_node.assign(targets.size(), -1);
+  std::vector<std::uint8_t> settled(static_cast<std::size_t>(n), 0);
+  std::vector<double> best(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
+  std::size_t open_targets = targets.size();
+  while (!heap.empty() && open_targets > 0) {
+    std::pop_heap(heap.begin(), heap.end(), std::greater<>());
+    const Item it = heap.back();
+    heap.pop_back();
+    if (it.via == Via::target_leg) {
+      const auto t = static_cast<std::size_t>(it.node);
+      if (s.last_node[t] >= 0 || !visible(nodes_[it.parent], targets[t])) continue;
+      s.last_node[t] = it.parent;
+      s.length[t] = it.length;
+      --open_targets;
+      continue;
     }
-  while (!open.empty()) {
-    const auto [d, i] = open.top();
-    open.pop();
-    if (d > dist[i]) continue;
-    for (const auto& [j, len] : legs_[i])
-      if (d + len < dist[j]) {
-        dist[j] = d + len;
-        open.push({dist[j], j});
+    if (settled[it.node] || (it.via == Via::source_leg && !visible(a, nodes_[it.node]))) continue;
+    settled[it.node] = 1;
+    s.parent[it.node] = it.parent;
+    for (const auto& [j, len] : legs_[it.node]) {
+      const double length = it.length + len;
+      if (settled[j] || !(length < best[j])) continue;
+      best[j] = length;
+      push({length + heuristic(j), length, j, it.node, Via::roadmap_leg});
+    }
+    for (std::size_t t = 0; t < targets.size(); ++t)
+      if (s.last_node[t] < 0) {
+        const double length = it.length + (targets[t] - nodes_[it.node]).norm();
+        push({length, length, static_cast<int>(t), it.node, Via::target_leg});
       }
   }
-  return dist;
+  return s;
 }
 
 std::vector<std::vector<double>> Roadmap::path_lengths(const std::vector<Point2>& from,
@@ -184,19 +188,25 @@ std::vector<std::vector<double>> Roadmap::path_lengths(const std::vector<Point2>
   const double none = std::numeric_limits<double>::infinity();
   std::vector<std::vector<double>> lengths(from.size(), std::vector<double>(to.size(), none));
   if (free_ == nullptr) return lengths;
-  std::vector<std::vector<std::pair<int, double>>> arrivals(to.size());
-  for (std::size_t j = 0; j < to.size(); ++j) arrivals[j] = visible_nodes(to[j], true);
+  std::vector<std::uint8_t> to_in_free(to.size());
+  for (std::size_t j = 0; j < to.size(); ++j) to_in_free[j] = free_->contains(to[j]);
   for (std::size_t i = 0; i < from.size(); ++i) {
     if (!free_->contains(from[i])) continue;
-    const std::vector<double> dist = node_distances(visible_nodes(from[i], false));
+    // The targets out of sight go to one search from from[i].
+    std::vector<Point2> hidden;
+    std::vector<std::size_t> column;
     for (std::size_t j = 0; j < to.size(); ++j) {
-      if (!free_->contains(to[j])) continue;
+      if (!to_in_free[j]) continue;
       if (visible(from[i], to[j])) {
         lengths[i][j] = (to[j] - from[i]).norm();
-        continue;
+      } else {
+        hidden.push_back(to[j]);
+        column.push_back(j);
       }
-      for (const auto& [node, len] : arrivals[j]) lengths[i][j] = std::min(lengths[i][j], dist[node] + len);
     }
+    if (hidden.empty()) continue;
+    const Search s = search(from[i], hidden);
+    for (std::size_t k = 0; k < hidden.size(); ++k) lengths[i][column[k]] = s.length[k];
   }
   return lengths;
 }

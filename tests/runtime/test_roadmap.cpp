@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <random>
 
@@ -350,4 +351,84 @@ TEST_CASE("roadmap: path_lengths equals the length of path() for every pair", "[
     }
   }
   CHECK(detours > 20);  // most pairs go round the U or the triangle
+}
+
+namespace {
+// The shortest route from a to b over the roadmap's nodes, by brute force: every leg from a and
+// into b tested with visible(), node_legs[i][k] the legs between nodes, then Dijkstra on the
+// dense matrix.
+double brute_force_length(const Roadmap& map, const std::vector<std::vector<double>>& node_legs, const Point2& a,
+                          const Point2& b) {
+  const std::vector<Point2>& nodes = map.nodes();
+  const std::size_t n = nodes.size();
+  const double none = std::numeric_limits<double>::infinity();
+  if (map.visible(a, b)) return (b - a).norm();
+  std::vector<double> dist(n, none);
+  std::vector<std::uint8_t> done(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (map.visible(a, nodes[i])) dist[i] = (a - nodes[i]).norm();
+  double best = none;
+  for (;;) {
+    std::size_t i = n;
+    for (std::size_t k = 0; k < n; ++k)
+      if (!done[k] && dist[k] < none && (i == n || dist[k] < dist[i])) i = k;
+    if (i == n) break;
+    done[i] = 1;
+    if (map.visible(nodes[i], b)) best = std::min(best, dist[i] + (b - nodes[i]).norm());
+    for (std::size_t k = 0; k < n; ++k) dist[k] = std::min(dist[k], dist[i] + node_legs[i][k]);
+  }
+  return best;
+}
+}  // namespace
+
+TEST_CASE("roadmap: path() and path_lengths() over a field of obstacles are the brute-force shortest routes",
+          "[runtime][roadmap]") {
+  // A jittered 5 × 5 lattice of rotated squares: over 64 nodes, so the raster pre-test is on,
+  // and most pairs are hidden. path() and path_lengths() test the legs at their ends lazily and
+  // stop early; the brute force tests every leg.
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3), half(0.25, 0.45), turn(0.0, kPi);
+  std::vector<Ring> blocks;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) {
+      const Point2 c(1.0 + 2.0 * i + jitter(rng), 1.0 + 2.0 * j + jitter(rng));
+      const double h = half(rng), t = turn(rng);
+      Ring r;
+      for (int k = 0; k < 4; ++k)
+        r.push_back(c + h * std::sqrt(2.0) * Vector2(std::cos(t + k * kPi / 2), std::sin(t + k * kPi / 2)));
+      blocks.push_back(r);
+    }
+  const FreeSpace free(kSquare, blocks);
+  const Roadmap map(free, 0.05, 1e-4);
+  const std::vector<Point2>& nodes = map.nodes();
+  REQUIRE(nodes.size() > 64);
+  const double none = std::numeric_limits<double>::infinity();
+  std::vector<std::vector<double>> node_legs(nodes.size(), std::vector<double>(nodes.size(), none));
+  for (std::size_t i = 0; i < nodes.size(); ++i)
+    for (std::size_t k = 0; k < nodes.size(); ++k)
+      if (i != k && map.visible(nodes[i], nodes[k])) node_legs[i][k] = (nodes[i] - nodes[k]).norm();
+  std::vector<Point2> from, to;
+  for (int k = 0; k < 12; ++k) from.push_back(random_free(free, rng, 0.01));
+  for (int k = 0; k < 12; ++k) to.push_back(random_free(free, rng, 0.01));
+  const std::vector<std::vector<double>> lengths = map.path_lengths(from, to);
+  int detours = 0;
+  for (std::size_t i = 0; i < from.size(); ++i)
+    for (std::size_t j = 0; j < to.size(); ++j) {
+      INFO("pair " << i << ", " << j);
+      const double reference = brute_force_length(map, node_legs, from[i], to[j]);
+      const std::vector<Point2> path = map.path(from[i], to[j]);
+      if (std::isinf(reference)) {
+        CHECK(path.empty());
+        CHECK(std::isinf(lengths[i][j]));
+        continue;
+      }
+      REQUIRE(path.size() >= 2);
+      CHECK(path.front() == from[i]);
+      CHECK(path.back() == to[j]);
+      CHECK(length(path) == Approx(reference).epsilon(1e-12));
+      CHECK(lengths[i][j] == Approx(reference).epsilon(1e-12));
+      for (std::size_t s = 1; s < path.size(); ++s) CHECK(map.visible(path[s - 1], path[s]));
+      detours += path.size() > 2;
+    }
+  CHECK(detours > 80);  // most of the 144 pairs go round a block
 }

@@ -39,13 +39,16 @@ class Roadmap {
   bool visible(const Point2& a, const Point2& b) const;
 
   /// The shortest admissible polyline from a to b, a first and b last ({a, b} when b is
-  /// visible from a); empty when there is none (or a, b are not in F). O((V + 2)·E + V²).
+  /// visible from a); empty when there is none (or a, b are not in F). An A* search whose legs
+  /// from a and into b are tested only when it reaches them: about 2·V_e segment tests, V_e the
+  /// nodes inside the ellipse |a n| + |n b| ≤ the path's length, plus O(V log V + E) steps.
   std::vector<Point2> path(const Point2& a, const Point2& b) const;
 
   /// The lengths of path(from[i], to[j]) for every pair, from one search per point of `from`
-  /// instead of one per pair: entry [i][j], unit; +∞ where path() finds none (no route, or a
-  /// point not in F). Each point's visible nodes are found once. O(|from|·(V log V + E) +
-  /// (|from| + |to|)·V) segment tests and steps; the lengths equal path()'s up to rounding.
+  /// (to all of its hidden targets at once) instead of one per pair: entry [i][j], unit; +∞
+  /// where path() finds none (no route, or a point not in F). Each search stops at its farthest
+  /// target and tests the legs from and to its ends lazily, as path() does; the lengths equal
+  /// path()'s up to rounding.
   std::vector<std::vector<double>> path_lengths(const std::vector<Point2>& from,
                                                 const std::vector<Point2>& to) const;
 
@@ -66,12 +69,17 @@ class Roadmap {
   /// cells) before the others.
   static constexpr int kCoarseStride = 8;
 
-  /// The nodes visible from p with their distances (empty when p is not in F); `arriving` tests
-  /// the legs node → p, as path() does for its end, else p → node, as for its start.
-  std::vector<std::pair<int, double>> visible_nodes(const Point2& p, bool arriving) const;
-  /// Dijkstra over the nodes from the sources' initial distances: the shortest distance from
-  /// the source to every node (+∞ where unreachable).
-  std::vector<double> node_distances(const std::vector<std::pair<int, double>>& sources) const;
+  /// What search() finds: per target, the length and the last node before it (-1 where none
+  /// is reached); per node, the node it is reached from (-1 from the start or not reached).
+  struct Search {
+    std::vector<double> length;  // unit; +∞ where unreachable
+    std::vector<int> last_node;
+    std::vector<int> parent;
+  };
+  /// The shortest routes from a through the nodes to every target (the straight legs a →
+  /// target are not considered: the callers test them first), testing the legs from a and into
+  /// the targets lazily. a must be in F.
+  Search search(const Point2& a, const std::vector<Point2>& targets) const;
 
   const FreeSpace* free_ = nullptr;
   double half_ = 0.0;
