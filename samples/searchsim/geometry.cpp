@@ -14,8 +14,6 @@ namespace {
 
 double cross(const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-using envgen::boxes_overlap;
-
 /// The bounding box of a ring (at least one vertex); the referee's own (see point_in_ring).
 Box2 ring_box(const Ring& r) {
   Box2 b;
@@ -92,11 +90,13 @@ FreeSpace::FreeSpace(Ring region, std::vector<Ring> obstacles)
     : region_(std::move(region)), obstacles_(std::move(obstacles)) {
   DIFFEOMAP_ASSERT(region_.size() >= 3, "the region needs at least three vertices");
   if (ring_area(region_) < 0) std::reverse(region_.begin(), region_.end());
+  std::vector<Box2> boxes;
   for (Ring& o : obstacles_) {
     DIFFEOMAP_ASSERT(o.size() >= 3, "an obstacle needs at least three vertices");
     if (ring_area(o) < 0) std::reverse(o.begin(), o.end());
-    obstacle_boxes_.push_back(ring_box(o));
+    boxes.push_back(ring_box(o));
   }
+  obstacle_index_ = diffeomap::runtime::BoxGrid(boxes);
   bbox_ = ring_box(region_);
   diameter_ = bbox_.extent().norm();
   eps_ = 1e-9 * diameter_;
@@ -112,44 +112,63 @@ bool FreeSpace::contains(const Point2& p, double clearance) const {
   const double dr = distance_to_ring(p, region_);
   if (!point_in_ring(p, region_) && dr > eps_) return false;
   if (clearance > 0.0 && dr < clearance) return false;
-  for (size_t k = 0; k < obstacles_.size(); ++k) {
-    const Box2& b = obstacle_boxes_[k];
-    if (p.x() < b.min.x() - clearance - eps_ || p.x() > b.max.x() + clearance + eps_ ||
-        p.y() < b.min.y() - clearance - eps_ || p.y() > b.max.y() + clearance + eps_)
-      continue;
-    const double d = distance_to_ring(p, obstacles_[k]);
-    if (point_in_ring(p, obstacles_[k]) && d > eps_) return false;
-    if (clearance > 0.0 && d < clearance) return false;
-  }
-  return true;
+  const Vector2 reach = Vector2::Constant(clearance + eps_);
+  bool free = true;
+  obstacle_index_.for_each_in({p - reach, p + reach}, [&](std::int32_t k) {
+    if (!free) return;
+    const Ring& o = obstacles_[static_cast<std::size_t>(k)];
+    const double d = distance_to_ring(p, o);
+    if ((point_in_ring(p, o) && d > eps_) || (clearance > 0.0 && d < clearance)) free = false;
+  });
+  return free;
 }
 
 double FreeSpace::clearance(const Point2& p) const {
   if (!contains(p)) return 0.0;
-  double d = distance_to_ring(p, region_);
-  for (const Ring& o : obstacles_) d = std::min(d, distance_to_ring(p, o));
-  return d;
+  const double to_obstacles = obstacle_index_.nearest(
+      Box2{p, p}, [&](std::int32_t k) { return distance_to_ring(p, obstacles_[static_cast<std::size_t>(k)]); });
+  return std::min(distance_to_ring(p, region_), to_obstacles);
+}
+
+template <class Test>
+bool FreeSpace::any_obstacle_along(const Point2& a, const Point2& b, double reach, Test&& test) const {
+  // Pieces about one bucket long from a to b, so that a segment blocked near a costs a few
+  // buckets, not every obstacle of its bounding box; each obstacle is tested once.
+  const Vector2 d = b - a;
+  const double step = std::max(obstacle_index_.bucket_size(), 1e-300);
+  const int pieces = std::max(1, static_cast<int>(std::min(1e6, std::ceil(d.norm() / step))));
+  const Vector2 pad = Vector2::Constant(reach);
+  std::vector<std::int32_t> tested;
+  bool hit = false;
+  for (int k = 0; k < pieces && !hit; ++k) {
+    const Point2 p = a + (static_cast<double>(k) / pieces) * d;
+    const Point2 q = k + 1 == pieces ? b : Point2(a + (static_cast<double>(k + 1) / pieces) * d);
+    obstacle_index_.for_each_in({p.cwiseMin(q) - pad, p.cwiseMax(q) + pad}, [&](std::int32_t id) {
+      if (hit || std::find(tested.begin(), tested.end(), id) != tested.end()) return;
+      tested.push_back(id);
+      hit = test(obstacles_[static_cast<std::size_t>(id)]);
+    });
+  }
+  return hit;
 }
 
 bool FreeSpace::segment_free(const Point2& a, const Point2& b) const {
-  Box2 sb;
-  sb.min = a.cwiseMin(b);
-  sb.max = a.cwiseMax(b);
   const Vector2 r = b - a;
-  for (size_t k = 0; k < obstacles_.size(); ++k) {
-    if (!boxes_overlap(sb, obstacle_boxes_[k], eps_)) continue;
-    const Ring& o = obstacles_[k];
+  // Only obstacles whose box comes within eps of the segment can hold a point of it.
+  const bool enters = any_obstacle_along(a, b, eps_, [&](const Ring& o) {
     // The segment's ends and the midpoint of every piece between consecutive boundary contacts:
     // a piece between two contacts lies wholly inside or outside; a piece that ends at a or b can
     // be deepest at that end (a midpoint alone would see only half the depth).
     auto inside = [&](const Point2& m) { return point_in_ring(m, o) && distance_to_ring(m, o) > eps_; };
-    if (inside(a) || inside(b)) return false;
+    if (inside(a) || inside(b)) return true;
     const auto ts = split_params(a, b, o, eps_);
     for (size_t i = 0; i + 1 < ts.size(); ++i) {
       if (ts[i + 1] - ts[i] <= 1e-12) continue;
-      if (inside(a + 0.5 * (ts[i] + ts[i + 1]) * r)) return false;
+      if (inside(a + 0.5 * (ts[i] + ts[i + 1]) * r)) return true;
     }
-  }
+    return false;
+  });
+  if (enters) return false;
   auto outside = [&](const Point2& m) { return !point_in_ring(m, region_) && distance_to_ring(m, region_) > eps_; };
   if (outside(a) || outside(b)) return false;
   const auto ts = split_params(a, b, region_, eps_);
@@ -163,16 +182,11 @@ bool FreeSpace::segment_free(const Point2& a, const Point2& b) const {
 bool FreeSpace::segment_clear(const Point2& a, const Point2& b, double clearance) const {
   if (!segment_free(a, b)) return false;
   if (clearance <= 0.0) return true;
-  Box2 sb;
-  sb.min = a.cwiseMin(b);
-  sb.max = a.cwiseMax(b);
-  for (size_t k = 0; k < obstacles_.size(); ++k) {
-    if (!boxes_overlap(sb, obstacle_boxes_[k], clearance)) continue;
-    const Ring& o = obstacles_[k];
+  return !any_obstacle_along(a, b, clearance + eps_, [&](const Ring& o) {
     for (size_t i = 0; i < o.size(); ++i)
-      if (segment_segment_distance(a, b, o[i], o[(i + 1) % o.size()]) < clearance) return false;
-  }
-  return true;
+      if (segment_segment_distance(a, b, o[i], o[(i + 1) % o.size()]) < clearance) return true;
+    return false;
+  });
 }
 
 std::optional<Point2> random_free_point(const FreeSpace& free, std::mt19937_64& rng, double clearance) {

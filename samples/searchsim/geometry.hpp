@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "diffeomap/runtime/box_grid.hpp"
 #include "diffeomap/runtime/scenario_search.hpp"
 #include "diffeomap/types.hpp"
 #include "envgen/shapes.hpp"
@@ -74,9 +75,16 @@ class FreeSpace {
   double free_area() const;
 
  private:
+  /// Calls test(obstacle) once for each obstacle whose box comes within `reach` (unit) of the segment
+  /// a→b, from a towards b, until a call returns true; returns whether one did.
+  template <class Test>
+  bool any_obstacle_along(const Point2& a, const Point2& b, double reach, Test&& test) const;
+
   Ring region_;
   std::vector<Ring> obstacles_;
-  std::vector<Box2> obstacle_boxes_;
+  // Candidates only: every answer is decided by the referee's own tests above, and an obstacle
+  // the index leaves out lies farther from the query than any test looks.
+  diffeomap::runtime::BoxGrid obstacle_index_;
   Box2 bbox_;
   double diameter_ = 1.0;
   double eps_ = 1e-9;

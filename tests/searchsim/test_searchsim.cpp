@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -61,6 +62,53 @@ std::string run_capture(const std::string& args, int& status) {
 }
 
 }  // namespace
+
+TEST_CASE("referee geometry over many obstacles: each answer is that of every obstacle on its own",
+          "[searchsim][incursion]") {
+  // F = Q minus the union of the obstacles, so a point or segment is free in F exactly when it is
+  // free beside each obstacle alone: this checks the obstacle index (which only narrows the
+  // candidates) against one-obstacle free spaces, where it has nothing to leave out.
+  const Ring region{{0, 0}, {6, 0}, {6, 6}, {0, 6}};
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> u(0.0, 6.0), size(0.15, 0.5);
+  std::vector<Ring> blocks;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) {
+      const Point2 c(0.5 + i + 0.2 * (u(rng) / 6.0 - 0.5), 0.5 + j + 0.2 * (u(rng) / 6.0 - 0.5));
+      const double w = size(rng), h = size(rng);
+      blocks.push_back({c + Vector2(-w, -h), c + Vector2(w, -h), c + Vector2(w, h), c + Vector2(-w, h)});
+    }
+  const FreeSpace all(region, blocks);
+  std::vector<FreeSpace> each;
+  for (const Ring& b : blocks) each.emplace_back(region, std::vector<Ring>{b});
+  const auto every = [&](auto&& query) {
+    for (const FreeSpace& f : each)
+      if (!query(f)) return false;
+    return true;
+  };
+  int blocked = 0, free_points = 0;
+  for (int k = 0; k < 400; ++k) {
+    const Point2 a(u(rng), u(rng));
+    // Short and long segments, some axis-aligned along a block's side.
+    const Point2 b = k % 4 == 0 ? Point2(a.x(), u(rng)) : k % 4 == 1 ? Point2(a + 0.3 * Vector2(u(rng) - 3, u(rng) - 3)) : Point2(u(rng), u(rng));
+    const double clearance = 0.05;
+    INFO("k = " << k);
+    const bool free_ab = all.segment_free(a, b);
+    CHECK(free_ab == every([&](const FreeSpace& f) { return f.segment_free(a, b); }));
+    CHECK(all.segment_clear(a, b, clearance) == every([&](const FreeSpace& f) { return f.segment_clear(a, b, clearance); }));
+    CHECK(all.contains(a) == every([&](const FreeSpace& f) { return f.contains(a); }));
+    CHECK(all.contains(a, clearance) == every([&](const FreeSpace& f) { return f.contains(a, clearance); }));
+    if (all.contains(a)) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const FreeSpace& f : each) nearest = std::min(nearest, f.clearance(a));
+      CHECK(all.clearance(a) == nearest);
+      ++free_points;
+    }
+    blocked += !free_ab;
+  }
+  CHECK(blocked > 100);  // most long segments cross a block
+  CHECK(free_points > 100);
+}
 
 TEST_CASE("segment_free: crossings, corner cuts, touching edges and corners", "[searchsim][incursion]") {
   const FreeSpace f = tiny_free();
