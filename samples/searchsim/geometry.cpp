@@ -97,9 +97,14 @@ FreeSpace::FreeSpace(Ring region, std::vector<Ring> obstacles)
     boxes.push_back(ring_box(o));
   }
   obstacle_index_ = diffeomap::runtime::BoxGrid(boxes);
+  std::vector<Box2> edges;
+  for (std::size_t i = 0; i < region_.size(); ++i)
+    edges.push_back(ring_box({region_[i], region_[(i + 1) % region_.size()]}));
+  region_edge_index_ = diffeomap::runtime::BoxGrid(edges);
   bbox_ = ring_box(region_);
   diameter_ = bbox_.extent().norm();
   eps_ = 1e-9 * diameter_;
+  build_clearance_raster();
 }
 
 double FreeSpace::free_area() const {
@@ -109,9 +114,14 @@ double FreeSpace::free_area() const {
 }
 
 bool FreeSpace::contains(const Point2& p, double clearance) const {
-  const double dr = distance_to_ring(p, region_);
-  if (!point_in_ring(p, region_) && dr > eps_) return false;
-  if (clearance > 0.0 && dr < clearance) return false;
+  if (clearance > 0.0 && !(clearance_bound(p) >= clearance)) return false;
+  // The region's distance only when it can decide (a point outside the ring, or a clearance).
+  const bool in_region = point_in_ring(p, region_);
+  if (!in_region || clearance > 0.0) {
+    const double dr = distance_to_region_within(p, std::max(eps_, clearance));
+    if (!in_region && dr > eps_) return false;
+    if (clearance > 0.0 && dr < clearance) return false;
+  }
   const Vector2 reach = Vector2::Constant(clearance + eps_);
   bool free = true;
   obstacle_index_.for_each_in({p - reach, p + reach}, [&](std::int32_t k) {
@@ -125,9 +135,56 @@ bool FreeSpace::contains(const Point2& p, double clearance) const {
 
 double FreeSpace::clearance(const Point2& p) const {
   if (!contains(p)) return 0.0;
+  return distance_to_rings(p);
+}
+
+double FreeSpace::distance_to_rings(const Point2& p) const {
   const double to_obstacles = obstacle_index_.nearest(
       Box2{p, p}, [&](std::int32_t k) { return distance_to_ring(p, obstacles_[static_cast<std::size_t>(k)]); });
-  return std::min(distance_to_ring(p, region_), to_obstacles);
+  return std::min(distance_to_region(p), to_obstacles);
+}
+
+void FreeSpace::build_clearance_raster() {
+  const Vector2 extent = bbox_.extent();
+  bound_cell_ = std::max(extent.x(), extent.y()) / kBoundCellsPerSide;
+  if (!(bound_cell_ > 0.0)) return;
+  bound_nx_ = static_cast<int>(std::ceil(extent.x() / bound_cell_)) + 1;
+  bound_ny_ = static_cast<int>(std::ceil(extent.y() / bound_cell_)) + 1;
+  // The distance to the nearest ring is 1-Lipschitz, so within a cell it stays below its value
+  // at the centre plus the half diagonal (widened by a hair for rounding).
+  const double half_diagonal = std::sqrt(0.5) * bound_cell_ * (1.0 + 1e-9) + eps_;
+  clearance_bound_.resize(static_cast<std::size_t>(bound_nx_) * static_cast<std::size_t>(bound_ny_));
+  for (int j = 0; j < bound_ny_; ++j)
+    for (int i = 0; i < bound_nx_; ++i) {
+      const Point2 c = bbox_.min + bound_cell_ * Vector2(i + 0.5, j + 0.5);
+      clearance_bound_[static_cast<std::size_t>(j) * bound_nx_ + i] = distance_to_rings(c) + half_diagonal;
+    }
+}
+
+double FreeSpace::clearance_bound(const Point2& p) const {
+  const double fx = (p.x() - bbox_.min.x()) / bound_cell_, fy = (p.y() - bbox_.min.y()) / bound_cell_;
+  if (clearance_bound_.empty() || !(fx >= 0.0 && fy >= 0.0 && fx < bound_nx_ && fy < bound_ny_))
+    return std::numeric_limits<double>::infinity();  // outside the raster: no bound
+  return clearance_bound_[static_cast<std::size_t>(fy) * bound_nx_ + static_cast<std::size_t>(fx)];
+}
+
+double FreeSpace::distance_to_region_within(const Point2& p, double limit) const {
+  const std::size_t n = region_.size();
+  const Vector2 reach = Vector2::Constant(limit);
+  double d = std::numeric_limits<double>::infinity();
+  region_edge_index_.for_each_in({p - reach, p + reach}, [&](std::int32_t k) {
+    const auto i = static_cast<std::size_t>(k);
+    d = std::min(d, point_segment_distance(p, region_[i], region_[(i + 1) % n]));
+  });
+  return d;
+}
+
+double FreeSpace::distance_to_region(const Point2& p) const {
+  const std::size_t n = region_.size();
+  return region_edge_index_.nearest(Box2{p, p}, [&](std::int32_t k) {
+    const auto i = static_cast<std::size_t>(k);
+    return point_segment_distance(p, region_[i], region_[(i + 1) % n]);
+  });
 }
 
 template <class Test>
@@ -228,6 +285,27 @@ PathPlanner::PathPlanner(const FreeSpace& free, double margin) : free_(free), ma
         adj_[i].push_back({static_cast<int>(j), d});
         adj_[j].push_back({static_cast<int>(i), d});
       }
+  label_components();
+}
+
+void PathPlanner::label_components() {
+  component_.assign(nodes_.size(), -1);
+  int label = 0;
+  for (std::size_t seed = 0; seed < nodes_.size(); ++seed) {
+    if (component_[seed] >= 0) continue;
+    std::vector<int> stack{static_cast<int>(seed)};
+    component_[seed] = label;
+    while (!stack.empty()) {
+      const int u = stack.back();
+      stack.pop_back();
+      for (const auto& [v, len] : adj_[u])
+        if (component_[v] < 0) {
+          component_[v] = label;
+          stack.push_back(v);
+        }
+    }
+    ++label;
+  }
 }
 
 bool PathPlanner::leg_ok(const Point2& a, const Point2& b, double clear) const {
@@ -235,39 +313,61 @@ bool PathPlanner::leg_ok(const Point2& a, const Point2& b, double clear) const {
 }
 
 std::optional<std::vector<Point2>> PathPlanner::path(const Point2& from, const Point2& to) const {
-  if (!free_.contains(to)) return std::nullopt;
-  const double cs = std::min(0.5 * margin_, 0.9 * free_.clearance(from));
-  const double cg = std::min(0.5 * margin_, 0.9 * free_.clearance(to));
-  if (leg_ok(from, to, std::min(cs, cg))) return std::vector<Point2>{to};
-  const int n = static_cast<int>(nodes_.size());
+  return Departure(*this, from).path_to(to);
+}
+
+Departure::Departure(const PathPlanner& planner, const Point2& from)
+    : planner_(planner), from_(from),
+      clearance_(std::min(0.5 * planner.margin_, 0.9 * planner.free_.clearance(from))) {}
+
+void Departure::depart() {
+  departed_ = true;
+  const std::vector<Point2>& nodes = planner_.nodes_;
+  reached_.assign(nodes.empty() ? 0 : static_cast<std::size_t>(*std::max_element(planner_.component_.begin(), planner_.component_.end())) + 1, 0);
+  for (int i = 0; i < static_cast<int>(nodes.size()); ++i)
+    if (planner_.leg_ok(from_, nodes[i], clearance_)) {
+      legs_.push_back({i, (nodes[i] - from_).norm()});
+      reached_[static_cast<std::size_t>(planner_.component_[i])] = 1;
+    }
+}
+
+std::optional<std::vector<Point2>> Departure::path_to(const Point2& to) {
+  const FreeSpace& free = planner_.free_;
+  if (!free.contains(to)) return std::nullopt;
+  const double cg = std::min(0.5 * planner_.margin_, 0.9 * free.clearance(to));
+  if (planner_.leg_ok(from_, to, std::min(clearance_, cg))) return std::vector<Point2>{to};
+  if (!departed_) depart();
+  const std::vector<Point2>& nodes = planner_.nodes_;
+  const int n = static_cast<int>(nodes.size());
   const int S = n, G = n + 1;
   std::vector<double> dist(n + 2, std::numeric_limits<double>::infinity());
   std::vector<int> prev(n + 2, -1);
+  // Nodes of the components no leg from the start reaches are never reached: not tested.
   std::vector<char> to_goal(n, 0);
-  for (int i = 0; i < n; ++i) to_goal[i] = leg_ok(nodes_[i], to, cg);
+  for (int i = 0; i < n; ++i)
+    to_goal[i] = reached_[static_cast<std::size_t>(planner_.component_[i])] && planner_.leg_ok(nodes[i], to, cg);
   using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
   dist[S] = 0.0;
-  for (int i = 0; i < n; ++i)
-    if (leg_ok(from, nodes_[i], cs)) {
-      dist[i] = (nodes_[i] - from).norm();
-      prev[i] = S;
-      pq.push({dist[i], i});
-    }
+  for (const auto& [i, len] : legs_) {
+    dist[i] = len;
+    prev[i] = S;
+    pq.push({dist[i], i});
+  }
   while (!pq.empty()) {
     auto [d, u] = pq.top();
     pq.pop();
     if (d > dist[u]) continue;
     if (u == G) break;
     if (to_goal[u]) {
-      const double nd = d + (to - nodes_[u]).norm();
+      const double nd = d + (to - nodes[u]).norm();
       if (nd < dist[G]) {
         dist[G] = nd;
         prev[G] = u;
         pq.push({nd, G});
       }
     }
-    for (auto [v, w] : adj_[u])
+    for (auto [v, w] : planner_.adj_[u])
       if (d + w < dist[v]) {
         dist[v] = d + w;
         prev[v] = u;
@@ -276,7 +376,7 @@ std::optional<std::vector<Point2>> PathPlanner::path(const Point2& from, const P
   }
   if (prev[G] < 0) return std::nullopt;
   std::vector<Point2> out{to};
-  for (int u = prev[G]; u != S; u = prev[u]) out.push_back(nodes_[u]);
+  for (int u = prev[G]; u != S; u = prev[u]) out.push_back(nodes[u]);
   std::reverse(out.begin(), out.end());
   return out;
 }

@@ -5,6 +5,7 @@
 /// planner (visibility graph over inflated obstacle vertices) for the baselines. Floating point
 /// with explicit tolerances: this judges trajectories, it does not build maps (no CGAL).
 
+#include <cstdint>
 #include <optional>
 #include <random>
 #include <vector>
@@ -80,11 +81,30 @@ class FreeSpace {
   template <class Test>
   bool any_obstacle_along(const Point2& a, const Point2& b, double reach, Test&& test) const;
 
+  /// Distance from p to the region's boundary (distance_to_ring over the edge index), unit.
+  double distance_to_region(const Point2& p) const;
+  /// distance_to_region(p) when it is at most `limit`, else a value above `limit` (only the
+  /// edges whose box comes within `limit` of p are measured), unit.
+  double distance_to_region_within(const Point2& p, double limit) const;
+  /// Distance from p to the nearest ring, the region's or an obstacle's, unit.
+  double distance_to_rings(const Point2& p) const;
+  /// Fills clearance_bound_ (kBoundCellsPerSide cells on the box's longer side).
+  void build_clearance_raster();
+  /// An upper bound of distance_to_rings over p's raster cell (+∞ off the raster), unit: no
+  /// point with less room can be free with that clearance, so contains() rejects it at once
+  /// (random free points with a clearance are drawn by rejection, mostly rejected in a city).
+  double clearance_bound(const Point2& p) const;
+  static constexpr int kBoundCellsPerSide = 128;
+
   Ring region_;
   std::vector<Ring> obstacles_;
   // Candidates only: every answer is decided by the referee's own tests above, and an obstacle
   // the index leaves out lies farther from the query than any test looks.
   diffeomap::runtime::BoxGrid obstacle_index_;
+  diffeomap::runtime::BoxGrid region_edge_index_;  // the region's edges, edge i from vertex i
+  std::vector<double> clearance_bound_;            // per raster cell, row-major from bbox_.min
+  double bound_cell_ = 0.0;                        // the raster's cell side, unit
+  int bound_nx_ = 0, bound_ny_ = 0;
   Box2 bbox_;
   double diameter_ = 1.0;
   double eps_ = 1e-9;
@@ -99,6 +119,8 @@ std::optional<Point2> random_free_point(const FreeSpace& free, std::mt19937_64& 
 using envgen::uniform01;
 // A standard normal draw by Box-Muller on uniform01: the library's (scenario_search.hpp).
 using diffeomap::runtime::standard_normal;
+
+class Departure;
 
 /// Shortest obstacle-free polylines on a visibility graph over the obstacles' vertices pushed out
 /// by `margin` (and the region's vertices pushed in), as the baselines fly them.
@@ -116,11 +138,38 @@ class PathPlanner {
   const std::vector<Point2>& nodes() const { return nodes_; }
 
  private:
+  friend class Departure;
+  /// Labels the connected components of the graph (component_).
+  void label_components();
   bool leg_ok(const Point2& a, const Point2& b, double clear) const;
   const FreeSpace& free_;
   double margin_;
   std::vector<Point2> nodes_;
   std::vector<std::vector<std::pair<int, double>>> adj_;
+  std::vector<int> component_;  // per node: its connected component of the graph
+};
+
+/// Paths from one start to several goals (a baseline trying goals in turn): the legs from the
+/// start into the graph are tested once, on the first goal out of plain sight, and the legs into
+/// a goal only for the nodes of the components they reach. Each path is PathPlanner::path's.
+class Departure {
+ public:
+  /// @param planner the graph (must outlive this); @param from the start, unit
+  Departure(const PathPlanner& planner, const Point2& from);
+  /// PathPlanner::path(from, to).
+  std::optional<std::vector<Point2>> path_to(const Point2& to);
+  /// The start, unit.
+  const Point2& from() const { return from_; }
+
+ private:
+  /// Tests the legs from the start into the graph (once).
+  void depart();
+  const PathPlanner& planner_;
+  Point2 from_;
+  double clearance_;  // the legs' clearance at the start, unit
+  bool departed_ = false;
+  std::vector<std::pair<int, double>> legs_;  // (node, length) of the admissible legs from the start
+  std::vector<std::uint8_t> reached_;         // per component: a leg from the start reaches it
 };
 
 }  // namespace searchsim

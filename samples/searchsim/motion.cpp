@@ -156,9 +156,11 @@ std::vector<Pose2> SweepMover::step(const std::vector<Pose2>& poses) {
 RandomMover::RandomMover(const FreeSpace& free, const PathPlanner& planner, const Limits& lim,
                          double margin, double separation, std::mt19937_64& rng, int uavs)
     : free_(free), planner_(planner), lim_(lim), margin_(margin), separation_(separation), rng_(rng),
-      goal_(uavs, Point2(std::nan(""), std::nan(""))), follow_(uavs) {}
+      goal_(uavs, Point2(std::nan(""), std::nan(""))), follow_(uavs), departure_(static_cast<std::size_t>(uavs)) {}
 
 void RandomMover::pick(int i, const Point2& from) {
+  std::optional<Departure>& start = departure_[static_cast<std::size_t>(i)];
+  if (!start || start->from() != from) start.emplace(planner_, from);
   for (int tries = 0; tries < 64; ++tries) {
     const auto q = random_free_point(free_, rng_, margin_);
     if (!q) break;
@@ -167,7 +169,7 @@ void RandomMover::pick(int i, const Point2& from) {
       if (static_cast<int>(j) != i && !std::isnan(goal_[j].x()) && (goal_[j] - *q).norm() < separation_)
         conflict = true;
     if (conflict) continue;
-    const auto path = planner_.path(from, *q);
+    const auto path = start->path_to(*q);
     if (!path) continue;
     goal_[i] = *q;
     follow_[i].waypoints.assign(path->begin(), path->end());

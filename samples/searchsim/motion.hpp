@@ -6,6 +6,7 @@
 /// waypoints, re-picked on conflict). Both fly obstacle-free visibility-graph paths.
 
 #include <deque>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -92,6 +93,9 @@ class RandomMover final : public Mover {
   std::mt19937_64& rng_;
   std::vector<Point2> goal_;
   std::vector<PathFollower> follow_;
+  // Per UAV: the legs from where it last picked, kept while it stays there (a UAV that found no
+  // reachable goal tries again from the same point every step).
+  std::vector<std::optional<Departure>> departure_;
 };
 
 /// Free x-intervals of the horizontal line y = `y`, each shrunk by `margin` where it ends at an

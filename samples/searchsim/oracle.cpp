@@ -52,11 +52,11 @@ TourCosts OracleMover::costs(const GroundTruth& truth) const {
 
 std::optional<std::vector<Point2>> OracleMover::path(const Point2& a, const Point2& b) const {
   if (auto p = world_.planner->path(a, b)) return p;
-  return fallback_.path(a, b);
+  return world_.fallback_planner().path(a, b);
 }
 
 OracleMover::OracleMover(const World& w, const GroundTruth& truth)
-    : world_(w), fallback_(w.free, w.margin * kFallbackMarginShare) {
+    : world_(w) {
   const int uavs = static_cast<int>(truth.start.size());
   for (const Point2& t : truth.targets) {
     const std::optional<int> c = w.grid.cell_of(t);

@@ -18,10 +18,6 @@
 
 namespace searchsim {
 
-/// The oracle's second planner keeps this share of the baselines' margin from obstacles: targets
-/// behind passages narrower than twice the margin stay reachable (steer keeps every step free).
-inline constexpr double kFallbackMarginShare = 1.0 / 3.0;
-
 /// The oracle's motion planner.
 class OracleMover final : public Mover {
  public:
@@ -46,7 +42,6 @@ class OracleMover final : public Mover {
   void go_round(int uav, const Pose2& pose, int j);
 
   const World& world_;
-  PathPlanner fallback_;                 // margin world.margin · kFallbackMarginShare
   std::vector<Point2> aim_;              // per target: its cell centre
   std::vector<int> cell_;                // per target: its cell
   std::vector<std::uint8_t> done_;       // per target: declared

@@ -59,6 +59,11 @@ std::unique_ptr<World> make_world(const Scenario& scenario, std::shared_ptr<cons
   return w;
 }
 
+const PathPlanner& World::fallback_planner() const {
+  std::call_once(fallback_once_, [&] { fallback_ = std::make_unique<PathPlanner>(free, margin * kFallbackMarginShare); });
+  return *fallback_;
+}
+
 RunResult run_once(const World& world, AlgorithmKind algorithm, std::uint64_t seed, const RunOptions& opt) {
   const Scenario& s = world.scenario;
   RunStreams streams(seed);

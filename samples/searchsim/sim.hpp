@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,6 +29,10 @@ const char* to_string(AlgorithmKind a);
 /// Parses an algorithm name; nullopt when unknown.
 std::optional<AlgorithmKind> parse_algorithm(const std::string& name);
 
+/// The oracle's second planner keeps this share of the baselines' margin from obstacles: targets
+/// behind passages narrower than twice the margin stay reachable (steer keeps every step free).
+inline constexpr double kFallbackMarginShare = 1.0 / 3.0;
+
 /// Everything about a scenario that does not change between runs. Immutable after construction,
 /// so runs on several threads share it.
 struct World {
@@ -43,6 +48,15 @@ struct World {
   double margin = 0.15;                                     ///< baselines' obstacle clearance
   double lane_width = 0.2;                                  ///< sweep lane spacing (whole cell rows)
   std::unique_ptr<PathPlanner> planner;                     ///< baselines' path planner
+
+  /// The oracle's second planner, for passages narrower than twice `margin` (its margin is
+  /// margin · kFallbackMarginShare): built once, by the first run that asks (its V² legs cost
+  /// seconds at city scale, too much for every run).
+  const PathPlanner& fallback_planner() const;
+
+ private:
+  mutable std::once_flag fallback_once_;
+  mutable std::unique_ptr<PathPlanner> fallback_;
 };
 
 /// Most probability-map cells a scenario may ask for (grid.cell_km over the environment).

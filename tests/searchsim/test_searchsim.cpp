@@ -67,7 +67,8 @@ TEST_CASE("referee geometry over many obstacles: each answer is that of every ob
           "[searchsim][incursion]") {
   // F = Q minus the union of the obstacles, so a point or segment is free in F exactly when it is
   // free beside each obstacle alone: this checks the obstacle index (which only narrows the
-  // candidates) against one-obstacle free spaces, where it has nothing to leave out.
+  // candidates) against one-obstacle free spaces, where it has nothing to leave out; and the
+  // clearance against the distance to every ring.
   const Ring region{{0, 0}, {6, 0}, {6, 6}, {0, 6}};
   std::mt19937_64 rng(41);
   std::uniform_real_distribution<double> u(0.0, 6.0), size(0.15, 0.5);
@@ -99,8 +100,8 @@ TEST_CASE("referee geometry over many obstacles: each answer is that of every ob
     CHECK(all.contains(a) == every([&](const FreeSpace& f) { return f.contains(a); }));
     CHECK(all.contains(a, clearance) == every([&](const FreeSpace& f) { return f.contains(a, clearance); }));
     if (all.contains(a)) {
-      double nearest = std::numeric_limits<double>::infinity();
-      for (const FreeSpace& f : each) nearest = std::min(nearest, f.clearance(a));
+      double nearest = distance_to_ring(a, all.region());  // the rings as stored (CCW)
+      for (const Ring& o : all.obstacles()) nearest = std::min(nearest, distance_to_ring(a, o));
       CHECK(all.clearance(a) == nearest);
       ++free_points;
     }
