@@ -10,6 +10,7 @@ add_library(diffeomap_runtime
   src/makespan.cpp
   src/map.cpp
   src/peak_plan.cpp
+  src/coverage_pattern.cpp
   src/probability_map.cpp
   src/roadmap.cpp
   src/scenario_search.cpp

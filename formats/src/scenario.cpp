@@ -380,6 +380,9 @@ CoverageOptions read_coverage(Node c, const Frame& frame) {
   if (c.has("peak_reference")) o.peak_reference = c.choice("peak_reference", {"prior", "exhausted"});
   if (c.has("replan_s")) o.replan_s = c.positive("replan_s");
   if (c.has("plan_hysteresis")) o.plan_hysteresis = c.number_in("plan_hysteresis", 0.0, true, 1.0, false);
+  if (c.has("pattern")) o.pattern = c.choice("pattern", {"none", "spiral"});
+  if (c.has("pattern_radius")) o.pattern_radius = c.positive("pattern_radius");
+  if (c.has("pattern_chunk")) o.pattern_chunk = c.positive("pattern_chunk");
   c.finish();
   return o;
 }

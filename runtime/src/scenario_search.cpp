@@ -213,7 +213,14 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   // them (docs/results.md, robustness: found at 500 s 1.75 → 2.30 on scenario1_sampled, the
   // mean-target sets unchanged).
   p.peak_share = o.peak_share.value_or(paper ? p.peak_share : 0.95);
-  const std::string reference = o.peak_reference.value_or(paper ? "prior" : "exhausted");
+  const std::string pattern = o.pattern.value_or("none");
+  p.pattern = pattern == "spiral" ? CoveragePattern::spiral : CoveragePattern::none;
+  if (o.pattern_radius) p.pattern_radius_sigma = *o.pattern_radius;
+  p.pattern_chunk_km = o.pattern_chunk.value_or(p.pattern_chunk_km * unit_per_km);
+  // With a pattern the peaks stay at the prior's level: the pattern, not the eroded rings, covers
+  // the belief around the visited means.
+  const bool pattern_on = p.pattern != CoveragePattern::none;
+  const std::string reference = o.peak_reference.value_or(paper || pattern_on ? "prior" : "exhausted");
   p.peak_reference = reference == "exhausted" ? PeakReference::exhausted : PeakReference::prior;
   if (o.replan_s) p.replan_s = *o.replan_s;
   if (o.plan_hysteresis) p.plan_hysteresis = *o.plan_hysteresis;

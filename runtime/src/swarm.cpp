@@ -14,6 +14,9 @@ namespace {
 // The line of approach of GoalMode::footprint turns in steps of 22.5°, up to 15 turns (±180°).
 constexpr double kStandoffTurnRad = kPi / 8.0;
 constexpr int kStandoffTurns = 15;
+// CoveragePattern::spiral: points every half probability cell along the spiral, so that every
+// cell the lane crosses holds one.
+constexpr double kPatternSpacingCells = 0.5;
 
 // Unit vector of a heading, radians from +x.
 Vector2 heading_vector(double heading_rad) { return {std::cos(heading_rad), std::sin(heading_rad)}; }
@@ -69,6 +72,9 @@ Swarm::Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std
   }
   declared_.assign(static_cast<std::size_t>(n), 0);
   plan_.tours.assign(uavs_.size(), {});
+  if (params_.plan == GoalPlan::peaks && params_.pattern == CoveragePattern::spiral) build_pattern();
+  pattern_tours_.assign(uavs_.size(), {});
+  pattern_idle_.assign(uavs_.size(), 0);
   stamp_.assign(static_cast<std::size_t>(n), 0);
   pending_.resize(uavs_.size());
   seen_.resize(uavs_.size());
@@ -332,6 +338,128 @@ std::optional<Swarm::Target> Swarm::planned_target(int i) const {
   return Target{*q, p, -1};
 }
 
+void Swarm::build_pattern() {
+  const FreeSpace& free = transform_->free_space();
+  const CellGrid& grid = grid_->grid;
+  const auto in_free = [&](const Point2& p) {
+    const std::optional<std::int32_t> c = grid.cell_of(p);
+    return c && !grid_->blocked[*c] && free.contains(p);
+  };
+  SpiralShape shape;
+  shape.radius_km = params_.pattern_radius_sigma * params_.sigma_km;
+  shape.lane_km = 2.0 * fov_.dy;
+  shape.spacing_km = kPatternSpacingCells * params_.cell_km;
+  shape.chunk_km = params_.pattern_chunk_km;
+  chunks_ = spiral_chunks(params_.target_means, shape, in_free);
+  chunk_cells_.clear();
+  for (const PatternChunk& chunk : chunks_) {
+    std::vector<std::int32_t> cells;
+    for (const Point2& p : chunk.points) cells.push_back(*grid.cell_of(p));
+    chunk_cells_.push_back(std::move(cells));
+  }
+}
+
+bool Swarm::pattern_seen(int chunk, std::size_t k) const {
+  const std::int32_t c = chunk_cells_[static_cast<std::size_t>(chunk)][k];
+  return std::any_of(probability_maps_.begin(), probability_maps_.end(),
+                     [c](const ProbabilityMap& m) { return (m.flags()[c] & cell_flags::kObserved) != 0; });
+}
+
+std::optional<Point2> Swarm::pattern_point(int i) const {
+  if (chunks_.empty() || !plan_.tours[i].empty() || pattern_tours_[i].empty()) return std::nullopt;
+  const int j = pattern_tours_[i].front();
+  const UavState& u = uavs_[i];
+  const std::vector<Point2>& points = chunks_[static_cast<std::size_t>(j)].points;
+  const auto k = pattern_goal(points, [&](std::size_t k) { return pattern_seen(j, k); }, u.position, u.heading_rad,
+                              fov_.dx2);
+  if (!k) return std::nullopt;
+  return points[*k];
+}
+
+std::vector<std::vector<int>> Swarm::assign_chunks(const std::vector<std::uint8_t>& idle,
+                                                   const std::vector<std::vector<int>>& current) const {
+  const double step_km = params_.control.v_max_km_s * params_.control.dt_s;
+  // The unfinished chunks: their first and last unseen points and unseen arc, in steps.
+  std::vector<int> open;
+  std::vector<Point2> first, last;
+  std::vector<double> arc_steps;
+  for (int j = 0; j < static_cast<int>(chunks_.size()); ++j) {
+    const std::vector<Point2>& points = chunks_[static_cast<std::size_t>(j)].points;
+    int unseen = 0;
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      if (pattern_seen(j, k)) continue;
+      if (unseen++ == 0) first.push_back(points[k]);
+      if (last.size() < first.size()) last.push_back(points[k]);
+      else last.back() = points[k];
+    }
+    if (unseen == 0) continue;
+    open.push_back(j);
+    arc_steps.push_back(unseen * kPatternSpacingCells * params_.cell_km / step_km);
+  }
+  std::vector<int> fliers;  // the idle UAVs
+  for (int u = 0; u < size(); ++u)
+    if (idle[static_cast<std::size_t>(u)]) fliers.push_back(u);
+  std::vector<std::vector<int>> tours(uavs_.size());
+  if (fliers.empty() || open.empty()) return tours;
+  TourCosts c;
+  c.from_start.assign(fliers.size(), std::vector<double>(open.size()));
+  for (std::size_t f = 0; f < fliers.size(); ++f)
+    for (std::size_t j = 0; j < open.size(); ++j)
+      c.from_start[f][j] = (first[j] - uavs_[static_cast<std::size_t>(fliers[f])].position).norm() / step_km;
+  c.between.assign(open.size(), std::vector<double>(open.size()));
+  for (std::size_t i = 0; i < open.size(); ++i)
+    for (std::size_t j = 0; j < open.size(); ++j) c.between[i][j] = (first[j] - last[i]).norm() / step_km;
+  c.declare = arc_steps;
+  // Each idle UAV keeps the chunk it flies; the other open chunks go out innermost first.
+  std::vector<std::vector<int>> kept(fliers.size());
+  std::vector<std::uint8_t> taken(open.size(), 0);
+  for (std::size_t f = 0; f < fliers.size(); ++f) {
+    const std::vector<int>& mine = current[static_cast<std::size_t>(fliers[f])];
+    if (mine.empty()) continue;
+    const auto at = std::find(open.begin(), open.end(), mine.front());
+    if (at == open.end() || taken[static_cast<std::size_t>(at - open.begin())]) continue;
+    taken[static_cast<std::size_t>(at - open.begin())] = 1;
+    kept[f].push_back(static_cast<int>(at - open.begin()));
+  }
+  std::vector<int> rest;
+  for (std::size_t j = 0; j < open.size(); ++j)
+    if (!taken[j]) rest.push_back(static_cast<int>(j));
+  const MakespanPlan plan = extend_greedily(c, std::move(kept), rest);
+  for (std::size_t f = 0; f < fliers.size(); ++f)
+    for (int j : plan.tours[f]) tours[static_cast<std::size_t>(fliers[f])].push_back(open[static_cast<std::size_t>(j)]);
+  return tours;
+}
+
+void Swarm::update_pattern() {
+  std::vector<std::uint8_t> idle(uavs_.size(), 0);
+  for (std::size_t u = 0; u < idle.size(); ++u) idle[u] = plan_.tours[u].empty() ? 1 : 0;
+  bool starved = false;
+  for (std::size_t u = 0; u < idle.size(); ++u) {
+    std::vector<int>& tour = pattern_tours_[u];
+    tour.erase(std::remove_if(tour.begin(), tour.end(),
+                              [&](int j) {
+                                const std::size_t n = chunks_[static_cast<std::size_t>(j)].points.size();
+                                for (std::size_t k = 0; k < n; ++k)
+                                  if (!pattern_seen(j, k)) return false;
+                                return true;
+                              }),
+               tour.end());
+    starved = starved || (idle[u] && tour.empty());
+  }
+  if (idle == pattern_idle_ && !starved) return;
+  pattern_tours_ = assign_chunks(idle, pattern_tours_);
+  pattern_idle_ = idle;
+}
+
+Vector2 Swarm::pattern_velocity(UavState& u, const Point2& point) const {
+  const Vector2 leg = point - u.position;
+  const Vector2 straight = leg.norm() > 0.0 ? Vector2(params_.control.v_max_km_s * leg.normalized()) : Vector2(0.0, 0.0);
+  if (!roadmap_) return straight;
+  const Route r = route(u, point, straight);
+  u.detour = r.detour;
+  return r.desired;
+}
+
 std::vector<std::int32_t> Swarm::plan_peak_cells() const {
   const std::vector<double> fused = fused_tp(*grid_, probability_maps_);
   const auto peaks_at = [&](double reference_tp) {
@@ -481,16 +609,21 @@ void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport&
   // Generators q_j = φ(p_j), from the positions at the start of the step.
   const Generators g = generators();
   if (params_.plan == GoalPlan::peaks) update_plan();
+  if (!chunks_.empty()) update_pattern();
   for (int i = 0; i < size(); ++i) {
     UavState& u = uavs_[i];
     const CellMoments mom = cell_moments(i, g.q, neighbours[i]);
     u.cell_mass = mom.mass;
     const std::optional<Target> planned = planned_target(i);
-    const bool have_goal = g.valid[i] && (planned || mom.mass > 0.0);
+    const std::optional<Point2> lane = planned ? std::nullopt : pattern_point(i);
+    const bool have_goal = lane || (g.valid[i] && (planned || mom.mass > 0.0));
     const Target target = planned ? *planned : pick_target(i, mom);
-    u.goal_node = target.node;
+    u.goal_node = lane ? -1 : target.node;
     Vector2 desired(0.0, 0.0);
-    if (have_goal) {
+    if (lane) {
+      u.goal = *lane;
+      desired = pattern_velocity(u, *lane);
+    } else if (have_goal) {
       const Point2 previous_goal = u.goal;
       if (target.p) u.goal = *target.p;
       else if (const auto goal = transform_->phi_inv(target.q)) u.goal = *goal;

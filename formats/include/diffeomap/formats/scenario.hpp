@@ -85,6 +85,10 @@ struct CoverageOptions {
                                               ///< no peak reaches the prior's level)
   std::optional<double> replan_s;             ///< `replan_s`: peaks plan replanned at least this often, s (> 0)
   std::optional<double> plan_hysteresis;      ///< `plan_hysteresis`: a new plan must be this much shorter [0..1)
+  std::optional<std::string> pattern;         ///< `pattern`: what UAVs without a planned peak fly, "none"
+                                              ///< (their Voronoi goal) or "spiral" (spirals around the means)
+  std::optional<double> pattern_radius;       ///< `pattern_radius`: the spirals' radius, in σ (> 0)
+  std::optional<double> pattern_chunk;        ///< `pattern_chunk`: arc of one assigned spiral chunk, scenario units (> 0)
 };
 
 /// Default safety margin δ (`coverage.clearance_km`) of a geographic scenario, metres: a real

@@ -33,6 +33,7 @@
 
 #include "diffeomap/runtime/control.hpp"
 #include "diffeomap/runtime/coverage.hpp"
+#include "diffeomap/runtime/coverage_pattern.hpp"
 #include "diffeomap/runtime/makespan.hpp"
 #include "diffeomap/runtime/peak_plan.hpp"
 #include "diffeomap/runtime/probability_map.hpp"
@@ -116,6 +117,19 @@ enum class PeakReference : std::uint8_t {
               ///< which some peak stays above the prior's level until the end plan as `prior`
 };
 
+/// What a UAV without a planned peak flies under the belief-peak plan (GoalPlan::peaks).
+enum class CoveragePattern : std::uint8_t {
+  none,    ///< default: it falls back on GoalPick (its Voronoi cell)
+  spiral,  ///< engineering option: spirals outward from each of the prior's means to
+           ///< pattern_radius_sigma × σ, lanes one swath (2 d_y) apart, cut into chunks of
+           ///< pattern_chunk_km of arc (coverage_pattern.hpp); whenever the set of UAVs without a
+           ///< planned peak changes or one of them runs out of chunks, the chunks not yet seen are
+           ///< assigned to them by the makespan solver (extend_greedily, innermost chunks first,
+           ///< each UAV keeping the chunk it flies), and a UAV flies at v_max towards its chunk's
+           ///< first point whose cell no map has observed (pattern_goal), on the roadmap when it is
+           ///< hidden. Peaks (targets' candidates lifted by positive looks) still come first
+};
+
 /// How a UAV heads for a goal hidden behind an obstacle.
 enum class RouteMode : std::uint8_t {
   direct,   ///< default, the paper: the control law towards the goal, whatever lies between
@@ -178,6 +192,9 @@ struct SwarmParams {
   double replan_s = 20.0;             ///< peaks: replan at least this often, s (> 0)
   double plan_hysteresis = 0.1;       ///< peaks: a new plan replaces the current one only when its
                                       ///< makespan is shorter by this share [0, 1)
+  CoveragePattern pattern = CoveragePattern::none;  ///< peaks: what UAVs without a planned peak fly
+  double pattern_radius_sigma = 1.5;  ///< spiral: its radius around each mean, in σ (> 0)
+  double pattern_chunk_km = 5.0;      ///< spiral: arc length of one assigned chunk, km (> 0)
   std::uint64_t seed = 1;             ///< seed of the swarm's generator (built-in sensor)
 };
 
@@ -295,13 +312,18 @@ class Swarm {
   const std::vector<Declaration>& declarations() const { return declarations_; }
   /// The belief-peak plan (GoalPlan::peaks; empty and never planned otherwise).
   const PeakPlan& peak_plan() const { return plan_; }
+  /// The coverage pattern's chunks (CoveragePattern::spiral; empty otherwise).
+  const std::vector<PatternChunk>& pattern_chunks() const { return chunks_; }
+  /// Per UAV, the chunks (indices into pattern_chunks()) it is to fly, in order; a UAV with a
+  /// planned peak has none.
+  const std::vector<std::vector<int>>& pattern_tours() const { return pattern_tours_; }
   /// The swarm's random generator (used by step_simulated; saved in checkpoints).
   std::mt19937_64& rng() { return rng_; }
 
   /// The checkpoint format's version, stored after the magic; restore() reads only this one.
   /// 2: quadrature; 3: turn limit and camera angles in radians; 4: the belief-peak plan
-  /// (GoalPlan::peaks); 5: its peak reference.
-  static constexpr std::uint32_t kCheckpointVersion = 5;
+  /// (GoalPlan::peaks); 5: its peak reference; 6: the coverage pattern and its chunk tours.
+  static constexpr std::uint32_t kCheckpointVersion = 6;
 
   /// Writes the whole search state (parameters, UAV states, stages, maps, declarations, step
   /// count, generator) as a Boost.Serialization binary archive, with the map's fingerprint.
@@ -363,6 +385,25 @@ class Swarm {
   /// GoalPlan::peaks: the first planned peak of UAV i (node −1), or nullopt when it has none or
   /// φ is undefined there.
   std::optional<Target> planned_target(int uav) const;
+  /// CoveragePattern::spiral: UAV i's pattern point (its first chunk's pattern_goal), or nullopt
+  /// when it has a planned peak or no chunk.
+  std::optional<Point2> pattern_point(int uav) const;
+  /// CoveragePattern::spiral: the chunks around the prior's means and the cells of their points
+  /// (from the parameters and F, so a restored swarm rebuilds them).
+  void build_pattern();
+  /// CoveragePattern::spiral: drops the chunks every point of which is seen from the tours and
+  /// reassigns the rest when the UAVs without a planned peak changed or one of them has no chunk
+  /// left (see CoveragePattern::spiral).
+  void update_pattern();
+  /// Whether some UAV's map has observed the cell of point k of chunk j.
+  bool pattern_seen(int chunk, std::size_t k) const;
+  /// The chunk tours of the UAVs flagged in `idle` (the others get none): each keeps its first
+  /// unfinished chunk, the other unfinished chunks are appended greedily, innermost first.
+  std::vector<std::vector<int>> assign_chunks(const std::vector<std::uint8_t>& idle,
+                                              const std::vector<std::vector<int>>& current) const;
+  /// The desired velocity of a UAV flying its pattern towards `point`: v_max straight at it, or
+  /// the roadmap's detour when it is hidden (sets u.detour), km/s.
+  Vector2 pattern_velocity(UavState& u, const Point2& point) const;
   /// GoalPlan::peaks: extracts the peaks of the fused belief and keeps, follows or replaces the
   /// plan (see GoalPlan::peaks).
   void update_plan();
@@ -417,6 +458,10 @@ class Swarm {
   std::vector<UavState> uavs_;
   std::vector<ProbabilityMap> probability_maps_;  // one per UAV
   std::vector<Declaration> declarations_;
+  std::vector<PatternChunk> chunks_;                 // CoveragePattern::spiral only
+  std::vector<std::vector<std::int32_t>> chunk_cells_;  // per chunk, the cell of each point
+  std::vector<std::vector<int>> pattern_tours_;      // per UAV: chunk indices, flying order
+  std::vector<std::uint8_t> pattern_idle_;           // per UAV: had no planned peak at the last assignment
   std::vector<std::uint8_t> declared_;  // per cell: declared by the swarm
   std::mt19937_64 rng_;
   int step_ = 0;

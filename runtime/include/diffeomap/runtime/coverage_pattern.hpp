@@ -1,0 +1,57 @@
+#pragma once
+/// @file coverage_pattern.hpp
+/// The coverage pattern of the belief-peak plan (SwarmParams::pattern): spirals outward from each
+/// of the prior's means with lane spacing = the sensor's swath, cut into chunks that the
+/// min-makespan solver (makespan.hpp) assigns to the UAVs without a planned peak. A chunk's
+/// progress is read from the belief (a point is done once its cell is observed in some UAV's
+/// map), so the pattern skips what peak visits and other UAVs have already seen.
+/// Lengths in the map's unit (km), frame: the map's (x, y).
+
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "diffeomap/types.hpp"
+
+namespace diffeomap::runtime {
+
+/// One piece of a spiral: consecutive points along it, in flying order.
+struct PatternChunk {
+  int mean = 0;                ///< index of the mean the spiral winds around
+  int ring = 0;                ///< the chunk's order along that spiral (0: innermost)
+  std::vector<Point2> points;  ///< points in F, km, spacing_km apart along the arc (gaps where F is not)
+};
+
+/// The geometry of the pattern.
+struct SpiralShape {
+  double radius_km = 1.5;   ///< the spiral ends this far from its mean, km
+  double lane_km = 0.16;    ///< distance between successive turns (the swath), km (> 0)
+  double spacing_km = 0.05; ///< arc length between successive points, km (> 0)
+  double chunk_km = 5.0;    ///< arc length of one chunk, km (> 0)
+};
+
+/// Archimedean spirals r = lane_km·θ/(2π) around every mean, from r = lane_km/2 out to
+/// radius_km, sampled every spacing_km of arc; points for which `in_free` is false are dropped;
+/// each spiral is cut into chunks of chunk_km of arc (empty chunks dropped). Ordered ring-major
+/// (every mean's innermost chunk, then every mean's second, ...), so a greedy assignment in index
+/// order hands out the densest belief first.
+/// @param means   the prior's means μ_k, km
+/// @param shape   radius, lane spacing, point spacing and chunk length
+/// @param in_free whether a point may be flown and looked at (in F, its cell free)
+std::vector<PatternChunk> spiral_chunks(const std::vector<Point2>& means, const SpiralShape& shape,
+                                        const std::function<bool(const Point2&)>& in_free);
+
+/// The point of a chunk a UAV flies to: the first point (in flying order) that `seen` does not
+/// report and that is not in the UAV's blind zone: closer than `blind_km` and more than 60° off
+/// its heading (points the footprint, which looks ahead, has just passed beside; they are taken
+/// up once the UAV is farther away or the chunk is otherwise done).
+/// @param points      the chunk's points, km
+/// @param seen        whether point k is done (its cell observed)
+/// @param position    the UAV's position, km
+/// @param heading_rad its heading, radians from +x
+/// @param blind_km    radius of the blind zone, km
+/// @return the point's index; nullopt when every point is seen
+std::optional<std::size_t> pattern_goal(const std::vector<Point2>& points, const std::function<bool(std::size_t)>& seen,
+                                        const Point2& position, double heading_rad, double blind_km);
+
+}  // namespace diffeomap::runtime
