@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 
 namespace diffeomap::runtime {
@@ -100,6 +101,8 @@ void params(Ar& ar, SwarmParams& p, std::size_t limit) {
   enumv(ar, p.plan, GoalPlan::peaks);
   enumv(ar, p.peak_reference, PeakReference::exhausted);
   ar& p.peak_share& p.peak_separation_km& p.plan_max_peaks& p.replan_s& p.plan_hysteresis;
+  enumv(ar, p.pattern, CoveragePattern::spiral);
+  ar& p.pattern_radius_sigma& p.pattern_chunk_km;
   ar& p.seed;
 }
 /// The belief-peak plan; on load every tour entry must name one of its peaks.
@@ -181,6 +184,7 @@ void CheckpointAccess::save(const Swarm& s, std::ostream& out) {
     }
     PeakPlan plan = s.plan_;
     peak_plan(ar, plan, s.uavs_.size(), kAny);
+    for (std::vector<int> t : s.pattern_tours_) seq(ar, t, kAny);
   }
   const std::string bytes = payload.str();
   const std::uint64_t size = bytes.size(), sum = fnv1a(bytes);
@@ -192,6 +196,9 @@ void CheckpointAccess::save(const Swarm& s, std::ostream& out) {
 }
 
 namespace {
+
+/// Most spiral points a restored swarm may build (about 100 MB of points and cells).
+constexpr double kMaxPatternPoints = 1e7;
 
 /// Refuses, with diffeomap::Error, a restored state that the Swarm constructor or a later step
 /// would only assert on: the archive's checksum guards against damage, not against a crafted file.
@@ -246,6 +253,16 @@ void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, con
       p.plan_max_peaks < 0 || p.plan_max_peaks > 1000000 || !finite_positive(p.replan_s) ||
       !(p.plan_hysteresis >= 0.0 && p.plan_hysteresis < 1.0))
     bad("belief-peak plan parameter");
+  if (!(p.pattern_radius_sigma > 0.0 && p.pattern_radius_sigma < 1e3) ||
+      !(p.pattern_chunk_km > 0.0 && p.pattern_chunk_km < 1e6))
+    bad("coverage pattern parameter");
+  if (p.plan == GoalPlan::peaks && p.pattern == CoveragePattern::spiral) {
+    // The spirals' points: area / (lane × spacing) per mean, with the swarm's lane and spacing.
+    const double radius = p.pattern_radius_sigma * p.sigma_km, lane = 2.0 * FovShape::from(p.sensor).dy;
+    const double points = static_cast<double>(p.target_means.size()) * kPi * radius * radius /
+                          (lane * Swarm::kPatternSpacingCells * p.cell_km);
+    if (!(lane > 0.0) || !(points < kMaxPatternPoints)) bad("coverage pattern size");
+  }
   for (const UavState& u : uavs) {
     if (!u.position.allFinite() || !map.free_space().contains(u.position)) bad("UAV position");
     if (u.still_steps < 0 || u.still_steps > 1000000000) bad("UAV step counter");
@@ -337,6 +354,11 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
     }
     peak_plan(ar, s.plan_, n, limit);
     if (s.plan_.planned_step > step) throw Error("checkpoint: implausible plan step");
+    for (std::vector<int>& t : s.pattern_tours_) {
+      seq(ar, t, limit);
+      for (int j : t)
+        if (j < 0 || static_cast<std::size_t>(j) >= s.chunks_.size()) throw Error("checkpoint: bad pattern chunk index");
+    }
     return s;
   } catch (const Error&) {
     throw;

@@ -20,12 +20,14 @@ std::vector<std::pair<double, Point2>> spiral_points(const Point2& mean, const S
                                                      const std::function<bool(const Point2&)>& in_free) {
   const double b = s.lane_km / (2.0 * kPi);  // r = b θ
   std::vector<std::pair<double, Point2>> out;
-  double theta = kPi, arc = 0.0;             // r = lane/2 at the start
+  double theta = 0.0, arc = 0.0;  // from the mean itself, so the core lies within half a lane too
   while (b * theta <= s.radius_km) {
     const double r = b * theta;
     const Point2 p = mean + r * Vector2(std::cos(theta), std::sin(theta));
     if (in_free(p)) out.emplace_back(arc, p);
-    const double dtheta = s.spacing_km / std::hypot(r, b);  // ds = √(r² + b²) dθ
+    // ds = √(r² + b²) dθ, with r taken half a step on (the step from r alone overshoots near the mean).
+    double dtheta = s.spacing_km / std::hypot(r, b);
+    dtheta = s.spacing_km / std::hypot(b * (theta + 0.5 * dtheta), b);
     theta += dtheta;
     arc += s.spacing_km;
   }

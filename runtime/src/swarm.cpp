@@ -14,9 +14,6 @@ namespace {
 // The line of approach of GoalMode::footprint turns in steps of 22.5°, up to 15 turns (±180°).
 constexpr double kStandoffTurnRad = kPi / 8.0;
 constexpr int kStandoffTurns = 15;
-// CoveragePattern::spiral: points every half probability cell along the spiral, so that every
-// cell the lane crosses holds one.
-constexpr double kPatternSpacingCells = 0.5;
 
 // Unit vector of a heading, radians from +x.
 Vector2 heading_vector(double heading_rad) { return {std::cos(heading_rad), std::sin(heading_rad)}; }
@@ -74,7 +71,6 @@ Swarm::Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std
   plan_.tours.assign(uavs_.size(), {});
   if (params_.plan == GoalPlan::peaks && params_.pattern == CoveragePattern::spiral) build_pattern();
   pattern_tours_.assign(uavs_.size(), {});
-  pattern_idle_.assign(uavs_.size(), 0);
   stamp_.assign(static_cast<std::size_t>(n), 0);
   pending_.resize(uavs_.size());
   seen_.resize(uavs_.size());
@@ -348,7 +344,7 @@ void Swarm::build_pattern() {
   SpiralShape shape;
   shape.radius_km = params_.pattern_radius_sigma * params_.sigma_km;
   shape.lane_km = 2.0 * fov_.dy;
-  shape.spacing_km = kPatternSpacingCells * params_.cell_km;
+  shape.spacing_km = Swarm::kPatternSpacingCells * params_.cell_km;
   shape.chunk_km = params_.pattern_chunk_km;
   chunks_ = spiral_chunks(params_.target_means, shape, in_free);
   chunk_cells_.clear();
@@ -376,65 +372,65 @@ std::optional<Point2> Swarm::pattern_point(int i) const {
   return points[*k];
 }
 
-std::vector<std::vector<int>> Swarm::assign_chunks(const std::vector<std::uint8_t>& idle,
-                                                   const std::vector<std::vector<int>>& current) const {
+std::vector<Swarm::OpenChunk> Swarm::open_chunks() const {
   const double step_km = params_.control.v_max_km_s * params_.control.dt_s;
-  // The unfinished chunks: their first and last unseen points and unseen arc, in steps.
-  std::vector<int> open;
-  std::vector<Point2> first, last;
-  std::vector<double> arc_steps;
+  const double share = 1.0 / static_cast<double>(probability_maps_.size());
+  std::vector<OpenChunk> open;
   for (int j = 0; j < static_cast<int>(chunks_.size()); ++j) {
     const std::vector<Point2>& points = chunks_[static_cast<std::size_t>(j)].points;
+    OpenChunk o{j, {}, 0.0, 0.0};
     int unseen = 0;
     for (std::size_t k = 0; k < points.size(); ++k) {
       if (pattern_seen(j, k)) continue;
-      if (unseen++ == 0) first.push_back(points[k]);
-      if (last.size() < first.size()) last.push_back(points[k]);
-      else last.back() = points[k];
+      if (unseen++ == 0) o.first = points[k];
+      const std::int32_t c = chunk_cells_[static_cast<std::size_t>(j)][k];
+      for (const ProbabilityMap& m : probability_maps_) o.mass += share * m.tp()[c];
     }
     if (unseen == 0) continue;
-    open.push_back(j);
-    arc_steps.push_back(unseen * kPatternSpacingCells * params_.cell_km / step_km);
+    o.arc_steps = unseen * Swarm::kPatternSpacingCells * params_.cell_km / step_km;
+    open.push_back(o);
   }
-  std::vector<int> fliers;  // the idle UAVs
-  for (int u = 0; u < size(); ++u)
-    if (idle[static_cast<std::size_t>(u)]) fliers.push_back(u);
+  return open;
+}
+
+std::vector<std::vector<int>> Swarm::assign_chunks(const std::vector<std::vector<int>>& current) const {
+  const double step_km = params_.control.v_max_km_s * params_.control.dt_s;
+  const std::vector<OpenChunk> open = open_chunks();
   std::vector<std::vector<int>> tours(uavs_.size());
-  if (fliers.empty() || open.empty()) return tours;
-  TourCosts c;
-  c.from_start.assign(fliers.size(), std::vector<double>(open.size()));
-  for (std::size_t f = 0; f < fliers.size(); ++f)
-    for (std::size_t j = 0; j < open.size(); ++j)
-      c.from_start[f][j] = (first[j] - uavs_[static_cast<std::size_t>(fliers[f])].position).norm() / step_km;
-  c.between.assign(open.size(), std::vector<double>(open.size()));
-  for (std::size_t i = 0; i < open.size(); ++i)
-    for (std::size_t j = 0; j < open.size(); ++j) c.between[i][j] = (first[j] - last[i]).norm() / step_km;
-  c.declare = arc_steps;
-  // Each idle UAV keeps the chunk it flies; the other open chunks go out innermost first.
-  std::vector<std::vector<int>> kept(fliers.size());
   std::vector<std::uint8_t> taken(open.size(), 0);
-  for (std::size_t f = 0; f < fliers.size(); ++f) {
-    const std::vector<int>& mine = current[static_cast<std::size_t>(fliers[f])];
-    if (mine.empty()) continue;
-    const auto at = std::find(open.begin(), open.end(), mine.front());
-    if (at == open.end() || taken[static_cast<std::size_t>(at - open.begin())]) continue;
-    taken[static_cast<std::size_t>(at - open.begin())] = 1;
-    kept[f].push_back(static_cast<int>(at - open.begin()));
+  // Every UAV keeps the chunk it flies (or was flying before a peak took it) while it is open.
+  for (std::size_t u = 0; u < tours.size(); ++u) {
+    if (current[u].empty()) continue;
+    for (std::size_t j = 0; j < open.size(); ++j)
+      if (open[j].chunk == current[u].front() && !taken[j]) {
+        taken[j] = 1;
+        tours[u].push_back(open[j].chunk);
+      }
   }
-  std::vector<int> rest;
-  for (std::size_t j = 0; j < open.size(); ++j)
-    if (!taken[j]) rest.push_back(static_cast<int>(j));
-  const MakespanPlan plan = extend_greedily(c, std::move(kept), rest);
-  for (std::size_t f = 0; f < fliers.size(); ++f)
-    for (int j : plan.tours[f]) tours[static_cast<std::size_t>(fliers[f])].push_back(open[static_cast<std::size_t>(j)]);
+  // The others, best pair first: the chunk whose unseen belief mass per step of travel and
+  // flight is largest.
+  for (;;) {
+    double best_rate = 0.0;
+    std::size_t best_u = tours.size(), best_j = open.size();
+    for (std::size_t u = 0; u < tours.size(); ++u) {
+      if (!tours[u].empty()) continue;
+      for (std::size_t j = 0; j < open.size(); ++j) {
+        if (taken[j]) continue;
+        const double travel = (open[j].first - uavs_[u].position).norm() / step_km;
+        const double rate = open[j].mass / (travel + open[j].arc_steps);
+        if (rate > best_rate) best_rate = rate, best_u = u, best_j = j;
+      }
+    }
+    if (best_u == tours.size()) break;
+    taken[best_j] = 1;
+    tours[best_u].push_back(open[best_j].chunk);
+  }
   return tours;
 }
 
 void Swarm::update_pattern() {
-  std::vector<std::uint8_t> idle(uavs_.size(), 0);
-  for (std::size_t u = 0; u < idle.size(); ++u) idle[u] = plan_.tours[u].empty() ? 1 : 0;
   bool starved = false;
-  for (std::size_t u = 0; u < idle.size(); ++u) {
+  for (std::size_t u = 0; u < uavs_.size(); ++u) {
     std::vector<int>& tour = pattern_tours_[u];
     tour.erase(std::remove_if(tour.begin(), tour.end(),
                               [&](int j) {
@@ -444,11 +440,9 @@ void Swarm::update_pattern() {
                                 return true;
                               }),
                tour.end());
-    starved = starved || (idle[u] && tour.empty());
+    starved = starved || tour.empty();
   }
-  if (idle == pattern_idle_ && !starved) return;
-  pattern_tours_ = assign_chunks(idle, pattern_tours_);
-  pattern_idle_ = idle;
+  if (starved) pattern_tours_ = assign_chunks(pattern_tours_);
 }
 
 Vector2 Swarm::pattern_velocity(UavState& u, const Point2& point) const {

@@ -1,5 +1,6 @@
 // Checkpoints: a restored run continues bit for bit; damage is rejected with diffeomap::Error.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -37,6 +38,7 @@ void require_same(const Swarm& a, const Swarm& b) {
   REQUIRE(a.peak_plan().tours == b.peak_plan().tours);
   REQUIRE(a.peak_plan().planned_step == b.peak_plan().planned_step);
   REQUIRE(a.peak_plan().peaks == b.peak_plan().peaks);
+  REQUIRE(a.pattern_tours() == b.pattern_tours());
   REQUIRE(a.declarations().size() == b.declarations().size());
   for (int i = 0; i < a.size(); ++i) {
     const UavState& x = a.uavs()[i];
@@ -113,6 +115,16 @@ TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]"
     p.pick = GoalPick::greedy;
     p.probability_map.found_clear_radius_km = 1.0;
   }
+  SECTION("belief-peak plan with the spiral pattern") {
+    // Chunks held by UAVs at the save must be held by the same UAVs after the restore.
+    p.plan = GoalPlan::peaks;
+    p.pattern = CoveragePattern::spiral;
+    p.pattern_chunk_km = 2.0;
+    p.route = RouteMode::roadmap;
+    p.goal = GoalMode::footprint;
+    p.pick = GoalPick::greedy;
+    p.probability_map.found_clear_radius_km = 1.0;
+  }
   Swarm a(map, p, uavs());
   for (int k = 0; k < 40; ++k) a.step_simulated(p.target_means);
   if (p.goal == GoalMode::footprint) {
@@ -121,6 +133,7 @@ TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]"
   }
   const int saved_at = a.steps();
   const std::vector<UavState> saved_uavs = a.uavs();
+  const std::vector<std::vector<int>> saved_chunks = a.pattern_tours();
   std::stringstream saved;
   a.save(saved);
   for (int k = 0; k < 60; ++k) a.step_simulated(p.target_means);
@@ -139,6 +152,10 @@ TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]"
     CHECK_FALSE(b.peak_plan().peaks.empty());  // the plan was part of what had to survive
     CHECK(b.peak_plan().planned_step >= 0);
   }
+  CHECK(b.pattern_tours() == saved_chunks);
+  if (p.pattern == CoveragePattern::spiral)
+    CHECK(std::any_of(saved_chunks.begin(), saved_chunks.end(), [](const std::vector<int>& t) { return !t.empty(); }));
+  CHECK(b.pattern_chunks().size() == a.pattern_chunks().size());
   if (p.quadrature == Quadrature::pushforward)
     CHECK(b.pushforward_table().cell == a.pushforward_table().cell);
   else

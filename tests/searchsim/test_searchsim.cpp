@@ -345,7 +345,9 @@ TEST_CASE("a geographic scenario runs in its map's frame with a 20 m margin, bas
   CHECK(params.control.clearance_km == diffeomap::formats::kGeoClearanceM);  // metres here
   CHECK(params.route_margin_km == Approx(100.0));                            // 0.1 km in metres
   CHECK(params.plan == diffeomap::runtime::GoalPlan::peaks);                 // engineered default
-  CHECK(params.peak_reference == diffeomap::runtime::PeakReference::exhausted);  // engineered too
+  CHECK(params.pattern == diffeomap::runtime::CoveragePattern::spiral);      // engineered too
+  CHECK(params.peak_reference == diffeomap::runtime::PeakReference::prior);  // with the pattern
+  CHECK(params.pattern_chunk_km == Approx(5000.0));                          // 5 km in metres
   CHECK(params.peak_separation_km == Approx(s.sigma));                       // σ, in metres too
   RunOptions opt;
   opt.horizon_s = 60.0;

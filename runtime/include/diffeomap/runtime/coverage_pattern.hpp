@@ -1,8 +1,8 @@
 #pragma once
 /// @file coverage_pattern.hpp
 /// The coverage pattern of the belief-peak plan (SwarmParams::pattern): spirals outward from each
-/// of the prior's means with lane spacing = the sensor's swath, cut into chunks that the
-/// min-makespan solver (makespan.hpp) assigns to the UAVs without a planned peak. A chunk's
+/// of the prior's means with lane spacing = the sensor's swath, cut into chunks that the swarm
+/// hands to its UAVs by expected detections per step (Swarm, CoveragePattern::spiral). A chunk's
 /// progress is read from the belief (a point is done once its cell is observed in some UAV's
 /// map), so the pattern skips what peak visits and other UAVs have already seen.
 /// Lengths in the map's unit (km), frame: the map's (x, y).
@@ -19,7 +19,7 @@ namespace diffeomap::runtime {
 struct PatternChunk {
   int mean = 0;                ///< index of the mean the spiral winds around
   int ring = 0;                ///< the chunk's order along that spiral (0: innermost)
-  std::vector<Point2> points;  ///< points in F, km, spacing_km apart along the arc (gaps where F is not)
+  std::vector<Point2> points;  ///< points in F, km, about spacing_km apart along the arc (gaps where F is not)
 };
 
 /// The geometry of the pattern.
@@ -30,11 +30,11 @@ struct SpiralShape {
   double chunk_km = 5.0;    ///< arc length of one chunk, km (> 0)
 };
 
-/// Archimedean spirals r = lane_km·θ/(2π) around every mean, from r = lane_km/2 out to
-/// radius_km, sampled every spacing_km of arc; points for which `in_free` is false are dropped;
+/// Archimedean spirals r = lane_km·θ/(2π) around every mean, from the mean out to radius_km,
+/// sampled about every spacing_km of arc (within 10 %: the step is taken from the radius at its
+/// start); points for which `in_free` is false are dropped;
 /// each spiral is cut into chunks of chunk_km of arc (empty chunks dropped). Ordered ring-major
-/// (every mean's innermost chunk, then every mean's second, ...), so a greedy assignment in index
-/// order hands out the densest belief first.
+/// (every mean's innermost chunk, then every mean's second, ...).
 /// @param means   the prior's means μ_k, km
 /// @param shape   radius, lane spacing, point spacing and chunk length
 /// @param in_free whether a point may be flown and looked at (in F, its cell free)

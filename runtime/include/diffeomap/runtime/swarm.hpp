@@ -122,12 +122,13 @@ enum class CoveragePattern : std::uint8_t {
   none,    ///< default: it falls back on GoalPick (its Voronoi cell)
   spiral,  ///< engineering option: spirals outward from each of the prior's means to
            ///< pattern_radius_sigma × σ, lanes one swath (2 d_y) apart, cut into chunks of
-           ///< pattern_chunk_km of arc (coverage_pattern.hpp); whenever the set of UAVs without a
-           ///< planned peak changes or one of them runs out of chunks, the chunks not yet seen are
-           ///< assigned to them by the makespan solver (extend_greedily, innermost chunks first,
-           ///< each UAV keeping the chunk it flies), and a UAV flies at v_max towards its chunk's
-           ///< first point whose cell no map has observed (pattern_goal), on the roadmap when it is
-           ///< hidden. Peaks (targets' candidates lifted by positive looks) still come first
+           ///< pattern_chunk_km of arc (coverage_pattern.hpp). Each UAV holds one chunk until no
+           ///< map has a point of it left unobserved (kept while a peak diverts it); a UAV
+           ///< without one takes, best pair first, the open chunk with the most unseen fused TP
+           ///< (expected detections) per step of travel plus flight. A UAV without a planned peak
+           ///< flies at v_max towards its chunk's first point whose cell no map has observed
+           ///< (pattern_goal), on the roadmap when it is hidden. Peaks (the means, and candidates
+           ///< lifted by positive looks) come first
 };
 
 /// How a UAV heads for a goal hidden behind an obstacle.
@@ -324,6 +325,9 @@ class Swarm {
   /// 2: quadrature; 3: turn limit and camera angles in radians; 4: the belief-peak plan
   /// (GoalPlan::peaks); 5: its peak reference; 6: the coverage pattern and its chunk tours.
   static constexpr std::uint32_t kCheckpointVersion = 6;
+  /// CoveragePattern::spiral: points every this many probability cells of arc along a spiral
+  /// (half a cell, so that every cell the lane crosses holds one).
+  static constexpr double kPatternSpacingCells = 0.5;
 
   /// Writes the whole search state (parameters, UAV states, stages, maps, declarations, step
   /// count, generator) as a Boost.Serialization binary archive, with the map's fingerprint.
@@ -397,10 +401,19 @@ class Swarm {
   void update_pattern();
   /// Whether some UAV's map has observed the cell of point k of chunk j.
   bool pattern_seen(int chunk, std::size_t k) const;
-  /// The chunk tours of the UAVs flagged in `idle` (the others get none): each keeps its first
-  /// unfinished chunk, the other unfinished chunks are appended greedily, innermost first.
-  std::vector<std::vector<int>> assign_chunks(const std::vector<std::uint8_t>& idle,
-                                              const std::vector<std::vector<int>>& current) const;
+  /// A chunk with unseen points: its first unseen point, the fused TP summed over its unseen
+  /// points (the belief mass its flight would look at) and their arc, steps at v_max.
+  struct OpenChunk {
+    int chunk = 0;
+    Point2 first{0.0, 0.0};
+    double mass = 0.0;
+    double arc_steps = 0.0;
+  };
+  std::vector<OpenChunk> open_chunks() const;
+  /// The chunk of each UAV: each keeps its chunk of `current` while it has unseen points; the
+  /// others take, best pair first, the open chunk with the largest mass per step of travel and
+  /// flight (OpenChunk), one each.
+  std::vector<std::vector<int>> assign_chunks(const std::vector<std::vector<int>>& current) const;
   /// The desired velocity of a UAV flying its pattern towards `point`: v_max straight at it, or
   /// the roadmap's detour when it is hidden (sets u.detour), km/s.
   Vector2 pattern_velocity(UavState& u, const Point2& point) const;
@@ -461,7 +474,6 @@ class Swarm {
   std::vector<PatternChunk> chunks_;                 // CoveragePattern::spiral only
   std::vector<std::vector<std::int32_t>> chunk_cells_;  // per chunk, the cell of each point
   std::vector<std::vector<int>> pattern_tours_;      // per UAV: chunk indices, flying order
-  std::vector<std::uint8_t> pattern_idle_;           // per UAV: had no planned peak at the last assignment
   std::vector<std::uint8_t> declared_;  // per cell: declared by the swarm
   std::mt19937_64 rng_;
   int step_ = 0;
