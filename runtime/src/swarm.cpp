@@ -14,6 +14,10 @@ namespace {
 // The line of approach of GoalMode::footprint turns in steps of 22.5°, up to 15 turns (±180°).
 constexpr double kStandoffTurnRad = kPi / 8.0;
 constexpr int kStandoffTurns = 15;
+// CoveragePattern::spiral: the looked-at peak is planned only while its fused TP is at least this
+// share of the prior's top: a cell looked at and seen empty sinks to about a fifth of its prior,
+// so what passes has had a positive look.
+constexpr double kLookedPeakFloor = 0.5;
 
 // Unit vector of a heading, radians from +x.
 Vector2 heading_vector(double heading_rad) { return {std::cos(heading_rad), std::sin(heading_rad)}; }
@@ -461,8 +465,22 @@ std::vector<std::int32_t> Swarm::plan_peak_cells() const {
                         params_.plan_max_peaks);
   };
   std::vector<std::int32_t> cells = peaks_at(prior_peak_tp_);
+  if (!chunks_.empty() && cells.empty()) return looked_peak(fused);
   if (params_.peak_reference == PeakReference::prior || !cells.empty()) return cells;
   return peaks_at(fused_top_tp(fused));
+}
+
+std::vector<std::int32_t> Swarm::looked_peak(const std::vector<double>& fused) const {
+  const double level_tp = params_.peak_share * prior_peak_tp_;
+  std::vector<double> looked(fused.size(), -1.0);
+  for (std::size_t c = 0; c < fused.size(); ++c)
+    if (fused[c] >= 0.0 && grid_->prior[c] >= level_tp && std::any_of(probability_maps_.begin(), probability_maps_.end(), [&](const ProbabilityMap& m) {
+          return (m.flags()[c] & cell_flags::kObserved) != 0;
+        }))
+      looked[c] = fused[c];
+  const double top = fused_top_tp(looked);
+  if (!(top >= kLookedPeakFloor * prior_peak_tp_)) return {};
+  return belief_peaks(grid_->grid, looked, params_.peak_share * top, params_.peak_separation_km, 1);
 }
 
 void Swarm::update_plan() {

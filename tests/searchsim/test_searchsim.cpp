@@ -348,6 +348,11 @@ TEST_CASE("a geographic scenario runs in its map's frame with a 20 m margin, bas
   CHECK(params.pattern == diffeomap::runtime::CoveragePattern::spiral);      // engineered too
   CHECK(params.peak_reference == diffeomap::runtime::PeakReference::prior);  // with the pattern
   CHECK(params.pattern_chunk_km == Approx(5000.0));                          // 5 km in metres
+  auto none = s;
+  none.coverage.pattern = "none";
+  const auto without = diffeomap::runtime::swarm_params(none, none.means, 1);
+  CHECK(without.pattern == diffeomap::runtime::CoveragePattern::none);
+  CHECK(without.peak_reference == diffeomap::runtime::PeakReference::exhausted);  // as before the pattern
   CHECK(params.peak_separation_km == Approx(s.sigma));                       // σ, in metres too
   RunOptions opt;
   opt.horizon_s = 60.0;

@@ -392,6 +392,13 @@ class Swarm {
   /// CoveragePattern::spiral: UAV i's pattern point (its first chunk's pattern_goal), or nullopt
   /// when it has a planned peak or no chunk.
   std::optional<Point2> pattern_point(int uav) const;
+  /// CoveragePattern::spiral, once no peak reaches the prior's level: the highest peak among the
+  /// cells whose prior reaches that level (the discs at the means) and that some map has observed
+  /// (fused TP ≥ peak_share × the largest such TP, itself at least kLookedPeakFloor × the prior's
+  /// top), or none. A target at a mean whose looks were mixed sinks below the level and the
+  /// pattern counts its cell as seen: nothing else would bring a UAV back to it. Cells seen empty
+  /// sink under the floor, so with targets away from the means no UAV is held there.
+  std::vector<std::int32_t> looked_peak(const std::vector<double>& fused) const;
   /// CoveragePattern::spiral: the chunks around the prior's means and the cells of their points
   /// (from the parameters and F, so a restored swarm rebuilds them).
   void build_pattern();
