@@ -214,7 +214,8 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   // mean-target sets unchanged).
   p.peak_share = o.peak_share.value_or(paper ? p.peak_share : 0.95);
   // Engineered: UAVs without a planned peak spiral around the means (docs/results.md, sampled
-  // targets: found at 500 s on scenario1_sampled / scenario2_sampled 2.30 / 2.40 without).
+  // targets: found at 500 s on scenario1_sampled / scenario2_sampled 2.80 / 3.50, 2.30 / 2.40
+  // without; the mean-target sets do not lose).
   const std::string pattern = o.pattern.value_or(paper ? "none" : "spiral");
   p.pattern = pattern == "spiral" ? CoveragePattern::spiral : CoveragePattern::none;
   if (o.pattern_radius) p.pattern_radius_sigma = *o.pattern_radius;

@@ -128,7 +128,9 @@ enum class CoveragePattern : std::uint8_t {
            ///< (expected detections) per step of travel plus flight. A UAV without a planned peak
            ///< flies at v_max towards its chunk's first point whose cell no map has observed
            ///< (pattern_goal), on the roadmap when it is hidden. Peaks (the means, and candidates
-           ///< lifted by positive looks) come first
+           ///< lifted by positive looks) come first; once none reaches the prior's level, the
+           ///< highest looked-at cell of the discs at the means is one more while its fused TP is
+           ///< at least half the prior's top (a mean target whose looks were mixed)
 };
 
 /// How a UAV heads for a goal hidden behind an obstacle.
