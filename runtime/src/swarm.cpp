@@ -14,6 +14,10 @@ namespace {
 // The line of approach of GoalMode::footprint turns in steps of 22.5°, up to 15 turns (±180°).
 constexpr double kStandoffTurnRad = kPi / 8.0;
 constexpr int kStandoffTurns = 15;
+// CoveragePattern::spiral: the looked-at peak is planned only while its fused TP is at least this
+// share of the prior's top: a cell looked at and seen empty sinks to about a fifth of its prior,
+// so what passes has had a positive look.
+constexpr double kLookedPeakFloor = 0.5;
 
 // Unit vector of a heading, radians from +x.
 Vector2 heading_vector(double heading_rad) { return {std::cos(heading_rad), std::sin(heading_rad)}; }
@@ -69,6 +73,8 @@ Swarm::Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std
   }
   declared_.assign(static_cast<std::size_t>(n), 0);
   plan_.tours.assign(uavs_.size(), {});
+  if (params_.plan == GoalPlan::peaks && params_.pattern == CoveragePattern::spiral) build_pattern();
+  pattern_tours_.assign(uavs_.size(), {});
   stamp_.assign(static_cast<std::size_t>(n), 0);
   pending_.resize(uavs_.size());
   seen_.resize(uavs_.size());
@@ -332,6 +338,126 @@ std::optional<Swarm::Target> Swarm::planned_target(int i) const {
   return Target{*q, p, -1};
 }
 
+void Swarm::build_pattern() {
+  const FreeSpace& free = transform_->free_space();
+  const CellGrid& grid = grid_->grid;
+  const auto in_free = [&](const Point2& p) {
+    const std::optional<std::int32_t> c = grid.cell_of(p);
+    return c && !grid_->blocked[*c] && free.contains(p);
+  };
+  SpiralShape shape;
+  shape.radius_km = params_.pattern_radius_sigma * params_.sigma_km;
+  shape.lane_km = 2.0 * fov_.dy;
+  shape.spacing_km = Swarm::kPatternSpacingCells * params_.cell_km;
+  shape.chunk_km = params_.pattern_chunk_km;
+  chunks_ = spiral_chunks(params_.target_means, shape, in_free);
+  chunk_cells_.clear();
+  for (const PatternChunk& chunk : chunks_) {
+    std::vector<std::int32_t> cells;
+    for (const Point2& p : chunk.points) cells.push_back(*grid.cell_of(p));
+    chunk_cells_.push_back(std::move(cells));
+  }
+}
+
+bool Swarm::pattern_seen(int chunk, std::size_t k) const {
+  const std::int32_t c = chunk_cells_[static_cast<std::size_t>(chunk)][k];
+  return std::any_of(probability_maps_.begin(), probability_maps_.end(),
+                     [c](const ProbabilityMap& m) { return (m.flags()[c] & cell_flags::kObserved) != 0; });
+}
+
+std::optional<Point2> Swarm::pattern_point(int i) const {
+  if (chunks_.empty() || !plan_.tours[i].empty() || pattern_tours_[i].empty()) return std::nullopt;
+  const int j = pattern_tours_[i].front();
+  const UavState& u = uavs_[i];
+  const std::vector<Point2>& points = chunks_[static_cast<std::size_t>(j)].points;
+  const auto k = pattern_goal(points, [&](std::size_t k) { return pattern_seen(j, k); }, u.position, u.heading_rad,
+                              fov_.dx2);
+  if (!k) return std::nullopt;
+  return points[*k];
+}
+
+std::vector<Swarm::OpenChunk> Swarm::open_chunks() const {
+  const double step_km = params_.control.v_max_km_s * params_.control.dt_s;
+  const double share = 1.0 / static_cast<double>(probability_maps_.size());
+  std::vector<OpenChunk> open;
+  for (int j = 0; j < static_cast<int>(chunks_.size()); ++j) {
+    const std::vector<Point2>& points = chunks_[static_cast<std::size_t>(j)].points;
+    OpenChunk o{j, {}, 0.0, 0.0};
+    int unseen = 0;
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      if (pattern_seen(j, k)) continue;
+      if (unseen++ == 0) o.first = points[k];
+      const std::int32_t c = chunk_cells_[static_cast<std::size_t>(j)][k];
+      for (const ProbabilityMap& m : probability_maps_) o.mass += share * m.tp()[c];
+    }
+    if (unseen == 0) continue;
+    o.arc_steps = unseen * Swarm::kPatternSpacingCells * params_.cell_km / step_km;
+    open.push_back(o);
+  }
+  return open;
+}
+
+std::vector<std::vector<int>> Swarm::assign_chunks(const std::vector<std::vector<int>>& current) const {
+  const double step_km = params_.control.v_max_km_s * params_.control.dt_s;
+  const std::vector<OpenChunk> open = open_chunks();
+  std::vector<std::vector<int>> tours(uavs_.size());
+  std::vector<std::uint8_t> taken(open.size(), 0);
+  // Every UAV keeps the chunk it flies (or was flying before a peak took it) while it is open.
+  for (std::size_t u = 0; u < tours.size(); ++u) {
+    if (current[u].empty()) continue;
+    for (std::size_t j = 0; j < open.size(); ++j)
+      if (open[j].chunk == current[u].front() && !taken[j]) {
+        taken[j] = 1;
+        tours[u].push_back(open[j].chunk);
+      }
+  }
+  // The others, best pair first: the chunk whose unseen belief mass per step of travel and
+  // flight is largest.
+  for (;;) {
+    double best_rate = 0.0;
+    std::size_t best_u = tours.size(), best_j = open.size();
+    for (std::size_t u = 0; u < tours.size(); ++u) {
+      if (!tours[u].empty()) continue;
+      for (std::size_t j = 0; j < open.size(); ++j) {
+        if (taken[j]) continue;
+        const double travel = (open[j].first - uavs_[u].position).norm() / step_km;
+        const double rate = open[j].mass / (travel + open[j].arc_steps);
+        if (rate > best_rate) best_rate = rate, best_u = u, best_j = j;
+      }
+    }
+    if (best_u == tours.size()) break;
+    taken[best_j] = 1;
+    tours[best_u].push_back(open[best_j].chunk);
+  }
+  return tours;
+}
+
+void Swarm::update_pattern() {
+  bool starved = false;
+  for (std::size_t u = 0; u < uavs_.size(); ++u) {
+    std::vector<int>& tour = pattern_tours_[u];
+    tour.erase(std::remove_if(tour.begin(), tour.end(),
+                              [&](int j) {
+                                const std::size_t n = chunks_[static_cast<std::size_t>(j)].points.size();
+                                for (std::size_t k = 0; k < n; ++k)
+                                  if (!pattern_seen(j, k)) return false;
+                                return true;
+                              }),
+               tour.end());
+    starved = starved || tour.empty();
+  }
+  if (starved) pattern_tours_ = assign_chunks(pattern_tours_);
+}
+
+Vector2 Swarm::pattern_velocity(UavState& u, const Point2& point) const {
+  const Vector2 leg = point - u.position;
+  const Vector2 straight = leg.norm() > 0.0 ? Vector2(params_.control.v_max_km_s * leg.normalized()) : Vector2(0.0, 0.0);
+  if (!roadmap_) return straight;
+  const Route r = route(u, point, straight);
+  u.detour = r.detour;
+  return r.desired;
+}
+
 std::vector<std::int32_t> Swarm::plan_peak_cells() const {
   const std::vector<double> fused = fused_tp(*grid_, probability_maps_);
   const auto peaks_at = [&](double reference_tp) {
@@ -339,8 +465,22 @@ std::vector<std::int32_t> Swarm::plan_peak_cells() const {
                         params_.plan_max_peaks);
   };
   std::vector<std::int32_t> cells = peaks_at(prior_peak_tp_);
+  if (!chunks_.empty() && cells.empty()) return looked_peak(fused);
   if (params_.peak_reference == PeakReference::prior || !cells.empty()) return cells;
   return peaks_at(fused_top_tp(fused));
+}
+
+std::vector<std::int32_t> Swarm::looked_peak(const std::vector<double>& fused) const {
+  const double level_tp = params_.peak_share * prior_peak_tp_;
+  std::vector<double> looked(fused.size(), -1.0);
+  for (std::size_t c = 0; c < fused.size(); ++c)
+    if (fused[c] >= 0.0 && grid_->prior[c] >= level_tp && std::any_of(probability_maps_.begin(), probability_maps_.end(), [&](const ProbabilityMap& m) {
+          return (m.flags()[c] & cell_flags::kObserved) != 0;
+        }))
+      looked[c] = fused[c];
+  const double top = fused_top_tp(looked);
+  if (!(top >= kLookedPeakFloor * prior_peak_tp_)) return {};
+  return belief_peaks(grid_->grid, looked, params_.peak_share * top, params_.peak_separation_km, 1);
 }
 
 void Swarm::update_plan() {
@@ -481,16 +621,21 @@ void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport&
   // Generators q_j = φ(p_j), from the positions at the start of the step.
   const Generators g = generators();
   if (params_.plan == GoalPlan::peaks) update_plan();
+  if (!chunks_.empty()) update_pattern();
   for (int i = 0; i < size(); ++i) {
     UavState& u = uavs_[i];
     const CellMoments mom = cell_moments(i, g.q, neighbours[i]);
     u.cell_mass = mom.mass;
     const std::optional<Target> planned = planned_target(i);
-    const bool have_goal = g.valid[i] && (planned || mom.mass > 0.0);
+    const std::optional<Point2> lane = planned ? std::nullopt : pattern_point(i);
+    const bool have_goal = lane || (g.valid[i] && (planned || mom.mass > 0.0));
     const Target target = planned ? *planned : pick_target(i, mom);
-    u.goal_node = target.node;
+    u.goal_node = lane ? -1 : target.node;
     Vector2 desired(0.0, 0.0);
-    if (have_goal) {
+    if (lane) {
+      u.goal = *lane;
+      desired = pattern_velocity(u, *lane);
+    } else if (have_goal) {
       const Point2 previous_goal = u.goal;
       if (target.p) u.goal = *target.p;
       else if (const auto goal = transform_->phi_inv(target.q)) u.goal = *goal;

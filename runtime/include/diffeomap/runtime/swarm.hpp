@@ -33,6 +33,7 @@
 
 #include "diffeomap/runtime/control.hpp"
 #include "diffeomap/runtime/coverage.hpp"
+#include "diffeomap/runtime/coverage_pattern.hpp"
 #include "diffeomap/runtime/makespan.hpp"
 #include "diffeomap/runtime/peak_plan.hpp"
 #include "diffeomap/runtime/probability_map.hpp"
@@ -116,6 +117,22 @@ enum class PeakReference : std::uint8_t {
               ///< which some peak stays above the prior's level until the end plan as `prior`
 };
 
+/// What a UAV without a planned peak flies under the belief-peak plan (GoalPlan::peaks).
+enum class CoveragePattern : std::uint8_t {
+  none,    ///< default: it falls back on GoalPick (its Voronoi cell)
+  spiral,  ///< engineering option: spirals outward from each of the prior's means to
+           ///< pattern_radius_sigma × σ, lanes one swath (2 d_y) apart, cut into chunks of
+           ///< pattern_chunk_km of arc (coverage_pattern.hpp). Each UAV holds one chunk until no
+           ///< map has a point of it left unobserved (kept while a peak diverts it); a UAV
+           ///< without one takes, best pair first, the open chunk with the most unseen fused TP
+           ///< (expected detections) per step of travel plus flight. A UAV without a planned peak
+           ///< flies at v_max towards its chunk's first point whose cell no map has observed
+           ///< (pattern_goal), on the roadmap when it is hidden. Peaks (the means, and candidates
+           ///< lifted by positive looks) come first; once none reaches the prior's level, the
+           ///< highest looked-at cell of the discs at the means is one more while its fused TP is
+           ///< at least half the prior's top (a mean target whose looks were mixed)
+};
+
 /// How a UAV heads for a goal hidden behind an obstacle.
 enum class RouteMode : std::uint8_t {
   direct,   ///< default, the paper: the control law towards the goal, whatever lies between
@@ -178,6 +195,9 @@ struct SwarmParams {
   double replan_s = 20.0;             ///< peaks: replan at least this often, s (> 0)
   double plan_hysteresis = 0.1;       ///< peaks: a new plan replaces the current one only when its
                                       ///< makespan is shorter by this share [0, 1)
+  CoveragePattern pattern = CoveragePattern::none;  ///< peaks: what UAVs without a planned peak fly
+  double pattern_radius_sigma = 1.5;  ///< spiral: its radius around each mean, in σ (> 0)
+  double pattern_chunk_km = 5.0;      ///< spiral: arc length of one assigned chunk, km (> 0)
   std::uint64_t seed = 1;             ///< seed of the swarm's generator (built-in sensor)
 };
 
@@ -295,13 +315,21 @@ class Swarm {
   const std::vector<Declaration>& declarations() const { return declarations_; }
   /// The belief-peak plan (GoalPlan::peaks; empty and never planned otherwise).
   const PeakPlan& peak_plan() const { return plan_; }
+  /// The coverage pattern's chunks (CoveragePattern::spiral; empty otherwise).
+  const std::vector<PatternChunk>& pattern_chunks() const { return chunks_; }
+  /// Per UAV, the chunks (indices into pattern_chunks()) it is to fly, in order; a UAV with a
+  /// planned peak has none.
+  const std::vector<std::vector<int>>& pattern_tours() const { return pattern_tours_; }
   /// The swarm's random generator (used by step_simulated; saved in checkpoints).
   std::mt19937_64& rng() { return rng_; }
 
   /// The checkpoint format's version, stored after the magic; restore() reads only this one.
   /// 2: quadrature; 3: turn limit and camera angles in radians; 4: the belief-peak plan
-  /// (GoalPlan::peaks); 5: its peak reference.
-  static constexpr std::uint32_t kCheckpointVersion = 5;
+  /// (GoalPlan::peaks); 5: its peak reference; 6: the coverage pattern and its chunk tours.
+  static constexpr std::uint32_t kCheckpointVersion = 6;
+  /// CoveragePattern::spiral: points every this many probability cells of arc along a spiral
+  /// (half a cell, so that every cell the lane crosses holds one).
+  static constexpr double kPatternSpacingCells = 0.5;
 
   /// Writes the whole search state (parameters, UAV states, stages, maps, declarations, step
   /// count, generator) as a Boost.Serialization binary archive, with the map's fingerprint.
@@ -363,6 +391,41 @@ class Swarm {
   /// GoalPlan::peaks: the first planned peak of UAV i (node −1), or nullopt when it has none or
   /// φ is undefined there.
   std::optional<Target> planned_target(int uav) const;
+  /// CoveragePattern::spiral: UAV i's pattern point (its first chunk's pattern_goal), or nullopt
+  /// when it has a planned peak or no chunk.
+  std::optional<Point2> pattern_point(int uav) const;
+  /// CoveragePattern::spiral, once no peak reaches the prior's level: the highest peak among the
+  /// cells whose prior reaches that level (the discs at the means) and that some map has observed
+  /// (fused TP ≥ peak_share × the largest such TP, itself at least kLookedPeakFloor × the prior's
+  /// top), or none. A target at a mean whose looks were mixed sinks below the level and the
+  /// pattern counts its cell as seen: nothing else would bring a UAV back to it. Cells seen empty
+  /// sink under the floor, so with targets away from the means no UAV is held there.
+  std::vector<std::int32_t> looked_peak(const std::vector<double>& fused) const;
+  /// CoveragePattern::spiral: the chunks around the prior's means and the cells of their points
+  /// (from the parameters and F, so a restored swarm rebuilds them).
+  void build_pattern();
+  /// CoveragePattern::spiral: drops the chunks every point of which is seen from the tours and
+  /// reassigns the rest when the UAVs without a planned peak changed or one of them has no chunk
+  /// left (see CoveragePattern::spiral).
+  void update_pattern();
+  /// Whether some UAV's map has observed the cell of point k of chunk j.
+  bool pattern_seen(int chunk, std::size_t k) const;
+  /// A chunk with unseen points: its first unseen point, the fused TP summed over its unseen
+  /// points (the belief mass its flight would look at) and their arc, steps at v_max.
+  struct OpenChunk {
+    int chunk = 0;
+    Point2 first{0.0, 0.0};
+    double mass = 0.0;
+    double arc_steps = 0.0;
+  };
+  std::vector<OpenChunk> open_chunks() const;
+  /// The chunk of each UAV: each keeps its chunk of `current` while it has unseen points; the
+  /// others take, best pair first, the open chunk with the largest mass per step of travel and
+  /// flight (OpenChunk), one each.
+  std::vector<std::vector<int>> assign_chunks(const std::vector<std::vector<int>>& current) const;
+  /// The desired velocity of a UAV flying its pattern towards `point`: v_max straight at it, or
+  /// the roadmap's detour when it is hidden (sets u.detour), km/s.
+  Vector2 pattern_velocity(UavState& u, const Point2& point) const;
   /// GoalPlan::peaks: extracts the peaks of the fused belief and keeps, follows or replaces the
   /// plan (see GoalPlan::peaks).
   void update_plan();
@@ -417,6 +480,9 @@ class Swarm {
   std::vector<UavState> uavs_;
   std::vector<ProbabilityMap> probability_maps_;  // one per UAV
   std::vector<Declaration> declarations_;
+  std::vector<PatternChunk> chunks_;                 // CoveragePattern::spiral only
+  std::vector<std::vector<std::int32_t>> chunk_cells_;  // per chunk, the cell of each point
+  std::vector<std::vector<int>> pattern_tours_;      // per UAV: chunk indices, flying order
   std::vector<std::uint8_t> declared_;  // per cell: declared by the swarm
   std::mt19937_64 rng_;
   int step_ = 0;
