@@ -43,7 +43,7 @@ ablate() {  # ablate NAME --set ...
   echo "== ablation $name" >&2
   printf '%s ' "$name" >> "$OUT/ablation.md"
   "$SIM" bench "$ABLATE_ON" --runs "$RUNS" --threads 2 --algorithms coverage "$@" --markdown \
-    | tail -1 >> "$OUT/ablation.md"
+    | grep "^| coverage " >> "$OUT/ablation.md"
 }
 : > "$OUT/ablation.md"
 ablate engineered
@@ -62,6 +62,8 @@ ablate confirm_looks=0 --set coverage.confirm_looks=0
 ablate found_clear_radius=0 --set coverage.found_clear_radius_km=0
 ablate prior=mass --set targets.prior=mass
 ablate update=fov --set sensor.update=fov
+ablate plan=voronoi --set coverage.plan=voronoi
+ablate pattern=none --set coverage.pattern=none
 ABLATE_ON=$ROOT/samples/scenario2.json
 echo >> "$OUT/ablation.md"
 ablate scenario2:engineered
