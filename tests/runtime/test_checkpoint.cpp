@@ -105,25 +105,25 @@ TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]"
     p.pick = GoalPick::greedy;
     p.commit_ratio = 0.8;
   }
+  // The engineered preset's belief-peak plan with its roadmap and footprint goals.
+  const auto peak_plan = [&] {
+    p.plan = GoalPlan::peaks;
+    p.route = RouteMode::roadmap;
+    p.goal = GoalMode::footprint;
+    p.pick = GoalPick::greedy;
+    p.probability_map.found_clear_radius_km = 1.0;
+  };
   SECTION("belief-peak plan") {
     // A replan period that does not divide the save step: the restored plan step decides when
     // the next periodic replan comes.
-    p.plan = GoalPlan::peaks;
+    peak_plan();
     p.replan_s = 17.0;
-    p.route = RouteMode::roadmap;
-    p.goal = GoalMode::footprint;
-    p.pick = GoalPick::greedy;
-    p.probability_map.found_clear_radius_km = 1.0;
   }
   SECTION("belief-peak plan with the spiral pattern") {
     // Chunks held by UAVs at the save must be held by the same UAVs after the restore.
-    p.plan = GoalPlan::peaks;
+    peak_plan();
     p.pattern = CoveragePattern::spiral;
     p.pattern_chunk_km = 2.0;
-    p.route = RouteMode::roadmap;
-    p.goal = GoalMode::footprint;
-    p.pick = GoalPick::greedy;
-    p.probability_map.found_clear_radius_km = 1.0;
   }
   Swarm a(map, p, uavs());
   for (int k = 0; k < 40; ++k) a.step_simulated(p.target_means);
