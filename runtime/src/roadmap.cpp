@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/geometry.hpp"
@@ -132,7 +133,11 @@ Roadmap::Search Roadmap::search(const Point2& a, const std::vector<Point2>& targ
     int node;         // the node reached (the target's index for a target leg)
     int parent;       // the node it is reached from (-1 for a source leg)
     Via via;
-    bool operator>(const Item& o) const { return estimate > o.estimate; }
+    // Ties broken by length and node, so that the order (and the path among equal ones) does
+    // not depend on the heap's implementation.
+    bool operator>(const Item& o) const {
+      return std::tie(estimate, length, node, parent) > std::tie(o.estimate, o.length, o.node, o.parent);
+    }
   };
   const auto heuristic = [&](int i) { return targets.size() == 1 ? (targets[0] - nodes_[i]).norm() : 0.0; };
   std::vector<Item> heap;

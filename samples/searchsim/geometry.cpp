@@ -191,8 +191,9 @@ template <class Test>
 bool FreeSpace::any_obstacle_along(const Point2& a, const Point2& b, double reach, Test&& test) const {
   // Pieces about one bucket long from a to b, so that a segment blocked near a costs a few
   // buckets, not every obstacle of its bounding box; each obstacle is tested once.
+  if (obstacle_index_.size() == 0) return false;  // (and an empty grid has no bucket size)
   const Vector2 d = b - a;
-  const double step = std::max(obstacle_index_.bucket_size(), 1e-300);
+  const double step = obstacle_index_.bucket_size();
   const int pieces = std::max(1, static_cast<int>(std::min(1e6, std::ceil(d.norm() / step))));
   const Vector2 pad = Vector2::Constant(reach);
   std::vector<std::int32_t> tested;

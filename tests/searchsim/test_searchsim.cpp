@@ -63,6 +63,21 @@ std::string run_capture(const std::string& args, int& status) {
 
 }  // namespace
 
+namespace {
+// FreeSpace::contains as the referee first wrote it, a scan of every ring (no index, no raster).
+bool contains_by_scan(const FreeSpace& f, const Point2& p, double clearance) {
+  const double dr = distance_to_ring(p, f.region());
+  if (!point_in_ring(p, f.region()) && dr > f.eps()) return false;
+  if (clearance > 0.0 && dr < clearance) return false;
+  for (const Ring& o : f.obstacles()) {
+    const double d = distance_to_ring(p, o);
+    if (point_in_ring(p, o) && d > f.eps()) return false;
+    if (clearance > 0.0 && d < clearance) return false;
+  }
+  return true;
+}
+}  // namespace
+
 TEST_CASE("referee geometry over many obstacles: each answer is that of every obstacle on its own",
           "[searchsim][incursion]") {
   // F = Q minus the union of the obstacles, so a point or segment is free in F exactly when it is
@@ -99,16 +114,28 @@ TEST_CASE("referee geometry over many obstacles: each answer is that of every ob
     CHECK(all.segment_clear(a, b, clearance) == every([&](const FreeSpace& f) { return f.segment_clear(a, b, clearance); }));
     CHECK(all.contains(a) == every([&](const FreeSpace& f) { return f.contains(a); }));
     CHECK(all.contains(a, clearance) == every([&](const FreeSpace& f) { return f.contains(a, clearance); }));
+    CHECK(all.contains(a, clearance) == contains_by_scan(all, a, clearance));
     if (all.contains(a)) {
       double nearest = distance_to_ring(a, all.region());  // the rings as stored (CCW)
       for (const Ring& o : all.obstacles()) nearest = std::min(nearest, distance_to_ring(a, o));
       CHECK(all.clearance(a) == nearest);
+      // Clearances a hair either side of the point's room, where the bound raster cannot decide.
+      for (const double c : {nearest * (1 - 1e-9), nearest * (1 + 1e-9)})
+        CHECK(all.contains(a, c) == contains_by_scan(all, a, c));
       ++free_points;
     }
     blocked += !free_ab;
   }
   CHECK(blocked > 100);  // most long segments cross a block
   CHECK(free_points > 100);
+  // No obstacle at all: only the region decides.
+  const FreeSpace open(region, {});
+  CHECK(open.segment_free({0.5, 0.5}, {5.5, 5.5}));
+  CHECK(open.segment_clear({0.5, 0.5}, {5.5, 5.5}, 0.1));
+  CHECK_FALSE(open.segment_free({0.5, 0.5}, {6.5, 5.5}));
+  CHECK(open.clearance({1.0, 3.0}) == distance_to_ring({1.0, 3.0}, open.region()));
+  CHECK(open.contains({1.0, 3.0}, 0.99));
+  CHECK_FALSE(open.contains({1.0, 3.0}, 1.01));
 }
 
 TEST_CASE("segment_free: crossings, corner cuts, touching edges and corners", "[searchsim][incursion]") {
