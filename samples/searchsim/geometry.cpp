@@ -168,23 +168,21 @@ double FreeSpace::clearance_bound(const Point2& p) const {
   return clearance_bound_[static_cast<std::size_t>(fy) * bound_nx_ + static_cast<std::size_t>(fx)];
 }
 
+double FreeSpace::distance_to_region_edge(const Point2& p, std::int32_t edge) const {
+  const auto i = static_cast<std::size_t>(edge);
+  return point_segment_distance(p, region_[i], region_[(i + 1) % region_.size()]);
+}
+
 double FreeSpace::distance_to_region_within(const Point2& p, double limit) const {
-  const std::size_t n = region_.size();
   const Vector2 reach = Vector2::Constant(limit);
   double d = std::numeric_limits<double>::infinity();
-  region_edge_index_.for_each_in({p - reach, p + reach}, [&](std::int32_t k) {
-    const auto i = static_cast<std::size_t>(k);
-    d = std::min(d, point_segment_distance(p, region_[i], region_[(i + 1) % n]));
-  });
+  region_edge_index_.for_each_in({p - reach, p + reach},
+                                 [&](std::int32_t k) { d = std::min(d, distance_to_region_edge(p, k)); });
   return d;
 }
 
 double FreeSpace::distance_to_region(const Point2& p) const {
-  const std::size_t n = region_.size();
-  return region_edge_index_.nearest(Box2{p, p}, [&](std::int32_t k) {
-    const auto i = static_cast<std::size_t>(k);
-    return point_segment_distance(p, region_[i], region_[(i + 1) % n]);
-  });
+  return region_edge_index_.nearest(Box2{p, p}, [&](std::int32_t k) { return distance_to_region_edge(p, k); });
 }
 
 template <class Test>
@@ -307,6 +305,7 @@ void PathPlanner::label_components() {
     }
     ++label;
   }
+  components_ = label;
 }
 
 bool PathPlanner::leg_ok(const Point2& a, const Point2& b, double clear) const {
@@ -324,7 +323,7 @@ Departure::Departure(const PathPlanner& planner, const Point2& from)
 void Departure::depart() {
   departed_ = true;
   const std::vector<Point2>& nodes = planner_.nodes_;
-  reached_.assign(nodes.empty() ? 0 : static_cast<std::size_t>(*std::max_element(planner_.component_.begin(), planner_.component_.end())) + 1, 0);
+  reached_.assign(static_cast<std::size_t>(planner_.components_), 0);
   for (int i = 0; i < static_cast<int>(nodes.size()); ++i)
     if (planner_.leg_ok(from_, nodes[i], clearance_)) {
       legs_.push_back({i, (nodes[i] - from_).norm()});

@@ -81,6 +81,8 @@ class FreeSpace {
   template <class Test>
   bool any_obstacle_along(const Point2& a, const Point2& b, double reach, Test&& test) const;
 
+  /// Distance from p to the region's edge `edge` (from vertex edge to the next), unit.
+  double distance_to_region_edge(const Point2& p, std::int32_t edge) const;
   /// Distance from p to the region's boundary (distance_to_ring over the edge index), unit.
   double distance_to_region(const Point2& p) const;
   /// distance_to_region(p) when it is at most `limit`, else a value above `limit` (only the
@@ -147,6 +149,7 @@ class PathPlanner {
   std::vector<Point2> nodes_;
   std::vector<std::vector<std::pair<int, double>>> adj_;
   std::vector<int> component_;  // per node: its connected component of the graph
+  int components_ = 0;          // how many components there are
 };
 
 /// Paths from one start to several goals (a baseline trying goals in turn): the legs from the
