@@ -114,8 +114,10 @@ void register_compile(CLI::App& app) {
   sub->add_option("--edge-score", o->edge_score,
                   "where the edge collapses' candidate cells are scored: box (a grid of the cell,\n"
                   "default) or band (also just outside the piece's sides, where a wedge's rays run\n"
-                  "nearly parallel to a side)")
-      ->check(CLI::IsMember({"box", "band"}));
+                  "nearly parallel to a side) or composed (by the p99 of cond(J) of the whole map\n"
+                  "built so far, over 120 x 120 free probes; each concave obstacle is then built\n"
+                  "every way, roots and band, and the lowest p99 kept: slower)")
+      ->check(CLI::IsMember({"box", "band", "composed"}));
   sub->add_option("--threads", o->threads, "worker threads (default: hardware, at most 8)");
   sub->add_flag("-q,--quiet", o->quiet, "no progress on stderr");
   sub->add_flag("--progress", o->progress, "draw progress on stderr even when it is not a terminal");

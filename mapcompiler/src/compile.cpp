@@ -141,6 +141,18 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
                                      std::vector<std::string>* notes);
 /// Compiles after a failed verification, each time with the blamed polygon built another way.
 constexpr int kMaxVerificationRetries = 4;
+
+/// The edge score a map is built again with when its own cannot be built or verified: the next
+/// more conservative choice of cells (composed → side band → cell box); none after the cell box,
+/// the default, whose refusals stand.
+std::optional<EdgeScore> fallback_edge_score(EdgeScore score) {
+  switch (score) {
+    case EdgeScore::composed: return EdgeScore::side_band;
+    case EdgeScore::side_band: return EdgeScore::cell_box;
+    case EdgeScore::cell_box: return std::nullopt;
+  }
+  return std::nullopt;
+}
 /// The verification's midpoint rule for item 6.area (check's default is 500 per side). The area
 /// integral is smooth: a coarser rule saves a third of the verification and moves the value
 /// by less than 1e-4 of the 5e-3 limit on the samples. Only 6.area uses it.
@@ -367,12 +379,27 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
   };
   TransformOptions transform = o.transform;
   std::optional<std::string> first_failure;
+  // A map whose edge score cannot be built or verified is built again with the next, more
+  // conservative score (fallback_edge_score), its retries afresh.
+  const auto fall_back = [&](const std::string& why) {
+    const std::optional<EdgeScore> next = fallback_edge_score(transform.edge_score);
+    if (!next) return false;
+    note(std::string("the map built with --edge-score ") + to_string(transform.edge_score) + " " + why +
+         "; built again with --edge-score " + to_string(*next));
+    transform.edge_score = *next;
+    transform.avoid.clear();
+    return true;
+  };
   for (int retry = 0;; ++retry) {
     if (o.tabulate.progress) o.tabulate.progress("transformation", 0.0);
     std::optional<CompilePlan> plan;
     try {
       plan = compile_plan(env, o.method, transform);
-    } catch (const Error&) {
+    } catch (const Error& e) {
+      if (fall_back(std::string("could not be built (") + e.what() + ")")) {
+        retry = -1;
+        continue;
+      }
       if (!first_failure) throw;
       throw Error(*first_failure);  // the retry ran out of ways: the verification's reason stands
     }
@@ -398,6 +425,11 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
           << "); compile with --precision double, no map written";
       throw Error(why.str());
     }
+    // The composed score's retries would keep its other choices, which is what fails: no blame.
+    if (transform.edge_score == EdgeScore::composed && fall_back("fails contract item " + failed->id)) {
+      retry = -1;
+      continue;
+    }
     std::ostringstream msg;
     msg << env.path << ": the compiled map fails contract item " << failed->id << " (" << failed->name << " = "
         << failed->value << ", limit " << failed->limit << "; " << failed->detail
@@ -406,8 +438,13 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
     // Blame the polygon next to the worst sample and build it another way, a few times at most.
     const Distortion kind = failed->id.rfind("2.", 0) == 0 ? Distortion::compression : Distortion::stretch;
     const int blamed = failed->where ? most_distorting_polygon(*plan, *failed->where, kind) : -1;
-    if (blamed < 0 || retry + 1 >= kMaxVerificationRetries || o.method != DecompositionMethod::automatic)
+    if (blamed < 0 || retry + 1 >= kMaxVerificationRetries || o.method != DecompositionMethod::automatic) {
+      if (fall_back("fails contract item " + failed->id + " after its retries")) {
+        retry = -1;
+        continue;
+      }
       throw Error(*first_failure);
+    }
     transform.avoid.resize(plan->polygons.size());
     transform.avoid[static_cast<std::size_t>(blamed)].push_back(
         plan->transformation.chosen[static_cast<std::size_t>(blamed)]);

@@ -14,11 +14,13 @@
 #include <numeric>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "diffeomap/runtime/elementary.hpp"
+#include "check_condition.hpp"
 #include "singular_values.hpp"
 
 namespace diffeomap::mapcompiler {
@@ -67,6 +69,15 @@ constexpr double kBackDepths[] = {0.12, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5, 2.5, 4.0,
 /// … each with the centre shifted along the edge by these fractions of its length (off-centre
 /// wedges fit beside a neighbour).
 constexpr double kBackShifts[] = {0.0, -0.3, 0.3};
+/// EdgeScore::composed: free probes per side of the region's bounding box (as many as issue 20's
+/// measurement takes, 4000 free points on a region with obstacles); the probes' p99 of cond(Jφ)
+/// is what a candidate is chosen by …
+constexpr int kProbesPerSide = 120;
+/// … the quantile of the probes' cond(Jφ) a candidate and an attempt are chosen by (check's p99) …
+constexpr double kProbeQuantile = 0.99;
+/// … and, on an equal p99, the mean of the probes' cond(Jφ) above this quantile (the tail the p99
+/// cannot see move).
+constexpr double kProbeTailQuantile = 0.98;
 /// Front collapse (eq. 24): distances of p'' beyond the piece's farthest vertex, in units of
 /// max(that vertex's distance from the shared edge, the edge's length) …
 constexpr double kFrontDistances[] = {0.15, 0.3, 0.6, 1.0, 1.8, 3.0, 5.0};
@@ -418,7 +429,7 @@ std::optional<std::pair<Ring, Ring>> split_at(const Ring& r, std::size_t k) {
 class Builder {
  public:
   Builder(const Ring& region, const std::vector<CollapsePolygon>& polygons, const TransformOptions& o)
-      : region_(region), polys_(polygons), opt_(o) {
+      : region_(region), polys_(polygons), opt_(o), policy_(o.edge_score) {
     diam_ = bounding_box(region).extent().norm();
     tol_ = 1e-10 * diam_;
     clear_ = std::max(opt_.min_clearance * diam_, 1e-9 * diam_);
@@ -432,6 +443,7 @@ class Builder {
         pieces_.push_back(pc);
       }
     }
+    if (opt_.edge_score == EdgeScore::composed) init_probes();
   }
 
   Transformation run() {
@@ -485,12 +497,67 @@ class Builder {
     return out;
   }
 
+  /// EdgeScore::composed: a free point of the input and what the maps built so far do to it.
+  struct Probe {
+    Point2 y;                         ///< its image under the maps built so far
+    Matrix2 J = Matrix2::Identity();  ///< their Jacobian at the point
+    double cond = 1.0;                ///< cond(J)
+  };
+
+  /// The probes: the points of a kProbesPerSide² grid over the region's box that lie in the
+  /// region and outside every piece (obstacle or bay) by the clearance.
+  void init_probes() {
+    std::vector<runtime::ConvexPolygon> material;
+    for (const Piece& pc : pieces_) material.emplace_back(pc.ring);
+    for (const Point2& p : cell_box_samples_n(bounding_box(region_), kProbesPerSide)) {
+      if (violation(region_, p) > -clear_) continue;
+      const bool inside = std::any_of(material.begin(), material.end(), [&](const runtime::ConvexPolygon& m) {
+        return m.box().contains(p) && m.contains(p, clear_);
+      });
+      if (!inside) probes_.push_back(Probe{p});
+    }
+  }
+
+  /// Moves a probe through map `m` (the identity outside its cell).
+  static void advance(const runtime::ElementaryMap& m, Probe& probe) {
+    if (!m.cell_box().contains(probe.y)) return;
+    Matrix2 J;
+    probe.y = m.forward(probe.y, &J);
+    probe.J = J * probe.J;
+    probe.cond = condition_number(probe.J);
+  }
+
+  /// EdgeScore::composed's key of the probes after `step` (as they are for nullptr): their
+  /// kProbeQuantile of cond(Jφ), then their mean cond above kProbeTailQuantile; lower is better.
+  std::pair<double, double> probe_key(const MapStep* step) const {
+    std::optional<runtime::ElementaryMap> m;
+    if (step) m.emplace(*step);
+    std::vector<double>& conds = probe_conds_;
+    conds.resize(probes_.size());
+    for (std::size_t i = 0; i < probes_.size(); ++i) {
+      Probe p = probes_[i];
+      if (m) advance(*m, p);
+      conds[i] = p.cond;
+    }
+    if (conds.empty()) return {0.0, 0.0};
+    const auto rank = [&](double q) {
+      return static_cast<std::ptrdiff_t>(std::min(conds.size() - 1, static_cast<std::size_t>(q * (conds.size() - 1))));
+    };
+    const auto tail = conds.begin() + rank(kProbeTailQuantile);
+    std::nth_element(conds.begin(), tail, conds.end());
+    const double tail_mean = std::accumulate(tail, conds.end(), 0.0) / static_cast<double>(conds.end() - tail);
+    const auto at = conds.begin() + rank(kProbeQuantile);
+    std::nth_element(tail, at, conds.end());
+    return {*at, tail_mean};
+  }
+
   /// What collapsing one polygon changes: its own pieces, pieces appended by splits, the steps
   /// and notes.
   struct Snapshot {
     std::size_t pieces = 0, steps = 0, notes = 0;
     double worst_cond = 0.0;
     std::vector<std::pair<int, Piece>> own;
+    std::vector<Probe> probes;  ///< EdgeScore::composed's probes, else empty
   };
 
   /// Collapses a polygon with the first of its decompositions that can be collapsed; each failed
@@ -632,7 +699,7 @@ class Builder {
   }
 
   Snapshot snapshot(int polygon) const {
-    Snapshot s{pieces_.size(), out_.steps.size(), out_.notes.size(), out_.worst_cond, {}};
+    Snapshot s{pieces_.size(), out_.steps.size(), out_.notes.size(), out_.worst_cond, {}, probes_};
     for (int i : members(polygon)) s.own.emplace_back(i, pieces_[static_cast<std::size_t>(i)]);
     return s;
   }
@@ -643,6 +710,7 @@ class Builder {
     out_.steps.resize(s.steps);
     out_.notes.resize(s.notes);
     out_.worst_cond = s.worst_cond;
+    probes_ = s.probes;
   }
 
   /// Replaces a polygon's pieces by another decomposition of it.
@@ -786,18 +854,52 @@ class Builder {
         pieces_.push_back(other);
         continue;
       }
-      std::optional<Error> first;
+      collapse_by_plans(polygon, plans);
+      return;
+    }
+    throw Error(name(polygon) + ": too many splits needed; this construction cannot collapse it");
+  }
+
+  /// The edge scores a polygon's attempts are built with: EdgeScore::composed tries the side band
+  /// too (a greedy probe p99 can take a steep cell that the polygon's next map stacks onto), every
+  /// other score itself only.
+  std::vector<EdgeScore> attempt_scores() const {
+    if (opt_.edge_score == EdgeScore::composed) return {EdgeScore::composed, EdgeScore::side_band};
+    return {opt_.edge_score};
+  }
+
+  static bool has_edge_collapse(const CollapsePlan& plan) {
+    return std::any_of(plan.begin(), plan.end(), [](const PlanStep& s) { return s.kind != CollapseKind::point; });
+  }
+
+  /// Collapses the polygon by one of `plans` (the root plans of its current decomposition): the
+  /// first whose local round trip passes; under EdgeScore::composed every attempt is built and the
+  /// passing one with the lowest probe_key after it is kept. Throws the first failure when none
+  /// passes (collapse_polygon then takes the closest, see best_attempt_).
+  void collapse_by_plans(int polygon, const std::vector<CollapsePlan>& plans) {
+    const std::vector<EdgeScore> scores = attempt_scores();
+    std::optional<Error> first;
+    std::optional<std::pair<std::pair<double, double>, Attempt>> best;  // probe_key, attempt
+    for (const EdgeScore score : scores) {
       for (std::size_t j = 0; j < plans.size(); ++j) {
-        const Attempt attempt{static_cast<int>(decomposition_), static_cast<int>(j)};
+        const Attempt attempt{static_cast<int>(decomposition_), static_cast<int>(j), score};
         if (forced_ ? !(attempt == *forced_) : avoided(polygon, attempt)) continue;
+        if (score != scores.front() && !has_edge_collapse(plans[j])) continue;  // the same maps again
         const Snapshot before = snapshot(polygon);
+        policy_ = score;
         try {
           execute(plans[j]);
           if (forced_) return;
           const double ratio = local_round_trip(polygon, before);
           if (ratio <= 1.0 && !blamed(polygon)) {
-            out_.chosen[static_cast<std::size_t>(polygon)] = attempt;
-            return;
+            if (opt_.edge_score != EdgeScore::composed) {
+              out_.chosen[static_cast<std::size_t>(polygon)] = attempt;
+              return;
+            }
+            const std::pair<double, double> key = probe_key(nullptr);
+            if (!best || key < best->first) best = std::pair{key, attempt};
+            restore(before);
+            continue;
           }
           if (!best_attempt_ || ratio < best_attempt_->ratio) best_attempt_ = Scored{attempt, ratio};
           std::ostringstream msg;
@@ -809,10 +911,15 @@ class Builder {
           restore(before);
         }
       }
-      if (!first) throw Error(name(polygon) + ": every way of collapsing it was tried and given up");
-      throw *first;
     }
-    throw Error(name(polygon) + ": too many splits needed; this construction cannot collapse it");
+    if (best) {  // rebuilt from the state every attempt started from
+      policy_ = best->second.edge_score;
+      execute(plans[static_cast<std::size_t>(best->second.plan)]);
+      out_.chosen[static_cast<std::size_t>(polygon)] = best->second;
+      return;
+    }
+    if (!first) throw Error(name(polygon) + ": every way of collapsing it was tried and given up");
+    throw *first;
   }
 
   /// Collapses pieces in plan order: the root to a point, every other piece onto its edge.
@@ -899,6 +1006,10 @@ class Builder {
     s.situation = pc.situation;
     out_.worst_cond = std::max(out_.worst_cond, score);
     out_.steps.push_back(s);
+    if (!probes_.empty()) {
+      const runtime::ElementaryMap m(s);
+      for (Probe& probe : probes_) advance(m, probe);
+    }
   }
 
   void collapse_point(int self) {
@@ -907,8 +1018,7 @@ class Builder {
     Point2 avg(0, 0);
     for (const auto& v : P) avg += v;
     centres.push_back(avg / static_cast<double>(P.size()));
-    std::optional<MapStep> best;
-    double best_score = std::numeric_limits<double>::infinity();
+    std::vector<Candidate> candidates;
     const std::vector<Neighbour> neighbours = others(self);
     Ring cell = region_;
     if (!separate(cell, self, {}, neighbours)) cell.clear();
@@ -921,12 +1031,10 @@ class Builder {
       s.piece = P;
       if (violation(P, c) > -clear_ || !valid(s, {}, neighbours)) continue;
       const double sc = score_step(s);
-      if (sc < best_score) {
-        best_score = sc;
-        best = s;
-      }
+      if (std::isfinite(sc)) candidates.push_back(Candidate{s, sc});
     }
-    if (!best || !std::isfinite(best_score)) {
+    const std::optional<Candidate> best = choose(candidates);
+    if (!best) {
       // Say which clearance failed: the centre's inside the piece, or the cell's around it.
       bool centre_inside = false;
       for (const auto& c : centres) centre_inside |= violation(P, c) <= -clear_;
@@ -942,7 +1050,7 @@ class Builder {
       }
       throw Error(msg.str());
     }
-    commit(*best, self, best_score);
+    commit(best->step, self, best->score);
   }
 
   /// The shared edge a→b of a piece that collapses onto it, in the piece's frame.
@@ -961,10 +1069,9 @@ class Builder {
   };
 
   /// The points an edge collapse's candidates are scored at besides their cell box's grid: the
-  /// piece's side band under EdgeScore::side_band, else none.
+  /// piece's side band under EdgeScore::side_band and composed (its tie-break), else none.
   std::vector<Point2> edge_score_band(const Ring& piece, std::size_t edge) const {
-    return opt_.edge_score == EdgeScore::side_band ? side_band_samples(piece, edge)
-                                                   : std::vector<Point2>{};
+    return policy_ != EdgeScore::cell_box ? side_band_samples(piece, edge) : std::vector<Point2>{};
   }
 
   /// Score of an edge collapse's candidate (score_step; lower is better): its cell box's grid
@@ -975,11 +1082,19 @@ class Builder {
     return score_step(s, points);
   }
 
-  /// The candidate to take: the first of the lowest score; nullopt when there is none.
-  static std::optional<Candidate> choose(const std::vector<Candidate>& candidates) {
+  /// The candidate to take: the first of the lowest score (EdgeScore::composed: of the lowest
+  /// probe_key, then score); nullopt when there is none.
+  std::optional<Candidate> choose(const std::vector<Candidate>& candidates) const {
     std::optional<Candidate> best;
-    for (const Candidate& c : candidates)
-      if (!best || c.score < best->score) best = c;
+    std::tuple<double, double, double> best_key;
+    for (const Candidate& c : candidates) {
+      const auto [p99, tail] = policy_ == EdgeScore::composed ? probe_key(&c.step) : std::pair{0.0, 0.0};
+      const std::tuple<double, double, double> key{p99, tail, c.score};
+      if (!best || key < best_key) {
+        best = c;
+        best_key = key;
+      }
+    }
     return best;
   }
 
@@ -1127,6 +1242,9 @@ class Builder {
   std::size_t decomposition_ = 0;      // decomposition being tried
   std::optional<Scored> best_attempt_;  // the built attempt with the best local round trip
   std::optional<Attempt> forced_;       // rebuild exactly this attempt, unchecked
+  EdgeScore policy_ = EdgeScore::cell_box;  // how the attempt being built chooses edge collapses
+  std::vector<Probe> probes_;               // EdgeScore::composed's probes, else empty
+  mutable std::vector<double> probe_conds_;  // probe_key's scratch
 };
 
 }  // namespace
@@ -1142,8 +1260,8 @@ struct OptionWord {
 
 constexpr OptionWord<PointProfile> kPointProfileWords[] = {{PointProfile::linear, "linear"},
                                                            {PointProfile::root, "root"}};
-constexpr OptionWord<EdgeScore> kEdgeScoreWords[] = {{EdgeScore::cell_box, "box"},
-                                                     {EdgeScore::side_band, "band"}};
+constexpr OptionWord<EdgeScore> kEdgeScoreWords[] = {
+    {EdgeScore::cell_box, "box"}, {EdgeScore::side_band, "band"}, {EdgeScore::composed, "composed"}};
 
 template <class Value, std::size_t N>
 const char* name_of(const OptionWord<Value> (&words)[N], Value value) {

@@ -58,7 +58,18 @@ struct Row {
   bool check_passed = false;
   std::string failures;     ///< ids of the failed contract metrics
   double seconds = 0.0;     ///< load + compile (with its verification), s
+  std::string edge_score;   ///< the edge score the map was built with (compile's fallback may change it)
 };
+
+/// The edge score a compile ended with: the last one its notes say it built the map again with,
+/// else the one asked for.
+std::string built_with(const std::vector<std::string>& notes, const std::string& asked) {
+  static const std::string kAgain = "built again with --edge-score ";
+  std::string score = asked;
+  for (const std::string& n : notes)
+    if (const auto at = n.rfind(kAgain); at != std::string::npos) score = n.substr(at + kAgain.size());
+  return score;
+}
 
 Row measure(const Job& job, const Options& o) {
   Row r;
@@ -70,7 +81,9 @@ Row measure(const Job& job, const Options& o) {
     options.tabulate.threads = 1;
     options.transform.point_profile = mc::parse_point_profile(o.point_profile);
     options.transform.edge_score = mc::parse_edge_score(o.edge_score);
-    const diffeomap::formats::DmapFile map = mc::compile_environment(env, options);
+    std::vector<std::string> notes;
+    const diffeomap::formats::DmapFile map = mc::compile_environment(env, options, &notes);
+    r.edge_score = built_with(notes, o.edge_score);
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const mc::CheckReport report = mc::check_map(map);
     r.accepted = true;
@@ -120,7 +133,8 @@ void print(const std::vector<Job>& jobs, const std::vector<Row>& rows, const Opt
   std::printf("point profile %s, edge score %s, grid %d, seed %llu, %d per tier\n\n",
               o.point_profile.c_str(), o.edge_score.c_str(), o.grid,
               static_cast<unsigned long long>(o.seed), o.count);
-  std::printf("| map | cond p99 | estimate p99 | ratio | contract | compile s |\n|---|---|---|---|---|---|\n");
+  std::printf("| map | cond p99 | estimate p99 | ratio | contract | built with | compile s |\n"
+              "|---|---|---|---|---|---|---|\n");
   std::vector<double> ratios;
   int passed = 0, refused = 0;
   for (std::size_t j = 0; j < jobs.size(); ++j) {
@@ -129,13 +143,13 @@ void print(const std::vector<Job>& jobs, const std::vector<Row>& rows, const Opt
       ++refused;
       std::string why = r.reason.substr(0, 120);
       std::replace(why.begin(), why.end(), '|', '/');
-      std::printf("| %s | refused | | | %s | %.1f |\n", jobs[j].name.c_str(), why.c_str(), r.seconds);
+      std::printf("| %s | refused | | | %s | | %.1f |\n", jobs[j].name.c_str(), why.c_str(), r.seconds);
       continue;
     }
     ratios.push_back(r.ratio);
     passed += r.check_passed ? 1 : 0;
-    std::printf("| %s | %.1f | %.1f | %.2f | %s | %.1f |\n", jobs[j].name.c_str(), r.cond_p99, r.estimate_p99,
-                r.ratio, r.check_passed ? "pass" : ("FAIL " + r.failures).c_str(), r.seconds);
+    std::printf("| %s | %.1f | %.1f | %.2f | %s | %s | %.1f |\n", jobs[j].name.c_str(), r.cond_p99, r.estimate_p99,
+                r.ratio, r.check_passed ? "pass" : ("FAIL " + r.failures).c_str(), r.edge_score.c_str(), r.seconds);
   }
   const double largest = ratios.empty() ? std::nan("") : *std::max_element(ratios.begin(), ratios.end());
   std::printf("\nmaps %zu, accepted %zu, refused %d, contract passes %d; ratio median %.2f, max %.2f\n",
@@ -153,8 +167,8 @@ int main(int argc, char** argv) {
   app.add_option("--grid", o.grid, "table nodes on the longer side (default 512)");
   app.add_option("--point-profile", o.point_profile, "linear (default) or root")
       ->check(CLI::IsMember({"linear", "root"}));
-  app.add_option("--edge-score", o.edge_score, "box (default) or band")
-      ->check(CLI::IsMember({"box", "band"}));
+  app.add_option("--edge-score", o.edge_score, "box (default), band or composed")
+      ->check(CLI::IsMember({"box", "band", "composed"}));
   app.add_option("--out", o.out, "directory for the generated environments")->required();
   app.add_option("--threads", o.threads, "environments compiled at once (default 2)");
   CLI11_PARSE(app, argc, argv);

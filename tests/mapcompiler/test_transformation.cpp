@@ -120,7 +120,48 @@ TEST_CASE("edge collapses scored on the piece's side band meet the contract",
   }
   CHECK(parse_edge_score(to_string(EdgeScore::side_band)) == EdgeScore::side_band);
   CHECK(parse_edge_score(to_string(EdgeScore::cell_box)) == EdgeScore::cell_box);
-  CHECK_THROWS_AS(parse_edge_score("composed"), Error);
+  CHECK(parse_edge_score(to_string(EdgeScore::composed)) == EdgeScore::composed);
+  CHECK_THROWS_AS(parse_edge_score("harmonic"), Error);
+}
+
+TEST_CASE("edge collapses chosen by the composed p99 meet the contract and are no steeper than the band's",
+          "[transformation][edge_score]") {
+  // EdgeScore::composed builds each polygon every way (roots × composed and band choices) and
+  // keeps the lowest p99 over its probes; with one obstacle the band's own map is among those
+  // attempts, so the composed map's p99 cannot be much above it (check's samples are not the
+  // probes: 3 % slack). The U and the comb alone gain nothing; the gain is where maps stack
+  // (scenario 2, below).
+  const std::vector<Ring> u = {rect(3, 3, 7, 4.5), rect(3, 4.5, 4, 7), rect(6, 4.5, 7, 7)};
+  const std::vector<Ring> comb = {rect(4.5, 5, 9, 6), rect(4.5, 2, 5.3, 5), rect(6.5, 2.5, 7.3, 5),
+                                  rect(8.2, 3, 9, 5)};
+  TransformOptions band, composed;
+  band.point_profile = composed.point_profile = PointProfile::root;
+  band.edge_score = EdgeScore::side_band;
+  composed.edge_score = EdgeScore::composed;
+  CheckOptions co;
+  co.samples_per_side = 90;
+  for (const auto& [obstacle, pieces] : {std::pair{kU, u}, std::pair{kComb, comb}}) {
+    const formats::DmapFile by_band = make_map(kSquare, {obstacle}, {pieces}, 97, band);
+    const formats::DmapFile by_composed = make_map(kSquare, {obstacle}, {pieces}, 97, composed);
+    require_contract(by_composed);
+    const double p99_band = check_map(by_band, co).condition.measured.p99;
+    const double p99_composed = check_map(by_composed, co).condition.measured.p99;
+    INFO("cond p99: band " << p99_band << ", composed " << p99_composed);
+    CHECK(p99_composed <= 1.03 * p99_band);
+  }
+  // Scenario 2's obstacles, where the comb's cells are chosen after the pentagon's point collapse:
+  // the attempts are no longer a superset of the band's map, and the composed one is still no
+  // steeper (with these hand-made pieces 6 % flatter; compile's own pieces of samples/scenario2
+  // 1.9 times, docs/transformation.md).
+  const std::vector<Ring> comb2 = {rect(4.5, 5, 9, 6), rect(4.5, 2, 5.3, 5), rect(6.5, 2.5, 7.3, 5),
+                                   rect(8.2, 3, 9, 5)};
+  const formats::DmapFile by_band = make_map(kSquare, {kPentagon, kComb}, {{kPentagon}, comb2}, 97, band);
+  const formats::DmapFile by_composed = make_map(kSquare, {kPentagon, kComb}, {{kPentagon}, comb2}, 97, composed);
+  require_contract(by_composed);
+  const double p99_band = check_map(by_band, co).condition.measured.p99;
+  const double p99_composed = check_map(by_composed, co).condition.measured.p99;
+  INFO("scenario 2 cond p99: band " << p99_band << ", composed " << p99_composed);
+  CHECK(p99_composed <= 1.03 * p99_band);
 }
 
 TEST_CASE("triangle leaves collapse onto the body", "[transformation]") {

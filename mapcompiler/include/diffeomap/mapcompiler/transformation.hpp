@@ -16,14 +16,6 @@
 
 namespace diffeomap::mapcompiler {
 
-/// One way of collapsing a polygon: which of its decompositions (0 = CollapsePolygon::pieces,
-/// k ≥ 1 = fallbacks[k − 1]) and which root plan of its piece tree (0 = the largest piece).
-struct Attempt {
-  int decomposition = 0;  ///< decomposition index
-  int plan = 0;           ///< root plan index within it
-  bool operator==(const Attempt& o) const { return decomposition == o.decomposition && plan == o.plan; }
-};
-
 /// The radial profile of the point collapses (eq. 23) on the free part of each ray from the centre.
 enum class PointProfile {
   linear,  ///< eq. 23 as in the paper (StepKind::point_collapse): cond(J) ≈ h/d at distance d
@@ -42,11 +34,27 @@ enum class EdgeScore {
   cell_box,   ///< a 28 × 28 grid of the cell's bounding box (the free points among them)
   side_band,  ///< that grid plus a band just outside the piece's other sides, where a wedge's rays
               ///< run nearly parallel to a side and cond(J) peaks; the grid barely sees that band
+  composed,   ///< the p99 of cond(Jφ) over free probes of the whole map, through every map built so
+              ///< far and the candidate (side_band breaks ties); each polygon's attempts (roots,
+              ///< and this score or side_band) are then built in full and the one whose composed
+              ///< p99 is lowest is kept among those that pass the local round trip
 };
 
-/// "box" or "band".
+/// One way of collapsing a polygon: which of its decompositions (0 = CollapsePolygon::pieces,
+/// k ≥ 1 = fallbacks[k − 1]), which root plan of its piece tree (0 = the largest piece) and how
+/// its edge collapses were chosen.
+struct Attempt {
+  int decomposition = 0;  ///< decomposition index
+  int plan = 0;           ///< root plan index within it
+  EdgeScore edge_score = EdgeScore::cell_box;  ///< the score its edge collapses were chosen by
+  bool operator==(const Attempt& o) const {
+    return decomposition == o.decomposition && plan == o.plan && edge_score == o.edge_score;
+  }
+};
+
+/// "box", "band" or "composed".
 const char* to_string(EdgeScore score);
-/// The edge score named by `name` ("box" or "band").
+/// The edge score named by `name` ("box", "band" or "composed").
 /// @throws diffeomap::Error for any other name, listing the accepted ones
 EdgeScore parse_edge_score(const std::string& name);
 
