@@ -1,6 +1,7 @@
 // The compilation pipeline: environment → partition and pieces → φ → tables → DmapFile.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <functional>
@@ -141,6 +142,11 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
                                      std::vector<std::string>* notes);
 /// Compiles after a failed verification, each time with the blamed polygon built another way.
 constexpr int kMaxVerificationRetries = 4;
+
+/// The cap on a composed candidate's own score (TransformOptions::composed_score_cap) of the second
+/// composed try, after the first fails its verification: measured on the tuning sets (envgen seeds
+/// 1 and 3), 2 and 4 kept fewer of the gains, 25 more of the failures (docs/transformation.md).
+constexpr double kComposedFallbackCap = 10.0;
 
 /// The edge score a map is built again with when its own cannot be built or verified: the next
 /// more conservative choice of cells (composed → side band → cell box); none after the cell box,
@@ -382,12 +388,19 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
   // A map whose edge score cannot be built or verified is built again with the next, more
   // conservative score (fallback_edge_score), its retries afresh.
   const auto fall_back = [&](const std::string& why) {
+    const std::string was = std::string("the map built with --edge-score ") + to_string(transform.edge_score) +
+                            (std::isfinite(transform.composed_score_cap) ? " (capped)" : "") + " " + why;
+    transform.avoid.clear();
+    if (transform.edge_score == EdgeScore::composed && !std::isfinite(transform.composed_score_cap)) {
+      transform.composed_score_cap = kComposedFallbackCap;
+      note(was + "; built again with --edge-score composed among the candidates at most " +
+           std::to_string(static_cast<int>(kComposedFallbackCap)) + " times the flattest's own score");
+      return true;
+    }
     const std::optional<EdgeScore> next = fallback_edge_score(transform.edge_score);
     if (!next) return false;
-    note(std::string("the map built with --edge-score ") + to_string(transform.edge_score) + " " + why +
-         "; built again with --edge-score " + to_string(*next));
+    note(was + "; built again with --edge-score " + to_string(*next));
     transform.edge_score = *next;
-    transform.avoid.clear();
     return true;
   };
   for (int retry = 0;; ++retry) {

@@ -69,10 +69,11 @@ constexpr double kBackDepths[] = {0.12, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5, 2.5, 4.0,
 /// … each with the centre shifted along the edge by these fractions of its length (off-centre
 /// wedges fit beside a neighbour).
 constexpr double kBackShifts[] = {0.0, -0.3, 0.3};
-/// EdgeScore::composed: free probes per side of the region's bounding box (as many as issue 20's
-/// measurement takes, 4000 free points on a region with obstacles); the probes' p99 of cond(Jφ)
-/// is what a candidate is chosen by …
-constexpr int kProbesPerSide = 120;
+/// EdgeScore::composed: probes of the region's bounding box, the free ones kept (about 3 times
+/// what issue 20's measurement takes); the probes' p99 of cond(Jφ) is what a candidate is chosen
+/// by. They are a low-discrepancy sequence, not a grid: the steep band along an axis-aligned side
+/// can lie between two columns of a grid, and the choice would then be blind to it …
+constexpr int kProbeCount = 14400;
 /// … the quantile of the probes' cond(Jφ) a candidate and an attempt are chosen by (check's p99) …
 constexpr double kProbeQuantile = 0.99;
 /// … and, on an equal p99, the mean of the probes' cond(Jφ) above this quantile (the tail the p99
@@ -504,12 +505,18 @@ class Builder {
     double cond = 1.0;                ///< cond(J)
   };
 
-  /// The probes: the points of a kProbesPerSide² grid over the region's box that lie in the
-  /// region and outside every piece (obstacle or bay) by the clearance.
+  /// The probes: the first kProbeCount points of the R2 sequence (Roberts' generalised golden
+  /// ratio) over the region's box that lie in the region and outside every piece (obstacle or bay)
+  /// by the clearance.
   void init_probes() {
     std::vector<runtime::ConvexPolygon> material;
     for (const Piece& pc : pieces_) material.emplace_back(pc.ring);
-    for (const Point2& p : cell_box_samples_n(bounding_box(region_), kProbesPerSide)) {
+    constexpr double kPlastic = 1.32471795724474602596;  // x³ = x + 1
+    const Vector2 step(1.0 / kPlastic, 1.0 / (kPlastic * kPlastic));
+    const Box2 box = bounding_box(region_);
+    for (int n = 0; n < kProbeCount; ++n) {
+      const Vector2 unit(std::fmod(0.5 + n * step.x(), 1.0), std::fmod(0.5 + n * step.y(), 1.0));
+      const Point2 p = box.min + unit.cwiseProduct(box.extent());
       if (violation(region_, p) > -clear_) continue;
       const bool inside = std::any_of(material.begin(), material.end(), [&](const runtime::ConvexPolygon& m) {
         return m.box().contains(p) && m.contains(p, clear_);
@@ -1085,9 +1092,12 @@ class Builder {
   /// The candidate to take: the first of the lowest score (EdgeScore::composed: of the lowest
   /// probe_key, then score); nullopt when there is none.
   std::optional<Candidate> choose(const std::vector<Candidate>& candidates) const {
+    double lowest = std::numeric_limits<double>::infinity();
+    for (const Candidate& c : candidates) lowest = std::min(lowest, c.score);
     std::optional<Candidate> best;
     std::tuple<double, double, double> best_key;
     for (const Candidate& c : candidates) {
+      if (policy_ == EdgeScore::composed && c.score > opt_.composed_score_cap * lowest) continue;
       const auto [p99, tail] = policy_ == EdgeScore::composed ? probe_key(&c.step) : std::pair{0.0, 0.0};
       const std::tuple<double, double, double> key{p99, tail, c.score};
       if (!best || key < best_key) {

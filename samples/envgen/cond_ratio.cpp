@@ -67,7 +67,10 @@ std::string built_with(const std::vector<std::string>& notes, const std::string&
   static const std::string kAgain = "built again with --edge-score ";
   std::string score = asked;
   for (const std::string& n : notes)
-    if (const auto at = n.rfind(kAgain); at != std::string::npos) score = n.substr(at + kAgain.size());
+    if (const auto at = n.rfind(kAgain); at != std::string::npos) {
+      const std::string rest = n.substr(at + kAgain.size());
+      score = rest.rfind("composed among", 0) == 0 ? "composed (capped)" : rest.substr(0, rest.find(' '));
+    }
   return score;
 }
 

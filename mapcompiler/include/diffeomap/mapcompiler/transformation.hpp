@@ -8,6 +8,7 @@
 /// continuous bijection. The evaluation itself is runtime::MapChain (no CGAL).
 
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,10 @@ struct TransformOptions {
   PointProfile point_profile = PointProfile::linear;
   /// How the candidates of every edge collapse are scored.
   EdgeScore edge_score = EdgeScore::cell_box;
+  /// EdgeScore::composed only: a candidate is considered when its own score (side band) is at most
+  /// this multiple of the lowest; compile's second composed try sets it (the steepest cells make
+  /// φ⁻¹ lose its round trip next to the piece), the first considers every candidate.
+  double composed_score_cap = std::numeric_limits<double>::infinity();
   /// Per input polygon: attempts not to take again (compile's retry after its verification
   /// blamed the polygon); missing entries avoid nothing.
   std::vector<std::vector<Attempt>> avoid;
