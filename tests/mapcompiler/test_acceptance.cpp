@@ -84,9 +84,11 @@ fs::path scratch(const std::string& name) {
 }
 
 /// What `mapcompiler compile --grid 129` does, on one tabulation thread.
-mc::CompileOptions compile_options(mc::DecompositionMethod method = mc::DecompositionMethod::automatic) {
+mc::CompileOptions compile_options(mc::DecompositionMethod method = mc::DecompositionMethod::automatic,
+                                   const mc::TransformOptions& transform = {}) {
   mc::CompileOptions o;
   o.method = method;
+  o.transform = transform;
   o.tabulate.grid_n = kGrid;
   o.tabulate.threads = 1;
   o.verify = true;
@@ -145,7 +147,8 @@ struct Outcome {
 /// Writes the environment to `dir`, loads it as `mapcompiler compile` does, compiles and, when
 /// accepted, checks it. Never throws for a refusal; safe to call from several threads.
 Outcome compile_one(const envgen::Environment& env, const fs::path& dir,
-                    mc::DecompositionMethod method = mc::DecompositionMethod::automatic) {
+                    mc::DecompositionMethod method = mc::DecompositionMethod::automatic,
+                    const mc::TransformOptions& transform = {}) {
   const auto t0 = std::chrono::steady_clock::now();
   Outcome r;
   r.name = env.name;
@@ -159,7 +162,7 @@ Outcome compile_one(const envgen::Environment& env, const fs::path& dir,
   }
   formats::DmapFile map;
   try {
-    map = mc::compile_environment(mc::load_environment(file.string()), compile_options(method));
+    map = mc::compile_environment(mc::load_environment(file.string()), compile_options(method, transform));
     r.accepted = true;
   } catch (const Error& e) {
     r.message = e.what();
@@ -273,6 +276,27 @@ TEST_CASE("acceptance: narrow tier, suite seed 3: >= 95 % accepted at grid 129, 
 // --------------------------------------------------------------------------- named cases
 
 // Both were refused before issue 12's work: the L's piece tree and the spiral's corridors.
+TEST_CASE("acceptance: --point-profile root --edge-score composed accepts the first environments of each tier "
+          "(suite seed 3) and their maps pass check",
+          "[acceptance][edge_score]") {
+  // The composed score takes the flattest attempts it can see, and a map of it that fails its
+  // verification is built again (capped, then band, then box): what it accepts must still pass.
+  // Instrumented, one environment per tier (a composed compile there takes about 40 s).
+  mc::TransformOptions composed;
+  composed.point_profile = mc::PointProfile::root;
+  composed.edge_score = mc::EdgeScore::composed;
+  const int count = kSanitized ? 1 : 4;
+  const fs::path dir = scratch("composed");
+  for (envgen::Tier tier : {envgen::Tier::wide, envgen::Tier::narrow})
+    for (int i = kFirstIndex; i < kFirstIndex + count; ++i) {
+      const Outcome o = compile_one(envgen::random_environment(tier, kSuiteSeed, i), dir,
+                                    mc::DecompositionMethod::automatic, composed);
+      INFO(o.name << ": " << o.message);
+      CHECK(o.accepted);
+      for (const auto& f : o.failures) FAIL_CHECK(o.name << " fails contract item " << f);
+    }
+}
+
 TEST_CASE("acceptance: l-in-l compiles at grid 129 and passes check", "[acceptance]") {
   check_accepted(envgen::l_in_l());
 }
