@@ -401,6 +401,8 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
     if (!next) return false;
     note(was + "; built again with --edge-score " + to_string(*next));
     transform.edge_score = *next;
+    transform.composed_score_cap = std::numeric_limits<double>::infinity();
+    first_failure.reset();  // a refusal then describes the last map tried; the notes say what came before
     return true;
   };
   for (int retry = 0;; ++retry) {

@@ -518,8 +518,9 @@ class Builder {
       const Vector2 unit(std::fmod(0.5 + n * step.x(), 1.0), std::fmod(0.5 + n * step.y(), 1.0));
       const Point2 p = box.min + unit.cwiseProduct(box.extent());
       if (violation(region_, p) > -clear_) continue;
+      const Vector2 margin = Vector2::Constant(clear_);
       const bool inside = std::any_of(material.begin(), material.end(), [&](const runtime::ConvexPolygon& m) {
-        return m.box().contains(p) && m.contains(p, clear_);
+        return Box2{m.box().min - margin, m.box().max + margin}.contains(p) && m.contains(p, clear_);
       });
       if (!inside) probes_.push_back(Probe{p});
     }
@@ -531,7 +532,8 @@ class Builder {
     Matrix2 J;
     probe.y = m.forward(probe.y, &J);
     probe.J = J * probe.J;
-    probe.cond = condition_number(probe.J);
+    const double cond = condition_number(probe.J);
+    probe.cond = std::isnan(cond) ? std::numeric_limits<double>::infinity() : cond;  // an overflowed J
   }
 
   /// EdgeScore::composed's key of the probes after `step` (as they are for nullptr): their
@@ -891,7 +893,9 @@ class Builder {
       for (std::size_t j = 0; j < plans.size(); ++j) {
         const Attempt attempt{static_cast<int>(decomposition_), static_cast<int>(j), score};
         if (forced_ ? !(attempt == *forced_) : avoided(polygon, attempt)) continue;
-        if (score != scores.front() && !has_edge_collapse(plans[j])) continue;  // the same maps again
+        // A plan without edge collapses differs between the scores only in its point collapse's
+        // centre: skipped, so that convex obstacles are built once.
+        if (score != scores.front() && !has_edge_collapse(plans[j])) continue;
         const Snapshot before = snapshot(polygon);
         policy_ = score;
         try {
