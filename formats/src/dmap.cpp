@@ -312,6 +312,30 @@ void decode_steps(Reader& r, DmapFile& m) {
   }
 }
 
+// PROFILE (version 3): the concentration of each step's profile, in step order.
+std::string encode_profile(const DmapFile& m) {
+  Writer w;
+  w.scalar<std::uint64_t>(m.steps.size());
+  for (const auto& s : m.steps) w.scalar(s.concentration);
+  return w.bytes();
+}
+void decode_profile(Reader& r, DmapFile& m) {
+  const auto n = r.scalar<std::uint64_t>();
+  if (n != m.steps.size())
+    r.fail(std::to_string(n) + " profiles for " + std::to_string(m.steps.size()) + " steps");
+  for (std::size_t i = 0; i < m.steps.size(); ++i) {
+    auto& s = m.steps[i];
+    s.concentration = r.scalar<double>();
+    if (!(s.concentration >= 0.0 && s.concentration <= kMaxConcentration)) {
+      std::ostringstream msg;
+      msg << "step " << i << ": concentration " << s.concentration << " outside [0, " << kMaxConcentration << "]";
+      r.fail(msg.str());
+    }
+    if (s.concentration > 0.0 && s.kind != StepKind::edge_back)
+      r.fail("step " + std::to_string(i) + ": a concentrated profile on a " + to_string(s.kind) + " step");
+  }
+}
+
 void check_grid(Reader& r, const GridSpec& g, const char* what) {
   if (g.nodes() > 0 && !(g.spacing.x() > 0.0 && g.spacing.y() > 0.0))
     r.fail(std::string(what) + ": non-positive grid spacing");
@@ -513,6 +537,7 @@ const std::vector<SectionCodec>& codecs() {
        TablePrecision::float32},
       {"METHODS", encode_methods, decode_methods, true, std::nullopt},
       {"GEO", encode_geo, decode_geo, true, std::nullopt},
+      {"PROFILE", encode_profile, decode_profile, true, std::nullopt},
   };
   return c;
 }
@@ -634,6 +659,8 @@ DmapFile parse_dmap(const std::string& bytes, const std::string& path) {
     if (!table_codec(c, m.precision)) continue;
     // Version 1 had no GEO: such a section there is not ours to interpret.
     if (m.version < 2 && std::string(c.tag) == "GEO") continue;
+    // Version 2 had no PROFILE: every step there is linear.
+    if (m.version < 3 && std::string(c.tag) == "PROFILE") continue;
     auto it = by_tag.find(c.tag);
     if (it == by_tag.end()) {
       if (c.optional) continue;

@@ -22,7 +22,7 @@ struct CheckCmd {
 constexpr std::size_t kListedObstacles = 5, kListedContributors = 3;
 
 nlohmann::json quantiles_json(const mapcompiler::Quantiles& q) {
-  return {{"p50", q.p50}, {"p99", q.p99}, {"max", q.max}, {"samples", q.samples}};
+  return {{"p50", q.p50}, {"p99", q.p99}, {"p999", q.p999}, {"max", q.max}, {"samples", q.samples}};
 }
 
 nlohmann::json condition_json(const mapcompiler::ConditionReport& c) {

@@ -88,6 +88,7 @@ nlohmann::json steps_json(const formats::DmapFile& m) {
                         {"piece_index", s.piece_index},
                         {"situation", s.situation}};
     if (s.kind == formats::StepKind::edge_parallel) e["direction"] = {s.direction.x(), s.direction.y()};
+    if (s.kind == formats::StepKind::edge_back) e["concentration"] = s.concentration;
     steps.push_back(e);
   }
   return steps;
@@ -185,9 +186,11 @@ void print_steps(const formats::DmapFile& m) {
   std::printf("  elementary maps (applied in this order): %zu\n", m.steps.size());
   for (std::size_t i = 0; i < m.steps.size(); ++i) {
     const auto& s = m.steps[i];
-    std::printf("    %3zu: %-8s %s %d piece %d, centre (%.6g, %.6g), cell %zu vertices, Situation %d\n", i,
+    std::printf("    %3zu: %-8s %s %d piece %d, centre (%.6g, %.6g), cell %zu vertices, Situation %d", i,
                 formats::to_string(s.kind), s.bay >= 0 ? "bay" : "obstacle", s.bay >= 0 ? s.bay : s.obstacle,
                 s.piece_index, s.centre.x(), s.centre.y(), s.cell.size(), s.situation);
+    if (s.concentration > 0.0) std::printf(", concentration %g", s.concentration);
+    std::printf("\n");
   }
   std::printf("  collapse points K: %zu\n", m.collapse_points.size());
   for (const auto& k : m.collapse_points) std::printf("    (%.9g, %.9g)\n", k.x(), k.y());

@@ -423,7 +423,7 @@ CheckMetric boundary_identity(const Measured& m) {
 /// Contract item 8's metrics: cond(Jφ) p99 and its ratio to the puncture estimate's p99.
 std::vector<CheckMetric> condition_metrics(const ConditionReport& c) {
   std::ostringstream d;
-  d << "median " << c.measured.p50 << ", p99 " << c.measured.p99 << ", max " << c.measured.max << " over "
+  d << "median " << c.measured.p50 << ", p99 " << c.measured.p99 << ", p99.9 " << c.measured.p999 << ", max " << c.measured.max << " over "
     << c.measured.samples << " uniform samples (cond grows like r0/d next to a point-collapsed piece)";
   std::ostringstream e;
   e << "puncture estimate max(1, L/(4 pi d)): median " << c.estimate.p50 << ", p99 " << c.estimate.p99 << ", max "

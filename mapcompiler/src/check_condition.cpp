@@ -21,6 +21,7 @@ Quantiles quantiles_of(const std::vector<double>& v) {
   q.samples = static_cast<int>(v.size());
   q.p50 = quantile(v, 0.5);
   q.p99 = quantile(v, 0.99);
+  q.p999 = quantile(v, 0.999);
   q.max = v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
   return q;
 }

@@ -143,21 +143,53 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
 /// Compiles after a failed verification, each time with the blamed polygon built another way.
 constexpr int kMaxVerificationRetries = 4;
 
-/// The cap on a composed candidate's own score (TransformOptions::composed_score_cap) of the second
-/// composed try, after the first fails its verification: measured on the tuning sets (envgen seeds
-/// 1 and 3), 2 and 4 kept fewer of the gains, 25 more of the failures (docs/transformation.md).
+/// The cap on a composed candidate's own score (TransformOptions::composed_score_cap) of the last
+/// composed stage: measured on the tuning sets (envgen seeds 1 and 3), 2 and 4 kept fewer of the
+/// gains, 25 more of the failures (docs/transformation.md).
 constexpr double kComposedFallbackCap = 10.0;
 
-/// The edge score a map is built again with when its own cannot be built or verified: the next
-/// more conservative choice of cells (composed → side band → cell box); none after the cell box,
-/// the default, whose refusals stand.
-std::optional<EdgeScore> fallback_edge_score(EdgeScore score) {
-  switch (score) {
-    case EdgeScore::composed: return EdgeScore::side_band;
-    case EdgeScore::side_band: return EdgeScore::cell_box;
-    case EdgeScore::cell_box: return std::nullopt;
-  }
-  return std::nullopt;
+/// One way of building the map: what TransformOptions says about the choice of edge collapses.
+struct BuildStage {
+  EdgeScore edge_score = EdgeScore::cell_box;
+  bool concentrated_profiles = false;
+  double composed_score_cap = std::numeric_limits<double>::infinity();
+};
+
+/// The ways a map is built, from the requested one on, in the order compile tries them when a
+/// map cannot be built or verified: composed → composed with linear profiles → the same capped →
+/// side band → cell box. Each is more conservative than the one before; the cell box, the
+/// default, is the last, and its refusals stand.
+std::vector<BuildStage> build_stages(const TransformOptions& requested) {
+  static const std::vector<BuildStage> kOrder = {
+      {EdgeScore::composed, true},
+      {EdgeScore::composed, false},
+      {EdgeScore::composed, false, kComposedFallbackCap},
+      {EdgeScore::side_band},
+      {EdgeScore::cell_box},
+  };
+  const auto first = std::find_if(kOrder.begin(), kOrder.end(), [&](const BuildStage& s) {
+    return s.edge_score == requested.edge_score &&
+           (s.concentrated_profiles == requested.concentrated_profiles || s.edge_score != EdgeScore::composed);
+  });
+  return {first, kOrder.end()};
+}
+
+/// A stage as the notes name it: "--edge-score composed with linear profiles", …
+std::string describe(const BuildStage& s) {
+  std::string out = std::string("--edge-score ") + to_string(s.edge_score);
+  if (s.edge_score != EdgeScore::composed) return out;
+  if (!s.concentrated_profiles) out += " with linear profiles";
+  if (std::isfinite(s.composed_score_cap))
+    out += " among the candidates at most " + std::to_string(static_cast<int>(s.composed_score_cap)) +
+           " times the flattest's own score";
+  return out;
+}
+
+/// `transform` set to build with `stage`.
+void apply(const BuildStage& stage, TransformOptions& transform) {
+  transform.edge_score = stage.edge_score;
+  transform.concentrated_profiles = stage.concentrated_profiles;
+  transform.composed_score_cap = stage.composed_score_cap;
 }
 /// The verification's midpoint rule for item 6.area (check's default is 500 per side). The area
 /// integral is smooth: a coarser rule saves a third of the verification and moves the value
@@ -385,23 +417,17 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
   };
   TransformOptions transform = o.transform;
   std::optional<std::string> first_failure;
-  // A map whose edge score cannot be built or verified is built again with the next, more
-  // conservative score (fallback_edge_score), its retries afresh.
+  // A map that cannot be built or verified is built again with the next, more conservative
+  // stage (build_stages), its retries afresh.
+  const std::vector<BuildStage> stages = build_stages(o.transform);
+  std::size_t stage = 0;
+  apply(stages[stage], transform);
   const auto fall_back = [&](const std::string& why) {
-    const std::string was = std::string("the map built with --edge-score ") + to_string(transform.edge_score) +
-                            (std::isfinite(transform.composed_score_cap) ? " (capped)" : "") + " " + why;
+    if (stage + 1 >= stages.size()) return false;
+    note("the map built with " + describe(stages[stage]) + " " + why + "; built again with " +
+         describe(stages[stage + 1]));
+    apply(stages[++stage], transform);
     transform.avoid.clear();
-    if (transform.edge_score == EdgeScore::composed && !std::isfinite(transform.composed_score_cap)) {
-      transform.composed_score_cap = kComposedFallbackCap;
-      note(was + "; built again with --edge-score composed among the candidates at most " +
-           std::to_string(static_cast<int>(kComposedFallbackCap)) + " times the flattest's own score");
-      return true;
-    }
-    const std::optional<EdgeScore> next = fallback_edge_score(transform.edge_score);
-    if (!next) return false;
-    note(was + "; built again with --edge-score " + to_string(*next));
-    transform.edge_score = *next;
-    transform.composed_score_cap = std::numeric_limits<double>::infinity();
     first_failure.reset();  // a refusal then describes the last map tried; the notes say what came before
     return true;
   };

@@ -69,6 +69,10 @@ constexpr double kBackDepths[] = {0.12, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5, 2.5, 4.0,
 /// … each with the centre shifted along the edge by these fractions of its length (off-centre
 /// wedges fit beside a neighbour).
 constexpr double kBackShifts[] = {0.0, -0.3, 0.3};
+/// … and, under EdgeScore::composed, each also with these concentrations of its profile
+/// (MapStep::concentration; the linear profile, 0, is always tried): the larger, the thinner the
+/// layer next to the piece that takes the shear of its sides, and the steeper that layer.
+constexpr double kBackConcentrations[] = {4.0, 16.0, 64.0};
 /// EdgeScore::composed: probes of the region's bounding box, the free ones kept (about 3 times
 /// what issue 20's measurement takes); the probes' p99 of cond(Jφ) is what a candidate is chosen
 /// by. They are a low-discrepancy sequence, not a grid: the steep band along an axis-aligned side
@@ -1148,11 +1152,21 @@ class Builder {
         if (!valid(s, exempt, neighbours)) continue;
         // the whole shared edge must be an edge of the cell
         if (violation(cell, a) > tol_ * 100 || violation(cell, b) > tol_ * 100) continue;
-        const double sc = score_edge_step(s, band);
-        if (std::isfinite(sc)) out.push_back(Candidate{s, sc});
+        push_scored(s, band, out);
+        if (policy_ != EdgeScore::composed || !opt_.concentrated_profiles) continue;
+        for (double beta : kBackConcentrations) {
+          s.concentration = beta;
+          push_scored(s, band, out);
+        }
       }
     }
     return out;
+  }
+
+  /// Appends `s` to `out` when its score (score_edge_step) is finite.
+  static void push_scored(const MapStep& s, const std::vector<Point2>& band, std::vector<Candidate>& out) {
+    const double sc = score_edge_step(s, band);
+    if (std::isfinite(sc)) out.push_back(Candidate{s, sc});
   }
 
   /// The piece's vertex farthest from the shared edge (into the piece) and that distance.
@@ -1200,8 +1214,7 @@ class Builder {
         s.piece = P;
         if (signed_area(s.cell) <= 0.0) continue;
         if (!valid(s, exempt, neighbours)) continue;
-        const double sc = score_edge_step(s, band);
-        if (std::isfinite(sc)) out.push_back(Candidate{s, sc});
+        push_scored(s, band, out);
       }
     }
     return out;

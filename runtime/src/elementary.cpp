@@ -109,6 +109,43 @@ double root_profile_inverse(double g, double h, double s1, double core) {
   const double denominator = h + std::sqrt(h * h + 4.0 * c);
   return denominator > 0.0 ? h + 2.0 * c / denominator : h;
 }
+
+/// The concentrated profile of a back collapse (MapStep::concentration β > 0) on a ray that
+/// enters the cell at s0, leaves the piece at h and the cell at s1 (M = s1 − h, L = s1 − s0,
+/// δ = h − s0): with t = (a − h)/M, g = a − δ·f(t), f(t) = (1 − t)/(1 + b·t), b = β·M/L. Like
+/// eq. 24's linear profile (β = 0) it takes h to s0 and keeps s1, and ∂g/∂a = 1 − δ·f′(t)/M > 0
+/// since f′ < 0. The displacement decays like 1/(1 + b·t) instead of 1 − t, within about L/β of
+/// the piece on every ray, so the shear of the rays that graze a side of the piece stays next to
+/// it instead of running to the cell boundary. Scaling b with M/L bounds what this adds to the
+/// radial stretch next to the piece, 1 + δ(1 + b)/M = 1 + δ/M + β·δ/L, by β: with β alone it
+/// would grow like β·δ/M on the rays whose cell ends just beyond the piece.
+/// @param a distance along the ray, h < a ≤ s1 (unit); ds0, dh, ds1: derivatives of s0, h, s1
+///        in the transverse coordinate
+RayValue concentrated_profile(double a, double s0, double h, double s1, double ds0, double dh, double ds1,
+                              double beta) {
+  const double M = s1 - h, dM = ds1 - dh;
+  const double delta = h - s0, ddelta = dh - ds0;
+  const double L = M + delta;
+  const double b = beta * M / L, db = beta * (delta * dM - M * ddelta) / (L * L);
+  const double t = (a - h) / M, den = 1.0 + b * t;
+  const double f = (1.0 - t) / den;
+  const double f_t = -(1.0 + b) / (den * den), f_b = -t * (1.0 - t) / (den * den);
+  // ∂t/∂(transverse) = −(dh + t·dM)/M
+  return {a - delta * f, 1.0 - delta * f_t / M, delta * f_t / M * (dh + t * dM) - f * ddelta - delta * f_b * db};
+}
+
+/// The inverse of concentrated_profile: g = h + t·M − δ(1 − t)/(1 + b·t) is, times (1 + b·t),
+/// the quadratic b·M·t² + (M + δ − b·G)·t − (G + δ) = 0 in t (G = g − h), whose root in [0, 1]
+/// is taken in the form that loses no digits next to the piece (G + δ → 0).
+double concentrated_profile_inverse(double g, double s0, double h, double s1, double beta) {
+  const double M = s1 - h, delta = h - s0;
+  if (!(M > 0.0)) return h;
+  const double b = beta * M / (M + delta);
+  const double G = g - h, B = M + delta - b * G, C = G + delta;
+  const double root = std::sqrt(std::max(0.0, B * B + 4.0 * b * M * C));
+  const double t = B >= 0.0 ? 2.0 * C / (B + root) : (root - B) / (2.0 * b * M);
+  return h + std::clamp(t, 0.0, 1.0) * M;
+}
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -265,7 +302,12 @@ Point2 ElementaryMap::forward(const Point2& x, Matrix2* jacobian) const {
       g = R.s0 + (a - R.h) * q;
       ga = q;
       gt = R.ds0 - R.dh * q + (a - R.h) * (dL * M - L * dM) / (M * M);
-      if (kind_ == formats::StepKind::point_collapse_root) {
+      if (step_.concentration > 0.0) {
+        const RayValue c = concentrated_profile(a, R.s0, R.h, R.s1, R.ds0, R.dh, R.ds1, step_.concentration);
+        g = c.g;
+        ga = c.ga;
+        gt = c.gt;
+      } else if (kind_ == formats::StepKind::point_collapse_root) {
         const RayValue root = root_profile(a, {g, ga, gt}, R.s1, R.ds1, kRootCoreFraction * scale_);
         g = root.g;
         ga = root.ga;
@@ -311,6 +353,8 @@ Point2 ElementaryMap::inverse(const Point2& y) const {
   double a;
   if (kind_ == formats::StepKind::point_collapse_root) {
     a = root_profile_inverse(g, R.h, R.s1, kRootCoreFraction * scale_);
+  } else if (step_.concentration > 0.0) {
+    a = concentrated_profile_inverse(g, R.s0, R.h, R.s1, step_.concentration);
   } else if (near_kind(kind_)) {
     const double M = R.s1 - R.h;
     a = R.h + (g - R.s0) * M / L;

@@ -40,6 +40,7 @@ struct Options {
   int grid = 512;                     ///< table nodes on the longer side
   std::string point_profile = "linear";  ///< TransformOptions::point_profile
   std::string edge_score = "box";        ///< TransformOptions::edge_score
+  bool linear_profiles = false;          ///< composed: !TransformOptions::concentrated_profiles
   std::string out;                    ///< directory for the generated environments
   int threads = 2;                    ///< environments compiled at once (each with one thread)
 };
@@ -55,6 +56,7 @@ struct Row {
   bool accepted = false;
   std::string reason;       ///< refusal message (refused only)
   double cond_p99 = 0.0, estimate_p99 = 0.0, ratio = 0.0;
+  double cond_p999 = 0.0;   ///< cond(Jφ) p99.9: the thin layers next to the pieces a p99 misses
   bool check_passed = false;
   std::string failures;     ///< ids of the failed contract metrics
   double seconds = 0.0;     ///< load + compile (with its verification), s
@@ -69,7 +71,10 @@ std::string built_with(const std::vector<std::string>& notes, const std::string&
   for (const std::string& n : notes)
     if (const auto at = n.rfind(kAgain); at != std::string::npos) {
       const std::string rest = n.substr(at + kAgain.size());
-      score = rest.rfind("composed among", 0) == 0 ? "composed (capped)" : rest.substr(0, rest.find(' '));
+      score = rest.substr(0, rest.find(' '));
+      if (rest.find("with linear profiles") != std::string::npos) score += " (linear";
+      if (rest.find("among the candidates") != std::string::npos) score += ", capped";
+      if (score.back() != ')' && score.find('(') != std::string::npos) score += ")";
     }
   return score;
 }
@@ -84,6 +89,7 @@ Row measure(const Job& job, const Options& o) {
     options.tabulate.threads = 1;
     options.transform.point_profile = mc::parse_point_profile(o.point_profile);
     options.transform.edge_score = mc::parse_edge_score(o.edge_score);
+    options.transform.concentrated_profiles = !o.linear_profiles;
     std::vector<std::string> notes;
     const diffeomap::formats::DmapFile map = mc::compile_environment(env, options, &notes);
     r.edge_score = built_with(notes, o.edge_score);
@@ -94,6 +100,7 @@ Row measure(const Job& job, const Options& o) {
     for (const auto& m : report.metrics)
       if (!m.pass && !m.informational) r.failures += (r.failures.empty() ? "" : " ") + m.id;
     r.cond_p99 = report.condition.measured.p99;
+    r.cond_p999 = report.condition.measured.p999;
     r.estimate_p99 = report.condition.estimate.p99;
     r.ratio = report.condition.p99_ratio;
   } catch (const std::exception& e) {  // a refusal (or a crash of the compiler) is a result
@@ -136,8 +143,8 @@ void print(const std::vector<Job>& jobs, const std::vector<Row>& rows, const Opt
   std::printf("point profile %s, edge score %s, grid %d, seed %llu, %d per tier\n\n",
               o.point_profile.c_str(), o.edge_score.c_str(), o.grid,
               static_cast<unsigned long long>(o.seed), o.count);
-  std::printf("| map | cond p99 | estimate p99 | ratio | contract | built with | compile s |\n"
-              "|---|---|---|---|---|---|---|\n");
+  std::printf("| map | cond p99 | estimate p99 | ratio | cond p99.9 | contract | built with | compile s |\n"
+              "|---|---|---|---|---|---|---|---|\n");
   std::vector<double> ratios;
   int passed = 0, refused = 0;
   for (std::size_t j = 0; j < jobs.size(); ++j) {
@@ -146,13 +153,13 @@ void print(const std::vector<Job>& jobs, const std::vector<Row>& rows, const Opt
       ++refused;
       std::string why = r.reason.substr(0, 120);
       std::replace(why.begin(), why.end(), '|', '/');
-      std::printf("| %s | refused | | | %s | | %.1f |\n", jobs[j].name.c_str(), why.c_str(), r.seconds);
+      std::printf("| %s | refused | | | | %s | | %.1f |\n", jobs[j].name.c_str(), why.c_str(), r.seconds);
       continue;
     }
     ratios.push_back(r.ratio);
     passed += r.check_passed ? 1 : 0;
-    std::printf("| %s | %.1f | %.1f | %.2f | %s | %s | %.1f |\n", jobs[j].name.c_str(), r.cond_p99, r.estimate_p99,
-                r.ratio, r.check_passed ? "pass" : ("FAIL " + r.failures).c_str(), r.edge_score.c_str(), r.seconds);
+    std::printf("| %s | %.1f | %.1f | %.2f | %.1f | %s | %s | %.1f |\n", jobs[j].name.c_str(), r.cond_p99,
+                r.estimate_p99, r.ratio, r.cond_p999, r.check_passed ? "pass" : ("FAIL " + r.failures).c_str(), r.edge_score.c_str(), r.seconds);
   }
   const double largest = ratios.empty() ? std::nan("") : *std::max_element(ratios.begin(), ratios.end());
   std::printf("\nmaps %zu, accepted %zu, refused %d, contract passes %d; ratio median %.2f, max %.2f\n",
@@ -172,6 +179,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"linear", "root"}));
   app.add_option("--edge-score", o.edge_score, "box (default), band or composed")
       ->check(CLI::IsMember({"box", "band", "composed"}));
+  app.add_flag("--linear-profiles", o.linear_profiles,
+               "composed: keep eq. 24's linear profile on every back collapse (no concentrated ones)");
   app.add_option("--out", o.out, "directory for the generated environments")->required();
   app.add_option("--threads", o.threads, "environments compiled at once (default 2)");
   CLI11_PARSE(app, argc, argv);

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 
 #include "diffeomap/error.hpp"
@@ -110,10 +111,10 @@ TEST_CASE("dmap round trip preserves every field", "[dmap]") {
 
 TEST_CASE("dmap rejects another format version with a clear message", "[dmap]") {
   std::string bytes = serialize_dmap(small_map());
-  bytes[8] = 3;  // version field, little-endian: one beyond what this build writes
+  bytes[8] = static_cast<char>(kDmapFormatVersion + 1);  // version field, little-endian: one beyond ours
   const std::string msg = message_of(bytes);
-  CHECK(msg.find("format version 3") != std::string::npos);
-  CHECK(msg.find("versions 1 to 2") != std::string::npos);
+  CHECK(msg.find("format version " + std::to_string(kDmapFormatVersion + 1)) != std::string::npos);
+  CHECK(msg.find("versions 1 to " + std::to_string(kDmapFormatVersion)) != std::string::npos);
   CHECK(msg.find("byte 8") != std::string::npos);
 }
 
@@ -256,6 +257,7 @@ TEST_CASE("golden bled v2 file (geographic) stays loadable with its frame", "[dm
   CHECK(m.obstacles.size() == 5);
   CHECK(m.stats.area_free == Approx(3.28186e6).epsilon(1e-5));  // m², as validate reports
   CHECK(m.phi.u.size() == m.phi.grid.nodes());
+  for (const auto& s : m.steps) CHECK(s.concentration == 0.0);  // version 2: linear profiles
 }
 
 TEST_CASE("dmap GEO section: a geographic map keeps its frame, planar maps have none", "[dmap][geo]") {
@@ -267,7 +269,7 @@ TEST_CASE("dmap GEO section: a geographic map keeps its frame, planar maps have 
   m.geo = GeoFrame({14.09325, 46.36225});
   const std::string bytes = serialize_dmap(m);
   const DmapFile r = parse_dmap(bytes, "geo.dmap");
-  CHECK(r.version == 2);
+  CHECK(r.version == kDmapFormatVersion);
   REQUIRE(r.geo);
   CHECK(r.geo->origin().lon_deg == 14.09325);
   CHECK(r.geo->origin().lat_deg == 46.36225);
@@ -291,4 +293,39 @@ TEST_CASE("dmap METHODS section: a polygon index out of range is refused", "[dma
   }
   m.decompositions = {{true, 0, "paper"}};  // no bays
   CHECK_THROWS_AS(parse_dmap(serialize_dmap(m), "crafted.dmap"), Error);
+}
+
+TEST_CASE("dmap PROFILE section: a back step's concentration round-trips, a bad one is refused", "[dmap]") {
+  DmapFile m = small_map();
+  MapStep back = m.steps[0];
+  back.kind = StepKind::edge_back;
+  back.centre = {5, -1};
+  back.concentration = 16.0;
+  m.steps.push_back(back);
+  const std::string bytes = serialize_dmap(m);
+  const DmapFile r = parse_dmap(bytes, "profile.dmap");
+  REQUIRE(r.steps.size() == 2);
+  CHECK(r.steps[0].concentration == 0.0);
+  CHECK(r.steps[1].concentration == 16.0);
+  CHECK(serialize_dmap(r) == bytes);
+
+  const auto refused = [&](const DmapFile& bad, const std::string& what) {
+    try {
+      parse_dmap(serialize_dmap(bad), "crafted.dmap");
+      FAIL("accepted " << what);
+    } catch (const Error& e) {
+      CHECK_THAT(e.what(), Catch::Matchers::StartsWith("crafted.dmap: byte "));
+      CHECK_THAT(e.what(), Catch::Matchers::Contains("section PROFILE: " + what));
+    }
+  };
+  DmapFile bad = m;
+  bad.steps[1].concentration = -1.0;
+  refused(bad, "step 1: concentration -1");
+  bad.steps[1].concentration = std::numeric_limits<double>::quiet_NaN();
+  refused(bad, "step 1: concentration nan");
+  bad.steps[1].concentration = 2 * kMaxConcentration;
+  refused(bad, "step 1: concentration 2048");
+  bad = m;
+  bad.steps[0].concentration = 4.0;  // a point collapse has no edge profile
+  refused(bad, "step 0: a concentrated profile on a point step");
 }

@@ -280,7 +280,8 @@ TEST_CASE("acceptance: --point-profile root --edge-score composed accepts the fi
           "(suite seed 3) and their maps pass check",
           "[acceptance][edge_score]") {
   // The composed score takes the flattest attempts it can see, and a map of it that fails its
-  // verification is built again (capped, then band, then box): what it accepts must still pass.
+  // verification is built again (with linear profiles, then capped, then band, then box): what it
+  // accepts must still pass.
   // Instrumented, one environment per tier (a composed compile there takes about 40 s).
   mc::TransformOptions composed;
   composed.point_profile = mc::PointProfile::root;
@@ -295,6 +296,42 @@ TEST_CASE("acceptance: --point-profile root --edge-score composed accepts the fi
       CHECK(o.accepted);
       for (const auto& f : o.failures) FAIL_CHECK(o.name << " fails contract item " << f);
     }
+}
+
+TEST_CASE("acceptance: a deep rectangular bay, --edge-score composed concentrates its back collapse's profile "
+          "and meets issue 20's target for every map",
+          "[acceptance][edge_score]") {
+  // Regression (issue 20): envgen's maps of bays only have a puncture estimate of 1, so their ratio
+  // is cond(Jφ) p99 itself. A back collapse of a bay deeper than wide leaves, with the linear
+  // profile, a band of shear along the rays that graze its sides all the way across the region
+  // (p99 about 8 for this bay); the concentrated profile keeps that shear next to the bay.
+  const fs::path dir = scratch("deep_bay");
+  const fs::path path = dir / "deep-bay.geojson";
+  std::ofstream(path) << R"({"type": "FeatureCollection", "units": "km", "features": [{"type": "Feature",
+    "properties": {"role": "region"}, "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [10, 0],
+    [10, 10], [4.2, 10], [4.2, 8.1], [2.7, 8.1], [2.7, 10], [0, 10], [0, 0]]]}}]})";
+  const formats::Environment env = mc::load_environment(path.string());
+  mc::TransformOptions band, composed;
+  band.point_profile = composed.point_profile = mc::PointProfile::root;
+  band.edge_score = mc::EdgeScore::side_band;
+  composed.edge_score = mc::EdgeScore::composed;
+  const formats::DmapFile by_band = mc::compile_environment(env, compile_options(mc::DecompositionMethod::automatic, band));
+  const formats::DmapFile by_composed =
+      mc::compile_environment(env, compile_options(mc::DecompositionMethod::automatic, composed));
+  for (const auto& f : contract_failures(by_composed)) FAIL_CHECK("composed map fails contract item " << f);
+  const auto concentrated = [](const formats::DmapFile& m) {
+    return std::count_if(m.steps.begin(), m.steps.end(), [](const auto& s) { return s.concentration > 0.0; });
+  };
+  CHECK(concentrated(by_band) == 0);  // the band keeps eq. 24
+  CHECK(concentrated(by_composed) > 0);
+  mc::CheckOptions co;
+  co.samples_per_side = 90;
+  const mc::ConditionReport band_report = mc::check_map(by_band, co).condition;
+  const mc::ConditionReport composed_report = mc::check_map(by_composed, co).condition;
+  INFO("cond p99: band " << band_report.measured.p99 << ", composed " << composed_report.measured.p99);
+  CHECK(composed_report.estimate.p99 == Approx(1.0));  // bays only
+  CHECK(composed_report.measured.p99 <= 4.0);          // issue 20: ratio <= 4 for every map
+  CHECK(composed_report.measured.p99 <= 0.5 * band_report.measured.p99);
 }
 
 TEST_CASE("acceptance: l-in-l compiles at grid 129 and passes check", "[acceptance]") {

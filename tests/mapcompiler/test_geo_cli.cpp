@@ -109,7 +109,7 @@ TEST_CASE("geo cli: query --lonlat reads lon/lat for phi and prints lon/lat for 
   const auto inspect = mapcompiler("inspect " + quoted(dmap) + " --json");
   REQUIRE(inspect.code == 0);
   const json header = json::parse(inspect.out);
-  CHECK(header.at("format_version") == 2);
+  CHECK(header.at("format_version") == diffeomap::formats::kDmapFormatVersion);
   CHECK(header.at("units") == "m");
   CHECK(header.at("crs").at("origin")[0].get<double>() == map->geo()->origin().lon_deg);
   const std::string in = (scratch() / "lonlat.txt").string();

@@ -43,6 +43,12 @@ MapStep back_step() {  // a tooth [6,7]x[4.5,7] collapsing onto y = 4.5 from c b
   return s;
 }
 
+MapStep concentrated_back_step(double beta) {  // the tooth with the concentrated profile
+  MapStep s = back_step();
+  s.concentration = beta;
+  return s;
+}
+
 MapStep front_step() {  // a triangle collapsing onto its base from a point beyond the apex
   MapStep s;
   s.kind = StepKind::edge_front;
@@ -80,6 +86,11 @@ std::vector<Case> cases() {
           {"point, root profile (eq. 23)", point_root_step(), 1e-2, 2e-4},
           {"front (eq. 24)", front_step()},
           {"back (eq. 24 mirrored)", back_step()},
+          {"back, concentrated profile beta = 16", concentrated_back_step(16.0)},
+          // Lipschitz next to the piece with constant 1 + δ/(s1 − h) + β·δ/(s1 − s0), up to
+          // about 130 on the tooth's top and more where its sides leave the cell: 2e-9 across an
+          // edge can map 1e-6 apart
+          {"back, concentrated profile beta = 256", concentrated_back_step(256.0), 1e-4, 5e-6},
           {"parallel (eq. 25)", parallel_step()}};
 }
 
@@ -205,6 +216,40 @@ TEST_CASE("elementary maps: continuous extension into the piece", "[elementary]"
         CHECK((in - out).norm() < c.extension_jump);
       }
     }
+  }
+}
+
+TEST_CASE("concentrated profile: the same ends as eq. 24, a displacement that decays faster", "[elementary]") {
+  // Along each ray the free part moves by (h − s0)·f(t): f = 1 − t for the linear profile,
+  // (1 − t)/(1 + b·t) with b = β(s1 − h)/(s1 − s0) for the concentrated one, so its displacement
+  // is never larger. On the rays that cross the tooth's top (|x − 6.5| ≤ (y − 4)/6) s0, h and s1
+  // lie at y = 4.5, 7 and 9.5, so b = β/2 and h − s0 = 2.5·|p − c|/(y − 4); beyond the ray's
+  // midpoint (t ≥ 1/2, where the linear displacement is at most half of h − s0) the
+  // concentrated one is at most 4/(4 + β) of the linear one.
+  const runtime::ElementaryMap linear(back_step());
+  const runtime::ConvexPolygon cell(back_step().cell), piece(back_step().piece);
+  const Point2 c = back_step().centre;
+  for (double beta : {1.0, 16.0, 256.0}) {
+    INFO("beta " << beta);
+    const runtime::ElementaryMap concentrated(concentrated_back_step(beta));
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> U(0.0, 1.0);
+    int far = 0;
+    for (int t = 0; t < 4000; ++t) {
+      const Box2 b = cell.box();
+      const Point2 p = b.min + Vector2(U(rng) * b.extent().x(), U(rng) * b.extent().y());
+      if (!cell.contains(p) || piece.contains(p, 1e-9)) continue;
+      const double moved_linear = (linear.forward(p) - p).norm();
+      const double moved = (concentrated.forward(p) - p).norm();
+      CHECK(moved <= moved_linear * (1.0 + 1e-12) + 1e-15);
+      const bool top_ray = std::abs(p.x() - 6.5) <= (p.y() - 4.0) / 6.0 - 1e-9;
+      const double delta = 2.5 * (p - c).norm() / (p.y() - 4.0);
+      if (top_ray && p.y() > 7.0 && moved_linear <= 0.5 * delta) {
+        ++far;
+        CHECK(moved <= 4.0 / (4.0 + beta) * moved_linear * (1.0 + 1e-9) + 1e-15);
+      }
+    }
+    CHECK(far > 50);
   }
 }
 

@@ -26,10 +26,11 @@
 
 namespace diffeomap::formats {
 
-/// The format version this library writes: 2 since geographic maps (section GEO), which a
-/// version-1 reader would misread as planar. Readers accept kDmapOldestReadVersion up to this
+/// The format version this library writes: 3 since the concentrated edge profile (section
+/// PROFILE), which a version-2 reader would evaluate as eq. 24's linear one (2 added GEO, which a
+/// version-1 reader would misread as planar). Readers accept kDmapOldestReadVersion up to this
 /// one and fail with a message naming the versions otherwise.
-inline constexpr std::uint32_t kDmapFormatVersion = 2;
+inline constexpr std::uint32_t kDmapFormatVersion = 3;
 
 /// The oldest format version this library reads (version-1 files have no GEO section: planar).
 inline constexpr std::uint32_t kDmapOldestReadVersion = 1;
@@ -124,7 +125,15 @@ struct MapStep {
   int bay = -1;               ///< bay index (conv(Q) \ Q component), or -1
   int piece_index = -1;       ///< index of the piece in its polygon's decomposition
   int situation = 0;          ///< Situation (1-6, Prop. 7) of the piece's partition cell, 0 = n/a
+  /// edge_back only: β ≥ 0 of the concentrated profile, under which a ray's free part moves by
+  /// (h − s0)·(1 − t)/(1 + β·t) towards the shared edge (t ∈ [0, 1] from the piece to the cell
+  /// boundary); 0 is eq. 24's linear profile. Section PROFILE (version 3), dimensionless.
+  double concentration = 0.0;
 };
+
+/// The largest MapStep::concentration a file may hold: beyond it the displacement's layer next
+/// to the piece would be thinner than a table cell of any sensible grid.
+inline constexpr double kMaxConcentration = 1024.0;
 
 /// One convex cell of the global partition (Sec. 4.1.1), as `inspect` reports it.
 struct CellRecord {

@@ -30,6 +30,7 @@ struct CheckMetric {
 struct Quantiles {
   double p50 = 0.0;  ///< median
   double p99 = 0.0;  ///< 99th percentile
+  double p999 = 0.0; ///< 99.9th percentile: the thin layers next to the pieces that a p99 misses
   double max = 0.0;  ///< largest value
   int samples = 0;   ///< how many values
 };

@@ -75,6 +75,10 @@ struct TransformOptions {
   /// this multiple of the lowest; compile's second composed try sets it (the steepest cells make
   /// φ⁻¹ lose its round trip next to the piece), the first considers every candidate.
   double composed_score_cap = std::numeric_limits<double>::infinity();
+  /// EdgeScore::composed only: a back collapse's candidates are also tried with concentrated
+  /// profiles (formats::MapStep::concentration); compile's later composed tries turn it off
+  /// (the steep layer next to a piece can cost φ⁻¹ its round trip near a root-profile collapse).
+  bool concentrated_profiles = true;
   /// Per input polygon: attempts not to take again (compile's retry after its verification
   /// blamed the polygon); missing entries avoid nothing.
   std::vector<std::vector<Attempt>> avoid;
