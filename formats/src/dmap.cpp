@@ -301,6 +301,7 @@ void decode_steps(Reader& r, DmapFile& m) {
     s.bay = r.scalar<std::int32_t>();
     s.piece_index = r.scalar<std::int32_t>();
     s.situation = r.scalar<std::int32_t>();
+    s.root_core_fraction = m.version < 3 ? kLegacyRootCoreFraction : kRootCoreFraction;  // PROFILE overrides
     if (s.cell.size() < 3 || s.piece.size() < 3)
       r.fail("step " + std::to_string(i) + ": cell or piece with fewer than 3 vertices");
     for (const auto* ring : {&s.cell, &s.piece})
@@ -312,11 +313,14 @@ void decode_steps(Reader& r, DmapFile& m) {
   }
 }
 
-// PROFILE (version 3): the concentration of each step's profile, in step order.
+// PROFILE (version 3): the parameters of each step's profile, in step order.
 std::string encode_profile(const DmapFile& m) {
   Writer w;
   w.scalar<std::uint64_t>(m.steps.size());
-  for (const auto& s : m.steps) w.scalar(s.concentration);
+  for (const auto& s : m.steps) {
+    w.scalar(s.concentration);
+    w.scalar(s.root_core_fraction);
+  }
   return w.bytes();
 }
 void decode_profile(Reader& r, DmapFile& m) {
@@ -333,6 +337,13 @@ void decode_profile(Reader& r, DmapFile& m) {
     }
     if (s.concentration > 0.0 && s.kind != StepKind::edge_back)
       r.fail("step " + std::to_string(i) + ": a concentrated profile on a " + to_string(s.kind) + " step");
+    s.root_core_fraction = r.scalar<double>();
+    if (!(s.root_core_fraction > 0.0 && s.root_core_fraction <= kMaxRootCoreFraction)) {
+      std::ostringstream msg;
+      msg << "step " << i << ": root core fraction " << s.root_core_fraction << " outside (0, " << kMaxRootCoreFraction
+          << "]";
+      r.fail(msg.str());
+    }
   }
 }
 

@@ -72,11 +72,6 @@ struct RayValue {
   double g, ga, gt;
 };
 
-/// The root profile's core radius as a fraction of the cell's size: within it of the centre (in
-/// the image) the profile turns linear again, so that no sample of Q \ K has its preimage closer
-/// to the piece than doubles resolve (design notes §6 items 2 and 6 sample 1e-7·diam from K).
-constexpr double kRootCoreFraction = 1e-5;
-
 /// The root profile of a point collapse (StepKind::point_collapse_root) from eq. 23's linear map
 /// g_lin at the same point: g = k·(sqrt(a·g_lin + ε²) − ε), k = s1/(sqrt(s1² + ε²) − ε), ε the
 /// core radius. Outside the core it is the geometric mean sqrt(a·g_lin) of the identity and
@@ -308,7 +303,7 @@ Point2 ElementaryMap::forward(const Point2& x, Matrix2* jacobian) const {
         ga = c.ga;
         gt = c.gt;
       } else if (kind_ == formats::StepKind::point_collapse_root) {
-        const RayValue root = root_profile(a, {g, ga, gt}, R.s1, R.ds1, kRootCoreFraction * scale_);
+        const RayValue root = root_profile(a, {g, ga, gt}, R.s1, R.ds1, step_.root_core_fraction * scale_);
         g = root.g;
         ga = root.ga;
         gt = root.gt;
@@ -352,7 +347,7 @@ Point2 ElementaryMap::inverse(const Point2& y) const {
   if (L <= 0.0) return y;
   double a;
   if (kind_ == formats::StepKind::point_collapse_root) {
-    a = root_profile_inverse(g, R.h, R.s1, kRootCoreFraction * scale_);
+    a = root_profile_inverse(g, R.h, R.s1, step_.root_core_fraction * scale_);
   } else if (step_.concentration > 0.0) {
     a = concentrated_profile_inverse(g, R.s0, R.h, R.s1, step_.concentration);
   } else if (near_kind(kind_)) {

@@ -243,6 +243,7 @@ TEST_CASE("golden scenario1 v1 file stays loadable", "[dmap][golden]") {
   CHECK(m.phi.u.size() == m.phi.grid.nodes());
   CHECK(m.stats.area_free == Approx(89.0).margin(1e-6));
   CHECK(m.decompositions.empty());  // written before the optional METHODS section existed
+  for (const auto& s : m.steps) CHECK(s.root_core_fraction == kLegacyRootCoreFraction);
   CHECK_FALSE(m.geo);                 // version 1: planar
 }
 
@@ -257,7 +258,10 @@ TEST_CASE("golden bled v2 file (geographic) stays loadable with its frame", "[dm
   CHECK(m.obstacles.size() == 5);
   CHECK(m.stats.area_free == Approx(3.28186e6).epsilon(1e-5));  // m², as validate reports
   CHECK(m.phi.u.size() == m.phi.grid.nodes());
-  for (const auto& s : m.steps) CHECK(s.concentration == 0.0);  // version 2: linear profiles
+  for (const auto& s : m.steps) {  // version 2: linear profiles, the old root core
+    CHECK(s.concentration == 0.0);
+    CHECK(s.root_core_fraction == kLegacyRootCoreFraction);
+  }
 }
 
 TEST_CASE("dmap GEO section: a geographic map keeps its frame, planar maps have none", "[dmap][geo]") {
@@ -295,8 +299,11 @@ TEST_CASE("dmap METHODS section: a polygon index out of range is refused", "[dma
   CHECK_THROWS_AS(parse_dmap(serialize_dmap(m), "crafted.dmap"), Error);
 }
 
-TEST_CASE("dmap PROFILE section: a back step's concentration round-trips, a bad one is refused", "[dmap]") {
+TEST_CASE("dmap PROFILE section: a back step's concentration and a root core round-trip, bad ones are refused",
+          "[dmap]") {
   DmapFile m = small_map();
+  m.steps[0].kind = StepKind::point_collapse_root;
+  m.steps[0].root_core_fraction = 0.02;
   MapStep back = m.steps[0];
   back.kind = StepKind::edge_back;
   back.centre = {5, -1};
@@ -306,8 +313,10 @@ TEST_CASE("dmap PROFILE section: a back step's concentration round-trips, a bad 
   const DmapFile r = parse_dmap(bytes, "profile.dmap");
   REQUIRE(r.steps.size() == 2);
   CHECK(r.steps[0].concentration == 0.0);
+  CHECK(r.steps[0].root_core_fraction == 0.02);
   CHECK(r.steps[1].concentration == 16.0);
   CHECK(serialize_dmap(r) == bytes);
+  CHECK(MapStep{}.root_core_fraction == kRootCoreFraction);  // what a new map's steps carry
 
   const auto refused = [&](const DmapFile& bad, const std::string& what) {
     try {
@@ -327,5 +336,10 @@ TEST_CASE("dmap PROFILE section: a back step's concentration round-trips, a bad 
   refused(bad, "step 1: concentration 2048");
   bad = m;
   bad.steps[0].concentration = 4.0;  // a point collapse has no edge profile
-  refused(bad, "step 0: a concentrated profile on a point step");
+  refused(bad, "step 0: a concentrated profile on a point-root step");
+  bad = m;
+  bad.steps[0].root_core_fraction = 0.0;
+  refused(bad, "step 0: root core fraction 0 outside (0, 0.1]");
+  bad.steps[0].root_core_fraction = 0.5;
+  refused(bad, "step 0: root core fraction 0.5 outside (0, 0.1]");
 }

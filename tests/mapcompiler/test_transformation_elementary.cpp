@@ -300,38 +300,49 @@ TEST_CASE("map chain: the U with a root-profile point collapse of its base", "[e
 
 TEST_CASE("root profile: about half of eq. 23's cond next to the piece (outside its core), round trip there",
           "[elementary]") {
-  const runtime::ElementaryMap linear(point_step()), root(point_root_step());
+  // The core radius ε is root_core_fraction of the cell's diagonal (12 here) and q lies about
+  // sqrt(d) from c: with the version-2 core (1e-5) the core takes d ≲ 1e-8 and the halving shows
+  // from d = 1e-3 on; with today's (1e-3) it takes d ≲ 1e-4, where the profile is eq. 23's again,
+  // never steeper, and reaches to about d = 1e-2 (at 1e-3 the ratio is still 0.67).
+  const runtime::ElementaryMap linear(point_step());
   const MapStep s = point_step();
   auto cond = [](const Matrix2& J) {
     const Eigen::JacobiSVD<Matrix2> svd(J);
     return svd.singularValues()(0) / svd.singularValues()(1);
   };
-  for (std::size_t e = 0; e < s.piece.size(); ++e) {
-    const Point2 a = s.piece[e], b = s.piece[(e + 1) % s.piece.size()];
-    for (double f : {0.3, 0.5, 0.7}) {
-      const Point2 edge_point = a + f * (b - a);
-      const Vector2 ray = (edge_point - s.centre).normalized();
-      for (double d : {1e-9, 1e-7, 1e-5, 1e-3}) {
-        INFO("edge " << e << " at " << f << ", " << d << " beyond it");
-        const Point2 p = edge_point + d * ray;
-        Matrix2 Jl, Jr;
-        linear.forward(p, &Jl);
-        const Point2 q = root.forward(p, &Jr);
-        CHECK(Jr.determinant() > 0.0);
-        const double halved = cond(Jr) / cond(Jl);
-        if (d >= 1e-5) {  // outside the core (1e-5 of the cell size in the image: d ≲ 1e-7 here)
-          CHECK(halved > 0.45);
-          CHECK(halved < 0.55);
-        } else {  // in the core the profile turns back into eq. 23's, never worse
-          CHECK(halved < 1.0 + 1e-6);
+  for (const double core : {formats::kLegacyRootCoreFraction, formats::kRootCoreFraction}) {
+    MapStep root_step = point_root_step();
+    root_step.root_core_fraction = core;
+    const runtime::ElementaryMap root(root_step);
+    int halved_count = 0;
+    for (std::size_t e = 0; e < s.piece.size(); ++e) {
+      const Point2 a = s.piece[e], b = s.piece[(e + 1) % s.piece.size()];
+      for (double f : {0.3, 0.5, 0.7}) {
+        const Point2 edge_point = a + f * (b - a);
+        const Vector2 ray = (edge_point - s.centre).normalized();
+        for (double d : {1e-9, 1e-7, 1e-5, 1e-3, 3e-2}) {
+          INFO("core " << core << ", edge " << e << " at " << f << ", " << d << " beyond it");
+          const Point2 p = edge_point + d * ray;
+          Matrix2 Jl, Jr;
+          linear.forward(p, &Jl);
+          const Point2 q = root.forward(p, &Jr);
+          CHECK(Jr.determinant() > 0.0);
+          const double halved = cond(Jr) / cond(Jl);
+          CHECK(halved < 1.0 + 1e-6);  // never steeper than eq. 23, in the core or out of it
+          if (d >= 30.0 * core) {  // outside the core's reach: ½ + (a − h)/(2a) of eq. 23's cond
+            const double a_p = (p - s.centre).norm(), h_p = (edge_point - s.centre).norm();
+            CHECK(halved == Approx(0.5 + (a_p - h_p) / (2.0 * a_p)).margin(0.05));
+            ++halved_count;
+          }
+          // The direction of q − c carries a rounding of eps·|c|/|q − c|, which the inverse scales
+          // by |p − c|: that is the round trip's floor (design notes §6 item 2). The root profile
+          // keeps q about sqrt(d) from c, eq. 23 only d.
+          const double floor = 64.0 * std::numeric_limits<double>::epsilon() * s.centre.norm() *
+                               (p - s.centre).norm() / (q - s.centre).norm();
+          CHECK((root.inverse(q) - p).norm() < 1e-13 + floor);
         }
-        // The direction of q − c carries a rounding of eps·|c|/|q − c|, which the inverse scales
-        // by |p − c|: that is the round trip's floor (design notes §6 item 2). The root profile
-        // keeps q about sqrt(d) from c, eq. 23 only d.
-        const double floor = 64.0 * std::numeric_limits<double>::epsilon() * s.centre.norm() *
-                             (p - s.centre).norm() / (q - s.centre).norm();
-        CHECK((root.inverse(q) - p).norm() < 1e-13 + floor);
       }
     }
+    CHECK(halved_count > 0);
   }
 }

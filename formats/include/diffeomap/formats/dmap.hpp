@@ -113,6 +113,16 @@ inline bool is_point_collapse(StepKind kind) {
   return kind == StepKind::point_collapse || kind == StepKind::point_collapse_root;
 }
 
+/// MapStep::root_core_fraction of the maps compiled since version 3: with 1e-5 the core's
+/// stretch next to the piece (about the piece's size over twice the core radius) made φ⁻¹ miss
+/// contract item 2.backward after a steep edge collapse; within the core the profile is eq. 23's,
+/// on a layer about core²/size thick around the piece (docs/transformation.md §1).
+inline constexpr double kRootCoreFraction = 1e-3;
+/// MapStep::root_core_fraction of files of versions 1 and 2, which do not store it.
+inline constexpr double kLegacyRootCoreFraction = 1e-5;
+/// The largest MapStep::root_core_fraction a file may hold (a tenth of the cell).
+inline constexpr double kMaxRootCoreFraction = 0.1;
+
 /// One elementary map φ_i with its geometry. φ = φ_k ∘ … ∘ φ_1 in file order.
 struct MapStep {
   StepKind kind = StepKind::point_collapse; ///< which elementary map
@@ -126,9 +136,15 @@ struct MapStep {
   int piece_index = -1;       ///< index of the piece in its polygon's decomposition
   int situation = 0;          ///< Situation (1-6, Prop. 7) of the piece's partition cell, 0 = n/a
   /// edge_back only: β ≥ 0 of the concentrated profile, under which a ray's free part moves by
-  /// (h − s0)·(1 − t)/(1 + β·t) towards the shared edge (t ∈ [0, 1] from the piece to the cell
-  /// boundary); 0 is eq. 24's linear profile. Section PROFILE (version 3), dimensionless.
+  /// (h − s0)·(1 − t)/(1 + b·t), b = β(s1 − h)/(s1 − s0), towards the shared edge (t ∈ [0, 1]
+  /// from the piece to the cell boundary); 0 is eq. 24's linear profile. Section PROFILE
+  /// (version 3), dimensionless.
   double concentration = 0.0;
+  /// point_collapse_root only: the root profile's core radius as a fraction of the diagonal of
+  /// the cell's bounding box. Within it of the centre (in the image) the profile turns linear
+  /// again, which bounds its stretch next to the piece (and so the backward round trip's
+  /// rounding, contract item 2). Section PROFILE (version 3); older files have kLegacyRootCoreFraction.
+  double root_core_fraction = kRootCoreFraction;
 };
 
 /// The largest MapStep::concentration a file may hold: beyond it the displacement's layer next
