@@ -116,9 +116,11 @@ void register_compile(CLI::App& app) {
                   "default) or band (also just outside the piece's sides, where a wedge's rays run\n"
                   "nearly parallel to a side) or composed (by the p99 of cond(J) of the whole map\n"
                   "built so far, at 14400 probes; each concave obstacle is built from every root,\n"
-                  "also with band, and the lowest p99 kept: cond(J) p99 near 2x the puncture\n"
-                  "estimate on a median map, against 4-5x by default; compile about 2x slower; a map that fails its check is built\n"
-                  "again more conservatively, with a note)")
+                  "also with band, and the lowest p99 kept; back collapses also try concentrated\n"
+                  "profiles that keep their shear next to the piece: with root, cond(J) p99 below\n"
+                  "the puncture estimate on a median map, against 4-5x it by default; compile\n"
+                  "2-3x slower). A band or composed map that fails its check is built again more\n"
+                  "conservatively (composed, linear profiles, capped, band, box), with a note")
       ->check(CLI::IsMember({"box", "band", "composed"}));
   sub->add_option("--threads", o->threads, "worker threads (default: hardware, at most 8)");
   sub->add_flag("-q,--quiet", o->quiet, "no progress on stderr");

@@ -553,9 +553,7 @@ class Builder {
       conds[i] = p.cond;
     }
     if (conds.empty()) return {0.0, 0.0};
-    const auto rank = [&](double q) {
-      return static_cast<std::ptrdiff_t>(std::min(conds.size() - 1, static_cast<std::size_t>(q * (conds.size() - 1))));
-    };
+    const auto rank = [&](double q) { return static_cast<std::ptrdiff_t>(quantile_rank(conds.size(), q)); };
     const auto tail = conds.begin() + rank(kProbeTailQuantile);
     std::nth_element(conds.begin(), tail, conds.end());
     const double tail_mean = std::accumulate(tail, conds.end(), 0.0) / static_cast<double>(conds.end() - tail);
@@ -1100,13 +1098,18 @@ class Builder {
   /// The candidate to take: the first of the lowest score (EdgeScore::composed: of the lowest
   /// probe_key, then score); nullopt when there is none.
   std::optional<Candidate> choose(const std::vector<Candidate>& candidates) const {
-    double lowest = std::numeric_limits<double>::infinity();
-    for (const Candidate& c : candidates) lowest = std::min(lowest, c.score);
+    const bool composed = policy_ == EdgeScore::composed;
+    double cap = std::numeric_limits<double>::infinity();
+    if (composed && std::isfinite(opt_.composed_score_cap)) {
+      double lowest = std::numeric_limits<double>::infinity();
+      for (const Candidate& c : candidates) lowest = std::min(lowest, c.score);
+      cap = opt_.composed_score_cap * lowest;
+    }
     std::optional<Candidate> best;
     std::tuple<double, double, double> best_key;
     for (const Candidate& c : candidates) {
-      if (policy_ == EdgeScore::composed && c.score > opt_.composed_score_cap * lowest) continue;
-      const auto [p99, tail] = policy_ == EdgeScore::composed ? probe_key(&c.step) : std::pair{0.0, 0.0};
+      if (c.score > cap) continue;
+      const auto [p99, tail] = composed ? probe_key(&c.step) : std::pair{0.0, 0.0};
       const std::tuple<double, double, double> key{p99, tail, c.score};
       if (!best || key < best_key) {
         best = c;
@@ -1117,7 +1120,9 @@ class Builder {
   }
 
   /// Mirror of eq. 24: the valid back collapses (centre behind the shared edge, a truncated wedge
-  /// through it) with a finite score, over the kBackDepths × kBackShifts table in table order.
+  /// through it) with a finite score, over the kBackDepths × kBackShifts table in table order,
+  /// each with the linear profile and (EdgeScore::composed with concentrated profiles) with every
+  /// kBackConcentrations.
   std::vector<Candidate> back_collapses(int self, const SharedEdge& se,
                                         const std::vector<Point2>& exempt,
                                         const std::vector<Neighbour>& neighbours,

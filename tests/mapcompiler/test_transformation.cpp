@@ -130,9 +130,10 @@ TEST_CASE("edge collapses chosen by the composed p99 meet the contract and are n
   // keeps the lowest p99 over its probes; with one obstacle the band's own map is among those
   // attempts, so the composed map's p99 over its probes is at most the band map's. Check's samples
   // are not the probes, and a p99 of a heavy tail moves by 10-15 % between two sample sets of this
-  // size: 25 % slack. It still catches a blind probe set (a grid, whose columns missed the comb's
-  // steep bands, gave 3.2 times the band's p99 on samples/comb5). The U and the comb alone gain
-  // nothing; the gain is where maps stack (scenario 2, below, and docs/transformation.md).
+  // size: 25 % slack. (A blind probe set, a grid whose columns missed the steep bands, gave 3.2
+  // times the band's p99 on samples/comb5; whether this test's comb would show that was not
+  // measured.) The U and the comb alone gain nothing; the gain is where maps stack (scenario 2,
+  // below, and docs/transformation.md).
   const std::vector<Ring> u = {rect(3, 3, 7, 4.5), rect(3, 4.5, 4, 7), rect(6, 4.5, 7, 7)};
   const std::vector<Ring> comb = {rect(4.5, 5, 9, 6), rect(4.5, 2, 5.3, 5), rect(6.5, 2.5, 7.3, 5),
                                   rect(8.2, 3, 9, 5)};
