@@ -516,10 +516,13 @@ struct SectionCodec {
   const char* tag;
   std::function<std::string(const DmapFile&)> encode;
   std::function<void(Reader&, DmapFile&)> decode;
-  bool optional = false;  ///< added after version 1 first shipped: older files lack it
+  bool optional = false;  ///< a file may lack it (METHODS: older writers; GEO: planar maps)
   /// A table section: written only for maps of this precision; a file has the section of its
   /// precision, and the other one's absence is no defect.
   std::optional<TablePrecision> precision;
+  /// The first format version that has the section: older files are read without it (their
+  /// defaults), whatever they hold under its tag.
+  std::uint32_t since_version = 1;
 };
 
 bool table_codec(const SectionCodec& c, TablePrecision p) { return !c.precision || *c.precision == p; }
@@ -547,8 +550,8 @@ const std::vector<SectionCodec>& codecs() {
        [](Reader& r, DmapFile& m) { decode_resample(r, m.resample, TablePrecision::float32); }, false,
        TablePrecision::float32},
       {"METHODS", encode_methods, decode_methods, true, std::nullopt},
-      {"GEO", encode_geo, decode_geo, true, std::nullopt},
-      {"PROFILE", encode_profile, decode_profile, true, std::nullopt},
+      {"GEO", encode_geo, decode_geo, true, std::nullopt, 2},
+      {"PROFILE", encode_profile, decode_profile, false, std::nullopt, 3},
   };
   return c;
 }
@@ -668,10 +671,9 @@ DmapFile parse_dmap(const std::string& bytes, const std::string& path) {
   m.precision = by_tag.count("PHI32") && !by_tag.count("PHI") ? TablePrecision::float32 : TablePrecision::float64;
   for (const auto& c : codecs()) {
     if (!table_codec(c, m.precision)) continue;
-    // Version 1 had no GEO: such a section there is not ours to interpret.
-    if (m.version < 2 && std::string(c.tag) == "GEO") continue;
-    // Version 2 had no PROFILE: every step there is linear.
-    if (m.version < 3 && std::string(c.tag) == "PROFILE") continue;
+    // A section of a later version is not ours to interpret in an older file (version 1 has no
+    // GEO: planar; versions 1-2 have no PROFILE: linear steps, the legacy root core).
+    if (m.version < c.since_version) continue;
     auto it = by_tag.find(c.tag);
     if (it == by_tag.end()) {
       if (c.optional) continue;

@@ -89,6 +89,7 @@ nlohmann::json steps_json(const formats::DmapFile& m) {
                         {"situation", s.situation}};
     if (s.kind == formats::StepKind::edge_parallel) e["direction"] = {s.direction.x(), s.direction.y()};
     if (s.kind == formats::StepKind::edge_back) e["concentration"] = s.concentration;
+    if (s.kind == formats::StepKind::point_collapse_root) e["root_core_fraction"] = s.root_core_fraction;
     steps.push_back(e);
   }
   return steps;
@@ -190,6 +191,7 @@ void print_steps(const formats::DmapFile& m) {
                 formats::to_string(s.kind), s.bay >= 0 ? "bay" : "obstacle", s.bay >= 0 ? s.bay : s.obstacle,
                 s.piece_index, s.centre.x(), s.centre.y(), s.cell.size(), s.situation);
     if (s.concentration > 0.0) std::printf(", concentration %g", s.concentration);
+    if (s.kind == formats::StepKind::point_collapse_root) std::printf(", root core %g", s.root_core_fraction);
     std::printf("\n");
   }
   std::printf("  collapse points K: %zu\n", m.collapse_points.size());

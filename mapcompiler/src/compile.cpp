@@ -167,11 +167,19 @@ std::vector<BuildStage> build_stages(const TransformOptions& requested) {
       {EdgeScore::side_band},
       {EdgeScore::cell_box},
   };
+  // The first stage that is what was asked for, or more conservative (a caller's own cap starts
+  // at the capped stage).
   const auto first = std::find_if(kOrder.begin(), kOrder.end(), [&](const BuildStage& s) {
-    return s.edge_score == requested.edge_score &&
-           (s.concentrated_profiles == requested.concentrated_profiles || s.edge_score != EdgeScore::composed);
+    if (s.edge_score != requested.edge_score) return false;
+    if (s.edge_score != EdgeScore::composed) return true;
+    return (!s.concentrated_profiles || requested.concentrated_profiles) &&
+           (std::isfinite(s.composed_score_cap) || !std::isfinite(requested.composed_score_cap));
   });
-  return {first, kOrder.end()};
+  DIFFEOMAP_ASSERT(first != kOrder.end(), "an edge score without a build stage");
+  std::vector<BuildStage> out(first, kOrder.end());
+  if (std::isfinite(requested.composed_score_cap) && out.front().edge_score == EdgeScore::composed)
+    out.front().composed_score_cap = requested.composed_score_cap;
+  return out;
 }
 
 /// A stage as the notes name it: "--edge-score composed with linear profiles", …

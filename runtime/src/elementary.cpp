@@ -125,18 +125,21 @@ RayValue concentrated_profile(double a, double s0, double h, double s1, double d
   const double t = (a - h) / M, den = 1.0 + b * t;
   const double f = (1.0 - t) / den;
   const double f_t = -(1.0 + b) / (den * den), f_b = -t * (1.0 - t) / (den * den);
+  // g = a − δ·f written as s0 + (a − h) + δ·(1 − f), 1 − f = t(1 + b)/(1 + b·t): never below s0,
+  // where a − δ·f could round below it next to the piece (and read as outside the cell).
+  const double g = s0 + (a - h) + delta * t * (1.0 + b) / den;
   // ∂t/∂(transverse) = −(dh + t·dM)/M
-  return {a - delta * f, 1.0 - delta * f_t / M, delta * f_t / M * (dh + t * dM) - f * ddelta - delta * f_b * db};
+  return {g, 1.0 - delta * f_t / M, delta * f_t / M * (dh + t * dM) - f * ddelta - delta * f_b * db};
 }
 
 /// The inverse of concentrated_profile: g = h + t·M − δ(1 − t)/(1 + b·t) is, times (1 + b·t),
 /// the quadratic b·M·t² + (M + δ − b·G)·t − (G + δ) = 0 in t (G = g − h), whose root in [0, 1]
-/// is taken in the form that loses no digits next to the piece (G + δ → 0).
+/// is taken in the form that loses no digits next to the piece (G + δ = g − s0 → 0).
 double concentrated_profile_inverse(double g, double s0, double h, double s1, double beta) {
   const double M = s1 - h, delta = h - s0;
   if (!(M > 0.0)) return h;
   const double b = beta * M / (M + delta);
-  const double G = g - h, B = M + delta - b * G, C = G + delta;
+  const double G = g - h, B = M + delta - b * G, C = g - s0;  // C = G + δ, exact next to s0
   const double root = std::sqrt(std::max(0.0, B * B + 4.0 * b * M * C));
   const double t = B >= 0.0 ? 2.0 * C / (B + root) : (root - B) / (2.0 * b * M);
   return h + std::clamp(t, 0.0, 1.0) * M;
@@ -297,7 +300,7 @@ Point2 ElementaryMap::forward(const Point2& x, Matrix2* jacobian) const {
       g = R.s0 + (a - R.h) * q;
       ga = q;
       gt = R.ds0 - R.dh * q + (a - R.h) * (dL * M - L * dM) / (M * M);
-      if (step_.concentration > 0.0) {
+      if (concentrated()) {
         const RayValue c = concentrated_profile(a, R.s0, R.h, R.s1, R.ds0, R.dh, R.ds1, step_.concentration);
         g = c.g;
         ga = c.ga;
@@ -348,7 +351,7 @@ Point2 ElementaryMap::inverse(const Point2& y) const {
   double a;
   if (kind_ == formats::StepKind::point_collapse_root) {
     a = root_profile_inverse(g, R.h, R.s1, step_.root_core_fraction * scale_);
-  } else if (step_.concentration > 0.0) {
+  } else if (concentrated()) {
     a = concentrated_profile_inverse(g, R.s0, R.h, R.s1, step_.concentration);
   } else if (near_kind(kind_)) {
     const double M = R.s1 - R.h;

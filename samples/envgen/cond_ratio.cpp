@@ -92,7 +92,7 @@ Row measure(const Job& job, const Options& o) {
     options.transform.concentrated_profiles = !o.linear_profiles;
     std::vector<std::string> notes;
     const diffeomap::formats::DmapFile map = mc::compile_environment(env, options, &notes);
-    r.edge_score = built_with(notes, o.edge_score);
+    r.edge_score = built_with(notes, o.edge_score + (o.linear_profiles && o.edge_score == "composed" ? " (linear)" : ""));
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const mc::CheckReport report = mc::check_map(map);
     r.accepted = true;

@@ -264,6 +264,23 @@ TEST_CASE("golden bled v2 file (geographic) stays loadable with its frame", "[dm
   }
 }
 
+TEST_CASE("golden scenario1 v3 file (root profile, composed score) stays loadable with its profiles",
+          "[dmap][golden]") {
+  // samples/scenario1.geojson compiled at --grid 49 --point-profile root --edge-score composed by
+  // the first version-3 compiler (issue 20): two concentrated back collapses, one root collapse.
+  const DmapFile m = read_dmap(std::string(DIFFEOMAP_TESTS_DIR) + "/golden/scenario1-root-composed-v3.dmap");
+  CHECK(m.version == 3);
+  REQUIRE(m.steps.size() == 3);
+  for (const auto& s : m.steps) {
+    if (s.kind == StepKind::edge_back) CHECK(s.concentration == 64.0);
+    if (s.kind == StepKind::point_collapse_root) CHECK(s.root_core_fraction == kRootCoreFraction);
+  }
+  CHECK(m.steps[2].kind == StepKind::point_collapse_root);
+  CHECK(m.collapse_points.size() == 1);
+  CHECK(m.phi.u.size() == m.phi.grid.nodes());
+  CHECK(m.stats.area_free == Approx(89.0).margin(1e-6));
+}
+
 TEST_CASE("dmap GEO section: a geographic map keeps its frame, planar maps have none", "[dmap][geo]") {
   DmapFile m = small_map();
   const std::string planar = serialize_dmap(m);
@@ -334,6 +351,15 @@ TEST_CASE("dmap PROFILE section: a back step's concentration and a root core rou
   refused(bad, "step 1: concentration nan");
   bad.steps[1].concentration = 2 * kMaxConcentration;
   refused(bad, "step 1: concentration 2048");
+  // A version-2 file has no PROFILE: a section under that tag there is not read, every step is
+  // linear with the old root core.
+  std::string as_v2 = bytes;
+  as_v2[8] = 2;  // the version field is outside every checksum
+  const DmapFile v2 = parse_dmap(as_v2, "v2.dmap");
+  REQUIRE(v2.steps.size() == 2);
+  CHECK(v2.steps[1].concentration == 0.0);
+  CHECK(v2.steps[0].root_core_fraction == kLegacyRootCoreFraction);
+
   bad = m;
   bad.steps[0].concentration = 4.0;  // a point collapse has no edge profile
   refused(bad, "step 0: a concentrated profile on a point-root step");

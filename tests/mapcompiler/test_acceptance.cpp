@@ -299,18 +299,15 @@ TEST_CASE("acceptance: --point-profile root --edge-score composed accepts the fi
 }
 
 TEST_CASE("acceptance: a deep rectangular bay, --edge-score composed concentrates its back collapse's profile "
-          "and meets issue 20's target for every map",
+          "and meets issue 20's target for every map on it",
           "[acceptance][edge_score]") {
   // Regression (issue 20): envgen's maps of bays only have a puncture estimate of 1, so their ratio
   // is cond(Jφ) p99 itself. A back collapse of a bay deeper than wide leaves, with the linear
   // profile, a band of shear along the rays that graze its sides all the way across the region
-  // (p99 about 8 for this bay); the concentrated profile keeps that shear next to the bay.
-  const fs::path dir = scratch("deep_bay");
-  const fs::path path = dir / "deep-bay.geojson";
-  std::ofstream(path) << R"({"type": "FeatureCollection", "units": "km", "features": [{"type": "Feature",
-    "properties": {"role": "region"}, "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [10, 0],
-    [10, 10], [4.2, 10], [4.2, 8.1], [2.7, 8.1], [2.7, 10], [0, 10], [0, 0]]]}}]})";
-  const formats::Environment env = mc::load_environment(path.string());
+  // (p99 about 9 for samples/deep_bay.geojson); the concentrated profile keeps that shear next to
+  // the bay.
+  const formats::Environment env =
+      mc::load_environment(std::string(DIFFEOMAP_SAMPLES_DIR) + "/deep_bay.geojson");
   mc::TransformOptions band, composed;
   band.point_profile = composed.point_profile = mc::PointProfile::root;
   band.edge_score = mc::EdgeScore::side_band;

@@ -141,10 +141,10 @@ TEST_CASE("edge collapses chosen by the composed p99 meet the contract and are n
   band.point_profile = composed.point_profile = PointProfile::root;
   band.edge_score = EdgeScore::side_band;
   composed.edge_score = EdgeScore::composed;
-  // The choice of cells, not the profile: a concentrated profile's steep layer next to a tooth
-  // can cost φ⁻¹ its round trip at the base's root-profile collapse point (2.backward), which
-  // compile's fallback rebuilds with linear profiles (test_acceptance's deep bay and composed
-  // cases go through it).
+  // The choice of cells, not the profile: build_transformation has no verification, and a
+  // concentrated profile's steep layer next to a tooth can cost φ⁻¹ its round trip at the base's
+  // root-profile collapse point (2.backward; compile then rebuilds with linear profiles).
+  // test_acceptance compiles composed maps with concentrated profiles through compile.
   composed.concentrated_profiles = false;
   CheckOptions co;
   co.samples_per_side = 90;

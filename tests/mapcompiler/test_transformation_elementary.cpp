@@ -87,9 +87,9 @@ std::vector<Case> cases() {
           {"front (eq. 24)", front_step()},
           {"back (eq. 24 mirrored)", back_step()},
           {"back, concentrated profile beta = 16", concentrated_back_step(16.0)},
-          // Lipschitz next to the piece with constant 1 + δ/(s1 − h) + β·δ/(s1 − s0), up to
-          // about 130 on the tooth's top and more where its sides leave the cell: 2e-9 across an
-          // edge can map 1e-6 apart
+          // Lipschitz next to the piece with constant 1 + δ/(s1 − h) + β·δ/(s1 − s0): about 130
+          // on the tooth's top, more on the rays through its sides, whose cell ends closer to
+          // the piece: 2e-9 across an edge can map 1e-6 apart
           {"back, concentrated profile beta = 256", concentrated_back_step(256.0), 1e-4, 5e-6},
           {"parallel (eq. 25)", parallel_step()}};
 }
@@ -219,22 +219,21 @@ TEST_CASE("elementary maps: continuous extension into the piece", "[elementary]"
   }
 }
 
-TEST_CASE("concentrated profile: the same ends as eq. 24, a displacement that decays faster", "[elementary]") {
+TEST_CASE("concentrated profile: the same ends as eq. 24, a displacement that decays like 1/(1 + b t)",
+          "[elementary]") {
   // Along each ray the free part moves by (h − s0)·f(t): f = 1 − t for the linear profile,
   // (1 − t)/(1 + b·t) with b = β(s1 − h)/(s1 − s0) for the concentrated one, so its displacement
   // is never larger. On the rays that cross the tooth's top (|x − 6.5| ≤ (y − 4)/6) s0, h and s1
-  // lie at y = 4.5, 7 and 9.5, so b = β/2 and h − s0 = 2.5·|p − c|/(y − 4); beyond the ray's
-  // midpoint (t ≥ 1/2, where the linear displacement is at most half of h − s0) the
-  // concentrated one is at most 4/(4 + β) of the linear one.
+  // lie at y = 4.5, 7 and 9.5, so b = β/2 and t = (y − 7)/2.5: there the concentrated
+  // displacement is the linear one over 1 + (β/2)·t exactly (b = β would give 1 + β·t).
   const runtime::ElementaryMap linear(back_step());
   const runtime::ConvexPolygon cell(back_step().cell), piece(back_step().piece);
-  const Point2 c = back_step().centre;
   for (double beta : {1.0, 16.0, 256.0}) {
     INFO("beta " << beta);
     const runtime::ElementaryMap concentrated(concentrated_back_step(beta));
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> U(0.0, 1.0);
-    int far = 0;
+    int top = 0;
     for (int t = 0; t < 4000; ++t) {
       const Box2 b = cell.box();
       const Point2 p = b.min + Vector2(U(rng) * b.extent().x(), U(rng) * b.extent().y());
@@ -243,13 +242,13 @@ TEST_CASE("concentrated profile: the same ends as eq. 24, a displacement that de
       const double moved = (concentrated.forward(p) - p).norm();
       CHECK(moved <= moved_linear * (1.0 + 1e-12) + 1e-15);
       const bool top_ray = std::abs(p.x() - 6.5) <= (p.y() - 4.0) / 6.0 - 1e-9;
-      const double delta = 2.5 * (p - c).norm() / (p.y() - 4.0);
-      if (top_ray && p.y() > 7.0 && moved_linear <= 0.5 * delta) {
-        ++far;
-        CHECK(moved <= 4.0 / (4.0 + beta) * moved_linear * (1.0 + 1e-9) + 1e-15);
+      if (top_ray && p.y() > 7.0) {
+        ++top;
+        const double along = (p.y() - 7.0) / 2.5;
+        CHECK(moved == Approx(moved_linear / (1.0 + 0.5 * beta * along)).epsilon(1e-9).margin(1e-14));
       }
     }
-    CHECK(far > 50);
+    CHECK(top > 50);
   }
 }
 
@@ -303,7 +302,7 @@ TEST_CASE("root profile: about half of eq. 23's cond next to the piece (outside 
   // The core radius ε is root_core_fraction of the cell's diagonal (12 here) and q lies about
   // sqrt(d) from c: with the version-2 core (1e-5) the core takes d ≲ 1e-8 and the halving shows
   // from d = 1e-3 on; with today's (1e-3) it takes d ≲ 1e-4, where the profile is eq. 23's again,
-  // never steeper, and reaches to about d = 1e-2 (at 1e-3 the ratio is still 0.67).
+  // never steeper, and reaches to about d = 1e-2 (at d = 1e-3 the ratio measured 0.65-0.68).
   const runtime::ElementaryMap linear(point_step());
   const MapStep s = point_step();
   auto cond = [](const Matrix2& J) {

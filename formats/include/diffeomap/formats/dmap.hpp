@@ -26,9 +26,9 @@
 
 namespace diffeomap::formats {
 
-/// The format version this library writes: 3 since the concentrated edge profile (section
-/// PROFILE), which a version-2 reader would evaluate as eq. 24's linear one (2 added GEO, which a
-/// version-1 reader would misread as planar). Readers accept kDmapOldestReadVersion up to this
+/// The format version this library writes: 3 since section PROFILE (concentrated edge profiles
+/// and per-step root cores), which a version-2 reader would evaluate as linear steps with the old
+/// core (2 added GEO, which a version-1 reader would misread as planar). Readers accept kDmapOldestReadVersion up to this
 /// one and fail with a message naming the versions otherwise.
 inline constexpr std::uint32_t kDmapFormatVersion = 3;
 

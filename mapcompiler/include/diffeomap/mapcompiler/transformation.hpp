@@ -72,8 +72,8 @@ struct TransformOptions {
   /// How the candidates of every edge collapse are scored.
   EdgeScore edge_score = EdgeScore::cell_box;
   /// EdgeScore::composed only: a candidate is considered when its own score (side band) is at most
-  /// this multiple of the lowest; compile's second composed try sets it (the steepest cells make
-  /// φ⁻¹ lose its round trip next to the piece), the first considers every candidate.
+  /// this multiple of the lowest; compile's last composed try sets it (the steepest cells make
+  /// φ⁻¹ lose its round trip next to the piece), the ones before consider every candidate.
   double composed_score_cap = std::numeric_limits<double>::infinity();
   /// EdgeScore::composed only: a back collapse's candidates are also tried with concentrated
   /// profiles (formats::MapStep::concentration); compile's later composed tries turn it off

@@ -102,6 +102,9 @@ class alignas(64) ElementaryMap {
   /// `out` partly filled, when x lies outside the cell along it, where the map is the identity.
   bool ray(const Point2& x, Ray& out) const;
 
+  /// A back collapse with the concentrated profile (formats::MapStep::concentration > 0).
+  bool concentrated() const { return kind_ == formats::StepKind::edge_back && step_.concentration > 0.0; }
+
   /// The half-planes of the cell (the first cell_edges_) and then of the piece.
   const HalfPlane* planes() const {
     return plane_count_ <= kInlinePlanes ? inline_planes_.data() : more_planes_.data();
