@@ -548,9 +548,14 @@ class Builder {
     std::vector<double>& conds = probe_conds_;
     conds.resize(probes_.size());
     for (std::size_t i = 0; i < probes_.size(); ++i) {
-      Probe p = probes_[i];
-      if (m) advance(*m, p);
-      conds[i] = p.cond;
+      const Probe& probe = probes_[i];
+      if (m && m->cell_box().contains(probe.y)) {  // only these move (advance), the copy is for them
+        Probe moved = probe;
+        advance(*m, moved);
+        conds[i] = moved.cond;
+      } else {
+        conds[i] = probe.cond;
+      }
     }
     if (conds.empty()) return {0.0, 0.0};
     const auto rank = [&](double q) { return static_cast<std::ptrdiff_t>(quantile_rank(conds.size(), q)); };

@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <optional>
 #include <random>
 
 #include "diffeomap/error.hpp"
@@ -68,6 +70,45 @@ DmapFile small_map() {
   m.stats.area_free = 84.0;
   m.stats.grid_n = 5;
   return m;
+}
+
+/// The .dmap `bytes` rebuilt with its sections in their order, each payload replaced by
+/// `payloads[tag]` when given there and dropped when that is nullopt (a crafted file: its
+/// checksums are valid, so only the decoding can refuse it). Layout as in docs/dmap-format.md.
+std::string rebuilt(const std::string& bytes,
+                    const std::map<std::string, std::optional<std::string>>& payloads) {
+  std::vector<std::pair<std::string, std::string>> kept;
+  for (const auto& s : dmap_sections(bytes, "in.dmap")) {
+    const auto it = payloads.find(s.tag);
+    if (it == payloads.end()) kept.emplace_back(s.tag, bytes.substr(s.offset, s.size));
+    else if (it->second) kept.emplace_back(s.tag, *it->second);
+  }
+  const auto put = [](std::string& out, std::size_t at, std::uint64_t v, int width) {
+    for (int i = 0; i < width; ++i) out[at + i] = static_cast<char>((v >> (8 * i)) & 0xff);
+  };
+  constexpr std::size_t kHeader = 24, kEntry = 32;
+  std::string out = bytes.substr(0, kHeader);
+  out.resize(kHeader + kEntry * kept.size(), '\0');
+  put(out, 16, kept.size(), 4);
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    out.resize((out.size() + 7) & ~std::size_t{7}, '\0');
+    const std::size_t entry = kHeader + i * kEntry;
+    std::copy(kept[i].first.begin(), kept[i].first.end(), out.begin() + static_cast<std::ptrdiff_t>(entry));
+    put(out, entry + 8, out.size(), 8);
+    put(out, entry + 16, kept[i].second.size(), 8);
+    put(out, entry + 24, crc32(kept[i].second.data(), kept[i].second.size()), 4);
+    out += kept[i].second;
+  }
+  put(out, 20, crc32(out.data() + kHeader, kEntry * kept.size()), 4);
+  return out;
+}
+
+/// The payload of section `tag` in `bytes`.
+std::string payload_of(const std::string& bytes, const std::string& tag) {
+  for (const auto& s : dmap_sections(bytes, "in.dmap"))
+    if (s.tag == tag) return bytes.substr(s.offset, s.size);
+  FAIL("no section " << tag);
+  return "";
 }
 
 std::string message_of(const std::string& bytes) {
@@ -359,6 +400,16 @@ TEST_CASE("dmap PROFILE section: a back step's concentration and a root core rou
   REQUIRE(v2.steps.size() == 2);
   CHECK(v2.steps[1].concentration == 0.0);
   CHECK(v2.steps[0].root_core_fraction == kLegacyRootCoreFraction);
+
+  // Crafted files: the rebuild itself loads; a version-3 file without PROFILE, or with the
+  // profiles of a one-step map for two steps, is refused.
+  CHECK(parse_dmap(rebuilt(bytes, {}), "same.dmap").steps.size() == 2);
+  CHECK_THAT(message_of(rebuilt(bytes, {{"PROFILE", std::nullopt}})), Catch::Matchers::Contains("missing section PROFILE"));
+  DmapFile one_step = m;
+  one_step.steps.pop_back();
+  const std::string short_profile = payload_of(serialize_dmap(one_step), "PROFILE");
+  CHECK_THAT(message_of(rebuilt(bytes, {{"PROFILE", short_profile}})),
+             Catch::Matchers::Contains("section PROFILE: 1 profiles for 2 steps"));
 
   bad = m;
   bad.steps[0].concentration = 4.0;  // a point collapse has no edge profile
