@@ -461,9 +461,7 @@ class Builder {
       if (!formats::is_point_collapse(out_.steps[i].kind)) continue;
       Point2 c = out_.steps[i].centre;
       for (std::size_t j = i + 1; j < maps.size(); ++j) {
-        const Box2& b = maps[j].cell_box();
-        const Vector2 margin = Vector2::Constant(tol_);
-        if (Box2{b.min - margin, b.max + margin}.contains(c)) c = maps[j].forward(c);
+        if (inflated(maps[j].cell_box(), tol_).contains(c)) c = maps[j].forward(c);
       }
       out_.collapse_points.push_back(c);
     }
@@ -522,9 +520,8 @@ class Builder {
       const Vector2 unit(std::fmod(0.5 + n * step.x(), 1.0), std::fmod(0.5 + n * step.y(), 1.0));
       const Point2 p = box.min + unit.cwiseProduct(box.extent());
       if (violation(region_, p) > -clear_) continue;
-      const Vector2 margin = Vector2::Constant(clear_);
       const bool inside = std::any_of(material.begin(), material.end(), [&](const runtime::ConvexPolygon& m) {
-        return Box2{m.box().min - margin, m.box().max + margin}.contains(p) && m.contains(p, clear_);
+        return inflated(m.box(), clear_).contains(p) && m.contains(p, clear_);
       });
       if (!inside) probes_.push_back(Probe{p});
     }
@@ -548,14 +545,9 @@ class Builder {
     std::vector<double>& conds = probe_conds_;
     conds.resize(probes_.size());
     for (std::size_t i = 0; i < probes_.size(); ++i) {
-      const Probe& probe = probes_[i];
-      if (m && m->cell_box().contains(probe.y)) {  // only these move (advance), the copy is for them
-        Probe moved = probe;
-        advance(*m, moved);
-        conds[i] = moved.cond;
-      } else {
-        conds[i] = probe.cond;
-      }
+      Probe p = probes_[i];
+      if (m) advance(*m, p);  // the identity outside the candidate's cell box
+      conds[i] = p.cond;
     }
     if (conds.empty()) return {0.0, 0.0};
     const auto rank = [&](double q) { return static_cast<std::ptrdiff_t>(quantile_rank(conds.size(), q)); };

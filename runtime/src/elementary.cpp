@@ -295,17 +295,17 @@ Point2 ElementaryMap::forward(const Point2& x, Matrix2* jacobian) const {
       g = R.s0;
       ga = 0.0;
       gt = R.ds0;
+    } else if (concentrated()) {
+      const RayValue c = concentrated_profile(a, R.s0, R.h, R.s1, R.ds0, R.dh, R.ds1, step_.concentration);
+      g = c.g;
+      ga = c.ga;
+      gt = c.gt;
     } else {
       const double q = L / M;
       g = R.s0 + (a - R.h) * q;
       ga = q;
       gt = R.ds0 - R.dh * q + (a - R.h) * (dL * M - L * dM) / (M * M);
-      if (concentrated()) {
-        const RayValue c = concentrated_profile(a, R.s0, R.h, R.s1, R.ds0, R.dh, R.ds1, step_.concentration);
-        g = c.g;
-        ga = c.ga;
-        gt = c.gt;
-      } else if (kind_ == formats::StepKind::point_collapse_root) {
+      if (kind_ == formats::StepKind::point_collapse_root) {
         const RayValue root = root_profile(a, {g, ga, gt}, R.s1, R.ds1, step_.root_core_fraction * scale_);
         g = root.g;
         ga = root.ga;
@@ -407,7 +407,7 @@ MapChain::MapChain(const std::vector<formats::MapStep>& steps) {
 Box2 MapChain::support(const ElementaryMap& m) {
   // Twice the box test's tolerance: the test can never pass outside the support.
   const double tol = 2.0 * box_tolerance(m.cell_box());
-  return {m.cell_box().min - Vector2::Constant(tol), m.cell_box().max + Vector2::Constant(tol)};
+  return inflated(m.cell_box(), tol);
 }
 
 MapChain::Reach MapChain::reach(const ElementaryMap& m) {

@@ -17,6 +17,12 @@ namespace {
 
 Ring rect(double x0, double y0, double x1, double y1) { return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}; }
 
+/// A uniform random point of the box.
+Point2 uniform_in(const Box2& b, std::mt19937& rng) {
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  return b.min + Vector2(U(rng) * b.extent().x(), U(rng) * b.extent().y());
+}
+
 MapStep point_step() {
   MapStep s;
   s.kind = StepKind::point_collapse;
@@ -129,11 +135,9 @@ TEST_CASE("elementary maps: round trip on the free part of the cell", "[elementa
     const runtime::ElementaryMap m(c.step);
     const runtime::ConvexPolygon cell(c.step.cell), piece(c.step.piece);
     std::mt19937 rng(42);
-    std::uniform_real_distribution<double> U(0.0, 1.0);
     int tested = 0;
     for (int t = 0; t < 4000; ++t) {
-      const Box2 b = cell.box();
-      const Point2 p = b.min + Vector2(U(rng) * b.extent().x(), U(rng) * b.extent().y());
+      const Point2 p = uniform_in(cell.box(), rng);
       if (piece.contains(p, 1e-9)) continue;
       const Point2 q = m.forward(p);
       const Point2 back = m.inverse(q);
@@ -155,12 +159,10 @@ TEST_CASE("elementary maps: analytic Jacobian matches central differences, det >
     const runtime::ElementaryMap m(c.step);
     const runtime::ConvexPolygon cell(c.step.cell), piece(c.step.piece);
     std::mt19937 rng(7);
-    std::uniform_real_distribution<double> U(0.0, 1.0);
     const double h = 1e-6;
     int compared = 0;
     for (int t = 0; t < 3000; ++t) {
-      const Box2 b = cell.box();
-      const Point2 p = b.min + Vector2(U(rng) * b.extent().x(), U(rng) * b.extent().y());
+      const Point2 p = uniform_in(cell.box(), rng);
       if (!cell.contains(p, -1e-4) || piece.contains(p, c.fd_clearance)) continue;
       Matrix2 J;
       m.forward(p, &J);
@@ -232,11 +234,9 @@ TEST_CASE("concentrated profile: the same ends as eq. 24, a displacement that de
     INFO("beta " << beta);
     const runtime::ElementaryMap concentrated(concentrated_back_step(beta));
     std::mt19937 rng(11);
-    std::uniform_real_distribution<double> U(0.0, 1.0);
     int top = 0;
     for (int t = 0; t < 4000; ++t) {
-      const Box2 b = cell.box();
-      const Point2 p = b.min + Vector2(U(rng) * b.extent().x(), U(rng) * b.extent().y());
+      const Point2 p = uniform_in(cell.box(), rng);
       if (!cell.contains(p) || piece.contains(p, 1e-9)) continue;
       const double moved_linear = (linear.forward(p) - p).norm();
       const double moved = (concentrated.forward(p) - p).norm();

@@ -44,6 +44,12 @@ inline Box2 bounding_box(const Ring& ring) {
 /// Smallest axis-aligned box holding the two points.
 inline Box2 bounding_box(const Point2& a, const Point2& b) { return {a.cwiseMin(b), a.cwiseMax(b)}; }
 
+/// The box grown by `margin` on every side (margin in the box's length unit).
+inline Box2 inflated(const Box2& box, double margin) {
+  const Vector2 m = Vector2::Constant(margin);
+  return {box.min - m, box.max + m};
+}
+
 /// Euclidean distance between two axis-aligned boxes of one frame; 0 when they overlap or touch.
 /// Units: length of the frame.
 inline double box_distance(const Box2& p, const Box2& q) {
