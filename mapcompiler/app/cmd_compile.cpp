@@ -17,7 +17,9 @@ namespace diffeomap::app {
 namespace {
 
 struct CompileCmd {
-  std::string input, output, method = "auto", precision = "double", point_profile = "linear", edge_score = "box";
+  std::string input, output, method = "auto", precision = "double", point_profile =
+      mapcompiler::to_string(mapcompiler::TransformOptions{}.point_profile),
+      edge_score = mapcompiler::to_string(mapcompiler::TransformOptions{}.edge_score);
   int grid = 512;
   int density = 0;
   int threads = 0;
@@ -108,19 +110,20 @@ void register_compile(CLI::App& app) {
                   "tables would miss a table-accuracy item of the contract)")
       ->check(CLI::IsMember({"double", "float"}));
   sub->add_option("--point-profile", o->point_profile,
-                  "radial profile of the point collapses: linear (eq. 23, default) or root\n"
-                  "(g = sqrt(r * linear g): about half the cond(J) next to each obstacle)")
+                  "radial profile of the point collapses: root (default; g = sqrt(r * linear g):\n"
+                  "about half the cond(J) next to each obstacle) or linear (eq. 23, the paper's)")
       ->check(CLI::IsMember({"linear", "root"}));
   sub->add_option("--edge-score", o->edge_score,
-                  "where the edge collapses' candidate cells are scored: box (a grid of the cell,\n"
-                  "default) or band (also just outside the piece's sides, where a wedge's rays run\n"
-                  "nearly parallel to a side) or composed (by the p99 of cond(J) of the whole map\n"
-                  "built so far, at 14400 probes; each concave obstacle is built from every root,\n"
-                  "also with band, and the lowest p99 kept; back collapses also try concentrated\n"
-                  "profiles that keep their shear next to the piece: with root, cond(J) p99 below\n"
-                  "the puncture estimate on a median map, against 4-5x it by default; compile\n"
-                  "2-3x slower). A band or composed map that fails its check is built again more\n"
-                  "conservatively (composed, linear profiles, capped, band, box), with a note")
+                  "where the edge collapses' candidate cells are scored: composed (default; by the\n"
+                  "p99 of cond(J) of the whole map built so far, at 14400 probes; each concave\n"
+                  "obstacle is built from every root, also with band, and the lowest p99 kept; back\n"
+                  "collapses also try concentrated profiles that keep their shear next to the piece:\n"
+                  "with root, cond(J) p99 below the puncture estimate on a median map, against 4-5x\n"
+                  "it with box and linear), box (a grid of the cell, the paper's local choice; compile\n"
+                  "1.6-2.2x faster) or band (also just outside the piece's sides, where a wedge's rays\n"
+                  "run nearly parallel to a side). A band or composed map that fails its check is\n"
+                  "built again more conservatively (composed, linear profiles, capped, band, box),\n"
+                  "with a note")
       ->check(CLI::IsMember({"box", "band", "composed"}));
   sub->add_option("--threads", o->threads, "worker threads (default: hardware, at most 8)");
   sub->add_flag("-q,--quiet", o->quiet, "no progress on stderr");

@@ -147,44 +147,53 @@ constexpr int kMaxVerificationRetries = 4;
 /// composed stage: measured on the tuning sets (envgen seeds 1 and 3), 2 and 4 kept fewer of the
 /// gains, 25 more of the failures (docs/transformation.md).
 constexpr double kComposedFallbackCap = 10.0;
+/// A build stage that considers every candidate.
+constexpr double kNoCap = std::numeric_limits<double>::infinity();
 
-/// One way of building the map: what TransformOptions says about the choice of edge collapses.
+/// One way of building the map: what TransformOptions says about the choice of edge collapses
+/// and the point collapses' profile.
 struct BuildStage {
   EdgeScore edge_score = EdgeScore::cell_box;
   bool concentrated_profiles = false;
   double composed_score_cap = std::numeric_limits<double>::infinity();
+  PointProfile point_profile = PointProfile::linear;
 };
 
 /// The ways a map is built, from the requested one on, in the order compile tries them when a
 /// map cannot be built or verified: composed → composed with linear profiles → the same capped →
-/// side band → cell box. Each is more conservative than the one before; the cell box, the
-/// default, is the last, and its refusals stand.
+/// side band → cell box, all with the requested point profile, and last the paper's construction
+/// (cell box, eq. 23's linear point profile) when another profile was asked for. Each is more
+/// conservative than the one before; the last one's refusals stand.
 std::vector<BuildStage> build_stages(const TransformOptions& requested) {
-  static const std::vector<BuildStage> kOrder = {
-      {EdgeScore::composed, true},
-      {EdgeScore::composed, false},
-      {EdgeScore::composed, false, kComposedFallbackCap},
-      {EdgeScore::side_band},
-      {EdgeScore::cell_box},
+  const PointProfile points = requested.point_profile;
+  const std::vector<BuildStage> order = {
+      {EdgeScore::composed, true, kNoCap, points},
+      {EdgeScore::composed, false, kNoCap, points},
+      {EdgeScore::composed, false, kComposedFallbackCap, points},
+      {EdgeScore::side_band, false, kNoCap, points},
+      {EdgeScore::cell_box, false, kNoCap, points},
   };
   // The first stage that is what was asked for, or more conservative (a caller's own cap starts
   // at the capped stage).
-  const auto first = std::find_if(kOrder.begin(), kOrder.end(), [&](const BuildStage& s) {
+  const auto first = std::find_if(order.begin(), order.end(), [&](const BuildStage& s) {
     if (s.edge_score != requested.edge_score) return false;
     if (s.edge_score != EdgeScore::composed) return true;
     return (!s.concentrated_profiles || requested.concentrated_profiles) &&
            (std::isfinite(s.composed_score_cap) || !std::isfinite(requested.composed_score_cap));
   });
-  DIFFEOMAP_ASSERT(first != kOrder.end(), "an edge score without a build stage");
-  std::vector<BuildStage> out(first, kOrder.end());
+  DIFFEOMAP_ASSERT(first != order.end(), "an edge score without a build stage");
+  std::vector<BuildStage> out(first, order.end());
   if (std::isfinite(requested.composed_score_cap) && out.front().edge_score == EdgeScore::composed)
     out.front().composed_score_cap = requested.composed_score_cap;
+  if (points != PointProfile::linear) out.push_back({EdgeScore::cell_box, false, kNoCap, PointProfile::linear});
   return out;
 }
 
-/// A stage as the notes name it: "--edge-score composed with linear profiles", …
-std::string describe(const BuildStage& s) {
+/// A stage as the notes name it: "--edge-score composed with linear profiles", …; the point
+/// profile only where it is not the `requested` one.
+std::string describe(const BuildStage& s, PointProfile requested) {
   std::string out = std::string("--edge-score ") + to_string(s.edge_score);
+  if (s.point_profile != requested) out += std::string(" --point-profile ") + to_string(s.point_profile);
   if (s.edge_score != EdgeScore::composed) return out;
   if (!s.concentrated_profiles) out += " with linear profiles";
   if (std::isfinite(s.composed_score_cap))
@@ -198,6 +207,7 @@ void apply(const BuildStage& stage, TransformOptions& transform) {
   transform.edge_score = stage.edge_score;
   transform.concentrated_profiles = stage.concentrated_profiles;
   transform.composed_score_cap = stage.composed_score_cap;
+  transform.point_profile = stage.point_profile;
 }
 /// The verification's midpoint rule for item 6.area (check's default is 500 per side). The area
 /// integral is smooth: a coarser rule saves a third of the verification and moves the value
@@ -430,13 +440,35 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
   const std::vector<BuildStage> stages = build_stages(o.transform);
   std::size_t stage = 0;
   apply(stages[stage], transform);
-  const auto fall_back = [&](const std::string& why) {
-    if (stage + 1 >= stages.size()) return false;
-    note("the map built with " + describe(stages[stage]) + " " + why + "; built again with " +
-         describe(stages[stage + 1]));
+  // Stages that could not be built for one same reason are noted only once another stage is
+  // built or fails otherwise: when every stage fails alike (obstacles closer than the clearance),
+  // the refusal's one line says it all.
+  std::vector<std::string> unbuilt_notes;
+  std::string unbuilt_reason;
+  const auto flush_unbuilt = [&] {
+    for (const auto& s : unbuilt_notes) note(s);
+    unbuilt_notes.clear();
+  };
+  const auto next_stage = [&](const std::string& why) {
+    const PointProfile asked = o.transform.point_profile;
+    const std::string text = "the map built with " + describe(stages[stage], asked) + " " + why +
+                             "; built again with " + describe(stages[stage + 1], asked);
     apply(stages[++stage], transform);
     transform.avoid.clear();
     first_failure.reset();  // a refusal then describes the last map tried; the notes say what came before
+    return text;
+  };
+  const auto fall_back = [&](const std::string& why) {
+    if (stage + 1 >= stages.size()) return false;
+    flush_unbuilt();
+    note(next_stage(why));
+    return true;
+  };
+  const auto fall_back_unbuilt = [&](const std::string& reason) {
+    if (stage + 1 >= stages.size()) return false;
+    if (reason != unbuilt_reason) flush_unbuilt();
+    unbuilt_reason = reason;
+    unbuilt_notes.push_back(next_stage("could not be built (" + reason + ")"));
     return true;
   };
   for (int retry = 0;; ++retry) {
@@ -445,13 +477,15 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
     try {
       plan = compile_plan(env, o.method, transform);
     } catch (const Error& e) {
-      if (fall_back(std::string("could not be built (") + e.what() + ")")) {
+      if (fall_back_unbuilt(e.what())) {
         retry = -1;
         continue;
       }
+      if (e.what() != unbuilt_reason) flush_unbuilt();
       if (!first_failure) throw;
       throw Error(*first_failure);  // the retry ran out of ways: the verification's reason stands
     }
+    flush_unbuilt();
     formats::DmapFile m = assemble_map(env, *plan, o);
     m.precision = o.precision;
     formats::round_tables_to_precision(m);

@@ -21,10 +21,11 @@
 // the workers only record outcomes, every assertion is made on the main thread afterwards.
 //
 // Under the sanitizer build (DIFFEOMAP_SANITIZE, DIFFEOMAP_TEST_SANITIZED here) only environments
-// 1-5 of each tier run (all three region kinds): instrumented at -O1 the compiler is
-// about 20 times slower, and 15 per tier took 570 s (wide) and over 600 s (narrow, the timeout)
-// on 2 shared cores; 5 per tier take about 300 s, most of it one environment (wide-000). The rate threshold is then relaxed to (count − 1) / count, i.e. one construction
-// failure per tier is allowed: 99 % or 95 % of 5 would allow none, a stricter test than the full
+// 1-3 of each tier run: instrumented at -O1 the compiler is about 20 times slower, and with the
+// paper's construction 15 per tier took 570 s (wide) and over 600 s (narrow, the timeout) on 2
+// shared cores and 5 per tier about 300 s; the default composed construction costs about 2.3 ×
+// that. The rate threshold is then relaxed to (count − 1) / count, i.e. one construction
+// failure per tier is allowed: 99 % or 95 % of 3 would allow none, a stricter test than the full
 // suite's.
 #include <catch2/catch.hpp>
 
@@ -64,7 +65,7 @@ constexpr int kGrid = 129;               // table nodes on the longer side
 constexpr int kVerifySamples = 64;       // the issue: check --samples 64 (compile verifies with the same)
 constexpr int kWorkers = 2;              // environments compiled at once
 #ifdef DIFFEOMAP_TEST_SANITIZED
-constexpr int kPerTier = 5;
+constexpr int kPerTier = 3;
 constexpr int kFirstIndex = 1;  // wide-000 alone (three verification retries) took 268 s instrumented
 constexpr bool kSanitized = true;
 #else
@@ -276,22 +277,20 @@ TEST_CASE("acceptance: narrow tier, suite seed 3: >= 95 % accepted at grid 129, 
 // --------------------------------------------------------------------------- named cases
 
 // Both were refused before issue 12's work: the L's piece tree and the spiral's corridors.
-TEST_CASE("acceptance: --point-profile root --edge-score composed accepts the first environments of each tier "
-          "(suite seed 3) and their maps pass check",
+TEST_CASE("acceptance: the paper's construction (--edge-score box --point-profile linear) accepts the first "
+          "environments of each tier (suite seed 3) and their maps pass check",
           "[acceptance][edge_score]") {
-  // The composed score takes the flattest attempts it can see, and a map of it that fails its
-  // verification is built again (with linear profiles, then capped, then band, then box): what it
-  // accepts must still pass.
-  // Instrumented, one environment per tier (a composed compile there takes about 40 s).
-  mc::TransformOptions composed;
-  composed.point_profile = mc::PointProfile::root;
-  composed.edge_score = mc::EdgeScore::composed;
+  // The default (composed, root) is the tier suite's; the paper's local choices stay an option,
+  // and compile's last fallback stage: what they accept must pass too.
+  mc::TransformOptions paper;
+  paper.point_profile = mc::PointProfile::linear;
+  paper.edge_score = mc::EdgeScore::cell_box;
   const int count = kSanitized ? 1 : 4;
-  const fs::path dir = scratch("composed");
+  const fs::path dir = scratch("paper");
   for (envgen::Tier tier : {envgen::Tier::wide, envgen::Tier::narrow})
     for (int i = kFirstIndex; i < kFirstIndex + count; ++i) {
       const Outcome o = compile_one(envgen::random_environment(tier, kSuiteSeed, i), dir,
-                                    mc::DecompositionMethod::automatic, composed);
+                                    mc::DecompositionMethod::automatic, paper);
       INFO(o.name << ": " << o.message);
       CHECK(o.accepted);
       for (const auto& f : o.failures) FAIL_CHECK(o.name << " fails contract item " << f);

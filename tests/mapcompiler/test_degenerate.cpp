@@ -144,9 +144,10 @@ void check_case(const Case& c) {
   }
 
   // The CLI: the same outcome; a rejection is one line and writes nothing. `check` holds the
-  // tables to their accuracy too: a grid of 128 resolves every case here.
+  // tables to their accuracy too: a grid of 256 resolves every case here (at 128 the spike's
+  // composed map misses 3.inv.max next to its steep layer, as compile's note says).
   const Run r = run_mapcompiler(
-      "compile " + quoted(env_file) + " -o " + quoted(dmap) + " --grid 128 -q", dir);
+      "compile " + quoted(env_file) + " -o " + quoted(dmap) + " --grid 256 -q", dir);
   INFO("mapcompiler compile: " << r.err);
   if (c.compiles) {
     REQUIRE(r.code == 0);

@@ -77,7 +77,7 @@ TEST_CASE("scenario1 U as base + two teeth meets the contract", "[transformation
   // the base must carry the teeth's corners as (straight-angle) vertices: shared whole edges
   const formats::DmapFile m = make_map(kSquare, {kU}, {pieces});
   REQUIRE(m.steps.size() == 3);
-  CHECK(m.steps.back().kind == formats::StepKind::point_collapse);
+  CHECK(formats::is_point_collapse(m.steps.back().kind));
   CHECK(m.collapse_points.size() == 1);
   require_contract(m);
 }
@@ -180,9 +180,9 @@ TEST_CASE("triangle leaves collapse onto the body", "[transformation]") {
   const formats::DmapFile m = make_map(kSquare, {obstacle}, {{body, spike1, spike_top}});
   // two edge collapses (the chooser picks front or back by the sampled cond) and the root
   CHECK(m.steps.size() == 3);
-  CHECK(m.steps[0].kind != formats::StepKind::point_collapse);
-  CHECK(m.steps[1].kind != formats::StepKind::point_collapse);
-  CHECK(m.steps[2].kind == formats::StepKind::point_collapse);
+  CHECK(!formats::is_point_collapse(m.steps[0].kind));
+  CHECK(!formats::is_point_collapse(m.steps[1].kind));
+  CHECK(formats::is_point_collapse(m.steps[2].kind));
   require_contract(m);
 }
 

@@ -67,10 +67,13 @@ struct TransformOptions {
   /// Angle (degrees) below π that a leaf's corners at the shared edge must keep; flatter corners
   /// are split off first.
   double min_corner_gap_deg = 8.0;
-  /// The radial profile of every point collapse.
-  PointProfile point_profile = PointProfile::linear;
-  /// How the candidates of every edge collapse are scored.
-  EdgeScore edge_score = EdgeScore::cell_box;
+  /// The radial profile of every point collapse. root by default: about half of eq. 23's cond(J)
+  /// next to each obstacle (docs/transformation.md, "Conditioning"); linear is the paper's.
+  PointProfile point_profile = PointProfile::root;
+  /// How the candidates of every edge collapse are scored. composed by default: with root, a
+  /// median map's cond(Jφ) p99 is below the puncture estimate, against 4-5 × it with cell_box
+  /// (the paper's choice, kept for comparison), at about 1.6-2.2 × the compile time.
+  EdgeScore edge_score = EdgeScore::composed;
   /// EdgeScore::composed only: a candidate is considered when its own score (side band) is at most
   /// this multiple of the lowest; compile's last composed try sets it (the steepest cells make
   /// φ⁻¹ lose its round trip next to the piece), the ones before consider every candidate.
