@@ -121,9 +121,9 @@ void register_compile(CLI::App& app) {
                   "with root, cond(J) p99 below the puncture estimate on a median map, against 4-5x\n"
                   "it with box and linear), box (a grid of the cell, the paper's local choice; compile\n"
                   "1.6-2.2x faster) or band (also just outside the piece's sides, where a wedge's rays\n"
-                  "run nearly parallel to a side). A band or composed map that fails its check is\n"
-                  "built again more conservatively (composed, linear profiles, capped, band, box),\n"
-                  "with a note")
+                  "run nearly parallel to a side). A map that fails its check is built again more\n"
+                  "conservatively (composed with concentrations at most 16, then 4, then linear\n"
+                  "profiles, capped, band, box, box with linear points), with a note")
       ->check(CLI::IsMember({"box", "band", "composed"}));
   sub->add_option("--threads", o->threads, "worker threads (default: hardware, at most 8)");
   sub->add_flag("-q,--quiet", o->quiet, "no progress on stderr");

@@ -150,42 +150,45 @@ constexpr double kComposedFallbackCap = 10.0;
 /// A build stage that considers every candidate.
 constexpr double kNoCap = std::numeric_limits<double>::infinity();
 
+/// The concentrations the composed stages after the first allow, in decreasing order, before
+/// linear profiles: on samples/comb5.geojson the stacked layers of β = 64 and 16 cost φ⁻¹ its
+/// round trip (2.backward 1.2e-9 and 1.5e-10), β = 4 keeps it (ratio 1.58 against the linear
+/// stages' 4.17).
+constexpr double kFallbackConcentrations[] = {16.0, 4.0};
+
 /// One way of building the map: what TransformOptions says about the choice of edge collapses
 /// and the point collapses' profile.
 struct BuildStage {
   EdgeScore edge_score = EdgeScore::cell_box;
-  bool concentrated_profiles = false;
-  double composed_score_cap = std::numeric_limits<double>::infinity();
+  double max_concentration = 0.0;
+  double composed_score_cap = kNoCap;
   PointProfile point_profile = PointProfile::linear;
 };
 
 /// The ways a map is built, from the requested one on, in the order compile tries them when a
-/// map cannot be built or verified: composed → composed with linear profiles → the same capped →
-/// side band → cell box, all with the requested point profile, and last the paper's construction
-/// (cell box, eq. 23's linear point profile) when another profile was asked for. Each is more
-/// conservative than the one before; the last one's refusals stand.
+/// map cannot be built or verified: composed with the requested concentrations → with each of
+/// kFallbackConcentrations below them → with linear profiles → the same capped → side band →
+/// cell box, all with the requested point profile, and last the paper's construction (cell box,
+/// eq. 23's linear point profile) when another profile was asked for. Each is more conservative
+/// than the one before; the last one's refusals stand. A caller's own cap starts at the capped
+/// stage, with that cap.
 std::vector<BuildStage> build_stages(const TransformOptions& requested) {
   const PointProfile points = requested.point_profile;
-  const std::vector<BuildStage> order = {
-      {EdgeScore::composed, true, kNoCap, points},
-      {EdgeScore::composed, false, kNoCap, points},
-      {EdgeScore::composed, false, kComposedFallbackCap, points},
-      {EdgeScore::side_band, false, kNoCap, points},
-      {EdgeScore::cell_box, false, kNoCap, points},
-  };
-  // The first stage that is what was asked for, or more conservative (a caller's own cap starts
-  // at the capped stage).
-  const auto first = std::find_if(order.begin(), order.end(), [&](const BuildStage& s) {
-    if (s.edge_score != requested.edge_score) return false;
-    if (s.edge_score != EdgeScore::composed) return true;
-    return (!s.concentrated_profiles || requested.concentrated_profiles) &&
-           (std::isfinite(s.composed_score_cap) || !std::isfinite(requested.composed_score_cap));
-  });
-  DIFFEOMAP_ASSERT(first != order.end(), "an edge score without a build stage");
-  std::vector<BuildStage> out(first, order.end());
-  if (std::isfinite(requested.composed_score_cap) && out.front().edge_score == EdgeScore::composed)
-    out.front().composed_score_cap = requested.composed_score_cap;
-  if (points != PointProfile::linear) out.push_back({EdgeScore::cell_box, false, kNoCap, PointProfile::linear});
+  std::vector<BuildStage> out;
+  if (requested.edge_score == EdgeScore::composed) {
+    if (!std::isfinite(requested.composed_score_cap)) {
+      double beta = requested.max_concentration;
+      if (beta > 0.0) out.push_back({EdgeScore::composed, beta, kNoCap, points});
+      for (double lower : kFallbackConcentrations)
+        if (lower < beta) out.push_back({EdgeScore::composed, lower, kNoCap, points});
+      out.push_back({EdgeScore::composed, 0.0, kNoCap, points});
+    }
+    const double cap = std::isfinite(requested.composed_score_cap) ? requested.composed_score_cap : kComposedFallbackCap;
+    out.push_back({EdgeScore::composed, 0.0, cap, points});
+  }
+  if (requested.edge_score != EdgeScore::cell_box) out.push_back({EdgeScore::side_band, 0.0, kNoCap, points});
+  out.push_back({EdgeScore::cell_box, 0.0, kNoCap, points});
+  if (points != PointProfile::linear) out.push_back({EdgeScore::cell_box, 0.0, kNoCap, PointProfile::linear});
   return out;
 }
 
@@ -195,7 +198,10 @@ std::string describe(const BuildStage& s, PointProfile requested) {
   std::string out = std::string("--edge-score ") + to_string(s.edge_score);
   if (s.point_profile != requested) out += std::string(" --point-profile ") + to_string(s.point_profile);
   if (s.edge_score != EdgeScore::composed) return out;
-  if (!s.concentrated_profiles) out += " with linear profiles";
+  if (s.max_concentration > 0.0)
+    out += " with concentrations at most " + std::to_string(static_cast<int>(s.max_concentration));
+  else
+    out += " with linear profiles";
   if (std::isfinite(s.composed_score_cap))
     out += " among the candidates at most " + std::to_string(static_cast<int>(s.composed_score_cap)) +
            " times the flattest's own score";
@@ -205,7 +211,7 @@ std::string describe(const BuildStage& s, PointProfile requested) {
 /// `transform` set to build with `stage`.
 void apply(const BuildStage& stage, TransformOptions& transform) {
   transform.edge_score = stage.edge_score;
-  transform.concentrated_profiles = stage.concentrated_profiles;
+  transform.max_concentration = stage.max_concentration;
   transform.composed_score_cap = stage.composed_score_cap;
   transform.point_profile = stage.point_profile;
 }

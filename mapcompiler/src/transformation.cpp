@@ -72,6 +72,7 @@ constexpr double kBackShifts[] = {0.0, -0.3, 0.3};
 /// … and, under EdgeScore::composed, each also with these concentrations of its profile
 /// (MapStep::concentration; the linear profile, 0, is always tried): the larger, the thinner the
 /// layer next to the piece that takes the shear of its sides, and the steeper that layer.
+/// In increasing order.
 constexpr double kBackConcentrations[] = {4.0, 16.0, 64.0};
 /// EdgeScore::composed: probes of the region's bounding box, the free ones kept (about 3 times
 /// what issue 20's measurement takes); the probes' p99 of cond(Jφ) is what a candidate is chosen
@@ -1118,8 +1119,8 @@ class Builder {
 
   /// Mirror of eq. 24: the valid back collapses (centre behind the shared edge, a truncated wedge
   /// through it) with a finite score, over the kBackDepths × kBackShifts table in table order,
-  /// each with the linear profile and (EdgeScore::composed with concentrated profiles) with every
-  /// kBackConcentrations.
+  /// each with the linear profile and (EdgeScore::composed) with every kBackConcentrations up to
+  /// TransformOptions::max_concentration.
   std::vector<Candidate> back_collapses(int self, const SharedEdge& se,
                                         const std::vector<Point2>& exempt,
                                         const std::vector<Neighbour>& neighbours,
@@ -1155,8 +1156,9 @@ class Builder {
         // the whole shared edge must be an edge of the cell
         if (violation(cell, a) > tol_ * 100 || violation(cell, b) > tol_ * 100) continue;
         push_scored(s, band, out);
-        if (policy_ != EdgeScore::composed || !opt_.concentrated_profiles) continue;
+        if (policy_ != EdgeScore::composed) continue;
         for (double beta : kBackConcentrations) {
+          if (beta > opt_.max_concentration) break;
           s.concentration = beta;
           push_scored(s, band, out);
         }

@@ -38,9 +38,9 @@ struct Options {
   int count = 20;                     ///< environments per acceptance tier
   std::uint64_t seed = 1;             ///< acceptance suite seed
   int grid = 512;                     ///< table nodes on the longer side
-  std::string point_profile = "linear";  ///< TransformOptions::point_profile
-  std::string edge_score = "box";        ///< TransformOptions::edge_score
-  bool linear_profiles = false;          ///< composed: !TransformOptions::concentrated_profiles
+  std::string point_profile = mc::to_string(mc::TransformOptions{}.point_profile);  ///< compile's default
+  std::string edge_score = mc::to_string(mc::TransformOptions{}.edge_score);        ///< compile's default
+  bool linear_profiles = false;          ///< composed: TransformOptions::max_concentration = 0
   std::string out;                    ///< directory for the generated environments
   int threads = 2;                    ///< environments compiled at once (each with one thread)
 };
@@ -60,23 +60,18 @@ struct Row {
   bool check_passed = false;
   std::string failures;     ///< ids of the failed contract metrics
   double seconds = 0.0;     ///< load + compile (with its verification), s
-  std::string edge_score;   ///< the edge score the map was built with (compile's fallback may change it)
+  std::string edge_score;   ///< the build stage the map was built with (compile's fallback may change it)
 };
 
-/// The edge score a compile ended with: the last one its notes say it built the map again with,
-/// else the one asked for.
+/// The build stage a compile ended with, as compile's notes describe it without "--edge-score "
+/// ("composed with linear profiles", "box --point-profile linear"): the last one its notes say
+/// it built the map again with, else the one asked for.
 std::string built_with(const std::vector<std::string>& notes, const std::string& asked) {
   static const std::string kAgain = "built again with --edge-score ";
-  std::string score = asked;
+  std::string stage = asked;
   for (const std::string& n : notes)
-    if (const auto at = n.rfind(kAgain); at != std::string::npos) {
-      const std::string rest = n.substr(at + kAgain.size());
-      score = rest.substr(0, rest.find(' '));
-      if (rest.find("with linear profiles") != std::string::npos) score += " (linear";
-      if (rest.find("among the candidates") != std::string::npos) score += ", capped";
-      if (score.back() != ')' && score.find('(') != std::string::npos) score += ")";
-    }
-  return score;
+    if (const auto at = n.rfind(kAgain); at != std::string::npos) stage = n.substr(at + kAgain.size());
+  return stage;
 }
 
 Row measure(const Job& job, const Options& o) {
@@ -89,10 +84,10 @@ Row measure(const Job& job, const Options& o) {
     options.tabulate.threads = 1;
     options.transform.point_profile = mc::parse_point_profile(o.point_profile);
     options.transform.edge_score = mc::parse_edge_score(o.edge_score);
-    options.transform.concentrated_profiles = !o.linear_profiles;
+    if (o.linear_profiles) options.transform.max_concentration = 0.0;
     std::vector<std::string> notes;
     const diffeomap::formats::DmapFile map = mc::compile_environment(env, options, &notes);
-    r.edge_score = built_with(notes, o.edge_score + (o.linear_profiles && o.edge_score == "composed" ? " (linear)" : ""));
+    r.edge_score = built_with(notes, o.edge_score + (o.linear_profiles && o.edge_score == "composed" ? " with linear profiles" : ""));
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const mc::CheckReport report = mc::check_map(map);
     r.accepted = true;
@@ -175,9 +170,9 @@ int main(int argc, char** argv) {
   app.add_option("--count", o.count, "environments per acceptance tier (default 20)");
   app.add_option("--seed", o.seed, "acceptance suite seed (default 1)");
   app.add_option("--grid", o.grid, "table nodes on the longer side (default 512)");
-  app.add_option("--point-profile", o.point_profile, "linear (default) or root")
+  app.add_option("--point-profile", o.point_profile, "root (default, as compile's) or linear")
       ->check(CLI::IsMember({"linear", "root"}));
-  app.add_option("--edge-score", o.edge_score, "box (default), band or composed")
+  app.add_option("--edge-score", o.edge_score, "composed (default, as compile's), box or band")
       ->check(CLI::IsMember({"box", "band", "composed"}));
   app.add_flag("--linear-profiles", o.linear_profiles,
                "composed: keep eq. 24's linear profile on every back collapse (no concentrated ones)");

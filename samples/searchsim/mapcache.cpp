@@ -64,6 +64,16 @@ std::string compiler_message(const std::string& output) {
   return last_tagged.empty() ? last : last_tagged;
 }
 
+/// Whether the compiler executable `tool` (a path; a bare name looked up on PATH is not checked)
+/// was written after `map`: a new compiler may build other maps (its defaults change), so a
+/// cached map older than it is compiled again.
+bool compiler_is_newer(const std::string& tool, const std::string& map) {
+  std::error_code ec;
+  if (tool.find('/') == std::string::npos || !fs::is_regular_file(tool, ec)) return false;
+  const auto compiled = fs::last_write_time(tool, ec);
+  return !ec && compiled > fs::last_write_time(map, ec);
+}
+
 }  // namespace
 
 std::string ensure_map(const std::string& environment_path, bool quiet) {
@@ -74,8 +84,10 @@ std::string ensure_map(const std::string& environment_path, bool quiet) {
     throw diffeomap::Error(file + ": environment file not found (" + environment_path + ")");
   if (!fs::is_regular_file(environment_path, ec))
     throw diffeomap::Error(file + ": environment is not a regular file (" + environment_path + ")");
-  if (fs::exists(map, ec) && fs::last_write_time(map, ec) >= fs::last_write_time(environment_path, ec)) return map;
   const std::string tool = mapcompiler_path();
+  if (fs::exists(map, ec) && fs::last_write_time(map, ec) >= fs::last_write_time(environment_path, ec) &&
+      !compiler_is_newer(tool, map))
+    return map;
   // A notice for a person watching (the compile takes seconds); logs and scripts get exactly one
   // line when the compile fails.
   if (!quiet && ::isatty(2)) std::cerr << "searchsim: compiling " << environment_path << " -> " << map << "\n";

@@ -2,7 +2,7 @@
 /// @file mapcache.hpp
 /// The scenario's compiled map, cached beside its environment (scenario1.geojson →
 /// scenario1.dmap) and rebuilt with the `mapcompiler` executable when it is missing or older than
-/// the environment file.
+/// the environment file or the executable.
 
 #include <memory>
 #include <string>
@@ -19,7 +19,8 @@ std::string cached_map_path(const std::string& environment_path);
 /// (compile definition), else "mapcompiler" on PATH.
 std::string mapcompiler_path();
 
-/// Makes sure the cached map exists and is not older than the environment; compiles it otherwise
+/// Makes sure the cached map exists and is not older than the environment nor than the compiler
+/// executable (when mapcompiler_path() is a path); compiles it otherwise
 /// (`mapcompiler compile ENV -o MAP -q`, which writes atomically).
 /// @param quiet do not print the "compiling ..." notice (shown only when stderr is a terminal)
 ///              nor the compiler's warnings on stderr

@@ -330,6 +330,32 @@ TEST_CASE("acceptance: a deep rectangular bay, --edge-score composed concentrate
   CHECK(composed_report.measured.p99 <= 0.5 * band_report.measured.p99);
 }
 
+TEST_CASE("acceptance: samples/comb5 compiles by default within issue 20's target for every map (a lower "
+          "concentration when 64 costs the round trip)",
+          "[acceptance][edge_score]") {
+  // Regression (issue 20): the comb's stacked concentrated layers (β = 64, and 16) cost φ⁻¹ its
+  // round trip (2.backward), and with linear profiles the p99 ratio was 4.17; compile's stage
+  // with concentrations at most 4 keeps the round trip and a ratio of about 1.6.
+  const formats::Environment env = mc::load_environment(std::string(DIFFEOMAP_SAMPLES_DIR) + "/comb5.geojson");
+  mc::CompileOptions options;  // compile's defaults, its verification included
+  options.tabulate.grid_n = kGrid;
+  options.tabulate.threads = 1;
+  std::vector<std::string> notes;
+  const formats::DmapFile map = mc::compile_environment(env, options, &notes);
+  std::string noted;
+  for (const auto& n : notes) noted += "note: " + n + "\n";
+  INFO(noted);
+  for (const auto& f : contract_failures(map)) FAIL_CHECK("comb5 fails contract item " << f);
+  const auto concentrated = std::count_if(map.steps.begin(), map.steps.end(),
+                                          [](const auto& s) { return s.concentration > 0.0; });
+  CHECK(concentrated > 0);
+  mc::CheckOptions co;
+  co.samples_per_side = 90;
+  const mc::ConditionReport report = mc::check_map(map, co).condition;
+  INFO("cond p99 " << report.measured.p99 << ", estimate p99 " << report.estimate.p99);
+  CHECK(report.measured.p99 <= 4.0 * report.estimate.p99);
+}
+
 TEST_CASE("acceptance: l-in-l compiles at grid 129 and passes check", "[acceptance]") {
   check_accepted(envgen::l_in_l());
 }

@@ -145,7 +145,7 @@ TEST_CASE("edge collapses chosen by the composed p99 meet the contract and are n
   // concentrated profile's steep layer next to a tooth can cost φ⁻¹ its round trip at the base's
   // root-profile collapse point (2.backward; compile then rebuilds with linear profiles).
   // test_acceptance compiles composed maps with concentrated profiles through compile.
-  composed.concentrated_profiles = false;
+  composed.max_concentration = 0.0;
   CheckOptions co;
   co.samples_per_side = 90;
   for (const auto& [obstacle, pieces] : {std::pair{kU, u}, std::pair{kComb, comb}}) {

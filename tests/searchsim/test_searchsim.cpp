@@ -344,7 +344,8 @@ TEST_CASE("a bad scenario file gets its one clear line and exit code 1", "[searc
 
 #ifdef DIFFEOMAP_MAPCOMPILER
 #include <filesystem>
-TEST_CASE("the compiled map is cached beside the environment and rebuilt when it is older", "[searchsim][cache]") {
+TEST_CASE("the compiled map is cached beside the environment and rebuilt when it is older than the environment "
+          "or the compiler", "[searchsim][cache]") {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(DIFFEOMAP_TEST_OUTPUT) / "searchsim_cache";
   fs::remove_all(dir);
@@ -363,6 +364,18 @@ TEST_CASE("the compiled map is cached beside the environment and rebuilt when it
   ensure_map(env.string(), true);
   CHECK(fs::last_write_time(map) > stale);
   CHECK(fs::last_write_time(map) >= fs::last_write_time(env));
+  // A compiler built after the map (another version, other defaults): the map is rebuilt, though
+  // it is newer than the environment.
+  const fs::path compiler = mapcompiler_path();
+  REQUIRE(fs::is_regular_file(compiler));
+  fs::last_write_time(env, fs::last_write_time(compiler) - std::chrono::seconds(120));
+  fs::last_write_time(map, fs::last_write_time(compiler) - std::chrono::seconds(60));
+  const auto before_compiler = fs::last_write_time(map);
+  ensure_map(env.string(), true);
+  const auto rebuilt = fs::last_write_time(map);
+  CHECK(rebuilt > before_compiler);
+  CHECK(ensure_map(env.string(), true) == map);  // fresh again: not rebuilt
+  CHECK(fs::last_write_time(map) == rebuilt);
   const auto t = load_transform(map, env.string());
   const auto q = t->phi({0.3, 0.3});
   REQUIRE(q);
