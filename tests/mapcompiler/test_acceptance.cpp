@@ -5,7 +5,12 @@
 // The property suite draws 100 environments per tier (wide and narrow, envgen.hpp) with suite
 // seed 3: seed 1 is the tuning set and seed 7 the measuring set of docs/robustness.md, so this is
 // a third, independent sample. Every environment is compiled in-process as `mapcompiler compile
-// --grid 129` does (default method, verify on; one tabulation thread) and
+// --grid 129 --edge-score box --point-profile linear` does (default method, verify on; one
+// tabulation thread): the paper's construction, which is the last of compile's build stages, so
+// that what it accepts the default (root, composed) accepts too; it is 2.3 × faster, and the
+// default at 100 per tier would cost CI about 4 minutes more. The default itself is held to the
+// same properties on the first 10 of each tier, and to accepting every one of them that the
+// paper's construction accepts. For both,
 //  - every accepted map must pass check_map with compile's own verification sampling (64 per
 //    side, quadrature max(100, 3 × 64)), except the table-resolution metrics (see exempt());
 //  - every refusal must be one line (a diffeomap::Error, never another exception); it counts as
@@ -21,12 +26,11 @@
 // the workers only record outcomes, every assertion is made on the main thread afterwards.
 //
 // Under the sanitizer build (DIFFEOMAP_SANITIZE, DIFFEOMAP_TEST_SANITIZED here) only environments
-// 1-3 of each tier run: instrumented at -O1 the compiler is about 20 times slower, and with the
-// paper's construction 15 per tier took 570 s (wide) and over 600 s (narrow, the timeout) on 2
-// shared cores and 5 per tier about 300 s; the default composed construction costs about 2.3 ×
-// that. The rate threshold is then relaxed to (count − 1) / count, i.e. one construction
-// failure per tier is allowed: 99 % or 95 % of 3 would allow none, a stricter test than the full
-// suite's.
+// 1-5 of each tier run (1 with the default): instrumented at -O1 the compiler is about 20 times
+// slower, and 15 per tier took 570 s (wide) and over 600 s (narrow, the timeout) on 2 shared
+// cores; 5 per tier take about 300 s. The rate threshold is then relaxed to (count − 1) /
+// count, i.e. one construction failure per tier is allowed: 99 % or 95 % of 5 would allow none,
+// a stricter test than the full suite's.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -65,11 +69,13 @@ constexpr int kGrid = 129;               // table nodes on the longer side
 constexpr int kVerifySamples = 64;       // the issue: check --samples 64 (compile verifies with the same)
 constexpr int kWorkers = 2;              // environments compiled at once
 #ifdef DIFFEOMAP_TEST_SANITIZED
-constexpr int kPerTier = 3;
+constexpr int kPerTier = 5;
+constexpr int kDefaultPerTier = 1;
 constexpr int kFirstIndex = 1;  // wide-000 alone (three verification retries) took 268 s instrumented
 constexpr bool kSanitized = true;
 #else
 constexpr int kPerTier = 100;
+constexpr int kDefaultPerTier = 10;
 constexpr int kFirstIndex = 0;
 constexpr bool kSanitized = false;
 #endif
@@ -186,13 +192,23 @@ Outcome compile_one(const envgen::Environment& env, const fs::path& dir,
   return r;
 }
 
-/// Compiles environments 0 .. count − 1 of the tier's suite on kWorkers threads.
-std::vector<Outcome> compile_tier(envgen::Tier tier, int count, const fs::path& dir) {
+/// The paper's construction: cell box scores, eq. 23's linear point profile (compile's last stage).
+mc::TransformOptions paper_construction() {
+  mc::TransformOptions paper;
+  paper.point_profile = mc::PointProfile::linear;
+  paper.edge_score = mc::EdgeScore::cell_box;
+  return paper;
+}
+
+/// Compiles environments 0 .. count − 1 of the tier's suite on kWorkers threads with `transform`.
+std::vector<Outcome> compile_tier(envgen::Tier tier, int count, const fs::path& dir,
+                                  const mc::TransformOptions& transform) {
   std::vector<Outcome> outcomes(count);
   std::atomic<int> next{0};
   auto worker = [&]() {
     for (int i; (i = next++) < count;)
-      outcomes[i] = compile_one(envgen::random_environment(tier, kSuiteSeed, kFirstIndex + i), dir);
+      outcomes[i] = compile_one(envgen::random_environment(tier, kSuiteSeed, kFirstIndex + i), dir,
+                                mc::DecompositionMethod::automatic, transform);
   };
   std::vector<std::thread> pool;
   for (int t = 0; t < std::min(kWorkers, count); ++t) pool.emplace_back(worker);
@@ -204,7 +220,7 @@ std::vector<Outcome> compile_tier(envgen::Tier tier, int count, const fs::path& 
 void check_tier(envgen::Tier tier, int percent) {
   const std::string tier_name = envgen::to_string(tier);
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<Outcome> outcomes = compile_tier(tier, kPerTier, scratch(tier_name));
+  const std::vector<Outcome> outcomes = compile_tier(tier, kPerTier, scratch(tier_name), paper_construction());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   int accepted = 0, input = 0, construction = 0;
@@ -264,12 +280,14 @@ test::Run run_mapcompiler(const std::string& args, const fs::path& dir) {
 
 // --------------------------------------------------------------------------- property suite
 
-TEST_CASE("acceptance: wide tier, suite seed 3: >= 99 % accepted at grid 129, every accepted map passes check",
+TEST_CASE("acceptance: wide tier, suite seed 3: the paper's construction (compile's last stage) accepts >= 99 % at "
+          "grid 129, every accepted map passes check",
           "[acceptance]") {
   check_tier(envgen::Tier::wide, 99);
 }
 
-TEST_CASE("acceptance: narrow tier, suite seed 3: >= 95 % accepted at grid 129, every accepted map passes check",
+TEST_CASE("acceptance: narrow tier, suite seed 3: the paper's construction (compile's last stage) accepts >= 95 % "
+          "at grid 129, every accepted map passes check",
           "[acceptance]") {
   check_tier(envgen::Tier::narrow, 95);
 }
@@ -277,24 +295,25 @@ TEST_CASE("acceptance: narrow tier, suite seed 3: >= 95 % accepted at grid 129, 
 // --------------------------------------------------------------------------- named cases
 
 // Both were refused before issue 12's work: the L's piece tree and the spiral's corridors.
-TEST_CASE("acceptance: the paper's construction (--edge-score box --point-profile linear) accepts the first "
-          "environments of each tier (suite seed 3) and their maps pass check",
+TEST_CASE("acceptance: the default construction (root, composed) accepts the first environments of each tier "
+          "(suite seed 3) that the paper's accepts, and its maps pass check",
           "[acceptance][edge_score]") {
-  // The default (composed, root) is the tier suite's; the paper's local choices stay an option,
-  // and compile's last fallback stage: what they accept must pass too.
-  mc::TransformOptions paper;
-  paper.point_profile = mc::PointProfile::linear;
-  paper.edge_score = mc::EdgeScore::cell_box;
-  const int count = kSanitized ? 1 : 4;
-  const fs::path dir = scratch("paper");
-  for (envgen::Tier tier : {envgen::Tier::wide, envgen::Tier::narrow})
-    for (int i = kFirstIndex; i < kFirstIndex + count; ++i) {
-      const Outcome o = compile_one(envgen::random_environment(tier, kSuiteSeed, i), dir,
-                                    mc::DecompositionMethod::automatic, paper);
+  // The composed score takes the flattest attempts it can see, and a map of it that fails its
+  // verification is built again (lower concentrations, linear profiles, capped, band, box, box
+  // with linear points): what it accepts must still pass, and it must refuse nothing the paper's
+  // construction accepts.
+  for (envgen::Tier tier : {envgen::Tier::wide, envgen::Tier::narrow}) {
+    const std::string name = std::string("default-") + envgen::to_string(tier);
+    const std::vector<Outcome> by_default = compile_tier(tier, kDefaultPerTier, scratch(name), {});
+    const std::vector<Outcome> by_paper =
+        compile_tier(tier, kDefaultPerTier, scratch(name + "-paper"), paper_construction());
+    for (std::size_t k = 0; k < by_default.size(); ++k) {
+      const Outcome& o = by_default[k];
       INFO(o.name << ": " << o.message);
-      CHECK(o.accepted);
+      if (by_paper[k].accepted) CHECK(o.accepted);
       for (const auto& f : o.failures) FAIL_CHECK(o.name << " fails contract item " << f);
     }
+  }
 }
 
 TEST_CASE("acceptance: a deep rectangular bay, --edge-score composed concentrates its back collapse's profile "
