@@ -122,7 +122,7 @@ void register_compile(CLI::App& app) {
                   "it with box and linear), box (a grid of the cell, the paper's local choice; compile\n"
                   "1.6-2.2x faster) or band (also just outside the piece's sides, where a wedge's rays\n"
                   "run nearly parallel to a side). A map that fails its check is built again more\n"
-                  "conservatively (composed with concentrations at most 16, then 4, then linear\n"
+                  "conservatively (composed with concentrations at most 64, 16, 4, then linear\n"
                   "profiles, capped, band, box, box with linear points), with a note")
       ->check(CLI::IsMember({"box", "band", "composed"}));
   sub->add_option("--threads", o->threads, "worker threads (default: hardware, at most 8)");

@@ -150,11 +150,11 @@ constexpr double kComposedFallbackCap = 10.0;
 /// A build stage that considers every candidate.
 constexpr double kNoCap = std::numeric_limits<double>::infinity();
 
-/// The concentrations the composed stages after the first allow, in decreasing order, before
-/// linear profiles: on samples/comb5.geojson the stacked layers of β = 64 and 16 cost φ⁻¹ its
-/// round trip (2.backward 1.2e-9 and 1.5e-10), β = 4 keeps it (ratio 1.58 against the linear
-/// stages' 4.17).
-constexpr double kFallbackConcentrations[] = {16.0, 4.0};
+/// The concentrations the composed stages after the first (up to 256) allow, in decreasing
+/// order, before linear profiles: on samples/comb5.geojson the stacked layers of β = 64 and 16
+/// cost φ⁻¹ its round trip (2.backward 1.2e-9 and 1.5e-10), β = 4 keeps it (ratio 1.58 against
+/// the linear stages' 4.17).
+constexpr double kFallbackConcentrations[] = {64.0, 16.0, 4.0};
 
 /// One way of building the map: what TransformOptions says about the choice of edge collapses
 /// and the point collapses' profile.

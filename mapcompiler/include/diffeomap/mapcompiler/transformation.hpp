@@ -79,10 +79,10 @@ struct TransformOptions {
   /// φ⁻¹ lose its round trip next to the piece), the ones before consider every candidate.
   double composed_score_cap = std::numeric_limits<double>::infinity();
   /// EdgeScore::composed only: a back collapse's candidates are also tried with the concentrated
-  /// profiles (formats::MapStep::concentration) β = 4, 16 and 64 that are at most this; 0 keeps
+  /// profiles (formats::MapStep::concentration) β = 4, 16, 64 and 256 that are at most this; 0 keeps
   /// eq. 24's linear profile. compile's later composed tries lower it (stacked steep layers next
   /// to the pieces can cost φ⁻¹ its round trip near a root-profile collapse point).
-  double max_concentration = 64.0;
+  double max_concentration = 256.0;
   /// Per input polygon: attempts not to take again (compile's retry after its verification
   /// blamed the polygon); missing entries avoid nothing.
   std::vector<std::vector<Attempt>> avoid;
