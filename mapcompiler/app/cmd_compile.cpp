@@ -120,7 +120,7 @@ void register_compile(CLI::App& app) {
                   "collapses also try concentrated profiles that keep their shear next to the piece:\n"
                   "with root, cond(J) p99 below the puncture estimate on a median map, against 4-5x\n"
                   "it with box and linear), box (a grid of the cell, the paper's local choice; compile\n"
-                  "1.6-2.2x faster) or band (also just outside the piece's sides, where a wedge's rays\n"
+                  "up to 2-3x faster) or band (also just outside the piece's sides, where a wedge's rays\n"
                   "run nearly parallel to a side). A map that fails its check is built again more\n"
                   "conservatively (composed with concentrations at most 64, 16, 4, then linear\n"
                   "profiles, capped, band, box, box with linear points), with a note")

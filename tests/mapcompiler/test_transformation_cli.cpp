@@ -98,8 +98,8 @@ void independent_check(const std::string& dmap, const std::vector<Ring>& obstacl
   CHECK(worst < 0.02);  // table φ ∘ table φ⁻¹, both ≤ 1e-3·diam
   // no tear: φ along horizontal lines, consecutive free points 1e-3 apart. Within kWallLayer of
   // an obstacle the jumps are the collapse's own steepness, not tears: a concentrated back
-  // collapse keeps its shear in a layer next to the piece (points 6e-3 from scenario 1's U move
-  // 0.47 apart), and a point on ∂O maps to K.
+  // collapse keeps its shear in a layer next to the piece (points 2e-3 from scenario 1's U move
+  // 0.24 apart), and a point on ∂O maps to K.
   constexpr double kWallLayer = 1e-2;
   std::vector<Point2> line;
   std::string line_pts;

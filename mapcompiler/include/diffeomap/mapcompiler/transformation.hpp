@@ -72,7 +72,7 @@ struct TransformOptions {
   PointProfile point_profile = PointProfile::root;
   /// How the candidates of every edge collapse are scored. composed by default: with root, a
   /// median map's cond(Jφ) p99 is below the puncture estimate, against 4-5 × it with cell_box
-  /// (the paper's choice, kept for comparison), at about 1.6-2.2 × the compile time.
+  /// (the paper's choice, kept for comparison), at up to 2-3 × its compile time.
   EdgeScore edge_score = EdgeScore::composed;
   /// EdgeScore::composed only: a candidate is considered when its own score (side band) is at most
   /// this multiple of the lowest; compile's last composed try sets it (the steepest cells make
