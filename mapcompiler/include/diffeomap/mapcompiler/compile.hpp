@@ -61,7 +61,10 @@ struct CompileOptions {
 };
 
 /// Compiles a normalised environment into a map: partition (for the Situations report), convex
-/// pieces of every obstacle and bay, the composition φ, the tables and the stats.
+/// pieces of every obstacle and bay, the composition φ, the tables and the stats. A map that
+/// cannot be built, or fails the verification, is built again in the next, more conservative
+/// build stage (composed with lower concentrations, then linear profiles, capped, band, box, and
+/// last the paper's construction: docs/cli.md), each with a note.
 /// @param env normalised environment (load_environment)
 /// @param options method and grids
 /// @param notes receives one line per notable decision (splits, warnings), may be null

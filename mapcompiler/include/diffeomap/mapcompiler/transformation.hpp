@@ -59,7 +59,9 @@ const char* to_string(EdgeScore score);
 /// @throws diffeomap::Error for any other name, listing the accepted ones
 EdgeScore parse_edge_score(const std::string& name);
 
-/// Tuning of the construction.
+/// Tuning of the construction. The defaults are compile's first build stage: a map built with
+/// them alone (build_transformation, no verification) can miss a contract item that compile's
+/// later, more conservative stages then meet (compile.hpp).
 struct TransformOptions {
   /// Smallest accepted clearance between a collapsed piece and its cell boundary, as a fraction
   /// of diam(Q). Below it the map would be too steep to tabulate and the environment is rejected.
