@@ -241,8 +241,10 @@ std::string to_geojson(const Environment& env) {
     return out;
   };
   json features = json::array();
+  json region_props = {{"role", "region"}};
+  if (env.prepared_for_height_m) region_props["prepared_for_height_m"] = *env.prepared_for_height_m;
   features.push_back({{"type", "Feature"},
-                      {"properties", {{"role", "region"}}},
+                      {"properties", region_props},
                       {"geometry", {{"type", "Polygon"}, {"coordinates", ring_json(file_ring(env.region))}}}});
   for (const auto& o : env.obstacles) {
     json props = {{"role", "obstacle"}, {"source_features", o.features}};

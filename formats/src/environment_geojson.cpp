@@ -159,9 +159,11 @@ struct GeoReader {
         const std::string f = "feature " + std::to_string(i);
         if (!feat.is_object()) throw Error(path + ": " + f + ": must be an object");
         std::string role, name;
+        std::optional<double> prepared_for;
         if (auto p = feat.find("properties"); p != feat.end() && p->is_object()) {
           if (auto r = p->find("role"); r != p->end() && r->is_string()) role = *r;
           if (auto n = p->find("name"); n != p->end() && n->is_string()) name = *n;
+          if (auto h = p->find("prepared_for_height_m"); h != p->end() && h->is_number()) prepared_for = h->get<double>();
         }
         if (role != "region" && role != "obstacle") {
           throw Error(path + ": " + f +
@@ -177,11 +179,13 @@ struct GeoReader {
                         std::to_string(polys.size()) + " polygons; exactly one region is required");
           }
           add_region_polygons(polys);
+          env.prepared_for_height_m = prepared_for;
         } else {
           for (const auto& poly : polys) {
             if (poly.size() > 1) {
               throw Error(path + ": " + poly[1].where() +
-                          ": an obstacle with a hole encloses unreachable free space; split it");
+                          ": an obstacle with a hole encloses unreachable free space (a courtyard); fill the "
+                          "hole (mapcompiler prepare fills courtyards) or split the obstacle");
             }
             env.obstacles.push_back(poly[0]);
           }

@@ -16,6 +16,9 @@ namespace diffeomap::app {
 /// `validate ENV [--json]`: reads, validates and normalises an environment and prints it.
 void register_validate(CLI::App& app);
 
+/// `prepare INPUT -o ENV.geojson`: any GDAL vector file or ROS map to an environment compile accepts.
+void register_prepare(CLI::App& app);
+
 /// `compile ENV -o OUT.dmap [--grid N]`: compiles an environment into a .dmap file.
 void register_compile(CLI::App& app);
 /// `inspect OUT.dmap [--json]`: prints a .dmap file's header, cells, maps and grids.

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
       "See docs/cli.md for the full contract."};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Show help for every subcommand");
+  diffeomap::app::register_prepare(app);
   diffeomap::app::register_validate(app);
   diffeomap::app::register_decompose(app);
   diffeomap::app::register_render(app);

@@ -475,6 +475,7 @@ formats::Environment normalize_environment(const formats::RawEnvironment& raw) {
   env.path = path;
   env.units = raw.units;
   env.geo = raw.geo;
+  env.prepared_for_height_m = raw.prepared_for_height_m;
   env.warnings = raw.warnings;
 
   const CleanInput in = clean_input(raw);

@@ -49,6 +49,8 @@ struct RawEnvironment {
   SourceRing region;                 ///< the search region's outer ring
   std::vector<SourceRing> obstacles; ///< obstacle outer rings and region holes
   std::vector<std::string> warnings; ///< reader's warnings (wide geographic region, long edges)
+  std::optional<double> prepared_for_height_m;  ///< region's properties.prepared_for_height_m:
+                                                ///< `prepare --above H` kept what reaches H, metres
 };
 
 /// A normalised obstacle: a simple polygon strictly inside the region's closure.
@@ -68,6 +70,8 @@ struct Environment {
                                    ///< its boundary have been cut out of it as bays
   std::vector<Obstacle> obstacles; ///< obstacles strictly inside Q (pairwise disjoint)
   std::vector<std::string> warnings;  ///< one line each: united obstacles, bays, dropped vertices
+  std::optional<double> prepared_for_height_m;  ///< `prepare --above H`: obstacles lower than H
+                                                ///< (less the margin) were left out, metres
 };
 
 /// Reads an environment file. The format is detected from the content: a JSON document

@@ -1,0 +1,76 @@
+#pragma once
+// The stages of `prepare` (prepare.hpp), shared by prepare.cpp, prepare_read.cpp and
+// prepare_clean.cpp. Not installed.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "diffeomap/mapcompiler/prepare.hpp"
+
+namespace diffeomap::mapcompiler::detail {
+
+/// A polygon as read: its outer ring first, then its holes, in the input's coordinates (lon/lat
+/// degrees for geographic input, the planar unit otherwise).
+struct SourcePolygon {
+  std::vector<Ring> rings;
+  int feature = 0;                  ///< feature index over the whole input, in reading order
+  std::string name;                 ///< the feature's name, if any
+  std::optional<double> height_m;   ///< from the height tags or building:levels
+  bool height_bad = false;          ///< a height tag was present but did not parse
+};
+
+/// Everything read from one input.
+struct SourceData {
+  std::vector<SourcePolygon> obstacles;         ///< every polygon part, role obstacle or none
+  std::optional<SourcePolygon> region;          ///< a feature with role = region
+  bool geographic = true;                       ///< coordinates are WGS84 lon/lat
+  formats::Units units = formats::Units::m;     ///< planar input: the unit
+  std::string kind;                             ///< "vector (GDAL driver GeoJSON)", ...
+  std::optional<double> pixel_m;                ///< occupancy grids: the cell size, metres
+};
+
+/// Reads a GDAL vector file: every polygonal feature (after --layer and --where), reprojected to
+/// WGS84 lon/lat unless the options say planar units. Counts skipped lines, points and bad
+/// heights into the report. @throws diffeomap::Error naming the file
+SourceData read_vector(const std::string& path, const PrepareOptions& options, PrepareReport& report);
+
+/// Reads a ROS map_server YAML + image: obstacles are the occupied cells (and the unknown ones,
+/// unless options.unknown_cells is free); the region is the outline of the known cells. Planar m.
+SourceData read_occupancy_grid(const std::string& yaml_path, const PrepareOptions& options, PrepareReport& report);
+
+/// The height of a part from its fields (by the filter's rules), or why not.
+ParsedHeight height_from_fields(const std::vector<std::pair<std::string, std::string>>& fields,
+                                const HeightFilter& filter);
+
+/// The cleaned free space: one polygon (outer ring = region with its bays, holes = obstacles),
+/// in the local frame, with the changes made, and the obstacles' source features.
+struct CleanResult {
+  Ring region;                               ///< counter-clockwise
+  std::vector<Ring> obstacles;               ///< counter-clockwise
+  std::vector<std::vector<int>> features;    ///< source features of each obstacle
+  std::vector<PrepareChange> changes;
+  double free_area_before = 0.0, free_area_after = 0.0, uncovered_area = 0.0;  ///< unit²
+};
+
+/// Parameters of the cleaning, in the local unit.
+struct CleanParams {
+  double gap = 0.5;       ///< gaps narrower than this are closed
+  double simplify = 0.1;  ///< outward simplification tolerance (0: none)
+  double min_area = 0.0;  ///< obstacles smaller than this are dropped
+  double clearance = 0.0; ///< compile's clearance (min_clearance · diam Q): thinner is refused
+  std::optional<Point2> keep;  ///< the free component to keep holds this point
+};
+
+/// One obstacle polygon in the local frame (outer ring, holes) with its source feature.
+struct LocalPolygon {
+  std::vector<Ring> rings;
+  int feature = 0;
+};
+
+/// GEOS cleaning (prepare_clean.cpp). @param region the search region, local frame
+/// @throws diffeomap::Error when no free space is left
+CleanResult clean(const Ring& region, const std::vector<LocalPolygon>& obstacles, const CleanParams& params,
+                  const std::string& path);
+
+}  // namespace diffeomap::mapcompiler::detail
