@@ -24,7 +24,8 @@ nlohmann::json report_json(const mapcompiler::PrepareReport& r, const formats::E
                         {"count", c.count},
                         {"area_m2", c.area_m2},
                         {"largest_area_m2", c.largest_area_m2},
-                        {"largest_at", {c.largest_at.x(), c.largest_at.y()}}};
+                        {"largest_at", {c.largest_at.x(), c.largest_at.y()}},
+                        {"unreachable", c.unreachable}};
     if (env.geo) {
       const formats::LonLat g = env.geo->to_lonlat(c.largest_at);
       j["largest_at_lonlat"] = {g.lon_deg, g.lat_deg};
@@ -55,6 +56,11 @@ nlohmann::json report_json(const mapcompiler::PrepareReport& r, const formats::E
       {"free_area_lost_fraction",
        r.free_area_before_m2 > 0 ? (r.free_area_before_m2 - r.free_area_after_m2) / r.free_area_before_m2 : 0.0},
       {"uncovered_area_m2", r.uncovered_area_m2},
+      {"unreachable_area_m2", r.unreachable_area_m2},
+      {"free_area_lost_to_cleaning_fraction",
+       r.free_area_before_m2 > 0
+           ? (r.free_area_before_m2 - r.free_area_after_m2 - r.unreachable_area_m2) / r.free_area_before_m2
+           : 0.0},
       {"obstacles", r.obstacles_out},
       {"vertices", r.vertices_out}};
   if (r.prepared_for_height_m) j["prepared_for_height_m"] = *r.prepared_for_height_m;

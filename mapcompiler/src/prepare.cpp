@@ -2,6 +2,8 @@
 #include "diffeomap/mapcompiler/prepare.hpp"
 
 #include <algorithm>
+#include <cstdlib>
+#include "diffeomap/formats/io.hpp"
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -133,6 +135,7 @@ void check_compilable(const formats::Environment& env, const std::string& path) 
   try {
     (void)normalize_environment(formats::parse_environment(text, path));
   } catch (const Error& e) {
+    if (const char* dump = std::getenv("DIFFEOMAP_PREPARE_DUMP")) formats::write_file_atomically(dump, text);
     throw Error(std::string("prepare could not clean every problem (please report this file): ") + e.what());
   }
 }
@@ -214,6 +217,8 @@ PreparedEnvironment prepare_environment(const std::string& input, const PrepareO
     c.largest_area_m2 *= m2_per_unit2;
   }
   report.changes = cleaned.changes;
+  for (const auto& c : report.changes)
+    if (c.unreachable) report.unreachable_area_m2 += c.area_m2;
   report.free_area_before_m2 = cleaned.free_area_before * m2_per_unit2;
   report.free_area_after_m2 = cleaned.free_area_after * m2_per_unit2;
   report.uncovered_area_m2 = cleaned.uncovered_area * m2_per_unit2;
@@ -280,9 +285,12 @@ std::string format_report(const PrepareReport& r, const formats::Environment& en
     s << "\n";
   }
   const double lost = r.free_area_before_m2 - r.free_area_after_m2;
-  s << printf_string("  free area: %.1f m^2 of %.1f m^2 kept (%.1f m^2, %.2f %% lost); originals covered: %s\n",
-                     r.free_area_after_m2, r.free_area_before_m2, lost,
-                     r.free_area_before_m2 > 0 ? 100.0 * lost / r.free_area_before_m2 : 0.0,
+  const double cleaning = lost - r.unreachable_area_m2;
+  s << printf_string("  free area: %.1f m^2 of %.1f m^2 kept; lost %.1f m^2 (%.2f %%) to cleaning and %.1f m^2 "
+                     "(%.2f %%) unreachable (courtyards, pockets); originals covered: %s\n",
+                     r.free_area_after_m2, r.free_area_before_m2, cleaning,
+                     r.free_area_before_m2 > 0 ? 100.0 * cleaning / r.free_area_before_m2 : 0.0, r.unreachable_area_m2,
+                     r.free_area_before_m2 > 0 ? 100.0 * r.unreachable_area_m2 / r.free_area_before_m2 : 0.0,
                      r.uncovered_area_m2 <= 0.0 ? "yes" : printf_string("yes (to %.2g m^2)", r.uncovered_area_m2).c_str());
   s << "  wrote:     " << r.obstacles_out << " obstacles, " << r.vertices_out << " vertices\n";
   return s.str();

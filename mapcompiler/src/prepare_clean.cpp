@@ -30,6 +30,11 @@ constexpr double kThinFillFraction = 0.25;
 constexpr double kCrackContactFraction = 0.9;
 /// Two shapes closer than this fraction of the gap touch (rounding of GEOS's overlays).
 constexpr double kTouchFraction = 1e-6;
+/// Vertices closer than this fraction of the gap to the previous one are merged into it: GEOS's
+/// overlays leave such pairs (1e-9 m apart), and the lon/lat round trip can make their edges cross.
+constexpr double kMicroEdgeFraction = 1e-6;
+/// How often point touches left after the closing are covered and the free space recomputed.
+constexpr int kPinchRepairAttempts = 3;
 
 /// One GEOS context; geometries are owned by Geom, which frees them with it.
 class Geos {
@@ -231,12 +236,12 @@ class PartIndex {
   std::vector<size_t> ids_;
 };
 
-/// Step 1: each source polygon made valid, its holes filled (a hole in an obstacle is free space
-/// nothing can reach: a courtyard), parts wholly outside the region dropped.
-std::vector<Part> valid_shells(const Kit& k, const std::vector<LocalPolygon>& polys, const GEOSGeometry* region,
-                               std::vector<PrepareChange>& changes) {
+/// Step 1: each source polygon made valid, parts wholly outside the region dropped. Holes stay:
+/// whether one is a courtyard nothing can reach is decided once, at the end, for the free space
+/// as a whole (a wall around the whole region has the region as its hole).
+std::vector<Part> valid_parts(const Kit& k, const std::vector<LocalPolygon>& polys, const GEOSGeometry* region,
+                              std::vector<PrepareChange>& changes) {
   ChangeLog repaired("invalid polygons repaired (self-intersections, pinches)");
-  ChangeLog holes("holes in obstacles filled (courtyards)");
   ChangeLog outside("polygons outside the region dropped");
   std::vector<Part> out;
   for (const auto& p : polys) {
@@ -246,45 +251,30 @@ std::vector<Part> valid_shells(const Kit& k, const std::vector<LocalPolygon>& po
       repaired.add(0.0, p.rings[0][0]);
     }
     for (auto& part : k.polygons(g.get())) {
-      Geom shell = k.own(GEOSGeom_createPolygon_r(k.h(), k.ring(k.shell_ring(part.get()), true), nullptr, 0),
-                         "fill a polygon's holes");
-      const double hole_area = k.area(shell.get()) - k.area(part.get());
-      if (GEOSGetNumInteriorRings_r(k.h(), part.get()) > 0)
-        holes.add(hole_area, k.interior_point(k.difference(shell.get(), part.get()).get()));
-      if (GEOSIntersects_r(k.h(), shell.get(), region) != 1 ||
-          k.area(k.intersection(shell.get(), region).get()) <= 0.0) {
-        outside.add(k.area(shell.get()), k.interior_point(shell.get()));
+      if (GEOSIntersects_r(k.h(), part.get(), region) != 1 ||
+          k.area(k.intersection(part.get(), region).get()) <= 0.0) {
+        outside.add(k.area(part.get()), k.interior_point(part.get()));
         continue;
       }
-      out.push_back(Part{std::move(shell), {p.feature}});
+      out.push_back(Part{std::move(part), {p.feature}});
     }
   }
-  for (auto* log : {&repaired, &holes, &outside})
+  for (auto* log : {&repaired, &outside})
     if (log->change.count) changes.push_back(log->change);
   return out;
 }
 
-/// Step 2: overlapping and touching obstacles united; the holes the union encloses (courtyards
-/// of several buildings) filled.
-/// @param merged_kind, courtyard_kind the report's names of the two changes; an empty
-///        merged_kind leaves merges unreported (the gap fills that caused them are)
+/// Step 2: overlapping and touching obstacles united.
+/// @param merged_kind the report's name of the change; empty: merges are not reported (the gap
+///        fills that caused them are)
 std::vector<Part> united(const Kit& k, std::vector<Part> parts, std::vector<PrepareChange>& changes,
-                         const std::string& merged_kind, const std::string& courtyard_kind) {
+                         const std::string& merged_kind) {
   const size_t before = parts.size();
   std::vector<Geom> shapes;
   for (auto& p : parts) shapes.push_back(k.clone(p.shape.get()));
   Geom u = k.unite(std::move(shapes));
-  ChangeLog courtyards(courtyard_kind);
   std::vector<Part> out;
-  for (auto& poly : k.polygons(u.get())) {
-    Geom shell = k.own(GEOSGeom_createPolygon_r(k.h(), k.ring(k.shell_ring(poly.get()), true), nullptr, 0),
-                       "fill a union's holes");
-    for (const auto& hole : k.hole_rings(poly.get())) {
-      Geom h = k.polygon({hole});
-      courtyards.add(k.area(h.get()), k.interior_point(h.get()));
-    }
-    out.push_back(Part{std::move(shell), {}});
-  }
+  for (auto& poly : k.polygons(u.get())) out.push_back(Part{std::move(poly), {}});
   // Source features: every original part whose shape lies in (intersects) the united one.
   const PartIndex index(k, parts);
   for (auto& o : out) o.features = index.features_meeting(o.shape.get());
@@ -294,7 +284,6 @@ std::vector<Part> united(const Kit& k, std::vector<Part> parts, std::vector<Prep
       if (o.features.size() > 1) merged.add(k.area(o.shape.get()), k.interior_point(o.shape.get()));
     if (merged.change.count) changes.push_back(merged.change);
   }
-  if (courtyards.change.count) changes.push_back(courtyards.change);
   return out;
 }
 
@@ -333,6 +322,15 @@ Ring simplify_one_way(Ring ring, double tolerance, int sign, int& removed) {
   return ring;
 }
 
+/// A ring without vertices closer than `eps` to the vertex before them.
+Ring without_micro_edges(const Ring& ring, double eps) {
+  Ring out;
+  for (const auto& p : ring)
+    if (out.empty() || (p - out.back()).norm() >= eps) out.push_back(p);
+  while (out.size() > 3 && (out.front() - out.back()).norm() < eps) out.pop_back();
+  return out;
+}
+
 /// Index of the largest of some polygons.
 size_t main_polygon(const Kit& k, const std::vector<Geom>& polys) {
   size_t best = 0;
@@ -368,23 +366,35 @@ std::vector<Part> simplified_outward(const Kit& k, std::vector<Part> parts, doub
   for (auto& p : parts) {
     const Ring before = k.shell_ring(p.shape.get());
     int removed = 0;
+    std::vector<Ring> holes = k.hole_rings(p.shape.get());
+    auto with_holes = [&holes](const Ring& shell) {
+      std::vector<Ring> rings{shell};
+      rings.insert(rings.end(), holes.begin(), holes.end());
+      return rings;
+    };
     Ring after = simplify_one_way(before, tolerance, -1, removed);
-    Geom g = removed ? k.polygon({after}) : k.clone(p.shape.get());
+    Geom g = removed ? k.polygon(with_holes(after)) : k.clone(p.shape.get());
+    if (removed && GEOSisValid_r(k.h(), g.get()) != 1) {  // rounding let a removal cross an edge
+      after = before;
+      removed = 0;
+      g = k.clone(p.shape.get());
+    }
     if (has_near_collinear_vertex(after, 0.5 * tolerance)) {
       Geom grown = k.own(GEOSBufferWithStyle_r(k.h(), g.get(), tolerance, kQuadrantSegments, GEOSBUF_CAP_FLAT,
                                                GEOSBUF_JOIN_MITRE, 2.0),
                          "grow an obstacle");
       after = k.shell_ring(grown.get());
+      holes = k.hole_rings(grown.get());  // the holes shrank by the tolerance: obstacles only grow
       after = simplify_one_way(after, tolerance, -1, removed);
       after = simplify_one_way(after, 0.5 * tolerance, +1, removed);
-      g = k.polygon({after});
+      g = k.polygon(with_holes(after));
       if (GEOSisValid_r(k.h(), g.get()) != 1 || GEOSCovers_r(k.h(), g.get(), p.shape.get()) != 1) {
         std::vector<Geom> both;
         both.push_back(k.own(GEOSMakeValid_r(k.h(), g.get()), "repair an obstacle"));
         both.push_back(k.clone(p.shape.get()));
         Geom u = k.unite(std::move(both));
         auto polys = k.polygons(u.get());
-        g = k.polygon({k.shell_ring(polys[main_polygon(k, polys)].get())});
+        g = k.clone(polys[main_polygon(k, polys)].get());
       }
       ++removed;
     }
@@ -400,7 +410,7 @@ std::vector<Part> simplified_outward(const Kit& k, std::vector<Part> parts, doub
   Geom u = k.unite(std::move(shapes));
   const PartIndex index(k, parts);
   for (auto& poly : k.polygons(u.get())) {
-    Part o{k.own(GEOSGeom_createPolygon_r(k.h(), k.ring(k.shell_ring(poly.get()), true), nullptr, 0), "fill"), {}};
+    Part o{std::move(poly), {}};
     o.features = index.features_meeting(o.shape.get());
     out.push_back(std::move(o));
   }
@@ -472,6 +482,30 @@ std::vector<Geom> closing_fills(const Kit& k, const std::vector<Part>& parts, co
   return fills;
 }
 
+/// The points where two rings of a polygon touch (GEOS accepts them; compile does not: the free
+/// space pinches there).
+std::vector<Point2> pinch_points(const Kit& k, const GEOSGeometry* polygon) {
+  std::vector<Geom> rings;
+  rings.push_back(k.clone(GEOSGetExteriorRing_r(k.h(), polygon)));
+  for (int i = 0; i < GEOSGetNumInteriorRings_r(k.h(), polygon); ++i)
+    rings.push_back(k.clone(GEOSGetInteriorRingN_r(k.h(), polygon, i)));
+  std::vector<Part> parts;
+  for (auto& r : rings) parts.push_back(Part{std::move(r), {}});
+  const PartIndex index(k, parts);
+  std::vector<Point2> out;
+  for (size_t i = 0; i < parts.size(); ++i)
+    for (size_t j : index.near(parts[i].shape.get(), 0.0)) {
+      if (j <= i || GEOSIntersects_r(k.h(), parts[i].shape.get(), parts[j].shape.get()) != 1) continue;
+      Geom x = k.intersection(parts[i].shape.get(), parts[j].shape.get());
+      Geom c = k.own(GEOSGetCentroid_r(k.h(), x.get()), "locate a touch");
+      double px = 0, py = 0;
+      GEOSGeomGetX_r(k.h(), c.get(), &px);
+      GEOSGeomGetY_r(k.h(), c.get(), &py);
+      out.emplace_back(px, py);
+    }
+  return out;
+}
+
 /// Index of the free component to keep: the one holding `keep`, else the largest.
 size_t main_component(const Kit& k, const std::vector<Geom>& comps, const std::optional<Point2>& keep) {
   if (keep) {
@@ -499,7 +533,7 @@ CleanResult clean(const Ring& region_ring, const std::vector<LocalPolygon>& poly
     region = k.polygon({k.shell_ring(parts[best].get())});
     result.changes.push_back({"region repaired (self-intersections or pinches)", 1, 0.0, 0.0, region_ring.front()});
   }
-  std::vector<Part> parts = valid_shells(k, polys, region.get(), result.changes);
+  std::vector<Part> parts = valid_parts(k, polys, region.get(), result.changes);
   // The union of the originals, for the coverage check at the end.
   std::vector<Geom> originals;
   for (const auto& p : polys) {
@@ -510,8 +544,7 @@ CleanResult clean(const Ring& region_ring, const std::vector<LocalPolygon>& poly
   Geom original = k.unite(std::move(originals));
   result.free_area_before = k.area(region.get()) - k.area(k.intersection(original.get(), region.get()).get());
 
-  parts = united(k, std::move(parts), result.changes, "overlapping or touching obstacles united",
-                 "courtyards enclosed by several obstacles filled");
+  parts = united(k, std::move(parts), result.changes, "overlapping or touching obstacles united");
   std::vector<Geom> all;
   for (const auto& p : parts) all.push_back(k.clone(p.shape.get()));
   for (auto& f : closing_fills(k, parts, region.get(), params.gap, result.changes)) all.push_back(std::move(f));
@@ -522,27 +555,48 @@ CleanResult clean(const Ring& region_ring, const std::vector<LocalPolygon>& poly
     const PartIndex index(k, parts);
     for (auto& f : filled) f.features = index.features_meeting(f.shape.get());
     return filled;
-  }(), result.changes, "", "courtyards closed off by the gap fills filled");
+  }(), result.changes, "");
   parts = simplified_outward(k, std::move(parts), params.simplify, result.changes);
   std::vector<Geom> shapes;
   for (const auto& p : parts) shapes.push_back(k.clone(p.shape.get()));
   Geom obstacles = k.unite(std::move(shapes));
 
-  // Step 5: one free component; the others (pockets, cut-off corners) become obstacle.
-  Geom free = k.difference(region.get(), obstacles.get());
-  std::vector<Geom> comps = k.polygons(free.get());
-  if (comps.empty()) throw Error(path + ": the obstacles cover the whole region; no free space is left");
-  const size_t keep = main_component(k, comps, params.keep);
-  ChangeLog pockets("free space not connected to the main part filled (pockets, cut-off parts)");
+  // Step 5: one free component; the others (pockets, cut-off parts) become obstacle. Rings of it
+  // that still touch at a point get a disc of radius gap/2 there, and the step is redone.
+  ChangeLog pinches("remaining point touches covered by a disc of radius gap/2");
+  std::vector<Geom> comps;
+  size_t keep = 0;
+  for (int attempt = 0;; ++attempt) {
+    Geom free = k.difference(region.get(), obstacles.get());
+    comps = k.polygons(free.get());
+    if (comps.empty()) throw Error(path + ": the obstacles cover the whole region; no free space is left");
+    keep = main_component(k, comps, params.keep);
+    const std::vector<Point2> touches = pinch_points(k, comps[keep].get());
+    if (touches.empty() || attempt == kPinchRepairAttempts) break;
+    std::vector<Geom> grown;
+    grown.push_back(std::move(obstacles));
+    for (const auto& t : touches) {
+      Geom pt = k.own(GEOSGeom_createPointFromXY_r(k.h(), t.x(), t.y()), "build a point");
+      Geom disc = k.buffer(pt.get(), 0.5 * std::max(params.gap, params.clearance));
+      pinches.add(k.area(disc.get()), t);
+      grown.push_back(std::move(disc));
+    }
+    obstacles = k.unite(std::move(grown));
+  }
+  if (pinches.change.count) result.changes.push_back(pinches.change);
+  ChangeLog pockets("courtyards and pockets not connected to the main free space filled");
+  pockets.change.unreachable = true;
   for (size_t i = 0; i < comps.size(); ++i)
     if (i != keep) pockets.add(k.area(comps[i].get()), k.interior_point(comps[i].get()));
   if (pockets.change.count) result.changes.push_back(pockets.change);
   const GEOSGeometry* main = comps[keep].get();
 
   // Step 6: the region with its bays, the holes as obstacles (small ones dropped on request).
-  result.region = k.shell_ring(main);
+  const double eps = kMicroEdgeFraction * std::max(params.gap, params.clearance);
+  result.region = without_micro_edges(k.shell_ring(main), eps);
   ChangeLog small("obstacles smaller than --min-area dropped");
-  for (const auto& hole : k.hole_rings(main)) {
+  for (const auto& ring : k.hole_rings(main)) {
+    const Ring hole = without_micro_edges(ring, eps);
     const double a = std::abs(signed_area(hole));
     if (a < params.min_area) {
       small.add(-a, hole.front());

@@ -95,9 +95,15 @@ const std::string* field(const Fields& fields, const std::string& name) {
   return nullptr;
 }
 
+/// A ring, open (no closing point), without repeated consecutive vertices; unclosed rings
+/// (clipped OSM extracts) are closed by their last edge.
 Ring ring_of(const OGRLinearRing& r) {
   Ring ring;
-  for (int i = 0; i + 1 < r.getNumPoints(); ++i) ring.emplace_back(r.getX(i), r.getY(i));  // open
+  for (int i = 0; i < r.getNumPoints(); ++i) {
+    const Point2 p(r.getX(i), r.getY(i));
+    if (ring.empty() || p != ring.back()) ring.push_back(p);
+  }
+  while (ring.size() > 1 && ring.front() == ring.back()) ring.pop_back();
   return ring;
 }
 
@@ -115,7 +121,12 @@ void collect_polygons(const OGRGeometry* g, std::vector<std::vector<Ring>>& out,
   } else if (type == wkbPolygon) {
     const auto* p = g->toPolygon();
     std::vector<Ring> rings{ring_of(*p->getExteriorRing())};
-    for (int k = 0; k < p->getNumInteriorRings(); ++k) rings.push_back(ring_of(*p->getInteriorRing(k)));
+    if (rings[0].size() < 3) {  // a degenerate way: fewer than three distinct vertices
+      ++report.empty_skipped;
+      return;
+    }
+    for (int k = 0; k < p->getNumInteriorRings(); ++k)
+      if (Ring hole = ring_of(*p->getInteriorRing(k)); hole.size() >= 3) rings.push_back(std::move(hole));
     out.push_back(std::move(rings));
   } else if (type == wkbCurvePolygon || type == wkbMultiSurface || type == wkbPolyhedralSurface ||
              type == wkbTIN || type == wkbTriangle) {
@@ -384,7 +395,9 @@ SourceData read_occupancy_grid(const std::string& yaml_path, const PrepareOption
     for (const auto& p : polys) data.obstacles.push_back(SourcePolygon{p, 0, "", std::nullopt, false});
   };
   add(polygonize(mask_of([](Cell x) { return x == Cell::occupied; }), w, h, gt));
-  if (options.unknown_cells == UnknownCells::obstacle) add(polygonize(mask_of([](Cell x) { return x == Cell::unknown; }), w, h, gt));
+  // Unknown cells inside the region are its outline's holes; those outside are not the region.
+  if (options.unknown_cells == UnknownCells::obstacle)
+    for (size_t k = 1; k < largest->size(); ++k) add({{(*largest)[k]}});
   report.features_read = 1;
   report.polygons_read = static_cast<int>(data.obstacles.size());
   return data;

@@ -68,6 +68,8 @@ struct PrepareChange {
   double area_m2 = 0.0;              ///< area added to (or removed from) the obstacles, m²
   double largest_area_m2 = 0.0;      ///< the largest single change, m²
   Point2 largest_at{0.0, 0.0};       ///< a point of the largest change, local frame
+  bool unreachable = false;          ///< the area was free space nothing could reach (a
+                                     ///< courtyard, a pocket): filled, but not lost to cleaning
 };
 
 /// What `prepare` read and changed, for the summary and `--json`.
@@ -91,6 +93,8 @@ struct PrepareReport {
   double free_area_before_m2 = 0.0;  ///< region minus the original obstacles
   double free_area_after_m2 = 0.0;   ///< region minus the prepared obstacles
   double uncovered_area_m2 = 0.0;    ///< area of original obstacles left in the free space (0)
+  double unreachable_area_m2 = 0.0;  ///< of the free area lost: courtyards and pockets, which no
+                                     ///< path from the main free space reached
   int obstacles_out = 0;             ///< obstacles written (bays are part of the region)
   int vertices_out = 0;              ///< vertices of the region and the obstacles written
   std::optional<double> prepared_for_height_m;  ///< --above

@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""Real-data acceptance: prepare, compile and check every place of places.json with default options.
+
+usage: acceptance.py --data DIR --mapcompiler BIN [--out DIR] [--split tune|measure|all]
+                     [--only NAME ...] [--grid N] [--json]
+
+DIR holds the files named in places.json (samples/real/README.md says where each comes from).
+Prints a Markdown table per place: vertices, obstacles, prepare and compile time, peak memory,
+check verdict. Exit 1 when a place fails. Each child's peak memory comes from wait4's rusage.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+
+def run(cmd, log):
+    """Runs cmd; returns (exit code, seconds, peak RSS MB, stdout)."""
+    t0 = time.monotonic()
+    with open(log, "w") as err:
+        p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True)
+        out = p.stdout.read()
+        _, status, usage = os.wait4(p.pid, 0)
+    p.returncode = os.waitstatus_to_exitcode(status)
+    return p.returncode, time.monotonic() - t0, usage.ru_maxrss / 1024.0, out
+
+
+def last_line(path):
+    with open(path) as f:
+        lines = [l.strip() for l in f if l.strip()]
+    return lines[-1] if lines else ""
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--data", required=True, help="folder with the places' files")
+    ap.add_argument("--mapcompiler", required=True)
+    ap.add_argument("--places", default=os.path.join(here, "places.json"))
+    ap.add_argument("--out", default="out/acceptance-real")
+    ap.add_argument("--split", default="all", choices=["tune", "measure", "all"])
+    ap.add_argument("--only", nargs="*", default=[])
+    ap.add_argument("--grid", type=int, default=0, help="compile grid (0: compile's default)")
+    ap.add_argument("--json", action="store_true")
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    places = json.load(open(a.places))
+    rows, failed = [], 0
+    for p in places:
+        if a.split != "all" and p["split"] != a.split:
+            continue
+        if a.only and p["name"] not in a.only:
+            continue
+        src = os.path.join(a.data, p["file"])
+        if not os.path.exists(src):
+            print(f"skip {p['name']}: {src} is missing", file=sys.stderr)
+            continue
+        base = os.path.join(a.out, p["name"])
+        row = {"name": p["name"], "kind": p["kind"], "split": p["split"]}
+        code, secs, mb, out = run([a.mapcompiler, "prepare", src, "-o", base + ".geojson", "--json"] + p["prepare_args"],
+                                  base + ".prepare.log")
+        row.update(prepare_s=round(secs, 2), prepare_mb=round(mb))
+        if code != 0:
+            row["result"] = "prepare failed: " + last_line(base + ".prepare.log")
+        else:
+            rep = json.loads(out)
+            row.update(obstacles=rep["obstacles"], vertices=rep["vertices"],
+                       lost_pct=round(100 * rep["free_area_lost_fraction"], 2))
+            grid = ["--grid", str(a.grid)] if a.grid else []
+            code, secs, mb, _ = run([a.mapcompiler, "compile", base + ".geojson", "-o", base + ".dmap"] + grid,
+                                    base + ".compile.log")
+            row.update(compile_s=round(secs, 1), compile_mb=round(mb))
+            if code != 0:
+                row["result"] = "compile failed: " + last_line(base + ".compile.log")
+            else:
+                code, _, _, _ = run([a.mapcompiler, "check", base + ".dmap"], base + ".check.log")
+                row["result"] = "ok" if code == 0 else "check failed: " + last_line(base + ".check.log")
+        failed += row["result"] != "ok"
+        rows.append(row)
+        print(f"{p['name']}: {row['result']}", file=sys.stderr, flush=True)
+    if a.json:
+        print(json.dumps(rows, indent=1))
+    else:
+        print("| place | split | obstacles | vertices | free lost % | prepare s | compile s | compile MB | result |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for r in rows:
+            print(f"| {r['name']} | {r['split']} | {r.get('obstacles', '')} | {r.get('vertices', '')} | "
+                  f"{r.get('lost_pct', '')} | {r['prepare_s']} | {r.get('compile_s', '')} | {r.get('compile_mb', '')} | "
+                  f"{r['result'][:160]} |")
+        ok = sum(r["result"] == "ok" for r in rows)
+        print(f"\n{ok} of {len(rows)} places prepared, compiled and passed check")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
