@@ -22,6 +22,7 @@ struct GeoReader {
   int region_feature = -1;
   bool geographic = false;              ///< lon/lat file ("deg" or no "units")
   std::optional<LonLat> origin_given;   ///< "projection_origin", as validate -o writes it
+  std::vector<std::string> holes;       ///< obstacles with holes: "feature F ring R at X, Y"
 
   SourceRing read_ring(const json& j, int feature, int polygon, int ring, const std::string& name) {
     SourceRing r;
@@ -182,10 +183,12 @@ struct GeoReader {
           env.prepared_for_height_m = prepared_for;
         } else {
           for (const auto& poly : polys) {
-            if (poly.size() > 1) {
-              throw Error(path + ": " + poly[1].where() +
-                          ": an obstacle with a hole encloses unreachable free space (a courtyard); fill the "
-                          "hole (mapcompiler prepare fills courtyards) or split the obstacle");
+            if (poly.size() > 1) {  // every one is listed at the end
+              std::ostringstream at;
+              at.precision(10);
+              at << poly[1].where() << " at " << (geographic ? "lon/lat " : "") << poly[1].points[0].x() << ", "
+                 << poly[1].points[0].y();
+              holes.push_back(at.str());
             }
             env.obstacles.push_back(poly[0]);
           }
@@ -204,6 +207,17 @@ struct GeoReader {
     } else {
       throw Error(path + ": wrong top-level type \"" + type +
                   "\" (expected FeatureCollection, Feature, Polygon or MultiPolygon)");
+    }
+    if (!holes.empty()) {
+      std::string m = path + ": " + holes.front() +
+                      ": an obstacle with a hole encloses unreachable free space (a courtyard); fill the hole "
+                      "(mapcompiler prepare fills courtyards) or split the obstacle";
+      if (holes.size() > 1) {
+        m += " (" + std::to_string(holes.size()) + " holes in all; the first " +
+             std::to_string(std::min<size_t>(holes.size(), 10)) + ":)";
+        for (size_t i = 0; i < holes.size() && i < 10; ++i) m += "\n  " + std::to_string(i + 1) + ". " + holes[i];
+      }
+      throw Error(m);
     }
     if (!have_region) {
       throw Error(path + ": no region (a feature with properties.role = \"region\" is required)");
@@ -226,7 +240,7 @@ bool recognises_geojson(const std::string& text, std::size_t first) {
 
 RawEnvironment read_geojson(const std::string& text, std::size_t /*first*/, const std::string& path) {
   const json doc = parse_json_text(text, path);
-  GeoReader reader{path, {}, false, -1, false, std::nullopt};
+  GeoReader reader{path, {}, false, -1, false, std::nullopt, {}};
   reader.env.path = path;
   reader.read(doc);
   if (reader.geographic) project_to_local(reader.env, reader.origin_given);

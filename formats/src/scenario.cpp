@@ -10,6 +10,7 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/geometry.hpp"
+#include "diffeomap/text.hpp"
 #include "json_text.hpp"
 
 namespace diffeomap::formats {
@@ -168,7 +169,8 @@ std::vector<double> read_tuple(const json& v, const std::string& file, const std
 
 /// The local frame of the scenario's environment when it is a geographic file, else empty.
 /// `required` ("units": "deg"): the environment must be readable and geographic.
-std::optional<GeoFrame> environment_frame(const std::string& environment_path, bool required, Node& top) {
+std::optional<GeoFrame> environment_frame(const std::string& environment_path, bool required, Node& top,
+                                          std::optional<double>& prepared_for_height_m) {
   std::error_code ec;
   const bool regular = std::filesystem::is_regular_file(environment_path, ec);
   if (!regular) {
@@ -186,6 +188,7 @@ std::optional<GeoFrame> environment_frame(const std::string& environment_path, b
   }
   if (required && !env->geo)
     top.fail("units", "\"deg\" but the environment is planar (" + std::string(to_string(env->units)) + ")");
+  prepared_for_height_m = env->prepared_for_height_m;
   return env->geo;
 }
 
@@ -209,6 +212,7 @@ std::string environment_path(Node& top, const std::string& scenario_path) {
 struct Frame {
   Units units = Units::km;
   std::optional<GeoFrame> geo;
+  std::optional<double> prepared_for_height_m;  ///< the environment's, from `prepare --above`
   double unit_per_km() const { return units == Units::km ? 1.0 : 1000.0; }
 };
 
@@ -218,11 +222,12 @@ struct Frame {
 Frame read_frame(Node& top, const std::string& environment) {
   const bool units_given = top.has("units");
   const std::string units = top.choice("units", {"km", "m", "deg"}, "km");
-  const std::optional<GeoFrame> env_geo = environment_frame(environment, units == "deg", top);
+  std::optional<double> prepared_for;
+  const std::optional<GeoFrame> env_geo = environment_frame(environment, units == "deg", top, prepared_for);
   if (units_given && units != "deg" && env_geo)
     top.fail("units", "the environment is geographic (WGS84 lon/lat): say \"deg\" or leave \"units\" out "
                       "(positions are then [lon, lat], lengths stay metric)");
-  return Frame{env_geo || units == "m" ? Units::m : Units::km, env_geo};
+  return Frame{env_geo || units == "m" ? Units::m : Units::km, env_geo, prepared_for};
 }
 
 /// A position of the file in the scenario's frame: [lon, lat] projected when geographic.
@@ -413,6 +418,15 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   s.speed = uavs.speed;
   s.max_turn_rad = uavs.max_turn_rad;
   s.height_m = uavs.height_m;
+  if (frame.prepared_for_height_m && *frame.prepared_for_height_m != s.height_m) {
+    const double h = *frame.prepared_for_height_m;
+    s.warnings.push_back(
+        file + ": the environment was prepared for flight at " + (printf_string("%g m", h)) + " (prepare --above) but " +
+        "uavs.height_m is " + (printf_string("%g m", s.height_m)) + ": " +
+        (h > s.height_m ? "obstacles that reach the flight height but not the prepared one were left out (unsafe)"
+                        : "it keeps obstacles lower than the flight height (safe, but less free space)") +
+        "; prepare it again with --above " + (printf_string("%g m", s.height_m)));
+  }
   const SensorSection sensor = read_sensor(top.child("sensor"));
   s.alpha_rad = sensor.alpha_rad;
   s.beta_rad = sensor.beta_rad;

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/geometry.hpp"
 
 namespace diffeomap::mapcompiler {
 namespace {
@@ -34,6 +35,45 @@ std::string fmt(const Point2& p) {
   s << "(" << p.x() << ", " << p.y() << ")";
   return s.str();
 }
+
+/// A place for messages: local coordinates, and lon/lat for a geographic environment.
+std::string fmt(const Point2& p, const std::optional<formats::GeoFrame>& geo) {
+  return geo ? fmt(p) + " m = lon/lat " + formats::format_lonlat(geo->to_lonlat(p)) : fmt(p);
+}
+
+/// How many problems of one kind a message lists, after their count.
+constexpr size_t kListedProblems = 10;
+
+/// One message for all problems of one kind: the first, the fix, and (when there are more) the
+/// count and the first kListedProblems, one per line. @param problems complete messages
+std::string combined(const std::vector<std::string>& problems, const std::string& kind, const std::string& fix) {
+  std::string m = problems.front() + (fix.empty() ? "" : "; " + fix);
+  if (problems.size() == 1) return m;
+  m += " (" + std::to_string(problems.size()) + " " + kind + " in all; the first " +
+       std::to_string(std::min(problems.size(), kListedProblems)) + ":)";
+  for (size_t i = 0; i < problems.size() && i < kListedProblems; ++i)
+    m += "\n  " + std::to_string(i + 1) + ". " + problems[i];
+  return m;
+}
+
+/// A point inside a simple ring: the middle of the first inside stretch of the horizontal line
+/// through the middle of its bounding box (only for messages).
+Point2 point_inside(const Ring& ring) {
+  const Box2 box = bounding_box(ring);
+  const double y = 0.5 * (box.min.y() + box.max.y());
+  std::vector<double> xs;
+  for (size_t i = 0; i < ring.size(); ++i) {
+    const Point2 &a = ring[i], &b = ring[(i + 1) % ring.size()];
+    if ((a.y() <= y) != (b.y() <= y)) xs.push_back(a.x() + (y - a.y()) * (b.x() - a.x()) / (b.y() - a.y()));
+  }
+  std::sort(xs.begin(), xs.end());
+  return xs.size() >= 2 ? Point2(0.5 * (xs[0] + xs[1]), y) : ring.front();
+}
+
+/// The `prepare` options that repair what a check found.
+const char* const kFixPinch = "mapcompiler prepare closes such contacts (--gap, default 0.5 m)";
+const char* const kFixRing = "mapcompiler prepare repairs such rings (GEOS make-valid)";
+const char* const kFixPocket = "mapcompiler prepare fills them and keeps the largest part (or --keep)";
 
 /// A ring being cleaned, remembering each vertex's index in the source file.
 struct Tracked {
@@ -117,8 +157,14 @@ struct Edge {
 /// Exact predicates throughout; a bounding-box sweep keeps it near O(n log n) for sane input.
 /// @param what_if_between problem text for a contact between two rings
 /// @param what_if_same problem text for a contact within one ring ("" = self-intersection / pinch)
+/// All contacts are collected and reported in one message (combined()).
+/// @param geo the environment's frame, for lon/lat in messages
+/// @param fix the prepare option that repairs such contacts
 void check_rings(const std::vector<const Tracked*>& rings, const std::vector<std::string>& labels,
-                 const std::string& what_if_between, const std::string& what_if_same = "") {
+                 const std::string& what_if_between, const std::string& what_if_same,
+                 const std::optional<formats::GeoFrame>& geo, const std::string& fix) {
+  std::vector<std::string> problems;
+  std::vector<std::string> places;  // one contact point is reported once, whichever edges meet there
   std::vector<Edge> edges;
   for (size_t r = 0; r < rings.size(); ++r) {
     const auto& p = rings[r]->pts;
@@ -160,11 +206,20 @@ void check_rings(const std::vector<const Tracked*>& rings, const std::vector<std
       std::string detail;
       for (int end = 0; end < 2 && detail.empty(); ++end) {
         auto [src, p] = vertex_label(e, end);
-        if (t.has_on(kp(p))) detail = "vertex " + std::to_string(src) + " at " + fmt(p);
+        if (t.has_on(kp(p))) detail = "vertex " + std::to_string(src) + " at " + fmt(p, geo);
       }
       for (int end = 0; end < 2 && detail.empty(); ++end) {
         auto [src, p] = vertex_label(f, end);
-        if (s.has_on(kp(p))) detail = "vertex " + std::to_string(src) + " at " + fmt(p);
+        if (s.has_on(kp(p))) detail = "vertex " + std::to_string(src) + " at " + fmt(p, geo);
+      }
+      if (!detail.empty()) {
+        const std::string place = detail.substr(detail.find("at "));  // the point, not the vertex's name
+        if (std::find(places.begin(), places.end(), place) != places.end()) continue;
+        places.push_back(place);
+      }
+      if (detail.empty() && geo && e.ring != f.ring) {  // a crossing: where it is
+        const auto x = CGAL::intersection(s, t);
+        if (const KP* q = x ? boost::get<KP>(&*x) : nullptr) detail = "at " + fmt(Point2(q->x(), q->y()), geo);
       }
       if (e.ring == f.ring) {
         const Edge& first = e.index < f.index ? e : f;
@@ -185,10 +240,11 @@ void check_rings(const std::vector<const Tracked*>& rings, const std::vector<std
           << rings[b1.ring]->src[b1.index] << ": " << what_if_between
           << (detail.empty() ? "" : " (" + detail + ")");
       }
-      throw Error(m.str());
+      problems.push_back(m.str());
     }
     active.push_back(k);
   }
+  if (!problems.empty()) throw Error(combined(problems, "contacts", fix));
 }
 
 /// True when ring `a` lies in the open interior of ring `b` (both simple): every vertex strictly
@@ -210,10 +266,11 @@ bool strictly_inside(const Tracked& a, const Tracked& b) {
   return true;
 }
 
-Tracked clean_and_check(const formats::SourceRing& r, const std::string& path, int& dropped) {
+Tracked clean_and_check(const formats::SourceRing& r, const std::string& path, int& dropped,
+                        const std::optional<formats::GeoFrame>& geo) {
   const std::string label = path + ": " + r.where();
   Tracked t = clean(r.points, label, dropped);
-  check_rings({&t}, {label}, "");
+  check_rings({&t}, {label}, "", "", geo, "");
   // Counter-clockwise: the orientation of a simple polygon is that of its lowest-leftmost
   // vertex's corner, decided exactly.
   size_t lo = 0;
@@ -262,11 +319,22 @@ struct CleanInput {
   int dropped = 0;                 ///< repeated or collinear vertices removed
 };
 
+/// Every ring's defects are collected and reported together (combined()).
 CleanInput clean_input(const formats::RawEnvironment& raw) {
   CleanInput in;
-  in.region = clean_and_check(raw.region, raw.path, in.dropped);
+  std::vector<std::string> problems;
+  auto checked = [&](const formats::SourceRing& r) {
+    try {
+      return clean_and_check(r, raw.path, in.dropped, raw.geo);
+    } catch (const Error& e) {
+      problems.push_back(e.what());
+      return Tracked{};
+    }
+  };
+  in.region = checked(raw.region);
   in.obstacles.reserve(raw.obstacles.size());
-  for (const auto& o : raw.obstacles) in.obstacles.push_back(clean_and_check(o, raw.path, in.dropped));
+  for (const auto& o : raw.obstacles) in.obstacles.push_back(checked(o));
+  if (!problems.empty()) throw Error(combined(problems, "invalid rings", kFixRing));
   return in;
 }
 
@@ -315,11 +383,32 @@ EPolygonWithHoles free_space_of(const formats::RawEnvironment& raw, const CleanI
   }
   if (parts.size() > 1) {
     const std::string reaching = obstacle_list(raw, in, true);
-    throw Error(path + ": the obstacles split the free space into " +
-                std::to_string(parts.size()) + " disconnected parts; a search region must be " +
-                (reaching.empty()
-                     ? "connected (the obstacles " + obstacle_list(raw, in, false) + " enclose a pocket)"
-                     : "connected (obstacles reaching the region boundary: " + reaching + ")"));
+    // The largest part is the search region; each other one is located by a point inside it.
+    std::sort(parts.begin(), parts.end(), [](const EPolygonWithHoles& a, const EPolygonWithHoles& b) {
+      return CGAL::to_double(a.outer_boundary().area()) > CGAL::to_double(b.outer_boundary().area());
+    });
+    std::vector<std::string> pockets;
+    for (size_t i = 1; i < parts.size(); ++i) {
+      const Tracked outer = from_exact(parts[i].outer_boundary(), false);
+      std::ostringstream m;
+      m.precision(4);
+      m << "a part of " << std::abs(signed_area(outer.pts)) << " " << formats::to_string(raw.units)
+        << "^2 at " << fmt(point_inside(outer.pts), raw.geo);
+      pockets.push_back(m.str());
+    }
+    std::string m = path + ": the obstacles split the free space into " + std::to_string(parts.size()) +
+                    " disconnected parts; a search region must be connected (" +
+                    (reaching.empty() ? (in.obstacles.size() <= 5 ? "the obstacles " + obstacle_list(raw, in, false) +
+                                                                        " enclose a pocket"
+                                                                  : std::string("obstacles enclose pockets"))
+                                      : "obstacles reaching the region boundary: " + reaching) +
+                    "); " + kFixPocket;
+    if (pockets.size() == 1) throw Error(m + " (cut off: " + pockets.front() + ")");
+    m += " (" + std::to_string(pockets.size()) + " cut-off parts in all; the first " +
+         std::to_string(std::min(pockets.size(), kListedProblems)) + ":)";
+    for (size_t i = 0; i < pockets.size() && i < kListedProblems; ++i)
+      m += "\n  " + std::to_string(i + 1) + ". " + pockets[i];
+    throw Error(m);
   }
   return parts.front();
 }
@@ -428,7 +517,8 @@ void check_free_rings(const formats::RawEnvironment& raw, const FreeRings& final
               "touch at a single point, so the free space pinches there; move them apart or "
               "make them overlap",
               "touches itself at a single point, so the free space pinches there; move the "
-              "obstacles apart or make them overlap");
+              "obstacles apart or make them overlap",
+              raw.geo, kFixPinch);
 }
 
 /// The final obstacles, named after their first source feature, with a warning for every union

@@ -28,8 +28,6 @@ constexpr double kDefaultSimplifyM = 0.1;
 /// Default outward simplification of occupancy grids, in cells: the inner corner of a one-cell
 /// staircase lies 0.71 cells off its diagonal, so half a cell would leave every staircase.
 constexpr double kDefaultSimplifyCells = 1.0;
-/// An uncovered area below this fraction of the region's is the rounding of GEOS's overlays.
-constexpr double kCoverageAreaTolerance = 1e-9;
 /// The simplification tolerance and the gap are at least this many compile clearances.
 constexpr double kClearancesPerTolerance = 4.0;
 
@@ -129,11 +127,18 @@ std::vector<Ring> to_local(const std::vector<Ring>& rings, const std::optional<f
 }
 
 /// The environment as `compile` will read it: written and read back through the GeoJSON
-/// writer and reader, then normalised with the exact predicates.
-void check_compilable(const formats::Environment& env, const std::string& path) {
+/// writer and reader, then normalised with the exact predicates. Its rings replace env's (the
+/// exact test drops the collinear vertices a staircase's simplification leaves); env keeps its
+/// source features and names.
+void normalise_in_place(formats::Environment& env, const std::string& path) {
   const std::string text = formats::to_geojson(env);
   try {
-    (void)normalize_environment(formats::parse_environment(text, path));
+    formats::Environment exact = normalize_environment(formats::parse_environment(text, path));
+    if (exact.obstacles.size() != env.obstacles.size())
+      throw Error(path + ": " + std::to_string(env.obstacles.size()) + " obstacles normalised to " +
+                  std::to_string(exact.obstacles.size()));
+    env.region = exact.region;
+    for (size_t i = 0; i < env.obstacles.size(); ++i) env.obstacles[i].ring = exact.obstacles[i].ring;
   } catch (const Error& e) {
     if (const char* dump = std::getenv("DIFFEOMAP_PREPARE_DUMP")) formats::write_file_atomically(dump, text);
     throw Error(std::string("prepare could not clean every problem (please report this file): ") + e.what());
@@ -176,7 +181,8 @@ PreparedEnvironment prepare_environment(const std::string& input, const PrepareO
       if (data.obstacles.empty()) throw Error(input + ": no polygon to prepare and no region given");
       b = lonlat_box(data.obstacles, true);
     }
-    frame.emplace(formats::LonLat{0.5 * (b.min.x() + b.max.x()), 0.5 * (b.min.y() + b.max.y())});
+    frame.emplace(data.projection_origin ? *data.projection_origin
+                                         : formats::LonLat{0.5 * (b.min.x() + b.max.x()), 0.5 * (b.min.y() + b.max.y())});
   }
   std::vector<detail::LocalPolygon> local;
   for (const auto& p : data.obstacles) local.push_back({to_local(p.rings, frame), p.feature});
@@ -243,13 +249,13 @@ PreparedEnvironment prepare_environment(const std::string& input, const PrepareO
       }
     env.obstacles.push_back(std::move(ob));
   }
+  normalise_in_place(env, input);
   report.obstacles_out = static_cast<int>(env.obstacles.size());
   report.vertices_out = static_cast<int>(env.region.size());
   for (const auto& o : env.obstacles) report.vertices_out += static_cast<int>(o.ring.size());
-  if (report.uncovered_area_m2 > kCoverageAreaTolerance * std::abs(signed_area(region)) * m2_per_unit2)
+  if (report.uncovered_area_m2 > cleaned.coverage_tolerance * m2_per_unit2)
     throw Error(input + ": internal error: the prepared obstacles leave " +
                 printf_string("%.3g m^2", report.uncovered_area_m2) + " of the original ones in the free space");
-  check_compilable(env, input);
   return {std::move(env), std::move(report)};
 }
 

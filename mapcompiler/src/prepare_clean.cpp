@@ -30,9 +30,10 @@ constexpr double kThinFillFraction = 0.25;
 constexpr double kCrackContactFraction = 0.9;
 /// Two shapes closer than this fraction of the gap touch (rounding of GEOS's overlays).
 constexpr double kTouchFraction = 1e-6;
-/// Vertices closer than this fraction of the gap to the previous one are merged into it: GEOS's
-/// overlays leave such pairs (1e-9 m apart), and the lon/lat round trip can make their edges cross.
-constexpr double kMicroEdgeFraction = 1e-6;
+/// The free space is snapped to a grid of this fraction of the gap (1 µm for the default gap):
+/// GEOS's overlays leave vertices 1e-9 m apart and spikes as narrow, whose edges the lon/lat
+/// round trip can make cross. Snapping moves the boundary by under a micrometre.
+constexpr double kSnapFraction = 2e-6;
 /// How often point touches left after the closing are covered and the free space recomputed.
 constexpr int kPinchRepairAttempts = 3;
 
@@ -65,7 +66,8 @@ using Geom = std::unique_ptr<GEOSGeometry, GeomDeleter>;
 /// The one helper set the cleaning steps share: building, taking apart and measuring geometries.
 class Kit {
  public:
-  Kit(Geos& geos, std::string path) : g_(geos), path_(std::move(path)) {}
+  /// @param grid the snap-rounding grid an overlay falls back to when floating-point noding fails
+  Kit(Geos& geos, std::string path, double grid) : g_(geos), path_(std::move(path)), grid_(grid) {}
 
   Geom own(GEOSGeometry* g, const char* what) const {
     if (!g) throw Error(path_ + ": GEOS failed to " + what + ": " + g_.message());
@@ -128,15 +130,31 @@ class Kit {
                "collect geometries");
   }
   Geom clone(const GEOSGeometry* g) const { return own(GEOSGeom_clone_r(h(), g), "copy a geometry"); }
+  // Overlays: GEOS's floating-point noding first; when it fails (a TopologyException on nearly
+  // parallel edges), snap rounding on the grid, which is robust.
+  // Results keep their polygons only: an intersection can leave lines and points where shapes
+  // touch, and the next overlay refuses mixed dimensions.
   Geom unite(std::vector<Geom> parts) const {
     Geom c = collection(std::move(parts));
-    return own(GEOSUnaryUnion_r(h(), c.get()), "unite the obstacles");
+    if (GEOSGeometry* u = GEOSUnaryUnion_r(h(), c.get())) return polygonal(own(u, "unite the obstacles"));
+    return polygonal(own(GEOSUnaryUnionPrec_r(h(), c.get(), grid_), "unite the obstacles"));
   }
   Geom difference(const GEOSGeometry* a, const GEOSGeometry* b) const {
-    return own(GEOSDifference_r(h(), a, b), "subtract");
+    if (GEOSGeometry* d = GEOSDifference_r(h(), a, b)) return polygonal(own(d, "subtract"));
+    return polygonal(own(GEOSDifferencePrec_r(h(), a, b, grid_), "subtract"));
   }
   Geom intersection(const GEOSGeometry* a, const GEOSGeometry* b) const {
-    return own(GEOSIntersection_r(h(), a, b), "intersect");
+    if (GEOSGeometry* x = GEOSIntersection_r(h(), a, b)) return polygonal(own(x, "intersect"));
+    return polygonal(own(GEOSIntersectionPrec_r(h(), a, b, grid_), "intersect"));
+  }
+  /// g itself when it is a (multi)polygon, else a multipolygon of its polygons.
+  Geom polygonal(Geom g) const {
+    const int type = GEOSGeomTypeId_r(h(), g.get());
+    if (type == GEOS_POLYGON || type == GEOS_MULTIPOLYGON) return g;
+    std::vector<GEOSGeometry*> raw;
+    for (auto& p : polygons(g.get())) raw.push_back(p.release());
+    return own(GEOSGeom_createCollection_r(h(), GEOS_MULTIPOLYGON, raw.data(), static_cast<unsigned>(raw.size())),
+               "collect polygons");
   }
   Geom buffer(const GEOSGeometry* a, double d) const {
     return own(GEOSBufferWithStyle_r(h(), a, d, kQuadrantSegments, GEOSBUF_CAP_ROUND, GEOSBUF_JOIN_ROUND, 5.0),
@@ -165,6 +183,7 @@ class Kit {
  private:
   Geos& g_;
   std::string path_;
+  double grid_;
 };
 
 /// Accumulates one PrepareChange.
@@ -300,7 +319,9 @@ Ring simplify_one_way(Ring ring, double tolerance, int sign, int& removed) {
       const Point2 &p = ring[(i + n - 1) % n], &v = ring[i], &q = ring[(i + 1) % n];
       const double turn = cross(v - p, q - v);
       const double base = (q - p).norm();
-      const bool eligible = sign * turn > 0.0 && base > 0.0 && std::abs(turn) / base < tolerance;
+      // An exactly collinear vertex goes either way: it changes nothing, and left in place it
+      // would block (or not) other removals depending on how the ring was written.
+      const bool eligible = (sign * turn > 0.0 || turn == 0.0) && base > 0.0 && std::abs(turn) / base < tolerance;
       bool blocked = false;
       if (eligible) {
         for (size_t j = 0; j < n && !blocked; ++j) {
@@ -320,15 +341,6 @@ Ring simplify_one_way(Ring ring, double tolerance, int sign, int& removed) {
     }
   }
   return ring;
-}
-
-/// A ring without vertices closer than `eps` to the vertex before them.
-Ring without_micro_edges(const Ring& ring, double eps) {
-  Ring out;
-  for (const auto& p : ring)
-    if (out.empty() || (p - out.back()).norm() >= eps) out.push_back(p);
-  while (out.size() > 3 && (out.front() - out.back()).norm() < eps) out.pop_back();
-  return out;
 }
 
 /// Index of the largest of some polygons.
@@ -385,8 +397,12 @@ std::vector<Part> simplified_outward(const Kit& k, std::vector<Part> parts, doub
                          "grow an obstacle");
       after = k.shell_ring(grown.get());
       holes = k.hole_rings(grown.get());  // the holes shrank by the tolerance: obstacles only grow
-      after = simplify_one_way(after, tolerance, -1, removed);
-      after = simplify_one_way(after, 0.5 * tolerance, +1, removed);
+      // Each removal changes its neighbours' turns: alternate until neither way removes more.
+      for (int before_pass = -1; before_pass != removed;) {
+        before_pass = removed;
+        after = simplify_one_way(after, tolerance, -1, removed);
+        after = simplify_one_way(after, 0.5 * tolerance, +1, removed);
+      }
       g = k.polygon(with_holes(after));
       if (GEOSisValid_r(k.h(), g.get()) != 1 || GEOSCovers_r(k.h(), g.get(), p.shape.get()) != 1) {
         std::vector<Geom> both;
@@ -465,12 +481,19 @@ std::vector<Geom> closing_fills(const Kit& k, const std::vector<Part>& parts, co
     for (size_t i : index.near(fill.get(), touch))
       if (touching < 2 && k.distance(fill.get(), parts[i].shape.get()) <= touch) ++touching;
     const bool at_edge = k.distance(fill.get(), boundary.get()) <= touch;
-    if (touching == 0) continue;
-    const bool bridge = touching + (at_edge ? 1 : 0) >= 2;
-    if (!bridge && !(k.empty(k.buffer(fill.get(), -kThinFillFraction * gap).get()) &&
-                     contact_fraction(k, fill.get(), obstacles_near(k, index, parts, fill.get(), touch).get(), touch) >=
-                         kCrackContactFraction))
-      continue;
+    const int contacts = touching + (at_edge ? 1 : 0);
+    if (contacts == 0) continue;
+    if (contacts < 2) {  // not a bridge: filled only when it is a crack
+      if (!k.empty(k.buffer(fill.get(), -kThinFillFraction * gap).get())) continue;
+      Geom walls = obstacles_near(k, index, parts, fill.get(), touch);
+      if (at_edge) {
+        std::vector<Geom> both;
+        both.push_back(std::move(walls));
+        both.push_back(k.clone(outside.get()));
+        walls = k.unite(std::move(both));
+      }
+      if (contact_fraction(k, fill.get(), walls.get(), touch) < kCrackContactFraction) continue;
+    }
     log.add(area, k.interior_point(fill.get()));
     if (at_edge) {
       Geom across = k.difference(k.buffer(fill.get(), r).get(), region);
@@ -506,6 +529,28 @@ std::vector<Point2> pinch_points(const Kit& k, const GEOSGeometry* polygon) {
   return out;
 }
 
+/// The free space's components: the region minus the obstacles.
+std::vector<Geom> free_components(const Kit& k, const GEOSGeometry* region, const GEOSGeometry* obstacles,
+                                  const std::string& path) {
+  Geom free = k.difference(region, obstacles);
+  std::vector<Geom> comps = k.polygons(free.get());
+  if (comps.empty()) throw Error(path + ": the obstacles cover the whole region; no free space is left");
+  return comps;
+}
+
+/// The obstacles with a disc of radius r at each point, logged.
+Geom with_discs(const Kit& k, Geom obstacles, const std::vector<Point2>& points, double r, ChangeLog& log) {
+  std::vector<Geom> grown;
+  grown.push_back(std::move(obstacles));
+  for (const auto& t : points) {
+    Geom pt = k.own(GEOSGeom_createPointFromXY_r(k.h(), t.x(), t.y()), "build a point");
+    Geom disc = k.buffer(pt.get(), r);
+    log.add(k.area(disc.get()), t);
+    grown.push_back(std::move(disc));
+  }
+  return k.unite(std::move(grown));
+}
+
 /// Index of the free component to keep: the one holding `keep`, else the largest.
 size_t main_component(const Kit& k, const std::vector<Geom>& comps, const std::optional<Point2>& keep) {
   if (keep) {
@@ -518,12 +563,72 @@ size_t main_component(const Kit& k, const std::vector<Geom>& comps, const std::o
   return main_polygon(k, comps);
 }
 
+/// Step 4b: the free space made one piece before the simplification, so that it simplifies
+/// what this adds too: the components other than the main one (courtyards, pockets, parts cut
+/// off) become obstacle, and point touches that the closing left (a corner meeting a corner
+/// exactly) get a disc of radius gap/2.
+std::vector<Part> free_space_joined(const Kit& k, std::vector<Part> parts, const GEOSGeometry* region,
+                                    const CleanParams& params, const std::string& path,
+                                    std::vector<PrepareChange>& changes) {
+  ChangeLog discs("point touches covered by a disc of radius gap/2");
+  ChangeLog pockets("courtyards and pockets not connected to the main free space filled");
+  pockets.change.unreachable = true;
+  for (int attempt = 0; attempt < kPinchRepairAttempts; ++attempt) {
+    std::vector<Geom> shapes;
+    for (const auto& p : parts) shapes.push_back(k.clone(p.shape.get()));
+    Geom obstacles = k.unite(std::move(shapes));
+    std::vector<Geom> comps = free_components(k, region, obstacles.get(), path);
+    const size_t keep = main_component(k, comps, params.keep);
+    const std::vector<Point2> touches = pinch_points(k, comps[keep].get());
+    if (touches.empty() && comps.size() == 1) break;
+    std::vector<Geom> grown;
+    grown.push_back(with_discs(k, std::move(obstacles), touches, 0.5 * std::max(params.gap, params.clearance), discs));
+    for (size_t i = 0; i < comps.size(); ++i) {
+      if (i == keep) continue;
+      pockets.add(k.area(comps[i].get()), k.interior_point(comps[i].get()));
+      grown.push_back(std::move(comps[i]));
+    }
+    Geom joined = k.unite(std::move(grown));
+    const PartIndex index(k, parts);
+    std::vector<Part> out;
+    for (auto& poly : k.polygons(joined.get())) {
+      Part o{std::move(poly), {}};
+      o.features = index.features_meeting(o.shape.get());
+      out.push_back(std::move(o));
+    }
+    parts = std::move(out);
+  }
+  for (auto* log : {&discs, &pockets})
+    if (log->change.count) changes.push_back(log->change);
+  return parts;
+}
+
+/// One entry per kind, in first-seen order: the rounds above log a kind more than once.
+std::vector<PrepareChange> merged_by_kind(const std::vector<PrepareChange>& changes) {
+  std::vector<PrepareChange> out;
+  for (const auto& c : changes) {
+    auto it = std::find_if(out.begin(), out.end(), [&](const PrepareChange& o) { return o.kind == c.kind; });
+    if (it == out.end()) {
+      out.push_back(c);
+      continue;
+    }
+    it->count += c.count;
+    it->area_m2 += c.area_m2;
+    if (c.largest_area_m2 > it->largest_area_m2) {
+      it->largest_area_m2 = c.largest_area_m2;
+      it->largest_at = c.largest_at;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 CleanResult clean(const Ring& region_ring, const std::vector<LocalPolygon>& polys, const CleanParams& params,
                   const std::string& path) {
   Geos geos;
-  Kit k(geos, path);
+  const double grid = kSnapFraction * std::max(params.gap, params.clearance);
+  Kit k(geos, path, grid);
   CleanResult result;
   Geom region = k.polygon({region_ring});
   if (GEOSisValid_r(k.h(), region.get()) != 1) {
@@ -532,6 +637,18 @@ CleanResult clean(const Ring& region_ring, const std::vector<LocalPolygon>& poly
     const size_t best = main_component(k, parts, std::nullopt);
     region = k.polygon({k.shell_ring(parts[best].get())});
     result.changes.push_back({"region repaired (self-intersections or pinches)", 1, 0.0, 0.0, region_ring.front()});
+  }
+  // The region's outline simplified inward (it only shrinks): a staircase of grid cells keeps
+  // its inner corners, on the diagonal.
+  if (params.simplify > 0.0) {
+    int removed = 0;
+    const Ring inward = simplify_one_way(k.shell_ring(region.get()), params.simplify, +1, removed);
+    Geom simplified = k.polygon({inward});
+    if (removed > 0 && GEOSisValid_r(k.h(), simplified.get()) == 1) {
+      result.changes.push_back({"region simplified inward (vertices removed)", removed,
+                                k.area(simplified.get()) - k.area(region.get()), 0.0, inward.front()});
+      region = std::move(simplified);
+    }
   }
   std::vector<Part> parts = valid_parts(k, polys, region.get(), result.changes);
   // The union of the originals, for the coverage check at the end.
@@ -556,35 +673,38 @@ CleanResult clean(const Ring& region_ring, const std::vector<LocalPolygon>& poly
     for (auto& f : filled) f.features = index.features_meeting(f.shape.get());
     return filled;
   }(), result.changes, "");
-  parts = simplified_outward(k, std::move(parts), params.simplify, result.changes);
+  // The simplification can cut off a pocket, whose filling then needs simplifying in turn.
+  for (int round = 0; round < kPinchRepairAttempts; ++round) {
+    const size_t logged = result.changes.size();
+    parts = free_space_joined(k, std::move(parts), region.get(), params, path, result.changes);
+    if (round > 0 && result.changes.size() == logged) break;
+    parts = simplified_outward(k, std::move(parts), params.simplify, result.changes);
+  }
   std::vector<Geom> shapes;
   for (const auto& p : parts) shapes.push_back(k.clone(p.shape.get()));
   Geom obstacles = k.unite(std::move(shapes));
 
   // Step 5: one free component; the others (pockets, cut-off parts) become obstacle. Rings of it
-  // that still touch at a point get a disc of radius gap/2 there, and the step is redone.
+  // that still touch at a point (rare: the simplification made the contact) get a disc there.
   ChangeLog pinches("remaining point touches covered by a disc of radius gap/2");
   std::vector<Geom> comps;
   size_t keep = 0;
   for (int attempt = 0;; ++attempt) {
-    Geom free = k.difference(region.get(), obstacles.get());
-    comps = k.polygons(free.get());
-    if (comps.empty()) throw Error(path + ": the obstacles cover the whole region; no free space is left");
+    comps = free_components(k, region.get(), obstacles.get(), path);
     keep = main_component(k, comps, params.keep);
     const std::vector<Point2> touches = pinch_points(k, comps[keep].get());
     if (touches.empty() || attempt == kPinchRepairAttempts) break;
-    std::vector<Geom> grown;
-    grown.push_back(std::move(obstacles));
-    for (const auto& t : touches) {
-      Geom pt = k.own(GEOSGeom_createPointFromXY_r(k.h(), t.x(), t.y()), "build a point");
-      Geom disc = k.buffer(pt.get(), 0.5 * std::max(params.gap, params.clearance));
-      pinches.add(k.area(disc.get()), t);
-      grown.push_back(std::move(disc));
-    }
-    obstacles = k.unite(std::move(grown));
+    obstacles = with_discs(k, std::move(obstacles), touches, 0.5 * std::max(params.gap, params.clearance), pinches);
   }
   if (pinches.change.count) result.changes.push_back(pinches.change);
-  ChangeLog pockets("courtyards and pockets not connected to the main free space filled");
+  {
+    Geom snapped = k.own(GEOSGeom_setPrecision_r(k.h(), comps[keep].get(), grid, 0), "snap the free space");
+    std::vector<Geom> parts_of_main = k.polygons(snapped.get());
+    if (parts_of_main.empty()) throw Error(path + ": the obstacles cover the whole region; no free space is left");
+    const size_t best = main_component(k, parts_of_main, params.keep);
+    comps[keep] = std::move(parts_of_main[best]);
+  }
+  ChangeLog pockets("pockets left by the simplification filled");
   pockets.change.unreachable = true;
   for (size_t i = 0; i < comps.size(); ++i)
     if (i != keep) pockets.add(k.area(comps[i].get()), k.interior_point(comps[i].get()));
@@ -592,11 +712,9 @@ CleanResult clean(const Ring& region_ring, const std::vector<LocalPolygon>& poly
   const GEOSGeometry* main = comps[keep].get();
 
   // Step 6: the region with its bays, the holes as obstacles (small ones dropped on request).
-  const double eps = kMicroEdgeFraction * std::max(params.gap, params.clearance);
-  result.region = without_micro_edges(k.shell_ring(main), eps);
+  result.region = k.shell_ring(main);
   ChangeLog small("obstacles smaller than --min-area dropped");
-  for (const auto& ring : k.hole_rings(main)) {
-    const Ring hole = without_micro_edges(ring, eps);
+  for (const auto& hole : k.hole_rings(main)) {
     const double a = std::abs(signed_area(hole));
     if (a < params.min_area) {
       small.add(-a, hole.front());
@@ -613,6 +731,10 @@ CleanResult clean(const Ring& region_ring, const std::vector<LocalPolygon>& poly
     return rings;
   }());
   result.free_area_after = k.area(out_free.get());
+  result.changes = merged_by_kind(result.changes);
+  double perimeter = 0.0;
+  GEOSLength_r(k.h(), out_free.get(), &perimeter);
+  result.coverage_tolerance = perimeter * grid;
   result.uncovered_area = params.min_area > 0.0 ? 0.0 : k.area(k.intersection(original.get(), out_free.get()).get());
   return result;
 }

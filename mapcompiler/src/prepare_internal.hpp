@@ -28,6 +28,8 @@ struct SourceData {
   formats::Units units = formats::Units::m;     ///< planar input: the unit
   std::string kind;                             ///< "vector (GDAL driver GeoJSON)", ...
   std::optional<double> pixel_m;                ///< occupancy grids: the cell size, metres
+  std::optional<formats::LonLat> projection_origin;  ///< a GeoJSON's "projection_origin" (what
+                                                     ///< prepare and validate -o write): the frame
 };
 
 /// Reads a GDAL vector file: every polygonal feature (after --layer and --where), reprojected to
@@ -51,6 +53,7 @@ struct CleanResult {
   std::vector<std::vector<int>> features;    ///< source features of each obstacle
   std::vector<PrepareChange> changes;
   double free_area_before = 0.0, free_area_after = 0.0, uncovered_area = 0.0;  ///< unit²
+  double coverage_tolerance = 0.0;  ///< unit²: the snapping to a 1 µm grid may uncover this much
 };
 
 /// Parameters of the cleaning, in the local unit.

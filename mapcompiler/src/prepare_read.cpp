@@ -7,6 +7,8 @@
 #include <ogrsf_frmts.h>
 #include <yaml-cpp/yaml.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -152,14 +154,23 @@ std::unique_ptr<OGRCoordinateTransformation> to_wgs84(const OGRSpatialReference*
   return t;
 }
 
-void refuse_non_utf8_json(const std::string& path, GDALDataset& ds) {
+/// GeoJSON only: refuses text that is not UTF-8, and returns the "projection_origin" that our
+/// own writers put there (GDAL does not read it), so that a prepared file prepares in its frame.
+std::optional<formats::LonLat> check_geojson_text(const std::string& path, GDALDataset& ds) {
   const std::string driver = ds.GetDriverName();
-  if (driver != "GeoJSON" && driver != "GeoJSONSeq") return;
-  const size_t bad = first_invalid_utf8(formats::read_file(path));
+  if (driver != "GeoJSON") return std::nullopt;
+  const std::string text = formats::read_file(path);
+  const size_t bad = first_invalid_utf8(text);
   if (bad != std::string::npos)
     throw Error(path + ": byte " + std::to_string(bad) +
                 ": not valid UTF-8 (JSON text must be UTF-8, RFC 8259); convert it first, e.g. "
                 "iconv -f latin1 -t utf-8");
+  const nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
+  if (!doc.is_object()) return std::nullopt;
+  const auto o = doc.find("projection_origin");
+  if (o == doc.end() || !o->is_array() || o->size() != 2 || !(*o)[0].is_number() || !(*o)[1].is_number())
+    return std::nullopt;
+  return formats::LonLat{(*o)[0].get<double>(), (*o)[1].get<double>()};
 }
 
 std::string role_of(const Fields& fields, const std::string& path, int feature) {
@@ -192,8 +203,8 @@ SourceData read_vector(const std::string& path, const PrepareOptions& options, P
   QuietGdal quiet;
   GDALDatasetUniquePtr ds(GDALDataset::Open(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY));
   if (!ds) throw Error(path + ": not a vector file GDAL can read (" + QuietGdal::last_error() + ")");
-  refuse_non_utf8_json(path, *ds);
   SourceData data;
+  data.projection_origin = check_geojson_text(path, *ds);
   data.kind = std::string("vector (GDAL driver ") + ds->GetDriverName() + ")";
   data.geographic = !options.planar_units;
   if (options.planar_units) data.units = *options.planar_units;

@@ -150,9 +150,16 @@ std::unique_ptr<SwarmHandle> make_keyword(const py::object& map, const py::objec
 std::unique_ptr<SwarmHandle> make_scenario(const std::string& path, const py::object& map, std::uint64_t seed) {
   auto h = std::make_unique<SwarmHandle>();
   h->map = map_of(map);
+  std::optional<formats::Scenario> s;
+  {
+    py::gil_scoped_release release;
+    s = formats::read_scenario(path);
+  }
+  // Python's warnings module, so that filters and pytest see them.
+  for (const auto& w : s->warnings)
+    if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1) < 0) throw py::error_already_set();
   py::gil_scoped_release release;
-  const formats::Scenario s = formats::read_scenario(path);
-  h->run = std::make_unique<rt::ScenarioSearch>(s, h->map.map, seed);
+  h->run = std::make_unique<rt::ScenarioSearch>(*s, h->map.map, seed);
   return h;
 }
 

@@ -1,6 +1,8 @@
 // Scenario with overrides, world, settings fingerprint (see load.hpp).
 #include "load.hpp"
 
+#include <iostream>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -73,6 +75,8 @@ diffeomap::formats::Scenario read_with_overrides(const std::string& path, const 
 std::unique_ptr<World> load_world(const std::string& scenario_path, const std::string& map_opt, bool quiet,
                                   const std::vector<std::string>& sets) {
   const auto scenario = read_with_overrides(scenario_path, sets);
+  if (!quiet)
+    for (const auto& w : scenario.warnings) std::cerr << "warning: " << w << "\n";
   {
     // Named here, with the scenario file and its field, before any map is looked for.
     std::error_code ec;

@@ -61,3 +61,9 @@ if(TARGET envgen)
     target_compile_definitions(test_acceptance PRIVATE DIFFEOMAP_TEST_SANITIZED)
   endif()
 endif()
+
+# prepare: real data to a compilable environment (issue 31, heights issue 38)
+diffeomap_add_test(test_prepare
+  SOURCES test_prepare.cpp
+  LIBS diffeomap::mapcompiler nlohmann_json::nlohmann_json)
+add_dependencies(test_prepare mapcompiler)

@@ -351,8 +351,15 @@ TEST_CASE("property: the normalised free space is the region minus the obstacles
       env = mapcompiler::normalize_environment(raw_env(region, obstacles));
     } catch (const diffeomap::Error& e) {
       ++rejected;
-      CHECK(std::string(e.what()).find('\n') == std::string::npos);
-      CHECK(std::string(e.what()).rfind("random.geojson: ", 0) == 0);
+      // One line; or, for several problems of one kind, a first line with their count and then
+      // one indented line per listed place (at most ten).
+      const std::string m = e.what();
+      int continuation = 0;
+      for (size_t at = m.find('\n'); at != std::string::npos; at = m.find('\n', at + 1), ++continuation)
+        CHECK(m.compare(at + 1, 2, "  ") == 0);
+      CHECK(continuation <= 10);
+      if (continuation > 0) CHECK_THAT(m.substr(0, m.find('\n')), Catch::Contains("in all; the first"));
+      CHECK(m.rfind("random.geojson: ", 0) == 0);
       continue;
     }
     ++accepted;

@@ -10,7 +10,7 @@
 
 namespace fs = std::filesystem;
 
-TEST_CASE("runtime sources and headers never mention CGAL", "[runtime][no_cgal]") {
+TEST_CASE("runtime sources and headers never mention CGAL, GDAL or GEOS", "[runtime][no_cgal]") {
   const fs::path root = fs::path(DIFFEOMAP_SOURCE_DIR) / "runtime";
   int files = 0;
   for (const auto& entry : fs::recursive_directory_iterator(root)) {
@@ -28,12 +28,16 @@ TEST_CASE("runtime sources and headers never mention CGAL", "[runtime][no_cgal]"
     CHECK(text.find("CGAL::") == std::string::npos);
     CHECK(text.find("find_package(CGAL") == std::string::npos);
     CHECK(text.find("mapcompiler/") == std::string::npos);
+    // Nor GDAL, GEOS or yaml-cpp, which only `mapcompiler prepare` uses.
+    for (const char* needle : {"<gdal", "<ogr", "<cpl_", "geos_c.h", "<geos/", "find_package(GDAL",
+                               "find_package(GEOS", "yaml-cpp", "GDAL::", "GEOS::"})
+      CHECK(text.find(needle) == std::string::npos);
     ++files;
   }
   CHECK(files >= 8);
 }
 
-TEST_CASE("runtime link interface has no CGAL", "[runtime][no_cgal]") {
+TEST_CASE("runtime link interface has no CGAL, GDAL or GEOS", "[runtime][no_cgal]") {
   std::ifstream in(DIFFEOMAP_RUNTIME_LINK_FILE);
   REQUIRE(in);
   std::stringstream ss;
@@ -44,6 +48,7 @@ TEST_CASE("runtime link interface has no CGAL", "[runtime][no_cgal]") {
   CHECK(libs.find("CGAL") == std::string::npos);
   CHECK(libs.find("gmp") == std::string::npos);
   CHECK(libs.find("mapcompiler") == std::string::npos);
+  for (const char* lib : {"GDAL", "gdal", "GEOS", "geos", "yaml"}) CHECK(libs.find(lib) == std::string::npos);
   // This executable links the runtime alone, so any CGAL symbol would have failed the link.
   auto t = diffeomap::runtime::IdentityTransform::square(1.0);
   CHECK(t.phi({0.5, 0.5}).has_value());

@@ -139,6 +139,9 @@ struct Scenario {
 
   CoverageOptions coverage;  ///< `coverage` (optional): knobs of the cooperative search
 
+  std::vector<std::string> warnings;  ///< one line each, e.g. an environment prepared for
+                                      ///< another flight height (`prepare --above`)
+
   /// Length of one environment unit in kilometres (1 for km, 0.001 for m).
   double km_per_unit() const { return units == Units::km ? 1.0 : 0.001; }
 };
