@@ -242,13 +242,18 @@ std::string to_geojson(const Environment& env) {
   };
   json features = json::array();
   json region_props = {{"role", "region"}};
-  if (env.prepared_for_height_m) region_props["prepared_for_height_m"] = *env.prepared_for_height_m;
+  if (env.prepared_for_height_m) {
+    region_props["prepared_for_height_m"] = *env.prepared_for_height_m;
+    region_props["prepared_vertical_margin_m"] = env.prepared.vertical_margin_m;
+    region_props["prepared_dropped_heights_m"] = env.prepared.dropped_heights_m;
+  }
   features.push_back({{"type", "Feature"},
                       {"properties", region_props},
                       {"geometry", {{"type", "Polygon"}, {"coordinates", ring_json(file_ring(env.region))}}}});
   for (const auto& o : env.obstacles) {
     json props = {{"role", "obstacle"}, {"source_features", o.features}};
     if (!o.name.empty()) props["name"] = o.name;
+    if (o.height_m) props["height_m"] = *o.height_m;
     features.push_back({{"type", "Feature"},
                         {"properties", props},
                         {"geometry", {{"type", "Polygon"}, {"coordinates", ring_json(file_ring(o.ring))}}}});

@@ -160,11 +160,21 @@ struct GeoReader {
         const std::string f = "feature " + std::to_string(i);
         if (!feat.is_object()) throw Error(path + ": " + f + ": must be an object");
         std::string role, name;
-        std::optional<double> prepared_for;
+        std::optional<double> prepared_for, height;
+        PreparedHeights prepared;
         if (auto p = feat.find("properties"); p != feat.end() && p->is_object()) {
           if (auto r = p->find("role"); r != p->end() && r->is_string()) role = *r;
           if (auto n = p->find("name"); n != p->end() && n->is_string()) name = *n;
-          if (auto h = p->find("prepared_for_height_m"); h != p->end() && h->is_number()) prepared_for = h->get<double>();
+          auto number = [&](const char* key) -> std::optional<double> {
+            const auto h = p->find(key);
+            return h != p->end() && h->is_number() ? std::optional<double>(h->get<double>()) : std::nullopt;
+          };
+          prepared_for = number("prepared_for_height_m");
+          height = number("height_m");
+          prepared.vertical_margin_m = number("prepared_vertical_margin_m").value_or(0.0);
+          if (auto d = p->find("prepared_dropped_heights_m"); d != p->end() && d->is_array())
+            for (const auto& x : *d)
+              if (x.is_number()) prepared.dropped_heights_m.push_back(x.get<double>());
         }
         if (role != "region" && role != "obstacle") {
           throw Error(path + ": " + f +
@@ -181,6 +191,7 @@ struct GeoReader {
           }
           add_region_polygons(polys);
           env.prepared_for_height_m = prepared_for;
+          env.prepared = prepared;
         } else {
           for (const auto& poly : polys) {
             if (poly.size() > 1) {  // every one is listed at the end
@@ -191,6 +202,7 @@ struct GeoReader {
               holes.push_back(at.str());
             }
             env.obstacles.push_back(poly[0]);
+            env.obstacles.back().height_m = height;
           }
         }
       }

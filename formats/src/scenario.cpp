@@ -1,6 +1,7 @@
 // Scenario files (docs/scenarios.md): nlohmann-json, one-line errors naming file and JSON path.
 #include "diffeomap/formats/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -170,7 +171,7 @@ std::vector<double> read_tuple(const json& v, const std::string& file, const std
 /// The local frame of the scenario's environment when it is a geographic file, else empty.
 /// `required` ("units": "deg"): the environment must be readable and geographic.
 std::optional<GeoFrame> environment_frame(const std::string& environment_path, bool required, Node& top,
-                                          std::optional<double>& prepared_for_height_m) {
+                                          std::optional<RawEnvironment>& read) {
   std::error_code ec;
   const bool regular = std::filesystem::is_regular_file(environment_path, ec);
   if (!regular) {
@@ -188,8 +189,29 @@ std::optional<GeoFrame> environment_frame(const std::string& environment_path, b
   }
   if (required && !env->geo)
     top.fail("units", "\"deg\" but the environment is planar (" + std::string(to_string(env->units)) + ")");
-  prepared_for_height_m = env->prepared_for_height_m;
+  read = env;
   return env->geo;
+}
+
+/// A warning when the environment was prepared (`prepare --above`) for another flight height
+/// than `uavs.height_m`, counting the obstacles that this changes; none when nothing changes.
+std::optional<std::string> height_warning(const RawEnvironment& env, double flight_m, const std::string& file) {
+  if (!env.prepared_for_height_m || *env.prepared_for_height_m == flight_m) return std::nullopt;
+  const double prepared_m = *env.prepared_for_height_m, margin = env.prepared.vertical_margin_m;
+  const std::string head = file + ": the environment was prepared for flight at " + printf_string("%g m", prepared_m) +
+                           " (prepare --above), the UAVs fly at uavs.height_m " + printf_string("%g m", flight_m) + ": ";
+  const std::string fix = "; prepare it again with --above " + printf_string("%g", flight_m);
+  if (prepared_m > flight_m) {  // parts were left out that reach the lower flight height: unsafe
+    const auto n = std::count_if(env.prepared.dropped_heights_m.begin(), env.prepared.dropped_heights_m.end(),
+                                 [&](double h) { return h >= flight_m - margin; });
+    if (n == 0) return std::nullopt;
+    return head + std::to_string(n) + " parts it left out reach the flight height and are not obstacles (unsafe)" + fix;
+  }
+  const auto n = std::count_if(env.obstacles.begin(), env.obstacles.end(), [&](const SourceRing& o) {
+    return o.height_m && *o.height_m < flight_m - margin;
+  });
+  if (n == 0) return std::nullopt;
+  return head + std::to_string(n) + " obstacles are lower than the flight height and could be free space" + fix;
 }
 
 /// The scenario text as JSON (an empty file is said to be empty); `file` is the base name.
@@ -212,7 +234,7 @@ std::string environment_path(Node& top, const std::string& scenario_path) {
 struct Frame {
   Units units = Units::km;
   std::optional<GeoFrame> geo;
-  std::optional<double> prepared_for_height_m;  ///< the environment's, from `prepare --above`
+  std::optional<RawEnvironment> environment;  ///< the environment as read, when it could be
   double unit_per_km() const { return units == Units::km ? 1.0 : 1000.0; }
 };
 
@@ -222,12 +244,12 @@ struct Frame {
 Frame read_frame(Node& top, const std::string& environment) {
   const bool units_given = top.has("units");
   const std::string units = top.choice("units", {"km", "m", "deg"}, "km");
-  std::optional<double> prepared_for;
-  const std::optional<GeoFrame> env_geo = environment_frame(environment, units == "deg", top, prepared_for);
+  std::optional<RawEnvironment> read;
+  const std::optional<GeoFrame> env_geo = environment_frame(environment, units == "deg", top, read);
   if (units_given && units != "deg" && env_geo)
     top.fail("units", "the environment is geographic (WGS84 lon/lat): say \"deg\" or leave \"units\" out "
                       "(positions are then [lon, lat], lengths stay metric)");
-  return Frame{env_geo || units == "m" ? Units::m : Units::km, env_geo, prepared_for};
+  return Frame{env_geo || units == "m" ? Units::m : Units::km, env_geo, std::move(read)};
 }
 
 /// A position of the file in the scenario's frame: [lon, lat] projected when geographic.
@@ -418,14 +440,8 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   s.speed = uavs.speed;
   s.max_turn_rad = uavs.max_turn_rad;
   s.height_m = uavs.height_m;
-  if (frame.prepared_for_height_m && *frame.prepared_for_height_m != s.height_m) {
-    const double h = *frame.prepared_for_height_m;
-    s.warnings.push_back(
-        file + ": the environment was prepared for flight at " + (printf_string("%g m", h)) + " (prepare --above) but " +
-        "uavs.height_m is " + (printf_string("%g m", s.height_m)) + ": " +
-        (h > s.height_m ? "obstacles that reach the flight height but not the prepared one were left out (unsafe)"
-                        : "it keeps obstacles lower than the flight height (safe, but less free space)") +
-        "; prepare it again with --above " + (printf_string("%g m", s.height_m)));
+  if (frame.environment) {
+    if (auto w = height_warning(*frame.environment, s.height_m, file)) s.warnings.push_back(*w);
   }
   const SensorSection sensor = read_sensor(top.child("sensor"));
   s.alpha_rad = sensor.alpha_rad;

@@ -536,6 +536,13 @@ void add_obstacles(const formats::RawEnvironment& raw, const std::vector<Tracked
         break;
       }
     }
+    // The tallest source's height; unknown when any source's height is.
+    o.height_m = 0.0;
+    for (size_t src : pv.sources[r]) {
+      const auto& h = raw.obstacles[src].height_m;
+      o.height_m = h && o.height_m ? std::optional<double>(std::max(*h, *o.height_m)) : std::nullopt;
+    }
+    if (pv.sources[r].empty()) o.height_m.reset();
     // Counted by source ring, not by feature: the holes of one Polygon feature and the rings
     // of a WKT file share a feature index.
     if (pv.sources[r].size() > 1) {
@@ -566,6 +573,7 @@ formats::Environment normalize_environment(const formats::RawEnvironment& raw) {
   env.units = raw.units;
   env.geo = raw.geo;
   env.prepared_for_height_m = raw.prepared_for_height_m;
+  env.prepared = raw.prepared;
   env.warnings = raw.warnings;
 
   const CleanInput in = clean_input(raw);

@@ -38,7 +38,9 @@ bool is_occupancy_yaml(const std::string& path) {
 }
 
 /// Step: the height filter, judged per part before anything is united (taller parts win).
-void filter_by_height(std::vector<SourcePolygon>& parts, const HeightFilter& filter, PrepareReport& report) {
+/// @param dropped_heights_m the heights of the parts left out, metres
+void filter_by_height(std::vector<SourcePolygon>& parts, const HeightFilter& filter, PrepareReport& report,
+                      std::vector<double>& dropped_heights_m) {
   std::vector<SourcePolygon> kept;
   for (auto& p : parts) {
     if (p.height_m) ++report.height_known;
@@ -55,8 +57,12 @@ void filter_by_height(std::vector<SourcePolygon>& parts, const HeightFilter& fil
       }
       continue;
     }
-    if (*p.height_m >= *filter.above_m - filter.vertical_margin_m) kept.push_back(std::move(p));
-    else ++report.height_low_dropped;
+    if (*p.height_m >= *filter.above_m - filter.vertical_margin_m) {
+      kept.push_back(std::move(p));
+    } else {
+      ++report.height_low_dropped;
+      dropped_heights_m.push_back(std::round(*p.height_m * 10.0) / 10.0);  // 0.1 m: a short file
+    }
   }
   parts = std::move(kept);
 }
@@ -139,6 +145,7 @@ void normalise_in_place(formats::Environment& env, const std::string& path) {
                   std::to_string(exact.obstacles.size()));
     env.region = exact.region;
     for (size_t i = 0; i < env.obstacles.size(); ++i) env.obstacles[i].ring = exact.obstacles[i].ring;
+    env.warnings = exact.warnings;
   } catch (const Error& e) {
     if (const char* dump = std::getenv("DIFFEOMAP_PREPARE_DUMP")) formats::write_file_atomically(dump, text);
     throw Error(std::string("prepare could not clean every problem (please report this file): ") + e.what());
@@ -155,7 +162,9 @@ PreparedEnvironment prepare_environment(const std::string& input, const PrepareO
                                              : detail::read_vector(input, options, report);
   report.source_kind = data.kind;
   check_lonlat_range(data, input);
-  filter_by_height(data.obstacles, options.height, report);
+  std::vector<double> dropped_heights_m;
+  filter_by_height(data.obstacles, options.height, report, dropped_heights_m);
+  std::sort(dropped_heights_m.rbegin(), dropped_heights_m.rend());
   if (!options.no_fly_file.empty()) {
     PrepareOptions nf;
     nf.planar_units = data.geographic ? std::nullopt : std::optional<formats::Units>(data.units);
@@ -235,9 +244,15 @@ PreparedEnvironment prepare_environment(const std::string& input, const PrepareO
   env.geo = frame;
   env.region = cleaned.region;
   env.prepared_for_height_m = options.height.above_m;
+  env.prepared = {options.height.vertical_margin_m, dropped_heights_m};
   std::map<int, std::string> names;
-  for (const auto& p : data.obstacles)
+  std::map<int, std::optional<double>> heights;  // per source feature: its tallest part, if all known
+  for (const auto& p : data.obstacles) {
     if (!p.name.empty()) names.emplace(p.feature, p.name);
+    auto [it, fresh] = heights.emplace(p.feature, p.height_m);
+    if (!fresh) it->second = it->second && p.height_m ? std::optional<double>(std::max(*it->second, *p.height_m))
+                                                      : std::nullopt;
+  }
   for (size_t i = 0; i < cleaned.obstacles.size(); ++i) {
     formats::Obstacle ob;
     ob.ring = cleaned.obstacles[i];
@@ -247,6 +262,13 @@ PreparedEnvironment prepare_environment(const std::string& input, const PrepareO
         ob.name = it->second;
         break;
       }
+    // The tallest source part, when every source's height is known (no-fly zones have none).
+    ob.height_m = ob.features.empty() ? std::nullopt : std::optional<double>(0.0);
+    for (int f : ob.features) {
+      const auto it = heights.find(f);
+      const std::optional<double> h = it == heights.end() ? std::nullopt : it->second;
+      ob.height_m = h && ob.height_m ? std::optional<double>(std::max(*h, *ob.height_m)) : std::nullopt;
+    }
     env.obstacles.push_back(std::move(ob));
   }
   normalise_in_place(env, input);

@@ -19,8 +19,9 @@ namespace {
 /// off the line through their neighbours, and the convex decomposition then cuts pieces thinner
 /// than compile's clearance.
 constexpr int kQuadrantSegments = 2;
-/// A fill smaller than this fraction of (gap/2)² repairs nothing: it is the chord error of an
-/// arc drawn by an earlier closing (so `prepare` of a prepared file changes nothing).
+/// A fill that is no bridge and smaller than this fraction of (gap/2)² repairs nothing: it is the
+/// chord error of an arc drawn by an earlier closing (so `prepare` of a prepared file changes
+/// nothing).
 constexpr double kNegligibleFillFraction = 5e-2;
 /// A fill whose inscribed disc is narrower than this fraction of the gap, and whose outline lies
 /// on the obstacle for at least kCrackContactFraction of its length, is a crack (or a sliver)
@@ -34,6 +35,8 @@ constexpr double kTouchFraction = 1e-6;
 /// GEOS's overlays leave vertices 1e-9 m apart and spikes as narrow, whose edges the lon/lat
 /// round trip can make cross. Snapping moves the boundary by under a micrometre.
 constexpr double kSnapFraction = 2e-6;
+/// An obstacle is simplified when a vertex lies within this fraction of the tolerance.
+constexpr double kHysteresis = 0.9;
 /// How often point touches left after the closing are covered and the free space recomputed.
 constexpr int kPinchRepairAttempts = 3;
 
@@ -363,6 +366,18 @@ bool has_near_collinear_vertex(const Ring& ring, double tolerance) {
   return false;
 }
 
+/// Whether a ring has a vertex turning the way `sign` says (-1 reflex, +1 convex, as in
+/// simplify_one_way) closer than `tolerance` to the line through its neighbours.
+bool has_vertex_within(const Ring& ring, int sign, double tolerance) {
+  const size_t n = ring.size();
+  for (size_t i = 0; i < n; ++i) {
+    const Point2 &p = ring[(i + n - 1) % n], &v = ring[i], &q = ring[(i + 1) % n];
+    const double turn = cross(v - p, q - v), base = (q - p).norm();
+    if (sign * turn >= 0.0 && base > 0.0 && std::abs(turn) / base < tolerance) return true;
+  }
+  return false;
+}
+
 /// Step 3: obstacles simplified outward, so they can only grow. Reflex vertices within the
 /// tolerance are removed (that only adds area). An obstacle that still has a near-collinear
 /// convex vertex is first grown by the tolerance (mitred, so its corners stay corners), then
@@ -377,6 +392,12 @@ std::vector<Part> simplified_outward(const Kit& k, std::vector<Part> parts, doub
   ChangeLog log("obstacles simplified outward");
   for (auto& p : parts) {
     const Ring before = k.shell_ring(p.shape.get());
+    // Hysteresis: an obstacle is simplified only when a vertex lies clearly within the
+    // tolerance, so a vertex that the lon/lat round trip moves across it does not make a
+    // prepared file change when it is prepared again.
+    if (!has_vertex_within(before, -1, kHysteresis * tolerance) &&
+        !has_vertex_within(before, +1, kHysteresis * 0.5 * tolerance))
+      continue;
     int removed = 0;
     std::vector<Ring> holes = k.hole_rings(p.shape.get());
     auto with_holes = [&holes](const Ring& shell) {
@@ -476,7 +497,7 @@ std::vector<Geom> closing_fills(const Kit& k, const std::vector<Part>& parts, co
   std::vector<Geom> fills;
   for (auto& fill : k.polygons(raw.get())) {
     const double area = k.area(fill.get());
-    if (area < kNegligibleFillFraction * r * r) continue;
+    if (area <= 0.0) continue;
     int touching = 0;
     for (size_t i : index.near(fill.get(), touch))
       if (touching < 2 && k.distance(fill.get(), parts[i].shape.get()) <= touch) ++touching;
@@ -484,6 +505,7 @@ std::vector<Geom> closing_fills(const Kit& k, const std::vector<Part>& parts, co
     const int contacts = touching + (at_edge ? 1 : 0);
     if (contacts == 0) continue;
     if (contacts < 2) {  // not a bridge: filled only when it is a crack
+      if (area < kNegligibleFillFraction * r * r) continue;  // a bridge is filled however small
       if (!k.empty(k.buffer(fill.get(), -kThinFillFraction * gap).get())) continue;
       Geom walls = obstacles_near(k, index, parts, fill.get(), touch);
       if (at_edge) {
@@ -519,7 +541,8 @@ std::vector<Point2> pinch_points(const Kit& k, const GEOSGeometry* polygon) {
   for (size_t i = 0; i < parts.size(); ++i)
     for (size_t j : index.near(parts[i].shape.get(), 0.0)) {
       if (j <= i || GEOSIntersects_r(k.h(), parts[i].shape.get(), parts[j].shape.get()) != 1) continue;
-      Geom x = k.intersection(parts[i].shape.get(), parts[j].shape.get());
+      Geom x = k.own(GEOSIntersection_r(k.h(), parts[i].shape.get(), parts[j].shape.get()), "locate a touch");
+      if (k.empty(x.get())) continue;  // the rings only came within rounding of each other
       Geom c = k.own(GEOSGetCentroid_r(k.h(), x.get()), "locate a touch");
       double px = 0, py = 0;
       GEOSGeomGetX_r(k.h(), c.get(), &px);

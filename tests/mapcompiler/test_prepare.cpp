@@ -468,26 +468,18 @@ formats::Environment check_scene(std::uint64_t seed, const Writer& w) {
   // Every scene has a courtyard: it is filled, and counted as unreachable.
   CHECK(r.unreachable_area_m2 > 0.0);
 
-  // (e) idempotence: the written prepared file prepares to itself. Planar scenes: exactly (no
-  // change of any repairing kind, the same vertices). Lon/lat scenes do not yet: the second run
-  // still closes a few region-corner slivers and simplifies the obstacles they meet (seed 101:
-  // 3 fills of 0.05 m^2, a disc at the region's corner). Until that is found, they are held to
-  // a bound: the second run keeps the obstacles and changes the free area by at most 0.5 %.
+  // (e) idempotence: the written prepared file prepares to itself (no change of any repairing
+  // kind, the same vertices).
   mc::PreparedEnvironment again;
   REQUIRE_NOTHROW(again = prepare_again(p, dir, options));
   INFO("second run's changes: " << kinds(again.report));
-  if (!w.frame) {
-    CHECK(again.environment.obstacles.size() == env.obstacles.size());
-    CHECK(total_vertices(again.environment) == total_vertices(env));
-    for (const auto& c : again.report.changes) {
-      INFO("second run changed: " << c.kind << " (" << c.count << ")");
-      CHECK(c.kind.find("gaps") == std::string::npos);
-      CHECK(c.kind.find("simplified") == std::string::npos);
-      CHECK(c.kind.find("touch") == std::string::npos);
-    }
-  } else {
-    CHECK(again.environment.obstacles.size() <= env.obstacles.size());
-    CHECK(std::abs(again.report.free_area_after_m2 - r.free_area_after_m2) <= 0.005 * r.free_area_after_m2);
+  CHECK(again.environment.obstacles.size() == env.obstacles.size());
+  CHECK(total_vertices(again.environment) == total_vertices(env));
+  for (const auto& c : again.report.changes) {
+    INFO("second run changed: " << c.kind << " (" << c.count << ")");
+    CHECK(c.kind.find("gaps") == std::string::npos);
+    CHECK(c.kind.find("simplified") == std::string::npos);
+    CHECK(c.kind.find("touch") == std::string::npos);
   }
   return normalised;
 }

@@ -28,6 +28,14 @@ const char* to_string(Units units);
 /// resolves the 1e-9·diameter tolerances of the transformation contract.
 inline constexpr double kMaxAbsCoordinate = 1.0e7;
 
+/// What `prepare --above H` recorded on the region besides H, so that a scenario flown at
+/// another height can say how many obstacles that changes.
+struct PreparedHeights {
+  double vertical_margin_m = 0.0;           ///< properties.prepared_vertical_margin_m
+  std::vector<double> dropped_heights_m;    ///< properties.prepared_dropped_heights_m: the parts
+                                            ///< left out as lower than H - margin, metres
+};
+
 /// One ring exactly as read from the file, with where it came from.
 struct SourceRing {
   std::vector<Point2> points;  ///< vertices as read; the closing point is removed by the reader
@@ -35,6 +43,7 @@ struct SourceRing {
   int polygon = 0;             ///< polygon index inside a MultiPolygon (0 otherwise)
   int ring = 0;                ///< ring index inside its polygon (0 = outer ring)
   std::string name;            ///< properties.name, if any
+  std::optional<double> height_m;  ///< properties.height_m (what `prepare` writes), metres
 
   /// "feature F ring R" (with "polygon P" for MultiPolygons): the location used in messages.
   std::string where() const;
@@ -51,6 +60,7 @@ struct RawEnvironment {
   std::vector<std::string> warnings; ///< reader's warnings (wide geographic region, long edges)
   std::optional<double> prepared_for_height_m;  ///< region's properties.prepared_for_height_m:
                                                 ///< `prepare --above H` kept what reaches H, metres
+  PreparedHeights prepared;                     ///< the rest of what `prepare --above` recorded
 };
 
 /// A normalised obstacle: a simple polygon strictly inside the region's closure.
@@ -58,6 +68,8 @@ struct Obstacle {
   Ring ring;                  ///< counter-clockwise, open, no repeated or collinear vertices
   std::vector<int> features;  ///< source features that were united into this obstacle
   std::string name;           ///< name of the first source feature, if any
+  std::optional<double> height_m;  ///< the tallest source part's height, metres; empty when
+                                   ///< any source's height is unknown (unknown is unsafe)
 };
 
 /// A validated, normalised environment: region Q minus obstacles is the free space F.
@@ -72,6 +84,7 @@ struct Environment {
   std::vector<std::string> warnings;  ///< one line each: united obstacles, bays, dropped vertices
   std::optional<double> prepared_for_height_m;  ///< `prepare --above H`: obstacles lower than H
                                                 ///< (less the margin) were left out, metres
+  PreparedHeights prepared;                     ///< the rest of what `prepare --above` recorded
 };
 
 /// Reads an environment file. The format is detected from the content: a JSON document
