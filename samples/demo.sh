@@ -49,6 +49,16 @@ printf '14.0850 46.3600\n' | "$MC" query "$OUT/bled.dmap" --fn phi --lonlat >> "
 echo "   summary (rings in local metres and in lon/lat): $OUT/bled.summary.json"
 echo "   picture of φ: $OUT/bled-phi.png, lon/lat queries: $OUT/bled.query.txt"
 
+echo "== 5. a real place from OpenStreetMap: prepare (clean for compile), compile, search"
+# 58 buildings of Krems's old town (OSM, ODbL): shared walls, point touches and courtyards that
+# prepare unites, closes and fills, so that compile accepts the result (docs/real-places.md).
+"$MC" prepare "$ROOT/samples/real/krems_old_town.geojson" -o "$ROOT/samples/real/krems.prepared.geojson" \
+  > "$OUT/krems.prepare.txt"
+sed -n '1,12p' "$OUT/krems.prepare.txt"
+"$MC" render "$ROOT/samples/real/krems.prepared.geojson" -o "$OUT/krems-prepared.png" --method paper \
+  --layers region,obstacles,scale
+echo "   prepare's report: $OUT/krems.prepare.txt, picture: $OUT/krems-prepared.png"
+
 # ---- searchsim part (owned by samples/searchsim; keep it last) ----
 SIM=$BUILD/samples/searchsim/searchsim
 SEARCH=$OUT/search
@@ -65,4 +75,7 @@ DIFFEOMAP_MAPCOMPILER=$MC "$SIM" bench "$ROOT/samples/scenario1.json" --runs "$R
 echo "   numbers: $SEARCH/scenario1_bench.json, picture: $SEARCH/scenario1_bench_found.png"
 echo "== searchsim: a cooperative search over Lake Bled (positions in lon/lat, 20 m safety margin)"
 DIFFEOMAP_MAPCOMPILER=$MC "$SIM" run "$ROOT/samples/bled.json" --algorithm coverage --seed 1 --out "$SEARCH" \
+  "${SIM_ARGS[@]}"
+echo "== searchsim: a cooperative search among Krems's buildings (prepared above; compiled into the cache)"
+DIFFEOMAP_MAPCOMPILER=$MC "$SIM" run "$ROOT/samples/real/krems.json" --algorithm coverage --seed 1 --out "$SEARCH" \
   "${SIM_ARGS[@]}"

@@ -64,6 +64,7 @@ nlohmann::json report_json(const mapcompiler::PrepareReport& r, const formats::E
       {"obstacles", r.obstacles_out},
       {"vertices", r.vertices_out}};
   if (r.prepared_for_height_m) j["prepared_for_height_m"] = *r.prepared_for_height_m;
+  j["construction_refusal"] = r.construction_refusal;
   return j;
 }
 
@@ -76,6 +77,9 @@ void run_prepare(PrepareCommand& c) {
   o.height.unknown = c.unknown_height == "drop" ? mapcompiler::UnknownHeight::drop : mapcompiler::UnknownHeight::keep;
   o.unknown_cells = c.unknown_cells == "free" ? mapcompiler::UnknownCells::free : mapcompiler::UnknownCells::obstacle;
   const mapcompiler::PreparedEnvironment prepared = mapcompiler::prepare_environment(c.input, o);
+  if (!prepared.report.construction_refusal.empty())
+    std::cerr << "warning: " << c.output << ": compile will refuse it: " << prepared.report.construction_refusal
+              << "\n";
   write_file_atomically(c.output, formats::to_geojson(prepared.environment));
   if (c.json) {
     nlohmann::json j = report_json(prepared.report, prepared.environment);
@@ -155,6 +159,10 @@ void register_prepare(CLI::App& app) {
   sub->add_option("--unknown", c->unknown_cells, "occupancy grids: unknown cells are obstacles or free")
       ->capture_default_str()
       ->check(CLI::IsMember({"obstacle", "free"}));
+  sub->add_flag("--no-construction-check", [c](std::int64_t) { c->options.construction_check = false; },
+                "skip building compile's convex pieces and phi (no tables) on the result; by default an\n"
+                "obstacle the construction refuses gets a simpler cover (grown more each round, at last its\n"
+                "convex hull) until it is accepted, and what is still refused is reported");
   sub->add_flag("--json", c->json, "print the report as JSON");
   sub->callback([c]() { run_prepare(*c); });
 }

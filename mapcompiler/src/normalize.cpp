@@ -56,20 +56,6 @@ std::string combined(const std::vector<std::string>& problems, const std::string
   return m;
 }
 
-/// A point inside a simple ring: the middle of the first inside stretch of the horizontal line
-/// through the middle of its bounding box (only for messages).
-Point2 point_inside(const Ring& ring) {
-  const Box2 box = bounding_box(ring);
-  const double y = 0.5 * (box.min.y() + box.max.y());
-  std::vector<double> xs;
-  for (size_t i = 0; i < ring.size(); ++i) {
-    const Point2 &a = ring[i], &b = ring[(i + 1) % ring.size()];
-    if ((a.y() <= y) != (b.y() <= y)) xs.push_back(a.x() + (y - a.y()) * (b.x() - a.x()) / (b.y() - a.y()));
-  }
-  std::sort(xs.begin(), xs.end());
-  return xs.size() >= 2 ? Point2(0.5 * (xs[0] + xs[1]), y) : ring.front();
-}
-
 /// The `prepare` options that repair what a check found.
 const char* const kFixPinch = "mapcompiler prepare closes such contacts (--gap, default 0.5 m)";
 const char* const kFixRing = "mapcompiler prepare repairs such rings (GEOS make-valid)";

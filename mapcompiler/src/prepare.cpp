@@ -2,6 +2,7 @@
 #include "diffeomap/mapcompiler/prepare.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include "diffeomap/formats/io.hpp"
 #include <cmath>
@@ -12,6 +13,7 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/geometry.hpp"
+#include "diffeomap/mapcompiler/compile.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
 #include "diffeomap/mapcompiler/transformation.hpp"
 #include "diffeomap/text.hpp"
@@ -152,6 +154,120 @@ void normalise_in_place(formats::Environment& env, const std::string& path) {
   }
 }
 
+/// Rounds of growing refused obstacles before prepare gives up (and says what is refused).
+constexpr int kMaxConstructionRepairs = 24;
+/// Simpler covers grow the tolerance by this factor per level; after kCoverLevels levels the
+/// cover is the convex hull, which the construction always collapses (one piece).
+constexpr double kCoverGrowth = 8.0;
+constexpr int kCoverLevels = 2;
+
+/// What compile's construction refused: the obstacle (its ring and a source feature), or a bay.
+struct Refusal {
+  std::string message;
+  std::optional<Ring> ring;  ///< the refused obstacle, or the bay's cover; empty: unknown
+  int feature = 0;
+};
+
+/// Runs compile's construction of the convex pieces and φ (compile_plan: no tables) and names
+/// the polygon it refuses. For the name to say which obstacle, each obstacle is labelled by its
+/// index here; a bay is located by the point its message gives.
+std::optional<Refusal> construction_refusal(const formats::Environment& env) {
+  formats::Environment labelled = env;
+  for (size_t i = 0; i < labelled.obstacles.size(); ++i) labelled.obstacles[i].features = {static_cast<int>(i)};
+  try {
+    (void)compile_plan(labelled, DecompositionMethod::automatic);
+    return std::nullopt;
+  } catch (const Error& e) {
+    Refusal r;
+    r.message = e.what();
+    const std::string obstacle = "obstacle (feature ";
+    if (const size_t at = r.message.find(obstacle); at != std::string::npos) {
+      const size_t i = std::stoul(r.message.substr(at + obstacle.size()));
+      if (i < env.obstacles.size()) {
+        r.ring = env.obstacles[i].ring;
+        r.feature = env.obstacles[i].features.empty() ? 0 : env.obstacles[i].features.front();
+      }
+    } else if (const size_t near = r.message.find("(near ("); near != std::string::npos &&
+                                                              r.message.find("bay ") != std::string::npos) {
+      // A bay: its convex hull (the hull of the region's outline around the named point) is
+      // added as an obstacle across the region's edge, so the bay becomes convex.
+      double x = 0, y = 0;
+      if (std::sscanf(r.message.c_str() + near + 7, "%lf, %lf", &x, &y) == 2) r.ring = detail::bay_polygon(env.region, {x, y}, env.path);
+    }
+    return r;
+  }
+}
+
+/// The environment one cleaning makes, normalised, with its report filled in.
+struct Built {
+  formats::Environment env;
+};
+
+Built build_environment(const std::string& input, const SourceData& data, const PrepareOptions& options,
+                        const Ring& region, const std::optional<formats::GeoFrame>& frame,
+                        const std::vector<detail::LocalPolygon>& local, const std::vector<detail::LocalPolygon>& covers,
+                        const detail::CleanParams& params, const std::vector<double>& dropped_heights_m,
+                        PrepareReport& report) {
+  const double unit_per_m = !data.geographic && data.units == formats::Units::km ? 1e-3 : 1.0;
+  detail::CleanResult cleaned = detail::clean(region, local, params, input, covers);
+
+  // Back to metres for the report.
+  const double m2_per_unit2 = 1.0 / (unit_per_m * unit_per_m);
+  for (auto& c : cleaned.changes) {
+    c.area_m2 *= m2_per_unit2;
+    c.largest_area_m2 *= m2_per_unit2;
+  }
+  report.changes = cleaned.changes;
+  report.unreachable_area_m2 = 0.0;
+  for (const auto& c : report.changes)
+    if (c.unreachable) report.unreachable_area_m2 += c.area_m2;
+  report.free_area_before_m2 = cleaned.free_area_before * m2_per_unit2;
+  report.free_area_after_m2 = cleaned.free_area_after * m2_per_unit2;
+  report.uncovered_area_m2 = cleaned.uncovered_area * m2_per_unit2;
+
+  formats::Environment env;
+  env.path = input;
+  env.units = data.geographic ? formats::Units::m : data.units;
+  env.geo = frame;
+  env.region = cleaned.region;
+  env.prepared_for_height_m = options.height.above_m;
+  env.prepared = {options.height.vertical_margin_m, dropped_heights_m};
+  std::map<int, std::string> names;
+  std::map<int, std::optional<double>> heights;  // per source feature: its tallest part, if all known
+  for (const auto& p : data.obstacles) {
+    if (!p.name.empty()) names.emplace(p.feature, p.name);
+    auto [it, fresh] = heights.emplace(p.feature, p.height_m);
+    if (!fresh) it->second = it->second && p.height_m ? std::optional<double>(std::max(*it->second, *p.height_m))
+                                                      : std::nullopt;
+  }
+  for (size_t i = 0; i < cleaned.obstacles.size(); ++i) {
+    formats::Obstacle ob;
+    ob.ring = cleaned.obstacles[i];
+    ob.features = cleaned.features[i];
+    for (int f : ob.features)
+      if (auto it = names.find(f); it != names.end()) {
+        ob.name = it->second;
+        break;
+      }
+    // The tallest source part, when every source's height is known (no-fly zones have none).
+    ob.height_m = ob.features.empty() ? std::nullopt : std::optional<double>(0.0);
+    for (int f : ob.features) {
+      const auto it = heights.find(f);
+      const std::optional<double> h = it == heights.end() ? std::nullopt : it->second;
+      ob.height_m = h && ob.height_m ? std::optional<double>(std::max(*h, *ob.height_m)) : std::nullopt;
+    }
+    env.obstacles.push_back(std::move(ob));
+  }
+  normalise_in_place(env, input);
+  report.obstacles_out = static_cast<int>(env.obstacles.size());
+  report.vertices_out = static_cast<int>(env.region.size());
+  for (const auto& o : env.obstacles) report.vertices_out += static_cast<int>(o.ring.size());
+  if (report.uncovered_area_m2 > cleaned.coverage_tolerance * m2_per_unit2)
+    throw Error(input + ": internal error: the prepared obstacles leave " +
+                printf_string("%.3g m^2", report.uncovered_area_m2) + " of the original ones in the free space");
+  return {std::move(env)};
+}
+
 }  // namespace
 
 PreparedEnvironment prepare_environment(const std::string& input, const PrepareOptions& options) {
@@ -223,63 +339,47 @@ PreparedEnvironment prepare_environment(const std::string& input, const PrepareO
     const Point2 k{(*options.keep)[0], (*options.keep)[1]};
     params.keep = frame ? frame->to_local({k.x(), k.y()}) : k;
   }
-  detail::CleanResult cleaned = detail::clean(region, local, params, input);
-
-  // Back to metres for the report.
-  const double m2_per_unit2 = 1.0 / (unit_per_m * unit_per_m);
-  for (auto& c : cleaned.changes) {
-    c.area_m2 *= m2_per_unit2;
-    c.largest_area_m2 *= m2_per_unit2;
-  }
-  report.changes = cleaned.changes;
-  for (const auto& c : report.changes)
-    if (c.unreachable) report.unreachable_area_m2 += c.area_m2;
-  report.free_area_before_m2 = cleaned.free_area_before * m2_per_unit2;
-  report.free_area_after_m2 = cleaned.free_area_after * m2_per_unit2;
-  report.uncovered_area_m2 = cleaned.uncovered_area * m2_per_unit2;
-
-  formats::Environment env;
-  env.path = input;
-  env.units = data.geographic ? formats::Units::m : data.units;
-  env.geo = frame;
-  env.region = cleaned.region;
-  env.prepared_for_height_m = options.height.above_m;
-  env.prepared = {options.height.vertical_margin_m, dropped_heights_m};
-  std::map<int, std::string> names;
-  std::map<int, std::optional<double>> heights;  // per source feature: its tallest part, if all known
-  for (const auto& p : data.obstacles) {
-    if (!p.name.empty()) names.emplace(p.feature, p.name);
-    auto [it, fresh] = heights.emplace(p.feature, p.height_m);
-    if (!fresh) it->second = it->second && p.height_m ? std::optional<double>(std::max(*it->second, *p.height_m))
-                                                      : std::nullopt;
-  }
-  for (size_t i = 0; i < cleaned.obstacles.size(); ++i) {
-    formats::Obstacle ob;
-    ob.ring = cleaned.obstacles[i];
-    ob.features = cleaned.features[i];
-    for (int f : ob.features)
-      if (auto it = names.find(f); it != names.end()) {
-        ob.name = it->second;
-        break;
-      }
-    // The tallest source part, when every source's height is known (no-fly zones have none).
-    ob.height_m = ob.features.empty() ? std::nullopt : std::optional<double>(0.0);
-    for (int f : ob.features) {
-      const auto it = heights.find(f);
-      const std::optional<double> h = it == heights.end() ? std::nullopt : it->second;
-      ob.height_m = h && ob.height_m ? std::optional<double>(std::max(*h, *ob.height_m)) : std::nullopt;
+  // Clean, then ask compile's construction (pieces and φ, no tables) whether it accepts the
+  // result; an obstacle it refuses gets a simpler cover (grown more each time, at last its
+  // convex hull) and everything is cleaned again.
+  std::vector<detail::LocalPolygon> covers;
+  std::vector<std::pair<Point2, int>> repaired;  // a point of each refused obstacle, its level
+  PrepareChange grown{"obstacles compile's construction refused, covered by a simpler shape", 0, 0.0, 0.0, {0, 0}};
+  for (int attempt = 0;; ++attempt) {
+    Built built = build_environment(input, data, options, region, frame, local, covers, params, dropped_heights_m,
+                                    report);
+    if (!options.construction_check) return {std::move(built.env), std::move(report)};
+    const std::optional<Refusal> refused = construction_refusal(built.env);
+    if (!refused) {
+      if (grown.count) report.changes.push_back(grown);
+      return {std::move(built.env), std::move(report)};
     }
-    env.obstacles.push_back(std::move(ob));
+    if (attempt == kMaxConstructionRepairs || !refused->ring) {
+      report.construction_refusal = refused->message;
+      if (grown.count) report.changes.push_back(grown);
+      return {std::move(built.env), std::move(report)};
+    }
+    int level = 0;
+    for (const auto& [at, l] : repaired)
+      if (point_in_ring(at, *refused->ring)) level = std::max(level, l + 1);
+    const double tolerance = level < kCoverLevels ? params.simplify * std::pow(kCoverGrowth, level + 1)
+                                                  : std::numeric_limits<double>::infinity();
+    double added = 0.0;
+    for (const Ring& cover : detail::simpler_cover(*refused->ring, tolerance, input)) {
+      covers.push_back({{cover}, refused->feature});
+      added += std::abs(signed_area(cover));
+    }
+    added = (added - std::abs(signed_area(*refused->ring))) / (unit_per_m * unit_per_m);
+    ++grown.count;
+    grown.area_m2 += added;
+    if (added >= grown.largest_area_m2) {
+      grown.largest_area_m2 = added;
+      grown.largest_at = point_inside(*refused->ring);
+    }
+    repaired.emplace_back(grown.largest_at, level);
   }
-  normalise_in_place(env, input);
-  report.obstacles_out = static_cast<int>(env.obstacles.size());
-  report.vertices_out = static_cast<int>(env.region.size());
-  for (const auto& o : env.obstacles) report.vertices_out += static_cast<int>(o.ring.size());
-  if (report.uncovered_area_m2 > cleaned.coverage_tolerance * m2_per_unit2)
-    throw Error(input + ": internal error: the prepared obstacles leave " +
-                printf_string("%.3g m^2", report.uncovered_area_m2) + " of the original ones in the free space");
-  return {std::move(env), std::move(report)};
 }
+
 
 std::string format_report(const PrepareReport& r, const formats::Environment& env) {
   std::ostringstream s;

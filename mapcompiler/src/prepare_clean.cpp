@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <numeric>
 
@@ -647,8 +648,49 @@ std::vector<PrepareChange> merged_by_kind(const std::vector<PrepareChange>& chan
 
 }  // namespace
 
+std::vector<Ring> simpler_cover(const Ring& ring, double tolerance, const std::string& path) {
+  Geos geos;
+  Kit k(geos, path, kSnapFraction * std::max(tolerance, 1e-3));
+  Geom g = k.polygon({ring});
+  Geom cover;
+  if (std::isinf(tolerance)) {
+    cover = k.own(GEOSConvexHull_r(k.h(), g.get()), "take a convex hull");
+  } else {
+    Geom grown = k.own(GEOSBufferWithStyle_r(k.h(), g.get(), tolerance, kQuadrantSegments, GEOSBUF_CAP_FLAT,
+                                             GEOSBUF_JOIN_MITRE, 2.0),
+                       "grow an obstacle");
+    Geom simple = k.own(GEOSTopologyPreserveSimplify_r(k.h(), grown.get(), 0.5 * tolerance), "simplify an obstacle");
+    std::vector<Geom> both;
+    both.push_back(std::move(simple));
+    both.push_back(k.clone(g.get()));
+    cover = k.unite(std::move(both));
+  }
+  std::vector<Ring> out;
+  for (auto& p : k.polygons(cover.get())) out.push_back(k.shell_ring(p.get()));
+  return out;
+}
+
+std::optional<Ring> bay_polygon(const Ring& region, const Point2& near, const std::string& path) {
+  Geos geos;
+  Kit k(geos, path, 1e-9);
+  Geom q = k.polygon({region});
+  Geom hull = k.own(GEOSConvexHull_r(k.h(), q.get()), "take a convex hull");
+  Geom bays = k.difference(hull.get(), q.get());
+  Geom pt = k.own(GEOSGeom_createPointFromXY_r(k.h(), near.x(), near.y()), "build a point");
+  std::optional<Ring> best;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (auto& b : k.polygons(bays.get())) {
+    const double d = k.distance(b.get(), pt.get());
+    if (d < best_distance) {
+      best_distance = d;
+      best = k.shell_ring(b.get());
+    }
+  }
+  return best;
+}
+
 CleanResult clean(const Ring& region_ring, const std::vector<LocalPolygon>& polys, const CleanParams& params,
-                  const std::string& path) {
+                  const std::string& path, const std::vector<LocalPolygon>& covers) {
   Geos geos;
   const double grid = kSnapFraction * std::max(params.gap, params.clearance);
   Kit k(geos, path, grid);
@@ -673,7 +715,9 @@ CleanResult clean(const Ring& region_ring, const std::vector<LocalPolygon>& poly
       region = std::move(simplified);
     }
   }
-  std::vector<Part> parts = valid_parts(k, polys, region.get(), result.changes);
+  std::vector<LocalPolygon> all_polys = polys;
+  all_polys.insert(all_polys.end(), covers.begin(), covers.end());
+  std::vector<Part> parts = valid_parts(k, all_polys, region.get(), result.changes);
   // The union of the originals, for the coverage check at the end.
   std::vector<Geom> originals;
   for (const auto& p : polys) {

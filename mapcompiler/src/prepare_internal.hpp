@@ -71,9 +71,20 @@ struct LocalPolygon {
   int feature = 0;
 };
 
+/// A polygon that covers `ring` and is simpler: grown by `tolerance` (mitred) and simplified
+/// by half of it (GEOS topology-preserving), united with the ring; its convex hull when
+/// `tolerance` is infinite. For obstacles the construction of φ refuses. Local frame.
+std::vector<Ring> simpler_cover(const Ring& ring, double tolerance, const std::string& path);
+
+/// The bay of `region` (a component of its convex hull minus it) nearest to `near`; empty when
+/// the region is convex. Local frame.
+std::optional<Ring> bay_polygon(const Ring& region, const Point2& near, const std::string& path);
+
 /// GEOS cleaning (prepare_clean.cpp). @param region the search region, local frame
 /// @throws diffeomap::Error when no free space is left
+/// @param covers polygons added to the obstacles (simpler covers of those compile refused); the
+///        free area before and the covering check count the obstacles only
 CleanResult clean(const Ring& region, const std::vector<LocalPolygon>& obstacles, const CleanParams& params,
-                  const std::string& path);
+                  const std::string& path, const std::vector<LocalPolygon>& covers = {});
 
 }  // namespace diffeomap::mapcompiler::detail

@@ -16,8 +16,14 @@ import sys
 import time
 
 
+TIMEOUT = 0
+
+
 def run(cmd, log):
-    """Runs cmd; returns (exit code, seconds, peak RSS MB, stdout)."""
+    """Runs cmd (under coreutils timeout when --timeout is set); returns (exit code, seconds, peak
+    RSS MB, stdout). Exit code 124 means the time ran out."""
+    if TIMEOUT:
+        cmd = ["timeout", str(TIMEOUT)] + cmd
     t0 = time.monotonic()
     with open(log, "w") as err:
         p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True)
@@ -28,9 +34,11 @@ def run(cmd, log):
 
 
 def last_line(path):
+    """The first line of the error (a message's first line names the problem)."""
     with open(path) as f:
-        lines = [l.strip() for l in f if l.strip()]
-    return lines[-1] if lines else ""
+        lines = [l.rstrip() for l in f if l.strip()]
+    errors = [l for l in lines if l.startswith("mapcompiler:")]
+    return (errors[0] if errors else lines[-1] if lines else "no output (time out?)").strip()
 
 
 def main():
@@ -44,7 +52,10 @@ def main():
     ap.add_argument("--only", nargs="*", default=[])
     ap.add_argument("--grid", type=int, default=0, help="compile grid (0: compile's default)")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--timeout", type=int, default=0, help="seconds per command (0: none); a place over it fails")
     a = ap.parse_args()
+    global TIMEOUT
+    TIMEOUT = a.timeout
     os.makedirs(a.out, exist_ok=True)
     places = json.load(open(a.places))
     rows, failed = [], 0

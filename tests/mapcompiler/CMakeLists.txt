@@ -67,3 +67,6 @@ diffeomap_add_test(test_prepare
   SOURCES test_prepare.cpp
   LIBS diffeomap::mapcompiler nlohmann_json::nlohmann_json)
 add_dependencies(test_prepare mapcompiler)
+if(DIFFEOMAP_SANITIZE)
+  target_compile_definitions(test_prepare PRIVATE DIFFEOMAP_TEST_SANITIZED)
+endif()

@@ -414,7 +414,10 @@ formats::Environment check_scene(std::uint64_t seed, const Writer& w) {
   const fs::path input = dir / "input.geojson";
   write_text(input, w.geojson(features_of(scene)));
   INFO("input: " << input.string());
-  const mc::PrepareOptions options = options_for(w);
+  mc::PrepareOptions options = options_for(w);
+  // The construction check (compile's pieces and φ) is exercised by the compile property below
+  // and the named cases; here it would only add seconds per scene.
+  options.construction_check = false;
 
   // (a) prepare succeeds.
   mc::PreparedEnvironment p;
@@ -499,15 +502,21 @@ std::string pgm(int w, int h, const std::vector<unsigned char>& pixels) {
 // =============================================================================================
 // 1. Properties over generated messy scenes
 
+#ifdef DIFFEOMAP_TEST_SANITIZED
+constexpr std::uint64_t kScenes = 3;  // under the sanitizer: the same properties, fewer scenes
+#else
+constexpr std::uint64_t kScenes = 10;
+#endif
+
 TEST_CASE("prepare property: messy planar scenes (shared walls, touches, courtyards, slivers, holes)",
           "[prepare][property]") {
   // One section per seed: a seed whose prepare throws does not hide the others.
-  for (std::uint64_t seed = 1; seed <= 10; ++seed)
+  for (std::uint64_t seed = 1; seed <= kScenes; ++seed)
     DYNAMIC_SECTION("seed " << seed) { (void)check_scene(seed, planar()); }
 }
 
 TEST_CASE("prepare property: messy lon/lat scenes near (14, 46)", "[prepare][property]") {
-  for (std::uint64_t seed = 101; seed <= 110; ++seed)
+  for (std::uint64_t seed = 101; seed < 101 + kScenes; ++seed)
     DYNAMIC_SECTION("seed " << seed) { (void)check_scene(seed, lonlat()); }
 }
 

@@ -75,6 +75,28 @@ inline bool point_in_ring(const Point2& p, const Ring& ring) {
   return winding != 0;
 }
 
+/// A point inside a simple ring (for messages and bookkeeping, not for geometric decisions):
+/// the middle of the first inside stretch of the horizontal line through the middle of its
+/// bounding box; the first vertex when that line finds no stretch (a degenerate ring).
+inline Point2 point_inside(const Ring& ring) {
+  const Box2 box = bounding_box(ring);
+  const double y = 0.5 * (box.min.y() + box.max.y());
+  double x0 = 0.0, x1 = 0.0;
+  int found = 0;
+  std::vector<double> xs;
+  for (std::size_t i = 0; i < ring.size(); ++i) {
+    const Point2 &a = ring[i], &b = ring[(i + 1) % ring.size()];
+    if ((a.y() <= y) != (b.y() <= y)) xs.push_back(a.x() + (y - a.y()) * (b.x() - a.x()) / (b.y() - a.y()));
+  }
+  std::sort(xs.begin(), xs.end());
+  if (xs.size() >= 2) {
+    x0 = xs[0];
+    x1 = xs[1];
+    found = 2;
+  }
+  return found == 2 ? Point2(0.5 * (x0 + x1), y) : ring.front();
+}
+
 /// Bilinear interpolation on a unit square: v00 at (0,0), v10 at (1,0), v01 at (0,1), v11 at
 /// (1,1), evaluated at fractions (a along x, b along y) in [0, 1]. Works for scalars and Eigen
 /// vectors alike; the expression order is fixed so that every table lookup rounds the same way.

@@ -59,6 +59,8 @@ struct PrepareOptions {
   HeightFilter height;                         ///< `--above` and its options
   std::string no_fly_file;                     ///< polygons that are obstacles at any height
   UnknownCells unknown_cells = UnknownCells::obstacle;  ///< occupancy grids
+  bool construction_check = true;  ///< build compile's convex pieces and φ (no tables) and grow
+                                   ///< the obstacles it refuses until it accepts them
 };
 
 /// One kind of change made while cleaning: how many, how much area, and where the largest is.
@@ -98,6 +100,7 @@ struct PrepareReport {
   int obstacles_out = 0;             ///< obstacles written (bays are part of the region)
   int vertices_out = 0;              ///< vertices of the region and the obstacles written
   std::optional<double> prepared_for_height_m;  ///< --above
+  std::string construction_refusal;  ///< what compile's construction still refuses ("" = none)
 };
 
 /// A prepared environment (normalised, as `compile` reads it) and its report.
