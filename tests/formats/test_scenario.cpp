@@ -1,6 +1,8 @@
 // Scenario files: the samples parse; every bad field is rejected with "FILE: JSON.PATH: problem".
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -203,4 +205,50 @@ TEST_CASE("a geographic scenario's units and positions are checked", "[scenario]
              Catch::Matchers::StartsWith("bled.json: targets.means[0]: [lon, lat] outside"));
   CHECK_THAT(error_after_edit("\"units\": \"km\"", "\"units\": \"deg\""),
              Catch::Matchers::StartsWith("scenario1.json: units: \"deg\" but the environment is planar (km)"));
+}
+
+// ------------------------------------------------------- environments prepared for a height (issue 38)
+
+TEST_CASE("a scenario flown at another height than its environment was prepared for warns with the count",
+          "[scenario][heights]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("diffeomap-prepared-height-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  // What `prepare --above 100` writes: the heights of the parts it left out on the region, each
+  // obstacle's height (one unknown).
+  const std::string env = R"({"type": "FeatureCollection", "units": "km", "features": [
+    {"type": "Feature", "properties": {"role": "region", "prepared_for_height_m": 100,
+      "prepared_vertical_margin_m": 10, "prepared_dropped_heights_m": [85, 60, 42.5, 12]},
+     "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [10, 0], [10, 10], [0, 10], [0, 0]]]}},
+    {"type": "Feature", "properties": {"role": "obstacle", "height_m": 150},
+     "geometry": {"type": "Polygon", "coordinates": [[[1, 1], [2, 1], [2, 2], [1, 2], [1, 1]]]}},
+    {"type": "Feature", "properties": {"role": "obstacle", "height_m": 95},
+     "geometry": {"type": "Polygon", "coordinates": [[[4, 4], [5, 4], [5, 5], [4, 5], [4, 4]]]}},
+    {"type": "Feature", "properties": {"role": "obstacle"},
+     "geometry": {"type": "Polygon", "coordinates": [[[7, 7], [8, 7], [8, 8], [7, 8], [7, 7]]]}}]})";
+  std::ofstream(dir / "env.geojson") << env;
+  std::string text = slurp(kSample);
+  const std::string from = "\"environment\": \"scenario1.geojson\"";
+  REQUIRE(text.find(from) != std::string::npos);
+  text.replace(text.find(from), from.size(), "\"environment\": \"env.geojson\"");
+  auto warnings_at = [&](const std::string& height) {
+    std::string t = text;
+    const std::string h = "\"height_m\": 100";
+    REQUIRE(t.find(h) != std::string::npos);
+    t.replace(t.find(h), h.size(), "\"height_m\": " + height);
+    return parse_scenario(t, (dir / "s.json").string()).warnings;
+  };
+  CHECK(warnings_at("100").empty());  // the height it was prepared for
+  // Flying at 60 m: the parts left out at 85 m and 60 m reach 60 - 10 m (unsafe).
+  const auto low = warnings_at("60");
+  REQUIRE(low.size() == 1);
+  CHECK_THAT(low[0], Catch::Contains("2 parts it left out") && Catch::Contains("unsafe") &&
+                         Catch::Contains("--above 60"));
+  // Flying at 200 m: the 150 m and 95 m obstacles are lower than 200 - 10 m; the unknown one is kept.
+  const auto high = warnings_at("200");
+  REQUIRE(high.size() == 1);
+  CHECK_THAT(high[0], Catch::Contains("2 obstacles are lower than the flight height"));
+  // Flying at 130 m: only the 95 m obstacle is lower than 120 m.
+  CHECK_THAT(warnings_at("130").at(0), Catch::Contains("1 obstacles"));
+  fs::remove_all(dir);
 }
