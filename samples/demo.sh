@@ -57,6 +57,8 @@ echo "== 5. a real place from OpenStreetMap: prepare (clean for compile), compil
 sed -n '1,12p' "$OUT/krems.prepare.txt"
 "$MC" render "$ROOT/samples/real/krems.prepared.geojson" -o "$OUT/krems-prepared.png" --method paper \
   --layers region,obstacles,scale
+# Compiled where searchsim's map cache looks for it (beside the environment, newer than it).
+"$MC" compile "$ROOT/samples/real/krems.prepared.geojson" -o "$ROOT/samples/real/krems.prepared.dmap" --grid "$GRID" -q
 echo "   prepare's report: $OUT/krems.prepare.txt, picture: $OUT/krems-prepared.png"
 
 # ---- searchsim part (owned by samples/searchsim; keep it last) ----

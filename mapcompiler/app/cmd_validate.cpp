@@ -7,7 +7,9 @@
 
 #include "commands.hpp"
 #include "diffeomap/geometry.hpp"
+#include "diffeomap/mapcompiler/compile.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
+#include "diffeomap/text.hpp"
 
 namespace diffeomap::app {
 namespace {
@@ -36,9 +38,29 @@ void print_both_frames(const Ring& ring, const formats::GeoFrame& frame) {
   std::fflush(stdout);
 }
 
+/// Slivers, necks and narrow bays closer than compile's clearance, which compile would refuse:
+/// one warning with their count and the first ten (lon/lat for a geographic environment).
+std::string sliver_warning(const formats::Environment& env) {
+  const double fraction = mapcompiler::TransformOptions{}.min_clearance;
+  const auto close = mapcompiler::close_features(env, mapcompiler::compile_clearance(env), fraction);
+  if (close.empty()) return "";
+  std::string m = env.path + ": " + close.front().description + "; compile will refuse it, and mapcompiler prepare " +
+                  "closes such slivers (--gap)";
+  if (close.size() == 1) return m;
+  m += " (" + std::to_string(close.size()) + " places in all; the first " +
+       std::to_string(std::min<size_t>(close.size(), 10)) + ":)";
+  for (size_t i = 0; i < close.size() && i < 10; ++i) {
+    m += "\n  " + std::to_string(i + 1) + ". " + printf_string("%.3g apart at (%.3f, %.3f)", close[i].distance,
+                                                                close[i].at.x(), close[i].at.y());
+    if (env.geo) m += " = lon/lat " + formats::format_lonlat(env.geo->to_lonlat(close[i].at));
+  }
+  return m;
+}
+
 void run_validate(const ValidateOptions& o) {
   const formats::Environment env = mapcompiler::load_environment(o.input);
   for (const auto& w : env.warnings) std::cerr << "warning: " << w << "\n";
+  if (const std::string w = sliver_warning(env); !w.empty()) std::cerr << "warning: " << w << "\n";
   const double region_area = signed_area(env.region);
   double obstacle_area = 0.0;
   for (const auto& ob : env.obstacles) obstacle_area += signed_area(ob.ring);

@@ -54,12 +54,9 @@ std::pair<double, Point2> segment_distance(const Point2& a, const Point2& b, con
   return best;
 }
 
-/// Looks for the boundary features that are closer than `limit`: two different rings (obstacle
-/// and obstacle, or obstacle and region boundary), or two parts of one ring far apart along it (a
-/// sliver, a neck or a narrow bay). `fraction` is `limit` over the bounding box diagonal, for the
-/// message. Returns a description, or "" when nothing is that close.
-/// A sweep over x with boxes grown by `limit` keeps it near O(n log n) for sane input.
-std::string close_features(const formats::Environment& env, double limit, double fraction) {
+}  // namespace
+
+std::vector<CloseFeature> close_features(const formats::Environment& env, double limit, double fraction) {
   struct E {
     int ring, index;
     double xmin, xmax;
@@ -84,8 +81,7 @@ std::string close_features(const formats::Environment& env, double limit, double
     }
   }
   std::sort(edges.begin(), edges.end(), [](const E& a, const E& b) { return a.xmin < b.xmin; });
-  double best = limit;
-  std::string found;
+  std::map<std::pair<int, int>, CloseFeature> closest;  // per pair of rings (a ring with itself)
   std::vector<std::size_t> active;
   for (std::size_t k = 0; k < edges.size(); ++k) {
     const E& e = edges[k];
@@ -103,7 +99,9 @@ std::string close_features(const formats::Environment& env, double limit, double
           std::min(std::max(a.y(), b.y()), std::max(c.y(), d.y())) + limit)
         continue;
       const auto [dist, at] = segment_distance(a, b, c, d);
-      if (!(dist < best)) continue;
+      const std::pair<int, int> key{std::min(e.ring, f.ring), std::max(e.ring, f.ring)};
+      const auto known = closest.find(key);
+      if (!(dist < limit) || (known != closest.end() && !(dist < known->second.distance))) continue;
       if (e.ring == f.ring) {
         // One ring: only parts that are far apart along the ring (a tiny edge between two
         // neighbours is not a sliver). Arc length between the edges, the shorter way round.
@@ -113,7 +111,6 @@ std::string close_features(const formats::Environment& env, double limit, double
         const double outer = s.back() - (s[static_cast<std::size_t>(j) + 1] - s[static_cast<std::size_t>(i)]);
         if (std::min(inner, outer) <= 10.0 * limit) continue;
       }
-      best = dist;
       std::ostringstream m;
       m.precision(3);
       const std::string& le = labels[static_cast<std::size_t>(std::min(e.ring, f.ring))];
@@ -128,14 +125,20 @@ std::string close_features(const formats::Environment& env, double limit, double
           << ", less than the clearance " << limit << " (" << fraction
           << " of the diameter) the transformation needs between features; move them apart or make them overlap";
       }
-      found = m.str();
+      closest[key] = CloseFeature{dist, at, m.str()};
     }
     active.push_back(k);
   }
+  std::vector<CloseFeature> found;
+  for (auto& [key, c] : closest) found.push_back(std::move(c));
+  std::sort(found.begin(), found.end(),
+            [](const CloseFeature& x, const CloseFeature& y) { return x.distance < y.distance; });
   return found;
 }
 
-}  // namespace
+double compile_clearance(const formats::Environment& env, const TransformOptions& transform) {
+  return std::max(transform.min_clearance, 1e-9) * bounding_box(env.region).extent().norm();
+}
 
 namespace {
 formats::DmapFile compile_unlabelled(const formats::Environment& env, const CompileOptions& o,
@@ -232,8 +235,8 @@ formats::DmapFile compile_environment(const formats::Environment& env, const Com
     // other material: features closer than that are the likely cause, and the clearer reason.
     // The clearance as build_transformation measures it: a fraction of the bounding box diagonal.
     const double fraction = std::max(o.transform.min_clearance, 1e-9);
-    const std::string close = close_features(env, fraction * bounding_box(env.region).extent().norm(), fraction);
-    if (!close.empty()) throw Error(env.path + ": " + close + " (" + what + ")");
+    const std::vector<CloseFeature> close = close_features(env, compile_clearance(env, o.transform), fraction);
+    if (!close.empty()) throw Error(env.path + ": " + close.front().description + " (" + what + ")");
     throw Error(env.path + ": " + what);
   }
 }

@@ -13,6 +13,8 @@ rm -rf "$work"
 mkdir -p "$root/samples" "$root/build/mapcompiler" "$root/build/samples/searchsim"
 cp "$src/samples/demo.sh" "$src/samples/"scenario[12].geojson "$src/samples/"scenario[12].json \
    "$src/samples/"bled.geojson "$src/samples/"bled.json "$root/samples/"
+mkdir -p "$root/samples/real"
+cp "$src/samples/real/krems_old_town.geojson" "$src/samples/real/krems.json" "$root/samples/real/"
 cp "$mc" "$root/build/mapcompiler/mapcompiler"
 cp "$sim" "$root/build/samples/searchsim/searchsim"
 
@@ -31,6 +33,8 @@ for f in "$out/"{scenario1.normalised.geojson,scenario1.summary.json,scenario1.d
          "$out/search/"{scenario1_bench.json,scenario1_bench_found.png} \
          "$out/"{bled.summary.json,bled.dmap,bled-phi.png,bled.query.txt} \
          "$out/search/"{bled_coverage_metrics.json,bled_coverage_trajectories.geojson,bled_coverage_uav0.plan} \
+         "$out/"{krems.prepare.txt,krems-prepared.png} "$out/search/krems_coverage_metrics.json" \
+         "$root/samples/real/krems.prepared.geojson" "$root/samples/real/krems.prepared.dmap" \
          "$root/samples/scenario1.dmap" "$root/samples/bled.dmap"; do
   if [ ! -s "$f" ]; then
     echo "demo_long_path: missing or empty: $f" >&2

@@ -33,6 +33,7 @@
 
 using namespace diffeomap;
 using Catch::Matchers::Contains;
+using Catch::Matchers::StartsWith;
 using nlohmann::json;
 namespace fs = std::filesystem;
 namespace mc = diffeomap::mapcompiler;
@@ -1024,4 +1025,37 @@ TEST_CASE("prepare heights: prepared_for_height_m is written on the region and r
     write_text(dir / "plain.geojson", formats::to_geojson(q.environment));
     CHECK_FALSE(formats::read_environment((dir / "plain.geojson").string()).prepared_for_height_m);
   }
+}
+
+TEST_CASE("validate cli: every sliver compile would refuse is listed, and prepare's output has none",
+          "[prepare][regression][cli]") {
+  const fs::path dir = scratch("validate slivers");
+  const fs::path input = dir / "slivers.geojson";
+  // Two pairs of buildings 0.5 mm and 0.3 mm apart: closer than compile's clearance (1e-5 of the
+  // 141 m diagonal, 1.4 mm), so compile would refuse both; an unprepared file shows them at once.
+  write_text(input, R"({"type": "FeatureCollection", "units": "m", "features": [
+    {"type": "Feature", "properties": {"role": "region"}, "geometry": {"type": "Polygon",
+      "coordinates": [[[0, 0], [100, 0], [100, 100], [0, 100], [0, 0]]]}},
+    {"type": "Feature", "properties": {"role": "obstacle"}, "geometry": {"type": "Polygon",
+      "coordinates": [[[10, 10], [20, 10], [20, 20], [10, 20], [10, 10]]]}},
+    {"type": "Feature", "properties": {"role": "obstacle"}, "geometry": {"type": "Polygon",
+      "coordinates": [[[20.0005, 10], [30, 10], [30, 20], [20.0005, 20], [20.0005, 10]]]}},
+    {"type": "Feature", "properties": {"role": "obstacle"}, "geometry": {"type": "Polygon",
+      "coordinates": [[[50, 50], [60, 50], [60, 60], [50, 60], [50, 50]]]}},
+    {"type": "Feature", "properties": {"role": "obstacle"}, "geometry": {"type": "Polygon",
+      "coordinates": [[[60.0003, 50], [70, 50], [70, 60], [60.0003, 60], [60.0003, 50]]]}}]})");
+  const auto r = mapcompiler_cli("validate " + test::quoted(input), dir);
+  INFO("stderr: " << r.err);
+  CHECK(r.code == 0);
+  const auto lines = lines_of(r.err);
+  REQUIRE(lines.size() == 3);
+  CHECK_THAT(lines[0], Contains("0.0003 apart") && Contains("mapcompiler prepare") && Contains("2 places in all"));
+  CHECK_THAT(lines[1], StartsWith("  1. 0.0003 apart at (60.000, "));
+  CHECK_THAT(lines[2], StartsWith("  2. 0.0005 apart at (20.000, "));
+  // The same file prepared: the pairs are closed into two obstacles, no sliver is left.
+  mc::PrepareOptions o;
+  o.planar_units = formats::Units::m;
+  const mc::PreparedEnvironment p = mc::prepare_environment(input.string(), o);
+  CHECK(p.environment.obstacles.size() == 2);
+  CHECK(mc::close_features(p.environment, mc::compile_clearance(p.environment), 1e-5).empty());
 }

@@ -42,6 +42,24 @@ CompilePlan compile_plan(const formats::Environment& env, DecompositionMethod me
 /// @throws diffeomap::Error when the environment cannot be decomposed or partitioned
 Partition decompose_as_compiled(const formats::Environment& env, DecompositionMethod method);
 
+/// Two boundary features closer than compile's clearance: a sliver of free space between two
+/// obstacles (or an obstacle and the region's edge), or a neck, sliver or narrow bay of one ring.
+struct CloseFeature {
+  double distance = 0.0;    ///< how close, environment unit
+  Point2 at{0.0, 0.0};      ///< the middle of the closest pair of points, environment frame
+  std::string description;  ///< one line naming the features and the fix
+};
+
+/// Every pair of rings (a ring with itself for two parts far apart along it) that comes closer
+/// than `limit`, at its closest, closest first. A sweep over x with boxes grown by `limit` keeps
+/// it near O(n log n) for sane input.
+/// @param limit unit, usually compile_clearance(env) @param fraction limit over diam, for the text
+std::vector<CloseFeature> close_features(const formats::Environment& env, double limit, double fraction);
+
+/// The clearance the construction of φ needs between features: min_clearance × the diagonal of
+/// the region's bounding box, environment unit.
+double compile_clearance(const formats::Environment& env, const TransformOptions& transform = {});
+
 /// Whole-compilation parameters.
 struct CompileOptions {
   DecompositionMethod method = DecompositionMethod::automatic; ///< obstacle decomposition
