@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/text.hpp"
 #include "environment_readers.hpp"
 #include "json_text.hpp"
 
@@ -224,12 +225,7 @@ struct GeoReader {
       std::string m = path + ": " + holes.front() +
                       ": an obstacle with a hole encloses unreachable free space (a courtyard); fill the hole "
                       "(mapcompiler prepare fills courtyards) or split the obstacle";
-      if (holes.size() > 1) {
-        m += " (" + std::to_string(holes.size()) + " holes in all; the first " +
-             std::to_string(std::min<size_t>(holes.size(), 10)) + ":)";
-        for (size_t i = 0; i < holes.size() && i < 10; ++i) m += "\n  " + std::to_string(i + 1) + ". " + holes[i];
-      }
-      throw Error(m);
+      throw Error(with_listing(m, holes, "holes"));
     }
     if (!have_region) {
       throw Error(path + ": no region (a feature with properties.role = \"region\" is required)");

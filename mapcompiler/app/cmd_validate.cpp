@@ -44,17 +44,14 @@ std::string sliver_warning(const formats::Environment& env) {
   const double fraction = mapcompiler::TransformOptions{}.min_clearance;
   const auto close = mapcompiler::close_features(env, mapcompiler::compile_clearance(env), fraction);
   if (close.empty()) return "";
-  std::string m = env.path + ": " + close.front().description + "; compile will refuse it, and mapcompiler prepare " +
-                  "closes such slivers (--gap)";
-  if (close.size() == 1) return m;
-  m += " (" + std::to_string(close.size()) + " places in all; the first " +
-       std::to_string(std::min<size_t>(close.size(), 10)) + ":)";
-  for (size_t i = 0; i < close.size() && i < 10; ++i) {
-    m += "\n  " + std::to_string(i + 1) + ". " + printf_string("%.3g apart at (%.3f, %.3f)", close[i].distance,
-                                                                close[i].at.x(), close[i].at.y());
-    if (env.geo) m += " = lon/lat " + formats::format_lonlat(env.geo->to_lonlat(close[i].at));
+  std::vector<std::string> places;
+  for (const auto& c : close) {
+    places.push_back(printf_string("%.3g apart at (%.3f, %.3f)", c.distance, c.at.x(), c.at.y()));
+    if (env.geo) places.back() += " = lon/lat " + formats::format_lonlat(env.geo->to_lonlat(c.at));
   }
-  return m;
+  return with_listing(env.path + ": " + close.front().description +
+                          "; compile will refuse it, and mapcompiler prepare closes such slivers (--gap)",
+                      places, "places");
 }
 
 void run_validate(const ValidateOptions& o) {

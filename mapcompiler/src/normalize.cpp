@@ -15,6 +15,7 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/geometry.hpp"
+#include "diffeomap/text.hpp"
 
 namespace diffeomap::mapcompiler {
 namespace {
@@ -41,19 +42,10 @@ std::string fmt(const Point2& p, const std::optional<formats::GeoFrame>& geo) {
   return geo ? fmt(p) + " m = lon/lat " + formats::format_lonlat(geo->to_lonlat(p)) : fmt(p);
 }
 
-/// How many problems of one kind a message lists, after their count.
-constexpr size_t kListedProblems = 10;
-
 /// One message for all problems of one kind: the first, the fix, and (when there are more) the
-/// count and the first kListedProblems, one per line. @param problems complete messages
+/// count and the first ten, one per line. @param problems complete messages
 std::string combined(const std::vector<std::string>& problems, const std::string& kind, const std::string& fix) {
-  std::string m = problems.front() + (fix.empty() ? "" : "; " + fix);
-  if (problems.size() == 1) return m;
-  m += " (" + std::to_string(problems.size()) + " " + kind + " in all; the first " +
-       std::to_string(std::min(problems.size(), kListedProblems)) + ":)";
-  for (size_t i = 0; i < problems.size() && i < kListedProblems; ++i)
-    m += "\n  " + std::to_string(i + 1) + ". " + problems[i];
-  return m;
+  return with_listing(problems.front() + (fix.empty() ? "" : "; " + fix), problems, kind);
 }
 
 /// The `prepare` options that repair what a check found.
@@ -390,11 +382,7 @@ EPolygonWithHoles free_space_of(const formats::RawEnvironment& raw, const CleanI
                                       : "obstacles reaching the region boundary: " + reaching) +
                     "); " + kFixPocket;
     if (pockets.size() == 1) throw Error(m + " (cut off: " + pockets.front() + ")");
-    m += " (" + std::to_string(pockets.size()) + " cut-off parts in all; the first " +
-         std::to_string(std::min(pockets.size(), kListedProblems)) + ":)";
-    for (size_t i = 0; i < pockets.size() && i < kListedProblems; ++i)
-      m += "\n  " + std::to_string(i + 1) + ". " + pockets[i];
-    throw Error(m);
+    throw Error(with_listing(m, pockets, "cut-off parts"));
   }
   return parts.front();
 }

@@ -6,6 +6,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace diffeomap {
 
@@ -26,6 +27,20 @@ inline std::string printf_string(const char* format, ...) {
   }
   va_end(again);
   return out;
+}
+
+/// How many places a message about several problems of one kind lists after its first line.
+inline constexpr std::size_t kListedProblems = 10;
+
+/// A message about several problems of one kind: `head` (the first line, which names the first
+/// problem and its fix), then " (N KIND in all; the first K:)" and the first kListedProblems
+/// `items`, one indented line each. With one item or none, `head` alone.
+inline std::string with_listing(std::string head, const std::vector<std::string>& items, const std::string& kind) {
+  if (items.size() <= 1) return head;
+  const std::size_t listed = items.size() < kListedProblems ? items.size() : kListedProblems;
+  head += " (" + std::to_string(items.size()) + " " + kind + " in all; the first " + std::to_string(listed) + ":)";
+  for (std::size_t i = 0; i < listed; ++i) head += "\n  " + std::to_string(i + 1) + ". " + items[i];
+  return head;
 }
 
 }  // namespace diffeomap
