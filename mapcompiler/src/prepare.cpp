@@ -3,8 +3,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
-#include "diffeomap/formats/io.hpp"
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -32,6 +30,12 @@ constexpr double kDefaultSimplifyM = 0.1;
 constexpr double kDefaultSimplifyCells = 1.0;
 /// The simplification tolerance and the gap are at least this many compile clearances.
 constexpr double kClearancesPerTolerance = 4.0;
+
+/// The input's length unit per metre: 1e-3 for planar km, 1 otherwise (geographic input is
+/// projected to metres).
+double unit_per_metre(const SourceData& data) {
+  return !data.geographic && data.units == formats::Units::km ? 1e-3 : 1.0;
+}
 
 bool is_occupancy_yaml(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
@@ -149,7 +153,6 @@ void normalise_in_place(formats::Environment& env, const std::string& path) {
     for (size_t i = 0; i < env.obstacles.size(); ++i) env.obstacles[i].ring = exact.obstacles[i].ring;
     env.warnings = exact.warnings;
   } catch (const Error& e) {
-    if (const char* dump = std::getenv("DIFFEOMAP_PREPARE_DUMP")) formats::write_file_atomically(dump, text);
     throw Error(std::string("prepare could not clean every problem (please report this file): ") + e.what());
   }
 }
@@ -208,7 +211,7 @@ Built build_environment(const std::string& input, const SourceData& data, const 
                         const std::vector<detail::LocalPolygon>& local, const std::vector<detail::LocalPolygon>& covers,
                         const detail::CleanParams& params, const std::vector<double>& dropped_heights_m,
                         PrepareReport& report) {
-  const double unit_per_m = !data.geographic && data.units == formats::Units::km ? 1e-3 : 1.0;
+  const double unit_per_m = unit_per_metre(data);
   detail::CleanResult cleaned = detail::clean(region, local, params, input, covers);
 
   // Back to metres for the report.
@@ -297,7 +300,7 @@ PreparedEnvironment prepare_environment(const std::string& input, const PrepareO
   // The region and the local frame: a geographic input is projected about the region's centre.
   std::optional<Ring> region_input = region_in_input(data, options, report, input);
   std::optional<formats::GeoFrame> frame;
-  const double unit_per_m = !data.geographic && data.units == formats::Units::km ? 1e-3 : 1.0;
+  const double unit_per_m = unit_per_metre(data);
   if (data.geographic) {
     Box2 b;
     if (region_input) {

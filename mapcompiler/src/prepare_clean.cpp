@@ -259,6 +259,25 @@ class PartIndex {
   std::vector<size_t> ids_;
 };
 
+/// The union of the parts' shapes.
+Geom union_of(const Kit& k, const std::vector<Part>& parts) {
+  std::vector<Geom> shapes;
+  for (const auto& p : parts) shapes.push_back(k.clone(p.shape.get()));
+  return k.unite(std::move(shapes));
+}
+
+/// The polygons of `united` as parts, each with the source features of the `sources` it meets.
+std::vector<Part> parts_of(const Kit& k, const GEOSGeometry* united, const std::vector<Part>& sources) {
+  const PartIndex index(k, sources);
+  std::vector<Part> out;
+  for (auto& poly : k.polygons(united)) {
+    Part o{std::move(poly), {}};
+    o.features = index.features_meeting(o.shape.get());
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
 /// Step 1: each source polygon made valid, parts wholly outside the region dropped. Holes stay:
 /// whether one is a courtyard nothing can reach is decided once, at the end, for the free space
 /// as a whole (a wall around the whole region has the region as its hole).
@@ -288,20 +307,13 @@ std::vector<Part> valid_parts(const Kit& k, const std::vector<LocalPolygon>& pol
 }
 
 /// Step 2: overlapping and touching obstacles united.
-/// @param merged_kind the report's name of the change; empty: merges are not reported (the gap
-///        fills that caused them are)
+/// @param merged_kind the report's name of the change
 std::vector<Part> united(const Kit& k, std::vector<Part> parts, std::vector<PrepareChange>& changes,
                          const std::string& merged_kind) {
   const size_t before = parts.size();
-  std::vector<Geom> shapes;
-  for (auto& p : parts) shapes.push_back(k.clone(p.shape.get()));
-  Geom u = k.unite(std::move(shapes));
-  std::vector<Part> out;
-  for (auto& poly : k.polygons(u.get())) out.push_back(Part{std::move(poly), {}});
   // Source features: every original part whose shape lies in (intersects) the united one.
-  const PartIndex index(k, parts);
-  for (auto& o : out) o.features = index.features_meeting(o.shape.get());
-  if (out.size() < before && !merged_kind.empty()) {
+  std::vector<Part> out = parts_of(k, union_of(k, parts).get(), parts);
+  if (out.size() < before) {
     ChangeLog merged(merged_kind);
     for (const auto& o : out)
       if (o.features.size() > 1) merged.add(k.area(o.shape.get()), k.interior_point(o.shape.get()));
@@ -355,18 +367,6 @@ size_t main_polygon(const Kit& k, const std::vector<Geom>& polys) {
   return best;
 }
 
-/// Whether a ring has a vertex closer than `tolerance` to the line through its neighbours:
-/// such a vertex makes the convex decomposition cut a piece thinner than compile's clearance.
-bool has_near_collinear_vertex(const Ring& ring, double tolerance) {
-  const size_t n = ring.size();
-  for (size_t i = 0; i < n; ++i) {
-    const Point2 &p = ring[(i + n - 1) % n], &v = ring[i], &q = ring[(i + 1) % n];
-    const double base = (q - p).norm();
-    if (base > 0.0 && std::abs(cross(v - p, q - v)) / base < tolerance) return true;
-  }
-  return false;
-}
-
 /// Whether a ring has a vertex turning the way `sign` says (-1 reflex, +1 convex, as in
 /// simplify_one_way) closer than `tolerance` to the line through its neighbours.
 bool has_vertex_within(const Ring& ring, int sign, double tolerance) {
@@ -413,7 +413,9 @@ std::vector<Part> simplified_outward(const Kit& k, std::vector<Part> parts, doub
       removed = 0;
       g = k.clone(p.shape.get());
     }
-    if (has_near_collinear_vertex(after, 0.5 * tolerance)) {
+    // A near-collinear vertex either way makes the convex decomposition cut a piece thinner than
+    // compile's clearance.
+    if (has_vertex_within(after, -1, 0.5 * tolerance) || has_vertex_within(after, +1, 0.5 * tolerance)) {
       Geom grown = k.own(GEOSBufferWithStyle_r(k.h(), g.get(), tolerance, kQuadrantSegments, GEOSBUF_CAP_FLAT,
                                                GEOSBUF_JOIN_MITRE, 2.0),
                          "grow an obstacle");
@@ -442,17 +444,7 @@ std::vector<Part> simplified_outward(const Kit& k, std::vector<Part> parts, doub
   }
   if (log.change.count == 0) return parts;
   changes.push_back(log.change);
-  std::vector<Part> out;
-  std::vector<Geom> shapes;
-  for (auto& p : parts) shapes.push_back(k.clone(p.shape.get()));
-  Geom u = k.unite(std::move(shapes));
-  const PartIndex index(k, parts);
-  for (auto& poly : k.polygons(u.get())) {
-    Part o{std::move(poly), {}};
-    o.features = index.features_meeting(o.shape.get());
-    out.push_back(std::move(o));
-  }
-  return out;
+  return parts_of(k, union_of(k, parts).get(), parts);
 }
 
 /// The union of the parts near g (within margin).
@@ -482,9 +474,7 @@ std::vector<Geom> closing_fills(const Kit& k, const std::vector<Part>& parts, co
                                 std::vector<PrepareChange>& changes) {
   const double r = 0.5 * gap;
   if (r <= 0.0) return {};
-  std::vector<Geom> shapes;
-  for (const auto& p : parts) shapes.push_back(k.clone(p.shape.get()));
-  Geom obstacles = k.unite(std::move(shapes));
+  Geom obstacles = union_of(k, parts);
   Geom outside = k.difference(k.buffer(region, 4.0 * r).get(), region);
   std::vector<Geom> with_outside;
   with_outside.push_back(k.clone(obstacles.get()));
@@ -598,9 +588,7 @@ std::vector<Part> free_space_joined(const Kit& k, std::vector<Part> parts, const
   ChangeLog pockets("courtyards and pockets not connected to the main free space filled");
   pockets.change.unreachable = true;
   for (int attempt = 0; attempt < kPinchRepairAttempts; ++attempt) {
-    std::vector<Geom> shapes;
-    for (const auto& p : parts) shapes.push_back(k.clone(p.shape.get()));
-    Geom obstacles = k.unite(std::move(shapes));
+    Geom obstacles = union_of(k, parts);
     std::vector<Geom> comps = free_components(k, region, obstacles.get(), path);
     const size_t keep = main_component(k, comps, params.keep);
     const std::vector<Point2> touches = pinch_points(k, comps[keep].get());
@@ -612,15 +600,7 @@ std::vector<Part> free_space_joined(const Kit& k, std::vector<Part> parts, const
       pockets.add(k.area(comps[i].get()), k.interior_point(comps[i].get()));
       grown.push_back(std::move(comps[i]));
     }
-    Geom joined = k.unite(std::move(grown));
-    const PartIndex index(k, parts);
-    std::vector<Part> out;
-    for (auto& poly : k.polygons(joined.get())) {
-      Part o{std::move(poly), {}};
-      o.features = index.features_meeting(o.shape.get());
-      out.push_back(std::move(o));
-    }
-    parts = std::move(out);
+    parts = parts_of(k, k.unite(std::move(grown)).get(), parts);
   }
   for (auto* log : {&discs, &pockets})
     if (log->change.count) changes.push_back(log->change);
@@ -732,14 +712,10 @@ CleanResult clean(const Ring& region_ring, const std::vector<LocalPolygon>& poly
   std::vector<Geom> all;
   for (const auto& p : parts) all.push_back(k.clone(p.shape.get()));
   for (auto& f : closing_fills(k, parts, region.get(), params.gap, result.changes)) all.push_back(std::move(f));
-  parts = united(k, [&] {
-    std::vector<Part> filled;
-    Geom u = k.unite(std::move(all));
-    for (auto& poly : k.polygons(u.get())) filled.push_back(Part{std::move(poly), {}});
-    const PartIndex index(k, parts);
-    for (auto& f : filled) f.features = index.features_meeting(f.shape.get());
-    return filled;
-  }(), result.changes, "");
+  // The fills' merges are reported as fills. The second union is not a no-op: it normalises where
+  // GEOS starts each ring, and the simplification's greedy order depends on that.
+  const std::vector<Part> filled = parts_of(k, k.unite(std::move(all)).get(), parts);
+  parts = parts_of(k, union_of(k, filled).get(), filled);
   // The simplification can cut off a pocket, whose filling then needs simplifying in turn.
   for (int round = 0; round < kPinchRepairAttempts; ++round) {
     const size_t logged = result.changes.size();
@@ -747,9 +723,7 @@ CleanResult clean(const Ring& region_ring, const std::vector<LocalPolygon>& poly
     if (round > 0 && result.changes.size() == logged) break;
     parts = simplified_outward(k, std::move(parts), params.simplify, result.changes);
   }
-  std::vector<Geom> shapes;
-  for (const auto& p : parts) shapes.push_back(k.clone(p.shape.get()));
-  Geom obstacles = k.unite(std::move(shapes));
+  Geom obstacles = union_of(k, parts);
 
   // Step 5: one free component; the others (pockets, cut-off parts) become obstacle. Rings of it
   // that still touch at a point (rare: the simplification made the contact) get a disc there.
