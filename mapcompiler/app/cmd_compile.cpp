@@ -42,7 +42,7 @@ void run_compile(const CompileCmd& o) {
   co.tabulate.density_n = o.density;
   co.verify = !o.no_verify;
   co.precision = o.precision == "float" ? formats::TablePrecision::float32 : formats::TablePrecision::float64;
-  co.tabulate.threads = o.threads > 0 ? o.threads : std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+  co.tabulate.threads = o.threads > 0 ? o.threads : mapcompiler::default_threads();
   auto line = std::make_shared<ProgressLine>(o.progress && !o.quiet);
   if (!o.quiet && (o.progress || ::isatty(2)))
     co.tabulate.progress = [line](const std::string& stage, double f) { line->report("compile", stage, f); };

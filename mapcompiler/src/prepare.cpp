@@ -13,6 +13,7 @@
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/mapcompiler/compile.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
+#include "diffeomap/mapcompiler/tabulate.hpp"
 #include "diffeomap/mapcompiler/transformation.hpp"
 #include "diffeomap/text.hpp"
 #include "prepare_internal.hpp"
@@ -178,7 +179,9 @@ std::optional<Refusal> construction_refusal(const formats::Environment& env) {
   formats::Environment labelled = env;
   for (size_t i = 0; i < labelled.obstacles.size(); ++i) labelled.obstacles[i].features = {static_cast<int>(i)};
   try {
-    (void)compile_plan(labelled, DecompositionMethod::automatic);
+    TransformOptions transform;
+    transform.threads = default_threads();
+    (void)compile_plan(labelled, DecompositionMethod::automatic, transform);
     return std::nullopt;
   } catch (const Error& e) {
     Refusal r;

@@ -3,17 +3,16 @@
 
 #include <Eigen/LU>
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <thread>
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/box_grid.hpp"
 #include "det_integral.hpp"
 #include "map_domain.hpp"
+#include "parallel.hpp"
 #include "singular_values.hpp"
 
 namespace diffeomap::mapcompiler {
@@ -54,20 +53,9 @@ GridSpec centre_grid(const Box2& b, int m) {
 /// Runs fn(row) for rows [0, n) on `threads` threads; the calling thread reports progress.
 template <class Fn>
 void parallel_rows(int n, int threads, const Progress& progress, const std::string& stage, Fn fn) {
-  std::atomic<int> next{0}, done{0};
-  auto worker = [&](bool report) {
-    for (;;) {
-      const int j = next.fetch_add(1);
-      if (j >= n) break;
-      fn(j);
-      const int d = done.fetch_add(1) + 1;
-      if (report && progress && (d % std::max(1, n / 20) == 0)) progress(stage, static_cast<double>(d) / n);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(worker, false);
-  worker(true);
-  for (auto& t : pool) t.join();
+  parallel_for(n, threads, fn, [&](int done) {
+    if (progress && done % std::max(1, n / 20) == 0) progress(stage, static_cast<double>(done) / n);
+  });
   if (progress) progress(stage, 1.0);
 }
 

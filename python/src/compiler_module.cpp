@@ -35,7 +35,7 @@ py::dict compile(const py::object& env_path, const py::object& out_path, int gri
   co.tabulate.grid_n = grid;
   co.tabulate.density_n = density;
   co.verify = verify;
-  co.tabulate.threads = threads > 0 ? threads : static_cast<int>(std::max(1u, std::min(8u, std::thread::hardware_concurrency())));
+  co.tabulate.threads = threads > 0 ? threads : mapcompiler::default_threads();
   const std::string in = fspath(env_path), out = fspath(out_path);
   std::vector<std::string> notes, warnings;
   formats::DmapFile m;

@@ -3,10 +3,12 @@
 /// The tabulation of a map (design notes §5) and a table evaluator with exact fallback, as
 /// `query` and `check` use it. The whole pipeline (environment → tables) is in compile.hpp.
 
+#include <algorithm>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 
 #include "diffeomap/formats/dmap.hpp"
 #include "diffeomap/formats/environment.hpp"
@@ -16,6 +18,12 @@ namespace diffeomap::mapcompiler {
 
 /// Progress callback: a stage name and the fraction of it done (0..1).
 using Progress = std::function<void(const std::string& stage, double fraction)>;
+
+/// The compiler's worker threads when the caller names none: the hardware's, at most 8 (the
+/// tables' rows and the candidate maps scale no further on the machines measured).
+inline int default_threads() {
+  return static_cast<int>(std::max(1u, std::min(8u, std::thread::hardware_concurrency())));
+}
 
 /// Tabulation parameters.
 struct TabulateOptions {
