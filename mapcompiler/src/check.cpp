@@ -19,6 +19,13 @@
 namespace diffeomap::mapcompiler {
 namespace {
 
+bool finite(const Point2& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
+
+/// Appends a failing point while CheckMetric::failing has room.
+void add_failing(std::vector<Point2>& failing, const Point2& p) {
+  if (failing.size() < kMaxFailingPoints) failing.push_back(p);
+}
+
 using contract::kBackwardLimit;
 using contract::kBackwardMinDistance;
 using contract::kForwardFarDistance;
@@ -128,11 +135,17 @@ CheckMetric containment(const Measured& m, const Samples& s) {
   const double diam = m.diam;
   int bad_fwd = 0, bad_inv = 0;
   std::string worst;
+  std::optional<Point2> where;  // the first bad sample of F, or the first bad preimage
+  std::vector<Point2> failing;
   for (std::size_t i = 0; i < s.free.size(); ++i) {
     const Point2& p = s.free[i];
     const Point2& q = s.phi_free[i];
     if (!(point_in_ring(q, m.map.hull) || runtime::distance_to_ring(m.map.hull, q) <= 1e-9 * diam)) {
-      if (!bad_fwd++) worst = "phi" + pt(p) + " = " + pt(q) + " outside conv(Q)";
+      if (!bad_fwd++) {
+        worst = "phi" + pt(p) + " = " + pt(q) + " outside conv(Q)";
+        where = p;
+      }
+      add_failing(failing, p);
     }
   }
   for (std::size_t j = 0; j < s.target.size(); ++j) {
@@ -140,12 +153,21 @@ CheckMetric containment(const Measured& m, const Samples& s) {
     const Point2& p = s.inv_target[j];
     bool ok = point_in_ring(p, m.map.region) || runtime::distance_to_ring(m.map.region, p) <= 1e-9 * diam;
     if (m.domain.deep_in_obstacle(p, 1e-9 * diam)) ok = false;
-    if (!ok && !bad_inv++) worst = "phi_inv" + pt(q) + " = " + pt(p) + " not in F";
+    if (ok) continue;
+    if (!bad_inv++ && !bad_fwd) {
+      worst = "phi_inv" + pt(q) + " = " + pt(p) + " not in F";
+      if (finite(p)) where = p;
+    }
+    if (finite(p)) add_failing(failing, p);
   }
-  return metric("1", "samples mapped outside the codomain / preimages outside F (count)", bad_fwd + bad_inv, 0,
-                worst.empty() ? "phi(F) in conv(Q): all " + std::to_string(s.free.size()) +
-                                    "; phi_inv(conv(Q)\\K) in F: all " + std::to_string(s.target.size())
-                              : worst);
+  CheckMetric out =
+      metric("1", "samples mapped outside the codomain / preimages outside F (count)", bad_fwd + bad_inv, 0,
+             worst.empty() ? "phi(F) in conv(Q): all " + std::to_string(s.free.size()) +
+                                 "; phi_inv(conv(Q)\\K) in F: all " + std::to_string(s.target.size())
+                           : worst);
+  out.where = where;
+  out.failing = std::move(failing);
+  return out;
 }
 
 /// Item 2a: backward error |φ(φ⁻¹(q)) − q| at sampled q of conv(Q) at least
@@ -154,22 +176,29 @@ CheckMetric containment(const Measured& m, const Samples& s) {
 CheckMetric backward_round_trip(const Measured& m, const Samples& s) {
   const double diam = m.diam;
   double worst_back = 0.0;
-  Point2 at_back(0, 0);
+  Point2 at_back(0, 0), preimage(0, 0);
+  std::vector<Point2> failing;  // preimages of the samples over the limit
   int tested_back = 0;
   for (std::size_t j = 0; j < s.target.size(); ++j) {
     const Point2& q = s.target[j];
     if (m.domain.near_k(q, kBackwardMinDistance * diam)) continue;
     ++tested_back;
     const double e = (s.back_target[j] - q).norm() / diam;
+    if (!(e <= kBackwardLimit) && finite(s.inv_target[j])) add_failing(failing, s.inv_target[j]);
     if (!(e <= worst_back)) {
       worst_back = std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
       at_back = q;
+      preimage = s.inv_target[j];
     }
   }
-  return metric("2.backward", "backward error |phi(phi_inv(q)) - q| / diam(Q), exact maps", worst_back,
-                kBackwardLimit,
-                std::to_string(tested_back) + " samples of conv(Q) at least " + num(kBackwardMinDistance) +
-                    "·diam from K; worst at " + pt(at_back));
+  CheckMetric out =
+      metric("2.backward", "backward error |phi(phi_inv(q)) - q| / diam(Q), exact maps", worst_back, kBackwardLimit,
+             std::to_string(tested_back) + " samples of conv(Q) at least " + num(kBackwardMinDistance) +
+                 "·diam from K; worst at " + pt(at_back));
+  // The worst sample's preimage in F: where the maps along its path are to blame.
+  if (finite(preimage)) out.where = preimage;
+  out.failing = std::move(failing);
+  return out;
 }
 
 /// Item 2b: forward round trip |φ⁻¹(φ(p)) − p|: ≤ kForwardLimit·diam where c(p) = dist(p, ∂F) is
@@ -181,6 +210,7 @@ CheckMetric forward_round_trip(const Measured& m, const Samples& s) {
   double worst_ratio = 0.0, worst_far = 0.0;
   Point2 at(0, 0);
   int near = 0, outside = 0;
+  std::vector<Point2> failing;
   for (std::size_t i = 0; i < s.free.size(); ++i) {
     const Point2& p = s.free[i];
     const Point2& back = s.back_free[i];
@@ -197,6 +227,7 @@ CheckMetric forward_round_trip(const Measured& m, const Samples& s) {
     }
     const double ratio = std::isfinite(e) ? (lost ? std::max(1.5, e / allowed) : e / allowed)
                                           : std::numeric_limits<double>::infinity();
+    if (!(ratio <= 1.0)) add_failing(failing, p);
     if (!(ratio <= worst_ratio)) {
       worst_ratio = ratio;
       at = p;
@@ -210,6 +241,7 @@ CheckMetric forward_round_trip(const Measured& m, const Samples& s) {
   CheckMetric out =
       metric("2.forward", "forward round trip |phi_inv(phi(p)) - p| over its bound, exact maps", worst_ratio, 1.0, d.str());
   out.where = at;
+  out.failing = std::move(failing);
   return out;
 }
 
@@ -241,6 +273,7 @@ struct JacobianCheck {
   std::vector<CheckMetric> metrics;
   std::vector<double> conds;        ///< cond(Jφ) …
   std::vector<Point2> cond_points;  ///< … at these uniform samples
+  std::vector<Point2> nonpositive;  ///< samples with det Jφ ≤ 0 (CheckMetric::failing)
 };
 
 /// Fourth-order central differences of φ at p with step `step` (unit) into `fd`; false when a
@@ -272,6 +305,7 @@ JacobianCheck jacobian_check(const Measured& m, const Samples& s) {
     const double d = J.determinant();
     if (!(d > 0.0)) {
       if (!nonpos++) at_det = p;
+      add_failing(out.nonpositive, p);
       continue;
     }
     if (k < s.uniform_free) {
@@ -299,6 +333,7 @@ JacobianCheck jacobian_check(const Measured& m, const Samples& s) {
   CheckMetric det = metric("4.det", "sampled free points with det J_phi <= 0 (count)", nonpos, 0,
                            nonpos ? "first at " + pt(at_det) : "all " + std::to_string(s.free.size()) + " positive");
   if (nonpos) det.where = at_det;
+  det.failing = std::move(out.nonpositive);
   CheckMetric fd = metric("4.fd", "analytic J vs central differences, max relative error", worst_rel,
                           contract::kJacobianRelError,
                           std::to_string(compared) + " smooth points compared; worst at " + pt(at));
@@ -451,16 +486,23 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
   CheckReport rep;
   rep.free_samples = static_cast<int>(s.free.size());
   rep.target_samples = static_cast<int>(s.target.size());
-  rep.metrics.push_back(containment(m, s));
-  rep.metrics.push_back(backward_round_trip(m, s));
-  rep.metrics.push_back(forward_round_trip(m, s));
-  append(rep.metrics, table_accuracy(m, s));
+  const bool exact = o.scope != CheckScope::tables, tables = o.scope != CheckScope::exact;
+  if (exact) {
+    rep.metrics.push_back(containment(m, s));
+    rep.metrics.push_back(backward_round_trip(m, s));
+    rep.metrics.push_back(forward_round_trip(m, s));
+  }
+  if (tables) append(rep.metrics, table_accuracy(m, s));
+  if (!exact) {
+    rep.metrics.push_back(resampling_area(map));
+    return rep;
+  }
   JacobianCheck jacobian = jacobian_check(m, s);
   append(rep.metrics, std::move(jacobian.metrics));
   rep.metrics.push_back(continuity(m, rng));
   rep.metrics.push_back(coverage(m, s));
   rep.metrics.push_back(area_integral(m, o.quadrature_n));
-  rep.metrics.push_back(resampling_area(map));
+  if (tables) rep.metrics.push_back(resampling_area(map));
   rep.metrics.push_back(boundary_identity(m));
   rep.condition = condition_report(map, m.chain, jacobian.cond_points, jacobian.conds);
   append(rep.metrics, condition_metrics(rep.condition));

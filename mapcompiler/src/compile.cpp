@@ -6,6 +6,7 @@
 #include <optional>
 #include <functional>
 #include <map>
+#include <set>
 #include <sstream>
 #include <tuple>
 
@@ -143,8 +144,12 @@ double compile_clearance(const formats::Environment& env, const TransformOptions
 namespace {
 formats::DmapFile compile_unlabelled(const formats::Environment& env, const CompileOptions& o,
                                      std::vector<std::string>* notes);
-/// Compiles after a failed verification, each time with the blamed polygon built another way.
-constexpr int kMaxVerificationRetries = 4;
+/// Within one build stage, a failed verification has the polygons it blames built again alone
+/// (another attempt, or a later stage for each) at most this often before the whole map is built
+/// with the next stage.
+constexpr int kMaxLocalRebuilds = 6;
+/// … and one polygon at most this often another way (Attempt) within its stage.
+constexpr int kMaxAttemptsAvoided = 2;
 
 /// The cap on a composed candidate's own score (TransformOptions::composed_score_cap) of the last
 /// composed stage: measured on the tuning sets (envgen seeds 1 and 3), 2 and 4 kept fewer of the
@@ -159,14 +164,9 @@ constexpr double kNoCap = std::numeric_limits<double>::infinity();
 /// the linear stages' 4.17).
 constexpr double kFallbackConcentrations[] = {64.0, 16.0, 4.0};
 
-/// One way of building the map: what TransformOptions says about the choice of edge collapses
-/// and the point collapses' profile.
-struct BuildStage {
-  EdgeScore edge_score = EdgeScore::cell_box;
-  double max_concentration = 0.0;
-  double composed_score_cap = kNoCap;
-  PointProfile point_profile = PointProfile::linear;
-};
+/// One way of building the map (or one polygon's maps): how the edge collapses are chosen and the
+/// point collapses' profile.
+using BuildStage = CollapseSettings;
 
 /// The ways a map is built, from the requested one on, in the order compile tries them when a
 /// map cannot be built or verified: composed with the requested concentrations → with each of
@@ -211,13 +211,6 @@ std::string describe(const BuildStage& s, PointProfile requested) {
   return out;
 }
 
-/// `transform` set to build with `stage`.
-void apply(const BuildStage& stage, TransformOptions& transform) {
-  transform.edge_score = stage.edge_score;
-  transform.max_concentration = stage.max_concentration;
-  transform.composed_score_cap = stage.composed_score_cap;
-  transform.point_profile = stage.point_profile;
-}
 /// The verification's midpoint rule for item 6.area (check's default is 500 per side). The area
 /// integral is smooth: a coarser rule saves a third of the verification and moves the value
 /// by less than 1e-4 of the 5e-3 limit on the samples. Only 6.area uses it.
@@ -278,14 +271,13 @@ void set_situations(const Partition& part, std::vector<formats::MapStep>& steps)
   }
 }
 
-}  // namespace
 
-CompilePlan compile_plan(const formats::Environment& env, DecompositionMethod method,
-                         const TransformOptions& transform) {
+/// compile_plan's first phase: conv(Q), its bays and every polygon (obstacles, then bays) with
+/// the decompositions `method` allows; `first` holds each polygon's first decomposition.
+void plan_polygons(const formats::Environment& env, DecompositionMethod method, CompilePlan& plan,
+                   std::vector<PolygonDecomposition>& first) {
   if (env.region.size() < 3) throw Error(env.path + ": region: fewer than three vertices");
-  CompilePlan plan;
   plan.hull_bays = hull_and_bays(env.region);
-  std::vector<PolygonDecomposition> first;  // per polygon; the partition reuses it where it was kept
   auto add_polygon = [&](const Ring& ring) {
     first.push_back(decompose_polygon(ring, first_method(method)));
     return collapse_polygon(ring, method, first.back());
@@ -305,17 +297,22 @@ CompilePlan compile_plan(const formats::Environment& env, DecompositionMethod me
     cp.label = "bay " + std::to_string(b) + " of the region (near " + fmt_point(c / static_cast<double>(bay.size())) + ")";
     plan.polygons.push_back(std::move(cp));
   }
-  plan.transformation = build_transformation(plan.hull_bays.hull, plan.polygons, transform);
-  plan.notes = plan.transformation.notes;
-  // The partition is drawn around the pieces that were collapsed.
+}
+
+/// The decomposition method polygon p's chosen attempt collapsed.
+DecompositionMethod chosen_method(const CompilePlan& plan, std::size_t p) {
+  const CollapsePolygon& cp = plan.polygons[p];
+  const int k = plan.transformation.chosen[p].decomposition;
+  return parse_method(k == 0 ? cp.method : cp.fallbacks[static_cast<std::size_t>(k - 1)].method);
+}
+
+/// compile_plan's last phase: the partition into cells around plan.decompositions, with the
+/// steps' Situations; a note instead when it cannot be drawn.
+void attach_partition(const formats::Environment& env, CompilePlan& plan) {
   std::vector<PolygonDecomposition> obstacles, bays;
-  for (std::size_t p = 0; p < plan.polygons.size(); ++p) {
-    const CollapsePolygon& cp = plan.polygons[p];
-    const int k = plan.transformation.chosen[p].decomposition;
-    const DecompositionMethod m = parse_method(k == 0 ? cp.method : cp.fallbacks[static_cast<std::size_t>(k - 1)].method);
-    plan.methods.push_back(m);
-    (cp.bay >= 0 ? bays : obstacles).push_back(k == 0 ? std::move(first[p]) : decompose_polygon(cp.ring, m));
-  }
+  for (std::size_t p = 0; p < plan.polygons.size(); ++p)
+    (plan.polygons[p].bay >= 0 ? bays : obstacles).push_back(plan.decompositions[p]);
+  plan.partition.reset();
   try {
     plan.partition = decompose(env, plan.hull_bays, std::move(obstacles), std::move(bays));
     set_situations(*plan.partition, plan.transformation.steps);
@@ -323,6 +320,45 @@ CompilePlan compile_plan(const formats::Environment& env, DecompositionMethod me
     plan.notes.push_back(std::string("partition into cells unavailable (") + e.what() +
                          "); Situations are not reported");
   }
+}
+}  // namespace
+
+CompilePlan compile_plan(const formats::Environment& env, DecompositionMethod method,
+                         const TransformOptions& transform) {
+  CompilePlan plan;
+  std::vector<PolygonDecomposition> first;  // per polygon; the partition reuses it where it was kept
+  plan_polygons(env, method, plan, first);
+  plan.transformation = build_transformation(plan.hull_bays.hull, plan.polygons, transform);
+  plan.notes = plan.transformation.notes;
+  for (std::size_t p = 0; p < plan.polygons.size(); ++p) {
+    const DecompositionMethod m = chosen_method(plan, p);
+    plan.methods.push_back(m);
+    const bool kept = plan.transformation.chosen[p].decomposition == 0;
+    plan.decompositions.push_back(kept ? std::move(first[p]) : decompose_polygon(plan.polygons[p].ring, m));
+  }
+  attach_partition(env, plan);
+  return plan;
+}
+
+CompilePlan rebuild_plan(const formats::Environment& env, CompilePlan earlier, const TransformOptions& transform,
+                         const std::vector<int>& polygons) {
+  CompilePlan plan = std::move(earlier);
+  plan.transformation =
+      rebuild_transformation(plan.hull_bays.hull, plan.polygons, transform, plan.transformation, polygons);
+  plan.notes = plan.transformation.notes;
+  bool redraw = !plan.partition;
+  for (const int polygon : polygons) {
+    const auto p = static_cast<std::size_t>(polygon);
+    const DecompositionMethod m = chosen_method(plan, p);
+    if (m == plan.methods[p]) continue;
+    plan.methods[p] = m;
+    plan.decompositions[p] = decompose_polygon(plan.polygons[p].ring, m);
+    redraw = true;
+  }
+  if (redraw)
+    attach_partition(env, plan);
+  else
+    set_situations(*plan.partition, plan.transformation.steps);  // the same cells, the rebuilt steps
   return plan;
 }
 
@@ -334,8 +370,8 @@ Partition decompose_as_compiled(const formats::Environment& env, DecompositionMe
 }
 
 namespace {
-/// The map of a plan: geometry, steps, decompositions, cells, stats and tables.
-formats::DmapFile assemble_map(const formats::Environment& env, const CompilePlan& plan, const CompileOptions& o) {
+/// The map of a plan without its tables: geometry, steps, decompositions, cells and stats.
+formats::DmapFile untabulated_map(const formats::Environment& env, const CompilePlan& plan, const CompileOptions& o) {
   const Transformation& T = plan.transformation;
   const Ring& hull = plan.hull_bays.hull;
   const std::vector<Ring>& bays = plan.hull_bays.bays;
@@ -379,22 +415,29 @@ formats::DmapFile assemble_map(const formats::Environment& env, const CompilePla
   for (const auto& ob : env.obstacles) obst += signed_area(ob.ring);
   m.stats.area_free = m.stats.area_region - obst;
   m.stats.grid_n = o.tabulate.grid_n;
-  tabulate(m, o.tabulate);
   return m;
 }
 
-/// Compile's built-in verification: the first contract metric the map fails, if any. Below grid
-/// 256 the table-resolution metrics are only noted.
-std::optional<CheckMetric> verification_failure(const formats::DmapFile& m, const CompileOptions& o,
+/// Adds the tables to an untabulated map, stored at the precision asked for.
+void tabulate_map(formats::DmapFile& m, const CompileOptions& o) {
+  tabulate(m, o.tabulate);
+  m.precision = o.precision;
+  formats::round_tables_to_precision(m);
+}
+
+/// Compile's built-in verification: the first contract metric of `scope` the map fails, if any.
+/// Below grid 256 the table-resolution metrics are only noted.
+std::optional<CheckMetric> verification_failure(const formats::DmapFile& m, const CompileOptions& o, CheckScope scope,
                                                 const std::function<void(const std::string&)>& note) {
   CheckOptions co;
   co.samples_per_side = o.verify_samples;
   co.quadrature_n = kVerifyQuadrature;
+  co.scope = scope;
   const CheckReport rep = check_map(m, co);
   const bool coarse = o.tabulate.grid_n < 256;
   for (const auto& x : rep.metrics) {
     if (x.pass || x.informational) continue;
-    const bool table_metric = x.id.rfind("3.", 0) == 0 || x.id == "6.table";
+    const bool table_metric = is_table_item(x.id);
     if (coarse && table_metric) {
       note("grid " + std::to_string(o.tabulate.grid_n) + " is too coarse for contract item " + x.id + " (" +
            std::to_string(x.value) + " > " + std::to_string(x.limit) + "); see `mapcompiler check`");
@@ -411,138 +454,248 @@ enum class Distortion {
   stretch,      ///< Σ log σmax(Jφ_i): steep maps fail continuity and the Jacobian checks
 };
 
-/// The polygon (index into plan.polygons) whose maps distort most along the path of a point of
-/// F through the chain, the one to build another way.
-int most_distorting_polygon(const CompilePlan& plan, const Point2& p, Distortion kind) {
-  std::map<std::pair<bool, int>, int> index;
-  for (std::size_t k = 0; k < plan.polygons.size(); ++k) {
-    const CollapsePolygon& cp = plan.polygons[k];
-    index[{cp.bay >= 0, cp.bay >= 0 ? cp.bay : cp.obstacle}] = static_cast<int>(k);
+/// The polygons of a plan whose maps distort most along the paths of points of F through the
+/// chain: the ones to build another way.
+class DistortionBlame {
+ public:
+  explicit DistortionBlame(const CompilePlan& plan) : maps_(plan.transformation.steps.begin(), plan.transformation.steps.end()) {
+    std::map<std::pair<bool, int>, int> index;
+    for (std::size_t k = 0; k < plan.polygons.size(); ++k) {
+      const CollapsePolygon& cp = plan.polygons[k];
+      index[{cp.bay >= 0, cp.bay >= 0 ? cp.bay : cp.obstacle}] = static_cast<int>(k);
+    }
+    for (const auto& step : plan.transformation.steps) {
+      const auto it = index.find({step.bay >= 0, step.bay >= 0 ? step.bay : step.obstacle});
+      polygon_of_step_.push_back(it == index.end() ? -1 : it->second);
+    }
+    log_distortion_.resize(plan.polygons.size());
   }
-  std::vector<double> log_distortion(plan.polygons.size(), 0.0);
-  Point2 y = p;
-  for (const auto& step : plan.transformation.steps) {
-    Matrix2 J;
-    const Point2 next = runtime::ElementaryMap(step).forward(y, &J);
-    y = next;
-    const double d = std::abs(J.determinant()), smax = sigma_max(J);
-    if (!(d > 0.0) || !(smax > 0.0)) continue;
-    const auto it = index.find({step.bay >= 0, step.bay >= 0 ? step.bay : step.obstacle});
-    if (it != index.end())
-      log_distortion[static_cast<std::size_t>(it->second)] +=
-          kind == Distortion::compression ? std::log(smax / d) : std::log(smax);
-  }
-  const auto worst = std::max_element(log_distortion.begin(), log_distortion.end());
-  return worst == log_distortion.end() || !(*worst > 0.0) ? -1 : static_cast<int>(worst - log_distortion.begin());
-}
 
-formats::DmapFile compile_unlabelled(const formats::Environment& env, const CompileOptions& o,
-                                     std::vector<std::string>* notes) {
-  const auto t0 = std::chrono::steady_clock::now();
-  auto note = [&](const std::string& s) {
-    if (notes) notes->push_back(s);
-  };
-  TransformOptions transform = o.transform;
-  std::optional<std::string> first_failure;
-  // A map that cannot be built or verified is built again with the next, more conservative
-  // stage (build_stages), its retries afresh.
-  const std::vector<BuildStage> stages = build_stages(o.transform);
-  std::size_t stage = 0;
-  apply(stages[stage], transform);
-  // Stages that could not be built for one same reason are noted only once another stage is
-  // built or fails otherwise: when every stage fails alike (obstacles closer than the clearance),
-  // the refusal's one line says it all.
-  std::vector<std::string> unbuilt_notes;
-  std::string unbuilt_reason;
-  const auto flush_unbuilt = [&] {
-    for (const auto& s : unbuilt_notes) note(s);
-    unbuilt_notes.clear();
-  };
-  const auto next_stage = [&](const std::string& why) {
-    const PointProfile asked = o.transform.point_profile;
-    const std::string text = "the map built with " + describe(stages[stage], asked) + " " + why +
-                             "; built again with " + describe(stages[stage + 1], asked);
-    apply(stages[++stage], transform);
-    transform.avoid.clear();
-    first_failure.reset();  // a refusal then describes the last map tried; the notes say what came before
+  /// The polygon (index into plan.polygons) whose maps distort point p most, -1 for none.
+  int most_distorting(const Point2& p, Distortion kind) {
+    std::fill(log_distortion_.begin(), log_distortion_.end(), 0.0);
+    Point2 y = p;
+    for (std::size_t i = 0; i < maps_.size(); ++i) {
+      if (!maps_[i].cell_box().contains(y)) continue;  // the identity there
+      Matrix2 J;
+      y = maps_[i].forward(y, &J);
+      const double d = std::abs(J.determinant()), smax = sigma_max(J);
+      if (!(d > 0.0) || !(smax > 0.0) || polygon_of_step_[i] < 0) continue;
+      log_distortion_[static_cast<std::size_t>(polygon_of_step_[i])] +=
+          kind == Distortion::compression ? std::log(smax / d) : std::log(smax);
+    }
+    const auto worst = std::max_element(log_distortion_.begin(), log_distortion_.end());
+    return worst == log_distortion_.end() || !(*worst > 0.0) ? -1 : static_cast<int>(worst - log_distortion_.begin());
+  }
+
+ private:
+  std::vector<runtime::ElementaryMap> maps_;
+  std::vector<int> polygon_of_step_;  // per step: the polygon it collapses
+  std::vector<double> log_distortion_;
+};
+
+/// compile's search for a map that passes its own verification. The build stages
+/// (build_stages) are tried in turn for the whole map; within a stage, the polygons a failed
+/// verification blames are built again alone (rebuild_plan): another way (an Attempt each
+/// avoids) under the score stages, with the next stage for each under the composed ones (whose
+/// retries would keep the same choice), up to kMaxLocalRebuilds times.
+class StagedCompile {
+ public:
+  StagedCompile(const formats::Environment& env, const CompileOptions& o, std::vector<std::string>* notes)
+      : env_(env), o_(o), notes_(notes), stages_(build_stages(o.transform)), transform_(o.transform) {
+    transform_.threads = std::max(transform_.threads, o.tabulate.threads);
+    transform_.set(stages_[0]);
+  }
+
+  formats::DmapFile run() {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (;;) {
+      std::optional<CompilePlan> plan = build();
+      if (!plan) continue;  // the stage could not be built; the next one is set
+      // The exact maps are verified before the tables are made: a try that fails costs no tables.
+      formats::DmapFile m = untabulated_map(env_, *plan, o_);
+      std::optional<CheckMetric> failed = verify(m, CheckScope::exact);
+      if (!failed) {
+        tabulate_map(m, o_);
+        failed = verify(m, CheckScope::tables);
+      }
+      if (!failed) {
+        for (const auto& s : plan->notes) note(s);
+        m.stats.compile_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return m;
+      }
+      refuse_float_tables(*failed);
+      if (!first_failure_) first_failure_ = failure_message(*failed);
+      if (!respond(std::move(*plan), *failed)) throw Error(*first_failure_);
+    }
+  }
+
+ private:
+  void note(const std::string& s) const {
+    if (notes_) notes_->push_back(s);
+  }
+
+  void progress(const char* stage, double fraction) const {
+    if (o_.tabulate.progress) o_.tabulate.progress(stage, fraction);
+  }
+
+  /// The plan of the next try: the earlier plan with its blamed polygon built again, or the whole
+  /// map. nullopt when it could not be built and the next stage is set.
+  /// @throws diffeomap::Error when the last stage cannot be built either
+  std::optional<CompilePlan> build() {
+    progress("transformation", 0.0);
+    std::optional<CompilePlan> earlier = std::move(earlier_);
+    earlier_.reset();
+    try {
+      CompilePlan plan = earlier ? rebuild_plan(env_, std::move(*earlier), transform_, rebuild_)
+                                 : compile_plan(env_, o_.method, transform_);
+      flush_unbuilt();
+      return plan;
+    } catch (const Error& e) {
+      if (fall_back_unbuilt(e.what())) return std::nullopt;
+      if (e.what() != unbuilt_reason_) flush_unbuilt();
+      if (!first_failure_) throw;
+      throw Error(*first_failure_);  // the retries ran out of ways: the verification's reason stands
+    }
+  }
+
+  /// The first contract metric of `scope` the map fails, if any (verification_failure); none
+  /// without CompileOptions::verify.
+  std::optional<CheckMetric> verify(const formats::DmapFile& m, CheckScope scope) const {
+    if (!o_.verify) return std::nullopt;
+    progress("verify", 0.0);
+    std::optional<CheckMetric> failed = verification_failure(m, o_, scope, [this](const std::string& s) { note(s); });
+    progress("verify", 1.0);
+    return failed;
+  }
+
+  /// Float tables that miss a table-accuracy item are refused: double tables would pass.
+  void refuse_float_tables(const CheckMetric& failed) const {
+    if (!is_table_item(failed.id) || o_.precision != formats::TablePrecision::float32) return;
+    std::ostringstream why;
+    why << env_.path << ": --precision float: the float tables miss contract item " << failed.id << " ("
+        << failed.name << " = " << failed.value << ", limit " << failed.limit
+        << "); compile with --precision double, no map written";
+    throw Error(why.str());
+  }
+
+  std::string failure_message(const CheckMetric& failed) const {
+    std::ostringstream msg;
+    msg << env_.path << ": the compiled map fails contract item " << failed.id << " (" << failed.name << " = "
+        << failed.value << ", limit " << failed.limit << "; " << failed.detail
+        << "): this construction cannot handle the environment, no map written";
+    return msg.str();
+  }
+
+  /// Sets up the try after a failed verification of `plan`: the polygons it blames alone, else
+  /// the whole map with the next stage. False when no way is left.
+  bool respond(CompilePlan plan, const CheckMetric& failed) {
+    std::vector<int> rebuild;
+    if (local_rebuilds_ < kMaxLocalRebuilds)
+      for (const int blamed : blamed_polygons(plan, failed))
+        if (set_local_rebuild(plan, blamed, failed.id)) rebuild.push_back(blamed);
+    if (!rebuild.empty()) {
+      ++local_rebuilds_;
+      rebuild_ = std::move(rebuild);
+      earlier_ = std::move(plan);
+      return true;
+    }
+    return fall_back("fails contract item " + failed.id);
+  }
+
+  /// The polygons whose maps distort most along the paths of the failing samples (or the worst
+  /// one), each once, in polygon order.
+  static std::vector<int> blamed_polygons(const CompilePlan& plan, const CheckMetric& failed) {
+    const Distortion kind = failed.id.rfind("2.", 0) == 0 ? Distortion::compression : Distortion::stretch;
+    std::vector<Point2> points = failed.failing;
+    if (points.empty() && failed.where) points.push_back(*failed.where);
+    DistortionBlame blame(plan);
+    std::set<int> blamed;
+    for (const Point2& p : points)
+      if (const int k = blame.most_distorting(p, kind); k >= 0) blamed.insert(k);
+    return {blamed.begin(), blamed.end()};
+  }
+
+  /// Sets a blamed polygon to be built again: another way within its stage (an Attempt to avoid,
+  /// automatic decompositions under the score stages), else with the next stage for it. False
+  /// when it has neither left.
+  bool set_local_rebuild(const CompilePlan& plan, int blamed, const std::string& item) {
+    const auto k = static_cast<std::size_t>(blamed);
+    if (stage_of_.size() < plan.polygons.size()) stage_of_.resize(plan.polygons.size(), stage_);
+    transform_.avoid.resize(plan.polygons.size());
+    transform_.polygon_settings.resize(plan.polygons.size());
+    const std::string& label = plan.polygons[k].label;
+    const bool composed = stages_[stage_of_[k]].edge_score == EdgeScore::composed;
+    if (!composed && o_.method == DecompositionMethod::automatic && transform_.avoid[k].size() < kMaxAttemptsAvoided) {
+      transform_.avoid[k].push_back(plan.transformation.chosen[k]);
+      note(label + ": rebuilt another way after the map failed contract item " + item + " next to it");
+    } else if (stage_of_[k] + 1 < stages_.size()) {
+      transform_.polygon_settings[k] = stages_[++stage_of_[k]];
+      transform_.avoid[k].clear();
+      note(label + ": rebuilt alone with " + describe(stages_[stage_of_[k]], o_.transform.point_profile) +
+           " after the map failed contract item " + item + " next to it");
+    } else {
+      return false;
+    }
+    return true;
+  }
+
+  /// The whole map is built with the next stage, its polygons' own stages and retries reset.
+  std::string next_stage(const std::string& why) {
+    const PointProfile asked = o_.transform.point_profile;
+    const std::string text = "the map built with " + describe(stages_[stage_], asked) + " " + why +
+                             "; built again with " + describe(stages_[stage_ + 1], asked);
+    transform_.set(stages_[++stage_]);
+    transform_.avoid.clear();
+    transform_.polygon_settings.clear();
+    stage_of_.clear();
+    local_rebuilds_ = 0;
+    earlier_.reset();
+    first_failure_.reset();  // a refusal then describes the last map tried; the notes say what came before
     return text;
-  };
-  const auto fall_back = [&](const std::string& why) {
-    if (stage + 1 >= stages.size()) return false;
+  }
+
+  bool fall_back(const std::string& why) {
+    if (stage_ + 1 >= stages_.size()) return false;
     flush_unbuilt();
     note(next_stage(why));
     return true;
-  };
-  const auto fall_back_unbuilt = [&](const std::string& reason) {
-    if (stage + 1 >= stages.size()) return false;
-    if (reason != unbuilt_reason) flush_unbuilt();
-    unbuilt_reason = reason;
-    unbuilt_notes.push_back(next_stage("could not be built (" + reason + ")"));
-    return true;
-  };
-  for (int retry = 0;; ++retry) {
-    if (o.tabulate.progress) o.tabulate.progress("transformation", 0.0);
-    std::optional<CompilePlan> plan;
-    try {
-      plan = compile_plan(env, o.method, transform);
-    } catch (const Error& e) {
-      if (fall_back_unbuilt(e.what())) {
-        retry = -1;
-        continue;
-      }
-      if (e.what() != unbuilt_reason) flush_unbuilt();
-      if (!first_failure) throw;
-      throw Error(*first_failure);  // the retry ran out of ways: the verification's reason stands
-    }
-    flush_unbuilt();
-    formats::DmapFile m = assemble_map(env, *plan, o);
-    m.precision = o.precision;
-    formats::round_tables_to_precision(m);
-    std::optional<CheckMetric> failed;
-    if (o.verify) {
-      if (o.tabulate.progress) o.tabulate.progress("verify", 0.0);
-      failed = verification_failure(m, o, note);
-      if (o.tabulate.progress) o.tabulate.progress("verify", 1.0);
-    }
-    if (!failed) {
-      for (const auto& s : plan->notes) note(s);
-      m.stats.compile_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      return m;
-    }
-    const bool table_metric = failed->id.rfind("3.", 0) == 0 || failed->id == "6.table";
-    if (table_metric && o.precision == formats::TablePrecision::float32) {
-      std::ostringstream why;
-      why << env.path << ": --precision float: the float tables miss contract item " << failed->id << " ("
-          << failed->name << " = " << failed->value << ", limit " << failed->limit
-          << "); compile with --precision double, no map written";
-      throw Error(why.str());
-    }
-    // The composed score's retries would keep its other choices, which is what fails: no blame.
-    if (transform.edge_score == EdgeScore::composed && fall_back("fails contract item " + failed->id)) {
-      retry = -1;
-      continue;
-    }
-    std::ostringstream msg;
-    msg << env.path << ": the compiled map fails contract item " << failed->id << " (" << failed->name << " = "
-        << failed->value << ", limit " << failed->limit << "; " << failed->detail
-        << "): this construction cannot handle the environment, no map written";
-    if (!first_failure) first_failure = msg.str();
-    // Blame the polygon next to the worst sample and build it another way, a few times at most.
-    const Distortion kind = failed->id.rfind("2.", 0) == 0 ? Distortion::compression : Distortion::stretch;
-    const int blamed = failed->where ? most_distorting_polygon(*plan, *failed->where, kind) : -1;
-    if (blamed < 0 || retry + 1 >= kMaxVerificationRetries || o.method != DecompositionMethod::automatic) {
-      if (fall_back("fails contract item " + failed->id + " after its retries")) {
-        retry = -1;
-        continue;
-      }
-      throw Error(*first_failure);
-    }
-    transform.avoid.resize(plan->polygons.size());
-    transform.avoid[static_cast<std::size_t>(blamed)].push_back(
-        plan->transformation.chosen[static_cast<std::size_t>(blamed)]);
-    note(plan->polygons[static_cast<std::size_t>(blamed)].label + ": rebuilt another way after the map failed contract item " +
-         failed->id + " next to it");
   }
+
+  // Stages that could not be built for one same reason are noted only once another stage is
+  // built or fails otherwise: when every stage fails alike (obstacles closer than the clearance),
+  // the refusal's one line says it all.
+  bool fall_back_unbuilt(const std::string& reason) {
+    if (stage_ + 1 >= stages_.size()) return false;
+    if (reason != unbuilt_reason_) flush_unbuilt();
+    unbuilt_reason_ = reason;
+    unbuilt_notes_.push_back(next_stage("could not be built (" + reason + ")"));
+    return true;
+  }
+
+  void flush_unbuilt() {
+    for (const auto& s : unbuilt_notes_) note(s);
+    unbuilt_notes_.clear();
+  }
+
+  const formats::Environment& env_;
+  const CompileOptions& o_;
+  std::vector<std::string>* notes_;
+  const std::vector<BuildStage> stages_;
+  TransformOptions transform_;
+  std::size_t stage_ = 0;               // the whole map's stage
+  std::vector<std::size_t> stage_of_;   // per polygon: its own stage (≥ stage_), once one was blamed
+  int local_rebuilds_ = 0;              // within stage_
+  std::optional<CompilePlan> earlier_;  // the plan whose rebuild_ polygons are built again next
+  std::vector<int> rebuild_;
+  std::optional<std::string> first_failure_;
+  std::vector<std::string> unbuilt_notes_;
+  std::string unbuilt_reason_;
+};
+
+formats::DmapFile compile_unlabelled(const formats::Environment& env, const CompileOptions& o,
+                                     std::vector<std::string>* notes) {
+  return StagedCompile(env, o, notes).run();
 }
 
 }  // namespace

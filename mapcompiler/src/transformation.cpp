@@ -18,9 +18,11 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/geometry.hpp"
+#include "diffeomap/mapcompiler/quantiles.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "diffeomap/runtime/elementary.hpp"
 #include "check_condition.hpp"
+#include "parallel.hpp"
 #include "singular_values.hpp"
 
 namespace diffeomap::mapcompiler {
@@ -433,6 +435,78 @@ std::optional<std::pair<Ring, Ring>> split_at(const Ring& r, std::size_t k) {
 }
 
 // ---------------------------------------------------------------------------------------------
+/// EdgeScore::composed's probes: free points of the input, each with what the maps built so far
+/// do to it, and the sorted cond(Jφ) of them all. A candidate map moves only the probes inside its
+/// cell's box, so its key is the sorted multiset with those few values replaced.
+class ProbeSet {
+ public:
+  ProbeSet() = default;
+  /// @param points free points of F (map unit), with the identity map built so far
+  explicit ProbeSet(const std::vector<Point2>& points) {
+    for (const Point2& p : points) probes_.push_back(Probe{p});
+    sort();
+  }
+
+  /// No probes: the composed score is not in use.
+  bool empty() const { return probes_.empty(); }
+
+  /// Moves every probe through map `m`, which has been appended to the chain.
+  void advance(const runtime::ElementaryMap& m) {
+    for (Probe& probe : probes_) advance(m, probe);
+    sort();
+  }
+
+  /// The probes' key as they are: their kProbeQuantile of cond(Jφ), then their mean cond above
+  /// kProbeTailQuantile; lower is better.
+  std::pair<double, double> key() const { return key_with({}, {}); }
+
+  /// The key the probes would have after map `m` (the identity outside its cell box).
+  std::pair<double, double> key_after(const runtime::ElementaryMap& m) const {
+    std::vector<double> removed, added;
+    for (const Probe& probe : probes_) {
+      if (!m.cell_box().contains(probe.y)) continue;
+      Probe moved = probe;
+      advance(m, moved);
+      if (moved.cond == probe.cond) continue;
+      removed.push_back(probe.cond);
+      added.push_back(moved.cond);
+    }
+    return key_with(std::move(removed), std::move(added));
+  }
+
+ private:
+  struct Probe {
+    Point2 y;                         ///< its image under the maps built so far
+    Matrix2 J = Matrix2::Identity();  ///< their Jacobian at the point
+    double cond = 1.0;                ///< cond(J)
+  };
+
+  /// Moves a probe through map `m` (the identity outside its cell).
+  static void advance(const runtime::ElementaryMap& m, Probe& probe) {
+    if (!m.cell_box().contains(probe.y)) return;
+    Matrix2 J;
+    probe.y = m.forward(probe.y, &J);
+    probe.J = J * probe.J;
+    const double cond = condition_number(probe.J);
+    probe.cond = std::isnan(cond) ? std::numeric_limits<double>::infinity() : cond;  // an overflowed J
+  }
+
+  void sort() {
+    std::vector<double> conds;
+    conds.reserve(probes_.size());
+    for (const Probe& probe : probes_) conds.push_back(probe.cond);
+    conds_ = SortedValues(std::move(conds));
+  }
+
+  std::pair<double, double> key_with(std::vector<double> removed, std::vector<double> added) const {
+    const UpperQuantiles q = conds_.upper_quantiles(removed, added, kProbeTailQuantile, kProbeQuantile);
+    return {q.at, q.tail_mean};
+  }
+
+  std::vector<Probe> probes_;
+  SortedValues conds_;  ///< every probe's cond
+};
+
 class Builder {
  public:
   Builder(const Ring& region, const std::vector<CollapsePolygon>& polygons, const TransformOptions& o)
@@ -450,12 +524,32 @@ class Builder {
         pieces_.push_back(pc);
       }
     }
-    if (opt_.edge_score == EdgeScore::composed) init_probes();
+    bool composed = opt_.edge_score == EdgeScore::composed;
+    for (std::size_t p = 0; p < polygons.size(); ++p)
+      composed = composed || opt_.settings_of(static_cast<int>(p)).edge_score == EdgeScore::composed;
+    if (composed) init_probes();
   }
 
+  /// Makes run() keep `earlier`'s maps for every polygon not in `rebuild`.
+  void reuse(const Transformation& earlier, const std::vector<int>& rebuild) {
+    DIFFEOMAP_ASSERT(!rebuild.empty(), "a rebuild needs a polygon to build anew");
+    earlier_ = &earlier;
+    rebuild_ = rebuild;
+  }
+
+  /// Builds φ: every polygon collapsed in order, or (after reuse) only the rebuilt ones.
   Transformation run() {
     out_.chosen.assign(polys_.size(), Attempt{});
-    for (std::size_t p = 0; p < polys_.size(); ++p) collapse_polygon(static_cast<int>(p));
+    out_.polygon_worst_cond.assign(polys_.size(), 0.0);
+    // Past the last rebuilt polygon no choice looks at the probes: the reused maps skip them.
+    const int last_rebuilt = earlier_ ? *std::max_element(rebuild_.begin(), rebuild_.end()) : -1;
+    for (std::size_t p = 0; p < polys_.size(); ++p) {
+      const int polygon = static_cast<int>(p);
+      if (earlier_ && std::find(rebuild_.begin(), rebuild_.end(), polygon) == rebuild_.end())
+        replay(polygon, polygon < last_rebuilt);
+      else
+        collapse_polygon_counted(polygon);
+    }
     // K: each point-collapse centre moved along by the maps that follow it (the identity
     // outside their cell's box, which is tested first).
     std::vector<runtime::ElementaryMap> maps(out_.steps.begin(), out_.steps.end());
@@ -502,13 +596,6 @@ class Builder {
     return out;
   }
 
-  /// EdgeScore::composed: a free point of the input and what the maps built so far do to it.
-  struct Probe {
-    Point2 y;                         ///< its image under the maps built so far
-    Matrix2 J = Matrix2::Identity();  ///< their Jacobian at the point
-    double cond = 1.0;                ///< cond(J)
-  };
-
   /// The probes: the first kProbeCount points of the R2 sequence (Roberts' generalised golden
   /// ratio) over the region's box that lie in the region and outside every piece (obstacle or bay)
   /// by the clearance.
@@ -518,6 +605,7 @@ class Builder {
     constexpr double kPlastic = 1.32471795724474602596;  // x³ = x + 1
     const Vector2 step(1.0 / kPlastic, 1.0 / (kPlastic * kPlastic));
     const Box2 box = bounding_box(region_);
+    std::vector<Point2> free;
     for (int n = 0; n < kProbeCount; ++n) {
       const Vector2 unit(std::fmod(0.5 + n * step.x(), 1.0), std::fmod(0.5 + n * step.y(), 1.0));
       const Point2 p = box.min + unit.cwiseProduct(box.extent());
@@ -525,40 +613,49 @@ class Builder {
       const bool inside = std::any_of(material.begin(), material.end(), [&](const runtime::ConvexPolygon& m) {
         return inflated(m.box(), clear_).contains(p) && m.contains(p, clear_);
       });
-      if (!inside) probes_.push_back(Probe{p});
+      if (!inside) free.push_back(p);
     }
+    probes_ = ProbeSet(free);
   }
 
-  /// Moves a probe through map `m` (the identity outside its cell).
-  static void advance(const runtime::ElementaryMap& m, Probe& probe) {
-    if (!m.cell_box().contains(probe.y)) return;
-    Matrix2 J;
-    probe.y = m.forward(probe.y, &J);
-    probe.J = J * probe.J;
-    const double cond = condition_number(probe.J);
-    probe.cond = std::isnan(cond) ? std::numeric_limits<double>::infinity() : cond;  // an overflowed J
+  /// collapse_polygon, with the notes and worst cond it adds recorded as the polygon's.
+  void collapse_polygon_counted(int polygon) {
+    settings_ = opt_.settings_of(polygon);
+    policy_ = settings_.edge_score;
+    const double worst_before = out_.worst_cond;
+    out_.worst_cond = 0.0;
+    collapse_polygon(polygon);
+    out_.polygon_worst_cond[static_cast<std::size_t>(polygon)] = out_.worst_cond;
+    out_.worst_cond = std::max(worst_before, out_.worst_cond);
+    out_.note_polygons.resize(out_.notes.size(), polygon);
   }
 
-  /// EdgeScore::composed's key of the probes after `step` (as they are for nullptr): their
-  /// kProbeQuantile of cond(Jφ), then their mean cond above kProbeTailQuantile; lower is better.
-  std::pair<double, double> probe_key(const MapStep* step) const {
-    std::optional<runtime::ElementaryMap> m;
-    if (step) m.emplace(*step);
-    std::vector<double>& conds = probe_conds_;
-    conds.resize(probes_.size());
-    for (std::size_t i = 0; i < probes_.size(); ++i) {
-      Probe p = probes_[i];
-      if (m) advance(*m, p);  // the identity outside the candidate's cell box
-      conds[i] = p.cond;
+  /// Takes the polygon's maps, notes and choice from earlier_ as they are: its pieces become the
+  /// collapsed footprint its maps were built for, and (advance_probes) the probes move through them.
+  void replay(int polygon, bool advance_probes) {
+    const auto index = static_cast<std::size_t>(polygon);
+    const CollapsePolygon& P = polys_[index];
+    retire_pieces(polygon);
+    for (const MapStep& s : earlier_->steps) {
+      if (s.obstacle != P.obstacle || s.bay != P.bay) continue;
+      Piece pc;
+      pc.ring = s.piece;
+      pc.polygon = polygon;
+      pc.original = s.piece_index;
+      pc.situation = s.situation;
+      pc.alive = false;
+      pieces_.push_back(pc);
+      out_.steps.push_back(s);
+      if (advance_probes && !probes_.empty()) probes_.advance(runtime::ElementaryMap(s));
     }
-    if (conds.empty()) return {0.0, 0.0};
-    const auto rank = [&](double q) { return static_cast<std::ptrdiff_t>(quantile_rank(conds.size(), q)); };
-    const auto tail = conds.begin() + rank(kProbeTailQuantile);
-    std::nth_element(conds.begin(), tail, conds.end());
-    const double tail_mean = std::accumulate(tail, conds.end(), 0.0) / static_cast<double>(conds.end() - tail);
-    const auto at = conds.begin() + rank(kProbeQuantile);
-    std::nth_element(tail, at, conds.end());
-    return {*at, tail_mean};
+    for (std::size_t k = 0; k < earlier_->notes.size(); ++k) {
+      if (earlier_->note_polygons[k] != polygon) continue;
+      out_.notes.push_back(earlier_->notes[k]);
+      out_.note_polygons.push_back(polygon);
+    }
+    out_.chosen[index] = earlier_->chosen[index];
+    out_.polygon_worst_cond[index] = earlier_->polygon_worst_cond[index];
+    out_.worst_cond = std::max(out_.worst_cond, out_.polygon_worst_cond[index]);
   }
 
   /// What collapsing one polygon changes: its own pieces, pieces appended by splits, the steps
@@ -567,7 +664,7 @@ class Builder {
     std::size_t pieces = 0, steps = 0, notes = 0;
     double worst_cond = 0.0;
     std::vector<std::pair<int, Piece>> own;
-    std::vector<Probe> probes;  ///< EdgeScore::composed's probes, else empty
+    ProbeSet probes;  ///< EdgeScore::composed's probes, else empty
   };
 
   /// Collapses a polygon with the first of its decompositions that can be collapsed; each failed
@@ -874,8 +971,8 @@ class Builder {
   /// too (a greedy probe p99 can take a steep cell that the polygon's next map stacks onto), every
   /// other score itself only.
   std::vector<EdgeScore> attempt_scores() const {
-    if (opt_.edge_score == EdgeScore::composed) return {EdgeScore::composed, EdgeScore::side_band};
-    return {opt_.edge_score};
+    if (settings_.edge_score == EdgeScore::composed) return {EdgeScore::composed, EdgeScore::side_band};
+    return {settings_.edge_score};
   }
 
   static bool has_edge_collapse(const CollapsePlan& plan) {
@@ -884,12 +981,12 @@ class Builder {
 
   /// Collapses the polygon by one of `plans` (the root plans of its current decomposition): the
   /// first whose local round trip passes; under EdgeScore::composed every attempt is built and the
-  /// passing one with the lowest probe_key after it is kept. Throws the first failure when none
+  /// passing one with the lowest probe key after it is kept. Throws the first failure when none
   /// passes (collapse_polygon then takes the closest, see best_attempt_).
   void collapse_by_plans(int polygon, const std::vector<CollapsePlan>& plans) {
     const std::vector<EdgeScore> scores = attempt_scores();
     std::optional<Error> first;
-    std::optional<std::pair<std::pair<double, double>, Attempt>> best;  // probe_key, attempt
+    std::optional<std::pair<std::pair<double, double>, Attempt>> best;  // probe key, attempt
     for (const EdgeScore score : scores) {
       for (std::size_t j = 0; j < plans.size(); ++j) {
         const Attempt attempt{static_cast<int>(decomposition_), static_cast<int>(j), score};
@@ -904,11 +1001,11 @@ class Builder {
           if (forced_) return;
           const double ratio = local_round_trip(polygon, before);
           if (ratio <= 1.0 && !blamed(polygon)) {
-            if (opt_.edge_score != EdgeScore::composed) {
+            if (settings_.edge_score != EdgeScore::composed) {
               out_.chosen[static_cast<std::size_t>(polygon)] = attempt;
               return;
             }
-            const std::pair<double, double> key = probe_key(nullptr);
+            const std::pair<double, double> key = probes_.key();
             if (!best || key < best->first) best = std::pair{key, attempt};
             restore(before);
             continue;
@@ -1018,10 +1115,7 @@ class Builder {
     s.situation = pc.situation;
     out_.worst_cond = std::max(out_.worst_cond, score);
     out_.steps.push_back(s);
-    if (!probes_.empty()) {
-      const runtime::ElementaryMap m(s);
-      for (Probe& probe : probes_) advance(m, probe);
-    }
+    if (!probes_.empty()) probes_.advance(runtime::ElementaryMap(s));
   }
 
   void collapse_point(int self) {
@@ -1037,7 +1131,7 @@ class Builder {
     for (const auto& c : centres) {
       if (cell.size() < 3) break;
       MapStep s;
-      s.kind = point_collapse_kind(opt_.point_profile);
+      s.kind = point_collapse_kind(settings_.point_profile);
       s.centre = c;
       s.cell = cell;
       s.piece = P;
@@ -1079,6 +1173,8 @@ class Builder {
     MapStep step;
     double score;
   };
+  /// A candidate's score before score_candidates.
+  static constexpr double kUnscored = std::numeric_limits<double>::quiet_NaN();
 
   /// The points an edge collapse's candidates are scored at besides their cell box's grid: the
   /// piece's side band under EdgeScore::side_band and composed (its tie-break), else none.
@@ -1095,21 +1191,29 @@ class Builder {
   }
 
   /// The candidate to take: the first of the lowest score (EdgeScore::composed: of the lowest
-  /// probe_key, then score); nullopt when there is none.
+  /// probe key, then score); nullopt when there is none.
   std::optional<Candidate> choose(const std::vector<Candidate>& candidates) const {
     const bool composed = policy_ == EdgeScore::composed;
     double cap = std::numeric_limits<double>::infinity();
-    if (composed && std::isfinite(opt_.composed_score_cap)) {
+    if (composed && std::isfinite(settings_.composed_score_cap)) {
       double lowest = std::numeric_limits<double>::infinity();
       for (const Candidate& c : candidates) lowest = std::min(lowest, c.score);
-      cap = opt_.composed_score_cap * lowest;
+      cap = settings_.composed_score_cap * lowest;
+    }
+    // Each candidate's probe key on its own thread; the first of the lowest key wins, as in order.
+    std::vector<std::pair<double, double>> keys(candidates.size());
+    if (composed) {
+      parallel_for(static_cast<int>(candidates.size()), opt_.threads, [&](int i) {
+        const Candidate& c = candidates[static_cast<std::size_t>(i)];
+        if (c.score <= cap) keys[static_cast<std::size_t>(i)] = probes_.key_after(runtime::ElementaryMap(c.step));
+      });
     }
     std::optional<Candidate> best;
     std::tuple<double, double, double> best_key;
-    for (const Candidate& c : candidates) {
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      const Candidate& c = candidates[i];
       if (c.score > cap) continue;
-      const auto [p99, tail] = composed ? probe_key(&c.step) : std::pair{0.0, 0.0};
-      const std::tuple<double, double, double> key{p99, tail, c.score};
+      const std::tuple<double, double, double> key{keys[i].first, keys[i].second, c.score};
       if (!best || key < best_key) {
         best = c;
         best_key = key;
@@ -1119,13 +1223,12 @@ class Builder {
   }
 
   /// Mirror of eq. 24: the valid back collapses (centre behind the shared edge, a truncated wedge
-  /// through it) with a finite score, over the kBackDepths × kBackShifts table in table order,
+  /// through it), unscored, over the kBackDepths × kBackShifts table in table order,
   /// each with the linear profile and (EdgeScore::composed) with every kBackConcentrations up to
   /// TransformOptions::max_concentration.
   std::vector<Candidate> back_collapses(int self, const SharedEdge& se,
                                         const std::vector<Point2>& exempt,
-                                        const std::vector<Neighbour>& neighbours,
-                                        const std::vector<Point2>& band) const {
+                                        const std::vector<Neighbour>& neighbours) const {
     const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
     const Point2 &a = se.a, &b = se.b;
     std::vector<Candidate> out;
@@ -1156,22 +1259,28 @@ class Builder {
         if (!valid(s, exempt, neighbours)) continue;
         // the whole shared edge must be an edge of the cell
         if (violation(cell, a) > tol_ * 100 || violation(cell, b) > tol_ * 100) continue;
-        push_scored(s, band, out);
+        out.push_back(Candidate{s, kUnscored});
         if (policy_ != EdgeScore::composed) continue;
         for (double beta : kBackConcentrations) {
-          if (beta > opt_.max_concentration) break;
+          if (beta > settings_.max_concentration) break;
           s.concentration = beta;
-          push_scored(s, band, out);
+          out.push_back(Candidate{s, kUnscored});
         }
       }
     }
     return out;
   }
 
-  /// Appends `s` to `out` when its score (score_edge_step) is finite.
-  static void push_scored(const MapStep& s, const std::vector<Point2>& band, std::vector<Candidate>& out) {
-    const double sc = score_edge_step(s, band);
-    if (std::isfinite(sc)) out.push_back(Candidate{s, sc});
+  /// Scores every candidate (score_edge_step, on opt_.threads threads) and drops those whose score
+  /// is not finite, keeping the order.
+  void score_candidates(std::vector<Candidate>& candidates, const std::vector<Point2>& band) const {
+    parallel_for(static_cast<int>(candidates.size()), opt_.threads, [&](int i) {
+      Candidate& c = candidates[static_cast<std::size_t>(i)];
+      c.score = score_edge_step(c.step, band);
+    });
+    candidates.erase(std::remove_if(candidates.begin(), candidates.end(),
+                                    [](const Candidate& c) { return !std::isfinite(c.score); }),
+                     candidates.end());
   }
 
   /// The piece's vertex farthest from the shared edge (into the piece) and that distance.
@@ -1189,11 +1298,10 @@ class Builder {
   }
 
   /// Eq. 24 from the front: the valid front collapses (p'' sees every edge of the piece except
-  /// the shared one) with a finite score, over the kFrontDistances × kFrontTilts table in order.
+  /// the shared one), unscored, over the kFrontDistances × kFrontTilts table in order.
   std::vector<Candidate> front_collapses(int self, int edge, const SharedEdge& se,
                                          const std::vector<Point2>& exempt,
-                                         const std::vector<Neighbour>& neighbours,
-                                         const std::vector<Point2>& band) const {
+                                         const std::vector<Neighbour>& neighbours) const {
     const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
     const std::size_t n = P.size();
     const auto [far, fard] = farthest_from(P, se);
@@ -1219,7 +1327,7 @@ class Builder {
         s.piece = P;
         if (signed_area(s.cell) <= 0.0) continue;
         if (!valid(s, exempt, neighbours)) continue;
-        push_scored(s, band, out);
+        out.push_back(Candidate{s, kUnscored});
       }
     }
     return out;
@@ -1237,9 +1345,10 @@ class Builder {
     const std::vector<Point2> exempt = {a, b};
     const std::vector<Neighbour> neighbours = others(self);
     const std::vector<Point2> band = edge_score_band(P, static_cast<std::size_t>(edge));
-    std::vector<Candidate> candidates = back_collapses(self, se, exempt, neighbours, band);
-    for (Candidate& c : front_collapses(self, edge, se, exempt, neighbours, band))
+    std::vector<Candidate> candidates = back_collapses(self, se, exempt, neighbours);
+    for (Candidate& c : front_collapses(self, edge, se, exempt, neighbours))
       candidates.push_back(std::move(c));
+    score_candidates(candidates, band);
     const std::optional<Candidate> best = choose(candidates);
     if (!best) {
       const double fard = farthest_from(P, se).second;
@@ -1274,9 +1383,11 @@ class Builder {
   std::size_t decomposition_ = 0;      // decomposition being tried
   std::optional<Scored> best_attempt_;  // the built attempt with the best local round trip
   std::optional<Attempt> forced_;       // rebuild exactly this attempt, unchecked
+  CollapseSettings settings_;               // the polygon being collapsed: how its maps are chosen
   EdgeScore policy_ = EdgeScore::cell_box;  // how the attempt being built chooses edge collapses
-  std::vector<Probe> probes_;               // EdgeScore::composed's probes, else empty
-  mutable std::vector<double> probe_conds_;  // probe_key's scratch
+  ProbeSet probes_;  // EdgeScore::composed's probes, else empty
+  const Transformation* earlier_ = nullptr;  // reuse(): the build whose maps are kept
+  std::vector<int> rebuild_;                 // reuse(): the polygons built anew
 };
 
 }  // namespace
@@ -1332,6 +1443,17 @@ Transformation build_transformation(const Ring& region, const std::vector<Collap
                                     const TransformOptions& options) {
   DIFFEOMAP_ASSERT(region.size() >= 3, "region needs at least three vertices");
   Builder b(region, polygons, options);
+  return b.run();
+}
+
+Transformation rebuild_transformation(const Ring& region, const std::vector<CollapsePolygon>& polygons,
+                                      const TransformOptions& options, const Transformation& earlier,
+                                      const std::vector<int>& rebuild) {
+  DIFFEOMAP_ASSERT(region.size() >= 3, "region needs at least three vertices");
+  DIFFEOMAP_ASSERT(earlier.chosen.size() == polygons.size() && earlier.note_polygons.size() == earlier.notes.size(),
+                   "a rebuild needs the transformation built from the same polygons");
+  Builder b(region, polygons, options);
+  b.reuse(earlier, rebuild);
   return b.run();
 }
 

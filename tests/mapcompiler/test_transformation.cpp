@@ -20,18 +20,21 @@ Ring rect(double x0, double y0, double x1, double y1) { return {{x0, y0}, {x1, y
 
 const Ring kSquare = rect(0, 0, 10, 10);
 
-/// Builds, tabulates and returns a map from obstacles given with their pieces.
-formats::DmapFile make_map(const Ring& region, const std::vector<Ring>& obstacles,
-                           const std::vector<std::vector<Ring>>& pieces, int grid = 97,
-                           const TransformOptions& options = {}) {
+/// The polygons of make_map: obstacle i with pieces[i].
+std::vector<CollapsePolygon> polygons_of(const std::vector<std::vector<Ring>>& pieces) {
   std::vector<CollapsePolygon> polys;
-  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
     CollapsePolygon cp;
     cp.obstacle = static_cast<int>(i);
     cp.pieces = pieces[i];
     polys.push_back(cp);
   }
-  const Transformation T = build_transformation(region, polys, options);
+  return polys;
+}
+
+/// Tabulates a built transformation into a map.
+formats::DmapFile map_of(const Ring& region, const std::vector<Ring>& obstacles, const Transformation& T,
+                         int grid) {
   formats::DmapFile m;
   m.region = region;
   m.hull = region;
@@ -51,6 +54,14 @@ formats::DmapFile make_map(const Ring& region, const std::vector<Ring>& obstacle
   to.density_n = 200;
   tabulate(m, to);
   return m;
+}
+
+/// Builds, tabulates and returns a map from obstacles given with their pieces.
+formats::DmapFile make_map(const Ring& region, const std::vector<Ring>& obstacles,
+                           const std::vector<std::vector<Ring>>& pieces, int grid = 97,
+                           const TransformOptions& options = {}) {
+  const std::vector<CollapsePolygon> polys = polygons_of(pieces);
+  return map_of(region, obstacles, build_transformation(region, polys, options), grid);
 }
 
 void require_contract(const formats::DmapFile& m) {
@@ -104,6 +115,69 @@ TEST_CASE("scenario2 pentagon + comb meets the contract", "[transformation][scen
   CHECK(m.steps.size() == 5);
   CHECK(m.collapse_points.size() == 2);
   require_contract(m);
+}
+
+namespace {
+/// The steps of one obstacle, in order.
+std::vector<formats::MapStep> steps_of(const Transformation& T, int obstacle) {
+  std::vector<formats::MapStep> out;
+  for (const auto& s : T.steps)
+    if (s.obstacle == obstacle) out.push_back(s);
+  return out;
+}
+
+bool same_step(const formats::MapStep& a, const formats::MapStep& b) {
+  return a.kind == b.kind && a.centre == b.centre && a.cell == b.cell && a.piece == b.piece &&
+         a.concentration == b.concentration;
+}
+
+bool same_steps(const std::vector<formats::MapStep>& a, const std::vector<formats::MapStep>& b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), same_step);
+}
+
+// Scenario 2 with a triangle beside it: three obstacles, the comb in the middle of the order.
+const Ring kTriangle = {{1, 1}, {3, 1.2}, {2, 3}};
+std::vector<std::vector<Ring>> three_obstacles() {
+  return {{kPentagon},
+          {rect(4.5, 5, 9, 6), rect(4.5, 2, 5.3, 5), rect(6.5, 2.5, 7.3, 5), rect(8.2, 3, 9, 5)},
+          {kTriangle}};
+}
+}  // namespace
+
+TEST_CASE("rebuilding one polygon with nothing to avoid reproduces the whole build", "[transformation][rebuild]") {
+  // The replayed polygons leave the construction as a full build does (footprints, probes), so
+  // the rebuilt one makes the same choices.
+  const std::vector<CollapsePolygon> polys = polygons_of(three_obstacles());
+  const Transformation T = build_transformation(kSquare, polys);
+  for (int k = 0; k < 3; ++k) {
+    INFO("rebuilt obstacle " << k);
+    const Transformation R = rebuild_transformation(kSquare, polys, {}, T, {k});
+    CHECK(same_steps(R.steps, T.steps));
+    CHECK(R.collapse_points == T.collapse_points);
+    CHECK(R.notes == T.notes);
+    CHECK(R.note_polygons == T.note_polygons);
+    CHECK(R.chosen == T.chosen);
+    CHECK(R.worst_cond == T.worst_cond);
+  }
+}
+
+TEST_CASE("a polygon rebuilt another way changes its own maps only, and the map meets the contract",
+          "[transformation][rebuild]") {
+  const std::vector<std::vector<Ring>> pieces = three_obstacles();
+  const std::vector<CollapsePolygon> polys = polygons_of(pieces);
+  const Transformation T = build_transformation(kSquare, polys);
+  TransformOptions avoid_comb;
+  avoid_comb.avoid.resize(polys.size());
+  avoid_comb.avoid[1].push_back(T.chosen[1]);
+  const Transformation R = rebuild_transformation(kSquare, polys, avoid_comb, T, {1});
+  CHECK_FALSE(R.chosen[1] == T.chosen[1]);
+  CHECK_FALSE(same_steps(steps_of(R, 1), steps_of(T, 1)));
+  CHECK(same_steps(steps_of(R, 0), steps_of(T, 0)));
+  CHECK(same_steps(steps_of(R, 2), steps_of(T, 2)));
+  CHECK(R.chosen[0] == T.chosen[0]);
+  CHECK(R.chosen[2] == T.chosen[2]);
+  CHECK(R.collapse_points.size() == 3);
+  require_contract(map_of(kSquare, {kPentagon, kComb, kTriangle}, R, 97));
 }
 
 TEST_CASE("edge collapses scored on the piece's side band meet the contract",

@@ -24,8 +24,10 @@ struct CompilePlan {
   std::vector<CollapsePolygon> polygons; ///< every obstacle, then every bay, with the pieces collapsed
   std::optional<Partition> partition;    ///< around the collapsed pieces; empty when it failed (see notes)
   Transformation transformation;         ///< φ
-  /// Per polygon (obstacles, then bays): the decomposition method that was collapsed.
+  /// Per polygon (obstacles, then bays): the decomposition method that was collapsed …
   std::vector<DecompositionMethod> methods;
+  /// … and its pieces as that method cut them (the partition is drawn around them).
+  std::vector<PolygonDecomposition> decompositions;
   std::vector<std::string> notes;        ///< one line per notable decision
 };
 
@@ -36,6 +38,17 @@ struct CompilePlan {
 /// @throws diffeomap::Error when some polygon cannot be collapsed (naming it and the reason)
 CompilePlan compile_plan(const formats::Environment& env, DecompositionMethod method,
                          const TransformOptions& transform = {});
+
+/// compile_plan again with some polygons built anew (compile's retry after its verification
+/// blamed them, see rebuild_transformation): the other polygons keep their maps, and the
+/// partition is drawn again only when a rebuilt polygon's decomposition changed.
+/// @param env the environment `earlier` was planned from
+/// @param earlier its plan, taken over
+/// @param transform construction, with the attempts and settings of the rebuilt polygons
+/// @param polygons indices into earlier.polygons
+/// @throws diffeomap::Error when a polygon cannot be collapsed another way
+CompilePlan rebuild_plan(const formats::Environment& env, CompilePlan earlier, const TransformOptions& transform,
+                         const std::vector<int>& polygons);
 
 /// The partition that `compile` with this method builds: decompose(env, method) for a named
 /// method, compile_plan's choice per polygon for `automatic`.

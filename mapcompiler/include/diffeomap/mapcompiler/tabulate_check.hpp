@@ -23,8 +23,16 @@ struct CheckMetric {
   bool pass = true;      ///< value within its limit
   bool informational = false;  ///< reported, never fails the check (contract item 8)
   std::string detail;    ///< worst sample or further numbers, one line
-  std::optional<Point2> where;  ///< the worst sample in F, for metrics measured on points of F
+  /// A point of F to blame the failure on: the worst sample, for metrics measured on points of F;
+  /// for items 1 and 2.backward, the first bad sample or the worst sample's preimage.
+  std::optional<Point2> where;
+  /// Items 1, 2 and 4.det: every failing sample of F (or preimage), the first
+  /// kMaxFailingPoints, for a caller that repairs every place at once.
+  std::vector<Point2> failing;
 };
+
+/// CheckMetric::failing keeps at most this many points.
+inline constexpr std::size_t kMaxFailingPoints = 256;
 
 /// p50, p99 and max of a distribution (dimensionless here).
 struct Quantiles {
@@ -80,12 +88,23 @@ struct CheckReport {
   }
 };
 
+/// Which of the contract's items a check measures.
+enum class CheckScope {
+  all,     ///< every item
+  exact,   ///< the items of the exact maps (all but 3.* and 6.table): a map without tables will do
+  tables,  ///< only the items of the tables (3.* and 6.table)
+};
+
 /// Sampling parameters.
 struct CheckOptions {
   int samples_per_side = 160;  ///< jittered sample grid over the bounding box (per side)
   int quadrature_n = 500;      ///< midpoint rule for ∫|det Jφ⁻¹| (cells per side)
   std::uint32_t seed = 1;      ///< fixed seed of the jitter
+  CheckScope scope = CheckScope::all;  ///< the items measured
 };
+
+/// Whether contract item `id` ("3.phi.max", "6.table", …) is one of the tables'.
+inline bool is_table_item(const std::string& id) { return id.rfind("3.", 0) == 0 || id == "6.table"; }
 
 /// The perimeter of each of the map's obstacles (map unit), in DmapFile::obstacles order.
 std::vector<double> obstacle_perimeters(const formats::DmapFile& map);
@@ -99,7 +118,7 @@ double puncture_estimate(const formats::DmapFile& map, const std::vector<double>
 
 /// Measures every property of the contract on a loaded map.
 /// @param map the compiled map
-/// @param options sample counts
+/// @param options sample counts, and the items measured (CheckScope::exact needs no tables)
 /// @return the report (never throws for a bad map: a bad map fails metrics)
 CheckReport check_map(const formats::DmapFile& map, const CheckOptions& options = {});
 

@@ -9,6 +9,7 @@
 
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,19 @@ const char* to_string(EdgeScore score);
 /// @throws diffeomap::Error for any other name, listing the accepted ones
 EdgeScore parse_edge_score(const std::string& name);
 
+/// How one polygon's maps are chosen: what compile's build stages vary from one to the next
+/// (TransformOptions has the meaning of each field).
+struct CollapseSettings {
+  EdgeScore edge_score = EdgeScore::composed;  ///< TransformOptions::edge_score
+  double max_concentration = 256.0;            ///< TransformOptions::max_concentration
+  double composed_score_cap = std::numeric_limits<double>::infinity();  ///< TransformOptions::composed_score_cap
+  PointProfile point_profile = PointProfile::root;  ///< TransformOptions::point_profile
+  bool operator==(const CollapseSettings& o) const {
+    return edge_score == o.edge_score && max_concentration == o.max_concentration &&
+           composed_score_cap == o.composed_score_cap && point_profile == o.point_profile;
+  }
+};
+
 /// Tuning of the construction. The defaults are compile's first build stage: a map built with
 /// them alone (build_transformation, no verification) can miss a contract item that compile's
 /// later, more conservative stages then meet (compile.hpp).
@@ -88,6 +102,28 @@ struct TransformOptions {
   /// Per input polygon: attempts not to take again (compile's retry after its verification
   /// blamed the polygon); missing entries avoid nothing.
   std::vector<std::vector<Attempt>> avoid;
+  /// Worker threads that score an edge collapse's candidate maps (the result does not depend on
+  /// it); compile uses its tables' thread count.
+  int threads = 1;
+  /// Per input polygon: settings other than the ones above (compile's retry after a failed
+  /// verification builds the blamed polygon with a later build stage's); missing or empty
+  /// entries take the ones above.
+  std::vector<std::optional<CollapseSettings>> polygon_settings;
+
+  /// The settings above, as one value.
+  CollapseSettings settings() const { return {edge_score, max_concentration, composed_score_cap, point_profile}; }
+  /// Makes `s` the settings above.
+  void set(const CollapseSettings& s) {
+    edge_score = s.edge_score;
+    max_concentration = s.max_concentration;
+    composed_score_cap = s.composed_score_cap;
+    point_profile = s.point_profile;
+  }
+  /// The settings polygon `polygon` is collapsed with.
+  CollapseSettings settings_of(int polygon) const {
+    const auto p = static_cast<std::size_t>(polygon);
+    return p < polygon_settings.size() && polygon_settings[p] ? *polygon_settings[p] : settings();
+  }
 };
 
 /// The composed transformation.
@@ -95,9 +131,13 @@ struct Transformation {
   std::vector<formats::MapStep> steps;  ///< application order: φ = steps[k-1] ∘ … ∘ steps[0]
   std::vector<Point2> collapse_points;  ///< K: final images of the point-collapse centres
   std::vector<std::string> notes;       ///< one line each: splits, re-rootings, choices
+  /// Per note: the input polygon it is about (index into the polygons built).
+  std::vector<int> note_polygons;
   double worst_cond = 0.0;              ///< largest cond(Jφ_i) sampled while choosing cells
   /// Per input polygon: the attempt that was collapsed.
   std::vector<Attempt> chosen;
+  /// Per input polygon: the largest cond(Jφ_i) sampled while choosing its cells.
+  std::vector<double> polygon_worst_cond;
 };
 
 /// Another decomposition of a polygon, tried when the ones before it cannot be collapsed.
@@ -133,5 +173,19 @@ struct CollapsePolygon {
 ///         a wrong map
 Transformation build_transformation(const Ring& region, const std::vector<CollapsePolygon>& polygons,
                                     const TransformOptions& options = {});
+
+/// Builds φ again with only some polygons collapsed anew (compile's retry after its verification
+/// blamed one): every other polygon keeps the maps, notes and choice `earlier` built for it, so
+/// the cost is that of the rebuilt polygons. The maps of the other polygons stay valid: a cell
+/// holds its own piece only and stays clear of every other polygon's material, whatever maps the
+/// rebuilt polygons get.
+/// @param region, polygons, options as for build_transformation, the polygons those `earlier` was
+///        built from
+/// @param earlier a transformation built from the same region and polygons
+/// @param rebuild indices into `polygons` to collapse anew (with options.avoid)
+/// @throws diffeomap::Error as build_transformation, for a rebuilt polygon
+Transformation rebuild_transformation(const Ring& region, const std::vector<CollapsePolygon>& polygons,
+                                      const TransformOptions& options, const Transformation& earlier,
+                                      const std::vector<int>& rebuild);
 
 }  // namespace diffeomap::mapcompiler
