@@ -249,23 +249,40 @@ CheckMetric forward_round_trip(const Measured& m, const Samples& s) {
 std::vector<CheckMetric> table_accuracy(const Measured& m, const Samples& s) {
   const double diam = m.diam;
   std::vector<double> ef, ei;
+  std::vector<Point2> failing_phi, failing_inv;  // points of F whose table error is over the p99 limit
   ef.reserve(s.free.size());
   for (std::size_t i = 0; i < s.free.size(); ++i) {
     const auto t = m.ev.phi(s.free[i], false);
     ef.push_back(t ? (*t - s.phi_free[i]).norm() / diam : std::numeric_limits<double>::infinity());
+    if (!(ef.back() <= contract::kTableP99Error)) add_failing(failing_phi, s.free[i]);
   }
   for (std::size_t j = 0; j < s.target.size(); ++j) {
     const auto t = m.ev.phi_inv(s.target[j], false);
     ei.push_back(t ? (*t - s.inv_target[j]).norm() / diam : std::numeric_limits<double>::infinity());
+    if (!(ei.back() <= contract::kTableP99Error) && finite(s.inv_target[j])) add_failing(failing_inv, s.inv_target[j]);
   }
-  const double mf = ef.empty() ? 0 : *std::max_element(ef.begin(), ef.end());
-  const double mi = ei.empty() ? 0 : *std::max_element(ei.begin(), ei.end());
-  return {metric("3.phi.max", "table vs exact, phi, max error / diam(Q)", mf, contract::kTableMaxError, ""),
-          metric("3.phi.p99", "table vs exact, phi, 99th percentile / diam(Q)", quantile(ef, 0.99),
-                 contract::kTableP99Error, ""),
-          metric("3.inv.max", "table vs exact, phi_inv, max error / diam(Q)", mi, contract::kTableMaxError, ""),
-          metric("3.inv.p99", "table vs exact, phi_inv, 99th percentile / diam(Q)", quantile(ei, 0.99),
-                 contract::kTableP99Error, "")};
+  const auto worst = [](const std::vector<double>& e, const std::vector<Point2>& at) {
+    const auto it = std::max_element(e.begin(), e.end());
+    return std::pair{it == e.end() ? 0.0 : *it, it == e.end() ? std::optional<Point2>{} : std::optional{at[static_cast<std::size_t>(it - e.begin())]}};
+  };
+  const auto [mf, at_f] = worst(ef, s.free);
+  const auto [mi, at_i] = worst(ei, s.inv_target);
+  std::vector<CheckMetric> out = {
+      metric("3.phi.max", "table vs exact, phi, max error / diam(Q)", mf, contract::kTableMaxError,
+             at_f ? "worst at " + pt(*at_f) : ""),
+      metric("3.phi.p99", "table vs exact, phi, 99th percentile / diam(Q)", quantile(ef, 0.99), contract::kTableP99Error, ""),
+      metric("3.inv.max", "table vs exact, phi_inv, max error / diam(Q)", mi, contract::kTableMaxError,
+             at_i ? "worst at the preimage " + pt(*at_i) : ""),
+      metric("3.inv.p99", "table vs exact, phi_inv, 99th percentile / diam(Q)", quantile(ei, 0.99),
+             contract::kTableP99Error, "")};
+  // Where a table misses, the maps are steep: the failing samples (and their preimages) blame them.
+  for (int k : {0, 1}) {
+    out[static_cast<std::size_t>(k)].failing = failing_phi;
+    out[static_cast<std::size_t>(k)].where = at_f;
+    out[static_cast<std::size_t>(k) + 2].failing = failing_inv;
+    out[static_cast<std::size_t>(k) + 2].where = at_i && finite(*at_i) ? at_i : std::nullopt;
+  }
+  return out;
 }
 
 /// Item 4's metrics, and cond(Jφ) at the uniform samples where det J > 0 (for item 8).

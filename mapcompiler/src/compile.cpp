@@ -147,7 +147,7 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
 /// Within one build stage, a failed verification has the polygons it blames built again alone
 /// (another attempt, or a later stage for each) at most this often before the whole map is built
 /// with the next stage.
-constexpr int kMaxLocalRebuilds = 6;
+constexpr int kMaxLocalRebuilds = 10;
 /// … and one polygon at most this often another way (Attempt) within its stage.
 constexpr int kMaxAttemptsAvoided = 2;
 
@@ -640,15 +640,20 @@ class StagedCompile {
     return true;
   }
 
-  /// The whole map is built with the next stage, its polygons' own stages and retries reset.
+  /// The whole map is built with the next stage, its polygons' retries reset.
   std::string next_stage(const std::string& why) {
     const PointProfile asked = o_.transform.point_profile;
     const std::string text = "the map built with " + describe(stages_[stage_], asked) + " " + why +
                              "; built again with " + describe(stages_[stage_ + 1], asked);
     transform_.set(stages_[++stage_]);
     transform_.avoid.clear();
-    transform_.polygon_settings.clear();
-    stage_of_.clear();
+    // A polygon already built with a later stage than the map's new one keeps it: what its own
+    // verification found still holds.
+    for (std::size_t k = 0; k < stage_of_.size(); ++k) {
+      if (stage_of_[k] > stage_) continue;
+      stage_of_[k] = stage_;
+      transform_.polygon_settings[k].reset();
+    }
     local_rebuilds_ = 0;
     earlier_.reset();
     first_failure_.reset();  // a refusal then describes the last map tried; the notes say what came before

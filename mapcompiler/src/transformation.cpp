@@ -451,8 +451,13 @@ class ProbeSet {
   bool empty() const { return probes_.empty(); }
 
   /// Moves every probe through map `m`, which has been appended to the chain.
-  void advance(const runtime::ElementaryMap& m) {
-    for (Probe& probe : probes_) advance(m, probe);
+  void advance(const runtime::ElementaryMap& m) { advance(std::vector<runtime::ElementaryMap>{m}); }
+
+  /// Moves every probe through `maps` in order, which have been appended to the chain.
+  void advance(const std::vector<runtime::ElementaryMap>& maps) {
+    if (maps.empty()) return;
+    for (const auto& m : maps)
+      for (Probe& probe : probes_) advance(m, probe);
     sort();
   }
 
@@ -636,6 +641,7 @@ class Builder {
     const auto index = static_cast<std::size_t>(polygon);
     const CollapsePolygon& P = polys_[index];
     retire_pieces(polygon);
+    std::vector<runtime::ElementaryMap> maps;  // the probes move through them at once
     for (const MapStep& s : earlier_->steps) {
       if (s.obstacle != P.obstacle || s.bay != P.bay) continue;
       Piece pc;
@@ -646,8 +652,9 @@ class Builder {
       pc.alive = false;
       pieces_.push_back(pc);
       out_.steps.push_back(s);
-      if (advance_probes && !probes_.empty()) probes_.advance(runtime::ElementaryMap(s));
+      if (advance_probes && !probes_.empty()) maps.emplace_back(s);
     }
+    probes_.advance(maps);
     for (std::size_t k = 0; k < earlier_->notes.size(); ++k) {
       if (earlier_->note_polygons[k] != polygon) continue;
       out_.notes.push_back(earlier_->notes[k]);

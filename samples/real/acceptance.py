@@ -58,6 +58,13 @@ def main():
     TIMEOUT = a.timeout
     os.makedirs(a.out, exist_ok=True)
     places = json.load(open(a.places))
+    # The cost bound of issue 31 is relative: 15 x scenario 2's compile, measured in this run,
+    # per 1000 obstacles (at least 15 x for every place).
+    s2 = os.path.join(here, "..", "scenario2.geojson")
+    grid = ["--grid", str(a.grid)] if a.grid else []
+    _, s2_secs, _, _ = run([a.mapcompiler, "compile", s2, "-o", os.path.join(a.out, "scenario2.dmap")] + grid,
+                           os.path.join(a.out, "scenario2.compile.log"))
+    print(f"scenario 2 compiles in {s2_secs:.2f} s", file=sys.stderr, flush=True)
     rows, failed = [], 0
     for p in places:
         if a.split != "all" and p["split"] != a.split:
@@ -79,10 +86,11 @@ def main():
             rep = json.loads(out)
             row.update(obstacles=rep["obstacles"], vertices=rep["vertices"],
                        lost_pct=round(100 * rep["free_area_lost_fraction"], 2))
-            grid = ["--grid", str(a.grid)] if a.grid else []
             code, secs, mb, _ = run([a.mapcompiler, "compile", base + ".geojson", "-o", base + ".dmap"] + grid,
                                     base + ".compile.log")
-            row.update(compile_s=round(secs, 1), compile_mb=round(mb))
+            bound = 15 * s2_secs * max(1.0, rep["obstacles"] / 1000)
+            row.update(compile_s=round(secs, 1), compile_mb=round(mb), bound_s=round(bound, 1),
+                       within_bound=secs <= bound)
             if code != 0:
                 row["result"] = "compile failed: " + last_line(base + ".compile.log")
             else:
@@ -94,12 +102,13 @@ def main():
     if a.json:
         print(json.dumps(rows, indent=1))
     else:
-        print("| place | split | obstacles | vertices | free lost % | prepare s | compile s | compile MB | result |")
-        print("|---|---|---|---|---|---|---|---|---|")
+        print(f"scenario 2: {s2_secs:.2f} s\n")
+        print("| place | split | obstacles | vertices | free lost % | prepare s | compile s | bound s | compile MB | result |")
+        print("|---|---|---|---|---|---|---|---|---|---|")
         for r in rows:
             print(f"| {r['name']} | {r['split']} | {r.get('obstacles', '')} | {r.get('vertices', '')} | "
-                  f"{r.get('lost_pct', '')} | {r['prepare_s']} | {r.get('compile_s', '')} | {r.get('compile_mb', '')} | "
-                  f"{r['result'][:160]} |")
+                  f"{r.get('lost_pct', '')} | {r['prepare_s']} | {r.get('compile_s', '')} | {r.get('bound_s', '')} | "
+                  f"{r.get('compile_mb', '')} | {r['result'][:160]} |")
         ok = sum(r["result"] == "ok" for r in rows)
         print(f"\n{ok} of {len(rows)} places prepared, compiled and passed check")
     return 1 if failed else 0

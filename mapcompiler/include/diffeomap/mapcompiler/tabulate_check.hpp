@@ -24,10 +24,10 @@ struct CheckMetric {
   bool informational = false;  ///< reported, never fails the check (contract item 8)
   std::string detail;    ///< worst sample or further numbers, one line
   /// A point of F to blame the failure on: the worst sample, for metrics measured on points of F;
-  /// for items 1 and 2.backward, the first bad sample or the worst sample's preimage.
+  /// for items 1, 2.backward and 3.inv, the first bad sample or the worst sample's preimage.
   std::optional<Point2> where;
-  /// Items 1, 2 and 4.det: every failing sample of F (or preimage), the first
-  /// kMaxFailingPoints, for a caller that repairs every place at once.
+  /// Items 1, 2, 3 and 4.det: every failing sample of F (or preimage; item 3: every sample over
+  /// the p99 limit), the first kMaxFailingPoints, for a caller that repairs every place at once.
   std::vector<Point2> failing;
 };
 
