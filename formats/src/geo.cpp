@@ -1,5 +1,6 @@
 // The local metric frame of geographic environments: GeographicLib's transverse Mercator.
 #include "diffeomap/formats/geo.hpp"
+#include "diffeomap/formats/place.hpp"
 
 #include <GeographicLib/Constants.hpp>
 #include <GeographicLib/TransverseMercator.hpp>
@@ -62,5 +63,10 @@ double edge_deviation_m(const GeoFrame& frame, const Point2& a, const Point2& b)
 }
 
 std::string format_lonlat(const LonLat& p) { return fmt::format("{:.8f}, {:.8f}", p.lon_deg, p.lat_deg); }
+
+std::string format_place(const Point2& p, const std::optional<GeoFrame>& geo, int digits) {
+  const std::string local = fmt::format("({:.{}g}, {:.{}g})", p.x(), digits, p.y(), digits);
+  return geo ? local + " m = lon/lat " + format_lonlat(geo->to_lonlat(p)) : local;
+}
 
 }  // namespace diffeomap::formats

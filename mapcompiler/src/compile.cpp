@@ -11,6 +11,7 @@
 #include <tuple>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/formats/place.hpp"
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/mapcompiler/compile.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
@@ -27,11 +28,25 @@ std::string obstacle_label(const formats::Obstacle& o) {
   return s + ")";
 }
 
-std::string fmt_point(const Point2& p) {
-  std::ostringstream s;
-  s.precision(9);
-  s << "(" << p.x() << ", " << p.y() << ")";
-  return s.str();
+/// A place in compile's messages (format_place, 9 digits).
+std::string fmt_point(const Point2& p, const std::optional<formats::GeoFrame>& geo) {
+  return formats::format_place(p, geo, 9);
+}
+
+/// The mean of a ring's vertices: where a message about the whole polygon points.
+Point2 vertex_mean(const Ring& ring) {
+  Point2 c(0.0, 0.0);
+  for (const auto& q : ring) c += q;
+  return ring.empty() ? c : Point2(c / static_cast<double>(ring.size()));
+}
+
+/// obstacle_label, located by lon/lat for a geographic environment: "obstacle (feature 3 near
+/// lon/lat 14.2, 51.4)", so that a refusal of the construction names a place a user finds.
+std::string located_label(const formats::Obstacle& o, const std::optional<formats::GeoFrame>& geo) {
+  std::string s = obstacle_label(o);
+  if (!geo) return s;
+  s.pop_back();
+  return s + " near lon/lat " + formats::format_lonlat(geo->to_lonlat(vertex_mean(o.ring))) + ")";
 }
 
 /// Distance between segments ab and cd (which do not cross: the rings are disjoint and simple),
@@ -118,11 +133,11 @@ std::vector<CloseFeature> close_features(const formats::Environment& env, double
       const std::string& lf = labels[static_cast<std::size_t>(std::max(e.ring, f.ring))];
       if (e.ring == f.ring) {
         m << le << (e.ring == 0 ? " comes within " : " is only ") << dist
-          << (e.ring == 0 ? " of itself" : " wide") << " near " << fmt_point(at)
+          << (e.ring == 0 ? " of itself" : " wide") << " near " << fmt_point(at, env.geo)
           << (e.ring == 0 ? " (a narrow bay or passage)" : " (a sliver or neck)") << ", less than the clearance "
           << limit << " (" << fraction << " of the diameter) the transformation needs; widen it or cut it off";
       } else {
-        m << le << " and " << lf << " are only " << dist << " apart near " << fmt_point(at)
+        m << le << " and " << lf << " are only " << dist << " apart near " << fmt_point(at, env.geo)
           << ", less than the clearance " << limit << " (" << fraction
           << " of the diameter) the transformation needs between features; move them apart or make them overlap";
       }
@@ -285,16 +300,14 @@ void plan_polygons(const formats::Environment& env, DecompositionMethod method, 
   for (std::size_t i = 0; i < env.obstacles.size(); ++i) {
     CollapsePolygon cp = add_polygon(env.obstacles[i].ring);
     cp.obstacle = static_cast<int>(i);
-    cp.label = obstacle_label(env.obstacles[i]);
+    cp.label = located_label(env.obstacles[i], env.geo);
     plan.polygons.push_back(std::move(cp));
   }
   for (std::size_t b = 0; b < plan.hull_bays.bays.size(); ++b) {
     const Ring& bay = plan.hull_bays.bays[b];
     CollapsePolygon cp = add_polygon(bay);
     cp.bay = static_cast<int>(b);
-    Point2 c(0.0, 0.0);
-    for (const auto& q : bay) c += q;
-    cp.label = "bay " + std::to_string(b) + " of the region (near " + fmt_point(c / static_cast<double>(bay.size())) + ")";
+    cp.label = "bay " + std::to_string(b) + " of the region (near " + fmt_point(vertex_mean(bay), env.geo) + ")";
     plan.polygons.push_back(std::move(cp));
   }
 }

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/formats/place.hpp"
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/text.hpp"
 
@@ -30,16 +31,9 @@ using EPolygonSet = CGAL::Polygon_set_2<EK>;
 
 KP kp(const Point2& p) { return KP(p.x(), p.y()); }
 
-std::string fmt(const Point2& p) {
-  std::ostringstream s;
-  s.precision(12);
-  s << "(" << p.x() << ", " << p.y() << ")";
-  return s.str();
-}
-
 /// A place for messages: local coordinates, and lon/lat for a geographic environment.
-std::string fmt(const Point2& p, const std::optional<formats::GeoFrame>& geo) {
-  return geo ? fmt(p) + " m = lon/lat " + formats::format_lonlat(geo->to_lonlat(p)) : fmt(p);
+std::string fmt(const Point2& p, const std::optional<formats::GeoFrame>& geo = std::nullopt) {
+  return formats::format_place(p, geo);
 }
 
 /// One message for all problems of one kind: the first, the fix, and (when there are more) the

@@ -27,6 +27,7 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/formats/place.hpp"
 #include "diffeomap/mapcompiler/partition.hpp"
 
 namespace diffeomap::mapcompiler {
@@ -57,12 +58,7 @@ struct LessXY {
   bool operator()(const EP& a, const EP& b) const { return CGAL::compare_xy(a, b) == CGAL::SMALLER; }
 };
 
-std::string fmt(const Point2& p) {
-  std::ostringstream s;
-  s.precision(12);
-  s << "(" << p.x() << ", " << p.y() << ")";
-  return s.str();
-}
+std::string fmt(const Point2& p) { return formats::format_place(p); }
 
 /// True when direction apex→x lies strictly inside the counter-clockwise wedge from apex→a to
 /// apex→b (the wedge may exceed π).

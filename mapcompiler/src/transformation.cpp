@@ -17,6 +17,7 @@
 #include <tuple>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/formats/place.hpp"
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/mapcompiler/quantiles.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
@@ -913,6 +914,7 @@ class Builder {
   void collapse_decomposition(int polygon) {
     const double gap = opt_.min_corner_gap_deg * kPi / 180.0;
     const bool is_bay = polys_[static_cast<std::size_t>(polygon)].bay >= 0;
+    Point2 last_split(0.0, 0.0);
     for (int round = 0; round < kMaxSplitRounds; ++round) {
       std::vector<int> mem = members(polygon);
       conform(pieces_, mem, tol_ * 100);
@@ -949,14 +951,18 @@ class Builder {
       }
       if (plans.empty()) {
         if (bad.first < 0) {
-          throw Error(name(polygon) +
-                      ": the convex pieces do not form a tree of whole shared edges (cyclic or "
-                      "T-junction adjacency); this construction cannot collapse it");
+          throw Error(name(polygon) + ": the convex pieces do not form a tree of whole shared edges (cyclic or "
+                      "T-junction adjacency, first piece at " +
+                      formats::format_place(mem.empty() ? Point2(0.0, 0.0) : pieces_[static_cast<std::size_t>(mem.front())].ring.front()) +
+                      "); this construction cannot collapse it");
         }
         Piece& pc = pieces_[static_cast<std::size_t>(bad.first)];
         auto sp = split_at(pc.ring, static_cast<std::size_t>(bad.second));
-        if (!sp) throw Error(name(polygon) + ": piece " + std::to_string(pc.original) +
-                             " has a flat corner at a shared edge and cannot be split");
+        if (!sp)
+          throw Error(name(polygon) + ": piece " + std::to_string(pc.original) + " has a flat corner at " +
+                      formats::format_place(pc.ring[static_cast<std::size_t>(bad.second)]) +
+                      " at a shared edge and cannot be split");
+        last_split = pc.ring[static_cast<std::size_t>(bad.second)];
         std::ostringstream note;
         note << name(polygon) << ": piece " << pc.original << " split at its flat corner ("
              << pc.ring[static_cast<std::size_t>(bad.second)].x() << ", "
@@ -971,7 +977,8 @@ class Builder {
       collapse_by_plans(polygon, plans);
       return;
     }
-    throw Error(name(polygon) + ": too many splits needed; this construction cannot collapse it");
+    throw Error(name(polygon) + ": too many splits needed (" + std::to_string(kMaxSplitRounds) +
+                " flat corners, the last at " + formats::format_place(last_split) + "); this construction cannot collapse it");
   }
 
   /// The edge scores a polygon's attempts are built with: EdgeScore::composed tries the side band

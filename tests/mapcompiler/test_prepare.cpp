@@ -1059,3 +1059,35 @@ TEST_CASE("validate cli: every sliver compile would refuse is listed, and prepar
   CHECK(p.environment.obstacles.size() == 2);
   CHECK(mc::close_features(p.environment, mc::compile_clearance(p.environment), 1e-5).empty());
 }
+
+TEST_CASE("geographic messages: compile names each obstacle with its lon/lat, slivers too", "[prepare][geo][messages]") {
+  // Two buildings 0.3 m apart in lon/lat (about 0.000004° at 51° N), one far away.
+  const fs::path dir = scratch("geo_messages");
+  const fs::path input = dir / "town.geojson";
+  write_text(input, R"({"type": "FeatureCollection", "features": [
+    {"type": "Feature", "properties": {"role": "region"}, "geometry": {"type": "Polygon",
+      "coordinates": [[[14.2400, 51.4300], [14.2460, 51.4300], [14.2460, 51.4340], [14.2400, 51.4340], [14.2400, 51.4300]]]}},
+    {"type": "Feature", "properties": {"role": "obstacle"}, "geometry": {"type": "Polygon",
+      "coordinates": [[[14.2410, 51.4310], [14.2420, 51.4310], [14.2420, 51.4316], [14.2410, 51.4316], [14.2410, 51.4310]]]}},
+    {"type": "Feature", "properties": {"role": "obstacle"}, "geometry": {"type": "Polygon",
+      "coordinates": [[[14.242004, 51.4310], [14.2430, 51.4310], [14.2430, 51.4316], [14.242004, 51.4316], [14.242004, 51.4310]]]}},
+    {"type": "Feature", "properties": {"role": "obstacle"}, "geometry": {"type": "Polygon",
+      "coordinates": [[[14.2440, 51.4325], [14.2450, 51.4325], [14.2450, 51.4332], [14.2440, 51.4332], [14.2440, 51.4325]]]}}]})");
+  const formats::Environment env = mc::load_environment(input.string());
+  REQUIRE(env.geo);
+  const auto close = mc::close_features(env, 0.5, 1e-5);
+  REQUIRE(close.size() == 1);
+  const std::string at = formats::format_lonlat(env.geo->to_lonlat(close.front().at));
+  CHECK_THAT(close.front().description, Contains("lon/lat " + at));
+
+  // The far building alone compiles; its label locates it.
+  formats::Environment far = env;
+  far.obstacles = {env.obstacles.back()};
+  const mc::CompilePlan plan = mc::compile_plan(far, mc::DecompositionMethod::automatic);
+  REQUIRE(plan.polygons.size() >= 1);
+  Point2 mean(0.0, 0.0);
+  for (const auto& q : far.obstacles[0].ring) mean += q;
+  mean /= static_cast<double>(far.obstacles[0].ring.size());
+  CHECK(plan.polygons[0].label ==
+        "obstacle (feature 3 near lon/lat " + formats::format_lonlat(env.geo->to_lonlat(mean)) + ")");
+}
