@@ -14,6 +14,8 @@
 #include "diffeomap/formats/place.hpp"
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/mapcompiler/compile.hpp"
+#include "diffeomap/mapcompiler/tabulate.hpp"
+#include "diffeomap/text.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "singular_values.hpp"
 
@@ -173,11 +175,10 @@ constexpr double kComposedFallbackCap = 10.0;
 /// A build stage that considers every candidate.
 constexpr double kNoCap = std::numeric_limits<double>::infinity();
 
-/// The concentrations the composed stages after the first (up to 256) allow, in decreasing
+/// The composed stages after the first allow the kConcentrations below its one, in decreasing
 /// order, before linear profiles: on samples/comb5.geojson the stacked layers of β = 64 and 16
 /// cost φ⁻¹ its round trip (2.backward 1.2e-9 and 1.5e-10), β = 4 keeps it (ratio 1.58 against
 /// the linear stages' 4.17).
-constexpr double kFallbackConcentrations[] = {64.0, 16.0, 4.0};
 
 /// One way of building the map (or one polygon's maps): how the edge collapses are chosen and the
 /// point collapses' profile.
@@ -197,8 +198,8 @@ std::vector<BuildStage> build_stages(const TransformOptions& requested) {
     if (!std::isfinite(requested.composed_score_cap)) {
       double beta = requested.max_concentration;
       if (beta > 0.0) out.push_back({EdgeScore::composed, beta, kNoCap, points});
-      for (double lower : kFallbackConcentrations)
-        if (lower < beta) out.push_back({EdgeScore::composed, lower, kNoCap, points});
+      for (auto lower = std::rbegin(kConcentrations); lower != std::rend(kConcentrations); ++lower)
+        if (*lower < beta) out.push_back({EdgeScore::composed, *lower, kNoCap, points});
       out.push_back({EdgeScore::composed, 0.0, kNoCap, points});
     }
     const double cap = std::isfinite(requested.composed_score_cap) ? requested.composed_score_cap : kComposedFallbackCap;
@@ -217,12 +218,11 @@ std::string describe(const BuildStage& s, PointProfile requested) {
   if (s.point_profile != requested) out += std::string(" --point-profile ") + to_string(s.point_profile);
   if (s.edge_score != EdgeScore::composed) return out;
   if (s.max_concentration > 0.0)
-    out += " with concentrations at most " + std::to_string(static_cast<int>(s.max_concentration));
+    out += printf_string(" with concentrations at most %g", s.max_concentration);
   else
     out += " with linear profiles";
   if (std::isfinite(s.composed_score_cap))
-    out += " among the candidates at most " + std::to_string(static_cast<int>(s.composed_score_cap)) +
-           " times the flattest's own score";
+    out += printf_string(" among the candidates at most %g times the flattest's own score", s.composed_score_cap);
   return out;
 }
 
@@ -377,9 +377,21 @@ CompilePlan rebuild_plan(const formats::Environment& env, CompilePlan earlier, c
 
 Partition decompose_as_compiled(const formats::Environment& env, DecompositionMethod method) {
   if (method != DecompositionMethod::automatic) return decompose(env, method);
-  CompilePlan plan = compile_plan(env, method);
-  if (!plan.partition) throw Error(env.path + ": " + plan.notes.back());
-  return std::move(*plan.partition);
+  // compile's build stages in turn: the first that builds is the one compile's map starts from.
+  TransformOptions transform;
+  transform.threads = default_threads();
+  const std::vector<BuildStage> stages = build_stages(transform);
+  std::optional<CompilePlan> plan;
+  for (std::size_t k = 0; !plan; ++k) {
+    transform.set(stages[k]);
+    try {
+      plan = compile_plan(env, method, transform);
+    } catch (const Error&) {
+      if (k + 1 == stages.size()) throw;
+    }
+  }
+  if (!plan->partition) throw Error(env.path + ": " + plan->notes.back());
+  return std::move(*plan->partition);
 }
 
 namespace {

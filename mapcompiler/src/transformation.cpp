@@ -72,12 +72,7 @@ constexpr double kBackDepths[] = {0.12, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5, 2.5, 4.0,
 /// … each with the centre shifted along the edge by these fractions of its length (off-centre
 /// wedges fit beside a neighbour).
 constexpr double kBackShifts[] = {0.0, -0.3, 0.3};
-/// … and, under EdgeScore::composed, each also with these concentrations of its profile
-/// (MapStep::concentration; the linear profile, 0, is always tried): the larger, the thinner the
-/// layer next to the piece that takes the shear of its sides, and the steeper that layer. In
-/// increasing order. 256 took the two maps of bays and one small obstacle of envgen's seed 4
-/// that 64 left above issue 20's ratio 4 below it (5.02 → 3.36, 4.35 → 2.06; docs/transformation.md).
-constexpr double kBackConcentrations[] = {4.0, 16.0, 64.0, 256.0};
+/// … and, under EdgeScore::composed, each also with kConcentrations (transformation.hpp).
 /// EdgeScore::composed: probes of the region's bounding box, the free ones kept (about 3 times
 /// what issue 20's measurement takes); the probes' p99 of cond(Jφ) is what a candidate is chosen
 /// by. They are a low-discrepancy sequence, not a grid: the steep band along an axis-aligned side
@@ -1238,7 +1233,7 @@ class Builder {
 
   /// Mirror of eq. 24: the valid back collapses (centre behind the shared edge, a truncated wedge
   /// through it), unscored, over the kBackDepths × kBackShifts table in table order,
-  /// each with the linear profile and (EdgeScore::composed) with every kBackConcentrations up to
+  /// each with the linear profile and (EdgeScore::composed) with every kConcentrations up to
   /// TransformOptions::max_concentration.
   std::vector<Candidate> back_collapses(int self, const SharedEdge& se,
                                         const std::vector<Point2>& exempt,
@@ -1275,7 +1270,7 @@ class Builder {
         if (violation(cell, a) > tol_ * 100 || violation(cell, b) > tol_ * 100) continue;
         out.push_back(Candidate{s, kUnscored});
         if (policy_ != EdgeScore::composed) continue;
-        for (double beta : kBackConcentrations) {
+        for (double beta : kConcentrations) {
           if (beta > settings_.max_concentration) break;
           s.concentration = beta;
           out.push_back(Candidate{s, kUnscored});

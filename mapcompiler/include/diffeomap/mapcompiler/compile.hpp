@@ -51,7 +51,8 @@ CompilePlan rebuild_plan(const formats::Environment& env, CompilePlan earlier, c
                          const std::vector<int>& polygons);
 
 /// The partition that `compile` with this method builds: decompose(env, method) for a named
-/// method, compile_plan's choice per polygon for `automatic`.
+/// method; for `automatic`, compile_plan's choice per polygon in the first of compile's build
+/// stages that builds (compile's verification may still change a polygon's choice).
 /// @throws diffeomap::Error when the environment cannot be decomposed or partitioned
 Partition decompose_as_compiled(const formats::Environment& env, DecompositionMethod method);
 

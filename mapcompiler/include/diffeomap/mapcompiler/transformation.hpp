@@ -60,6 +60,14 @@ const char* to_string(EdgeScore score);
 /// @throws diffeomap::Error for any other name, listing the accepted ones
 EdgeScore parse_edge_score(const std::string& name);
 
+/// The concentrations of a back collapse's profile (MapStep::concentration) that EdgeScore::composed
+/// tries besides the linear profile (0), in increasing order: the larger, the thinner the layer
+/// next to the piece that takes the shear of its sides, and the steeper that layer. 256 took the
+/// two maps of bays and one small obstacle of envgen's seed 4 that 64 left above issue 20's
+/// ratio 4 below it (5.02 → 3.36, 4.35 → 2.06; docs/transformation.md). compile's later build
+/// stages allow the ones below the first stage's, in decreasing order.
+inline constexpr double kConcentrations[] = {4.0, 16.0, 64.0, 256.0};
+
 /// How one polygon's maps are chosen: what compile's build stages vary from one to the next
 /// (TransformOptions has the meaning of each field).
 struct CollapseSettings {
