@@ -438,9 +438,11 @@ class ProbeSet {
  public:
   ProbeSet() = default;
   /// @param points free points of F (map unit), with the identity map built so far
-  explicit ProbeSet(const std::vector<Point2>& points) {
+  /// @param box a box that holds them and every image of them (the region's)
+  ProbeSet(const std::vector<Point2>& points, const Box2& box) : box_(box) {
     for (const Point2& p : points) probes_.push_back(Probe{p});
     sort();
+    index();
   }
 
   /// No probes: the composed score is not in use.
@@ -452,9 +454,16 @@ class ProbeSet {
   /// Moves every probe through `maps` in order, which have been appended to the chain.
   void advance(const std::vector<runtime::ElementaryMap>& maps) {
     if (maps.empty()) return;
-    for (const auto& m : maps)
-      for (Probe& probe : probes_) advance(m, probe);
-    sort();
+    std::vector<double> removed, added;  // the conds that change, before and after
+    for (Probe& probe : probes_) {
+      const double before = probe.cond;
+      for (const auto& m : maps) advance(m, probe);
+      if (probe.cond == before) continue;
+      removed.push_back(before);
+      added.push_back(probe.cond);
+    }
+    conds_.replace(std::move(removed), std::move(added));
+    index();
   }
 
   /// The probes' key as they are: their kProbeQuantile of cond(Jφ), then their mean cond above
@@ -464,13 +473,21 @@ class ProbeSet {
   /// The key the probes would have after map `m` (the identity outside its cell box).
   std::pair<double, double> key_after(const runtime::ElementaryMap& m) const {
     std::vector<double> removed, added;
-    for (const Probe& probe : probes_) {
-      if (!m.cell_box().contains(probe.y)) continue;
-      Probe moved = probe;
-      advance(m, moved);
-      if (moved.cond == probe.cond) continue;
-      removed.push_back(probe.cond);
-      added.push_back(moved.cond);
+    const Box2& cell = m.cell_box();
+    const auto [x0, y0] = bucket_of(cell.min);
+    const auto [x1, y1] = bucket_of(cell.max);
+    for (int by = y0; by <= y1; ++by) {
+      const auto first = static_cast<std::size_t>(start_[static_cast<std::size_t>(by * kSide + x0)]);
+      const auto last = static_cast<std::size_t>(start_[static_cast<std::size_t>(by * kSide + x1 + 1)]);
+      for (std::size_t k = first; k < last; ++k) {
+        const Probe& probe = probes_[static_cast<std::size_t>(order_[k])];
+        if (!cell.contains(probe.y)) continue;
+        Probe moved = probe;
+        advance(m, moved);
+        if (moved.cond == probe.cond) continue;
+        removed.push_back(probe.cond);
+        added.push_back(moved.cond);
+      }
     }
     return key_with(std::move(removed), std::move(added));
   }
@@ -499,13 +516,45 @@ class ProbeSet {
     conds_ = SortedValues(std::move(conds));
   }
 
+  /// Buckets per side of the index over box_: a candidate's cell box meets a few of them.
+  static constexpr int kSide = 48;
+
+  /// The bucket (column, row) of a point, clamped to the index.
+  std::pair<int, int> bucket_of(const Point2& p) const {
+    const auto along = [](double v, double lo, double extent) {
+      const double t = extent > 0.0 ? (v - lo) / extent : 0.0;
+      return std::clamp(static_cast<int>(t * kSide), 0, kSide - 1);  // NaN gives 0
+    };
+    const Vector2 e = box_.extent();
+    return {along(p.x(), box_.min.x(), e.x()), along(p.y(), box_.min.y(), e.y())};
+  }
+
+  /// The probes ordered by bucket (row-major) and where each bucket starts: a counting sort.
+  void index() {
+    std::vector<int> bucket(probes_.size());
+    start_.assign(kSide * kSide + 1, 0);
+    for (std::size_t i = 0; i < probes_.size(); ++i) {
+      const auto [bx, by] = bucket_of(probes_[i].y);
+      bucket[i] = by * kSide + bx;
+      ++start_[static_cast<std::size_t>(bucket[i]) + 1];
+    }
+    for (std::size_t b = 1; b < start_.size(); ++b) start_[b] += start_[b - 1];
+    order_.resize(probes_.size());
+    std::vector<int> next(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < probes_.size(); ++i)
+      order_[static_cast<std::size_t>(next[static_cast<std::size_t>(bucket[i])]++)] = static_cast<int>(i);
+  }
+
   std::pair<double, double> key_with(std::vector<double> removed, std::vector<double> added) const {
     const UpperQuantiles q = conds_.upper_quantiles(removed, added, kProbeTailQuantile, kProbeQuantile);
     return {q.at, q.tail_mean};
   }
 
   std::vector<Probe> probes_;
-  SortedValues conds_;  ///< every probe's cond
+  SortedValues conds_;      ///< every probe's cond
+  Box2 box_;                ///< what the index covers
+  std::vector<int> order_;  ///< probe indices by bucket
+  std::vector<int> start_;  ///< per bucket: its first entry in order_ (and the end)
 };
 
 class Builder {
@@ -616,7 +665,7 @@ class Builder {
       });
       if (!inside) free.push_back(p);
     }
-    probes_ = ProbeSet(free);
+    probes_ = ProbeSet(free, box);
   }
 
   /// collapse_polygon, with the notes and worst cond it adds recorded as the polygon's.
@@ -1231,6 +1280,38 @@ class Builder {
     return best;
   }
 
+  /// EdgeScore::composed without a cap: the candidate choose() would take after score_candidates,
+  /// found by scoring (score_edge_step) only the candidates of the lowest probe keys until one has
+  /// a finite score. There the score only breaks ties of the key, so most candidates of an edge
+  /// are never scored.
+  std::optional<Candidate> choose_by_probes(std::vector<Candidate>& candidates, const std::vector<Point2>& band) const {
+    const std::size_t n = candidates.size();
+    std::vector<std::pair<double, double>> keys(n);
+    parallel_for(static_cast<int>(n), opt_.threads, [&](int i) {
+      keys[static_cast<std::size_t>(i)] = probes_.key_after(runtime::ElementaryMap(candidates[static_cast<std::size_t>(i)].step));
+    });
+    std::vector<std::size_t> order(n);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return keys[a] < keys[b]; });
+    for (std::size_t first = 0; first < n;) {
+      std::size_t end = first;
+      while (end < n && keys[order[end]] == keys[order[first]]) ++end;
+      parallel_for(static_cast<int>(end - first), opt_.threads, [&](int k) {
+        Candidate& c = candidates[order[first + static_cast<std::size_t>(k)]];
+        c.score = score_edge_step(c.step, band);
+      });
+      // Within a group of equal keys (in candidate order): the first of the lowest finite score.
+      const Candidate* pick = nullptr;
+      for (std::size_t k = first; k < end; ++k) {
+        const Candidate& c = candidates[order[k]];
+        if (std::isfinite(c.score) && (!pick || c.score < pick->score)) pick = &c;
+      }
+      if (pick) return *pick;
+      first = end;
+    }
+    return std::nullopt;
+  }
+
   /// Mirror of eq. 24: the valid back collapses (centre behind the shared edge, a truncated wedge
   /// through it), unscored, over the kBackDepths × kBackShifts table in table order,
   /// each with the linear profile and (EdgeScore::composed) with every kConcentrations up to
@@ -1357,8 +1438,13 @@ class Builder {
     std::vector<Candidate> candidates = back_collapses(self, se, exempt, neighbours);
     for (Candidate& c : front_collapses(self, edge, se, exempt, neighbours))
       candidates.push_back(std::move(c));
-    score_candidates(candidates, band);
-    const std::optional<Candidate> best = choose(candidates);
+    std::optional<Candidate> best;
+    if (policy_ == EdgeScore::composed && !std::isfinite(settings_.composed_score_cap)) {
+      best = choose_by_probes(candidates, band);
+    } else {
+      score_candidates(candidates, band);
+      best = choose(candidates);
+    }
     if (!best) {
       const double fard = farthest_from(P, se).second;
       std::ostringstream msg;

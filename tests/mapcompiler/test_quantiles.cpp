@@ -61,6 +61,31 @@ TEST_CASE("SortedValues: upper quantiles after replacing members match a full so
   }
 }
 
+TEST_CASE("SortedValues: replacing members keeps the multiset a full sort would give", "[quantiles]") {
+  std::mt19937 rng(32);
+  std::uniform_real_distribution<double> u(0.0, 5.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<double> members(1 + rng() % 300);
+    for (double& v : members) v = std::floor(u(rng) * (trial % 2 ? 1.0 : 100.0));
+    SortedValues sorted(members);
+    std::vector<double> pool = members;
+    std::shuffle(pool.begin(), pool.end(), rng);
+    const std::size_t k = rng() % (members.size() + 1);
+    std::vector<double> removed(pool.begin(), pool.begin() + static_cast<std::ptrdiff_t>(k)), added(k);
+    for (double& v : added) v = std::floor(u(rng) * 100.0);
+    sorted.replace(removed, added);
+    for (double r : removed) members.erase(std::find(members.begin(), members.end(), r));
+    members.insert(members.end(), added.begin(), added.end());
+    // The replaced multiset answers every quantile as one sorted from scratch.
+    std::vector<double> none;
+    for (double q : {0.0, 0.5, 0.98, 1.0}) {
+      INFO("trial " << trial << ", q " << q);
+      CHECK(sorted.upper_quantiles(none, none, q, q).at == SortedValues(members).upper_quantiles(none, none, q, q).at);
+    }
+    CHECK(sorted.size() == members.size());
+  }
+}
+
 TEST_CASE("SortedValues: an empty multiset answers zero, an unchanged one its own quantiles", "[quantiles]") {
   std::vector<double> none;
   CHECK(SortedValues().upper_quantiles(none, none, 0.98, 0.99).at == 0.0);

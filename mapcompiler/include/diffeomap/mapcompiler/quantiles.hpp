@@ -46,8 +46,9 @@ class SortedValues {
   std::size_t size() const { return desc_.size(); }
 
   /// The UpperQuantiles of the multiset with `removed` replaced by `added`.
-  /// @param removed members to take out (each a member, counted with multiplicity); sorted here
-  /// @param added as many values to put in; sorted here
+  /// @param removed members to take out (each a member, counted with multiplicity); reordered and
+  ///        cut here
+  /// @param added as many values to put in; reordered and cut here
   /// @param q_tail quantile where the tail starts, ≤ q_at
   /// @param q_at quantile asked for
   /// @return {0, 0} for an empty multiset
@@ -56,17 +57,22 @@ class SortedValues {
     assert(removed.size() == added.size() && q_tail <= q_at);
     const std::size_t n = desc_.size();
     if (n == 0) return {};
-    std::sort(removed.begin(), removed.end(), std::greater<>());
-    std::sort(added.begin(), added.end(), std::greater<>());
     // Descending, the tail is the first n − rank(q_tail) values and the quantile sits at index
     // n − 1 − rank(q_at) of them; merge the kept members with the added values that far.
     const std::size_t tail = n - quantile_rank(n, q_tail), at = n - 1 - quantile_rank(n, q_at);
+    // Only the largest `tail` added values can be taken, and the walk below visits no member past
+    // index tail + k: removed values below that member are never met. Both sorts stay small.
+    keep_largest(added, tail);
+    const double lowest_met = desc_[std::min(n - 1, tail + removed.size())];
+    removed.erase(std::remove_if(removed.begin(), removed.end(), [&](double v) { return v < lowest_met; }), removed.end());
+    std::sort(removed.begin(), removed.end(), std::greater<>());
     std::size_t i = 0, j = 0, l = 0;
     UpperQuantiles out;
     double sum = 0.0;
     for (std::size_t taken = 0; taken < tail; ++taken) {
       while (i < n && j < removed.size() && desc_[i] == removed[j]) ++i, ++j;
       const bool from_members = l >= added.size() || (i < n && desc_[i] >= added[l]);
+      assert(from_members ? i < n : l < added.size());
       const double v = from_members ? desc_[i++] : added[l++];
       if (taken == at) out.at = v;
       sum += v;
@@ -75,7 +81,37 @@ class SortedValues {
     return out;
   }
 
+  /// Replaces `removed` (each a member) by `added` (as many values): O(n + k log k).
+  void replace(std::vector<double> removed, std::vector<double> added) {
+    assert(removed.size() == added.size());
+    if (removed.empty()) return;
+    std::sort(removed.begin(), removed.end(), std::greater<>());
+    std::sort(added.begin(), added.end(), std::greater<>());
+    std::vector<double> kept;
+    kept.reserve(desc_.size());
+    std::size_t j = 0;
+    for (double v : desc_) {
+      if (j < removed.size() && v == removed[j]) {
+        ++j;
+        continue;
+      }
+      kept.push_back(v);
+    }
+    assert(j == removed.size());
+    desc_.resize(kept.size() + added.size());
+    std::merge(kept.begin(), kept.end(), added.begin(), added.end(), desc_.begin(), std::greater<>());
+  }
+
  private:
+  /// Leaves the largest min(count, size) values of v, largest first.
+  static void keep_largest(std::vector<double>& v, std::size_t count) {
+    if (v.size() > count) {
+      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(count), v.end(), std::greater<>());
+      v.resize(count);
+    }
+    std::sort(v.begin(), v.end(), std::greater<>());
+  }
+
   std::vector<double> desc_;  ///< the members, largest first
 };
 
