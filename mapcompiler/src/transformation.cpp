@@ -1105,7 +1105,16 @@ class Builder {
   struct Neighbour {
     const Piece* piece;
     Box2 box;
+    double gap;  ///< box_gap from the piece whose neighbour it is
   };
+
+  /// How far a cell's box reaches beyond its piece's box along any axis: a neighbour whose gap
+  /// (Neighbour::gap) is larger cannot meet the cell's box, nor can any after it (others() is
+  /// nearest first), so the loops over neighbours stop there.
+  static double reach(const Box2& piece, const Box2& cell) {
+    return std::max({0.0, piece.min.x() - cell.min.x(), cell.max.x() - piece.max.x(), piece.min.y() - cell.min.y(),
+                     cell.max.y() - piece.max.y()});
+  }
 
   /// What a cell of `self` must stay clear of, nearest first: the alive material other than
   /// `self` (the parent is excluded by the caller's half-plane), and the footprint of every other
@@ -1116,7 +1125,7 @@ class Builder {
   /// instead of about 2). Nearest first, so that the cell shrinks early and far pieces are
   /// passed over by a box test.
   std::vector<Neighbour> others(int self) const {
-    std::vector<std::pair<double, Neighbour>> near_first;
+    std::vector<Neighbour> near_first;
     const Piece& me = pieces_[static_cast<std::size_t>(self)];
     const Box2 box = bounding_box(me.ring);
     const double near = kFootprintGapFraction * box.extent().norm();
@@ -1125,27 +1134,29 @@ class Builder {
       if (static_cast<int>(i) == self || !(X.alive || (X.polygon >= 0 && X.polygon != me.polygon))) continue;
       const Box2 xb = bounding_box(X.ring);
       const double gap = box_gap(box, xb);
-      if (X.alive || gap >= near) near_first.push_back({gap, {&X, xb}});
+      if (X.alive || gap >= near) near_first.push_back({&X, xb, gap});
     }
-    std::stable_sort(near_first.begin(), near_first.end(),
-                     [](const auto& x, const auto& y) { return x.first < y.first; });
-    std::vector<Neighbour> out;
-    out.reserve(near_first.size());
-    for (const auto& [gap, n] : near_first) out.push_back(n);
-    return out;
+    std::stable_sort(near_first.begin(), near_first.end(), [](const Neighbour& x, const Neighbour& y) { return x.gap < y.gap; });
+    return near_first;
   }
 
   /// Clips `cell` by separators from every neighbour that overlaps it; false on failure.
   bool separate(Ring& cell, int self, const std::vector<Point2>& exempt, const std::vector<Neighbour>& neighbours) const {
     const Ring& P = pieces_[static_cast<std::size_t>(self)].ring;
+    const Box2 piece_box = bounding_box(P);
     Box2 box = bounding_box(cell);
+    double far = reach(piece_box, box);
     for (const Neighbour& X : neighbours) {
       if (cell.size() < 3) return false;
+      if (X.gap > far) break;
       if (box_gap(box, X.box) > 0.0 || interiors_disjoint(cell, X.piece->ring, tol_)) continue;
       const auto hp = separator(P, X.piece->ring, exempt, tol_ * 100);
       if (!hp) return false;
       cell = clip(cell, *hp, tol_);
-      if (cell.size() >= 3) box = bounding_box(cell);
+      if (cell.size() >= 3) {
+        box = bounding_box(cell);
+        far = reach(piece_box, box);
+      }
     }
     return cell.size() >= 3;
   }
@@ -1159,8 +1170,11 @@ class Builder {
       if (ex ? viol > tol_ * 100 : viol > -clear_) return false;
     }
     const Box2 box = bounding_box(s.cell);
-    for (const Neighbour& X : neighbours)
+    const double far = reach(bounding_box(s.piece), box);
+    for (const Neighbour& X : neighbours) {
+      if (X.gap > far) break;
       if (box_gap(box, X.box) <= 0.0 && !interiors_disjoint(s.cell, X.piece->ring, tol_ * 10)) return false;
+    }
     return true;
   }
 
