@@ -4,6 +4,8 @@ include(Catch)
 
 add_library(diffeomap_catch_main OBJECT catch_main.cpp)
 target_link_libraries(diffeomap_catch_main PUBLIC Catch2::Catch2)
+# test::output_dir() (tests/common/test_output.hpp): a folder per test case below this root
+target_compile_definitions(diffeomap_catch_main PRIVATE DIFFEOMAP_TEST_OUTPUT_ROOT="${CMAKE_BINARY_DIR}/test-output")
 
 set(DIFFEOMAP_TESTS_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 
@@ -27,7 +29,6 @@ function(diffeomap_add_test name)
     DIFFEOMAP_TESTS_DIR="${DIFFEOMAP_TESTS_ROOT}"
     DIFFEOMAP_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
     DIFFEOMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    DIFFEOMAP_TEST_OUTPUT="${CMAKE_BINARY_DIR}/test-output"
     $<$<TARGET_EXISTS:mapcompiler>:DIFFEOMAP_MAPCOMPILER="$<TARGET_FILE:mapcompiler>">)
   set(_env "")
   if(DIFFEOMAP_TEST_ENVIRONMENT)

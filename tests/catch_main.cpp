@@ -1,3 +1,38 @@
-// The one Catch2 main shared by every test executable.
+// The one Catch2 main shared by every test executable, and test::output_dir() (it needs Catch's
+// running test case).
 #define CATCH_CONFIG_MAIN
 #include <catch2/catch.hpp>
+
+#include <cctype>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <system_error>
+
+#include "common/test_output.hpp"
+
+namespace diffeomap::test {
+
+const std::filesystem::path& output_dir() {
+  static std::mutex mutex;
+  static std::map<std::string, std::filesystem::path> folders;  // one per test case of this run
+  const std::string name = Catch::getResultCapture().getCurrentTestName();
+  if (name.empty()) throw std::logic_error("test::output_dir() outside a test case");
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto it = folders.find(name);
+  if (it == folders.end()) {
+    std::string folder;
+    for (const char c : name)
+      folder += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' ? c : '_';
+    std::error_code ec;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    const std::filesystem::path dir =
+        std::filesystem::path(DIFFEOMAP_TEST_OUTPUT_ROOT) / (ec ? std::string("tests") : exe.filename().string()) /
+        folder.substr(0, 120);
+    std::filesystem::create_directories(dir);
+    it = folders.emplace(name, dir).first;
+  }
+  return it->second;
+}
+
+}  // namespace diffeomap::test

@@ -10,6 +10,7 @@
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/dmap.hpp"
 #include "diffeomap/formats/io.hpp"
+#include "../common/test_output.hpp"
 
 using namespace diffeomap;
 using namespace diffeomap::formats;
@@ -262,7 +263,7 @@ TEST_CASE("dmap rejects an empty or one-byte section that has valid checksums", 
 }
 
 TEST_CASE("dmap write is atomic and read back", "[dmap]") {
-  const std::string path = std::string(DIFFEOMAP_TEST_OUTPUT) + "/test_dmap_small.dmap";
+  const std::string path = diffeomap::test::output_dir().string() + "/test_dmap_small.dmap";
   write_dmap(path, small_map());
   const DmapFile r = read_dmap(path);
   CHECK(r.steps.size() == 1);

@@ -55,6 +55,7 @@
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "diffeomap/mapcompiler/transformation.hpp"
 #include "envgen/envgen.hpp"
+#include "../common/test_output.hpp"
 
 using namespace diffeomap;
 using Catch::Matchers::Contains;
@@ -84,7 +85,7 @@ constexpr const char* kInputPhrases[] = {"less than the clearance", "disconnecte
 
 /// A fresh scratch directory under the test output.
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(DIFFEOMAP_TEST_OUTPUT) / "acceptance" / name;
+  const fs::path dir = diffeomap::test::output_dir() / "acceptance" / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

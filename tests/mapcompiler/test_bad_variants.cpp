@@ -24,6 +24,7 @@
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/environment.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
+#include "../common/test_output.hpp"
 
 using namespace diffeomap;
 using namespace diffeomap::formats;
@@ -242,7 +243,7 @@ TEST_CASE("bad geometry: every winding and start vertex of every ring gets the s
 
 TEST_CASE("bad geometry: reordered files through `mapcompiler validate`: exit 1, one line, nothing written",
           "[normalize][reject][variants][cli]") {
-  const fs::path root = fs::path(DIFFEOMAP_TEST_OUTPUT) / "bad_variants";
+  const fs::path root = diffeomap::test::output_dir() / "bad_variants";
   fs::remove_all(root);
   for (const Case& c : kCases) {
     const RawEnvironment raw = read_environment(kBad + c.file);

@@ -21,6 +21,7 @@
 #include "diffeomap/error.hpp"
 #include "diffeomap/mapcompiler/partition.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
+#include "../common/test_output.hpp"
 
 using namespace diffeomap;
 using namespace diffeomap::mapcompiler;
@@ -520,7 +521,7 @@ TEST_CASE("decompose: random environments partition into convex cells with at mo
       const Partition part = decompose(env, method);
       const std::string why = check_partition(env, part);
       if (!why.empty()) {
-        const std::string path = std::string(DIFFEOMAP_TEST_OUTPUT) + "/partition-failure-" + std::to_string(seed) + ".wkt";
+        const std::string path = diffeomap::test::output_dir().string() + "/partition-failure-" + std::to_string(seed) + ".wkt";
         std::ofstream(path) << to_wkt(env);
         WARN("environment written to " << path);
       }
@@ -627,7 +628,7 @@ TEST_CASE("decompose: the random environment files under tests/data/decompositio
 TEST_CASE("decompose: the random environment files below a long data path with a space",
           "[partition]") {
   namespace fs = std::filesystem;
-  const fs::path data = fs::path(DIFFEOMAP_TEST_OUTPUT) / "long data path" /
+  const fs::path data = diffeomap::test::output_dir() / "long data path" /
                         "a folder name long enough that the whole path is well over one hundred "
                         "and twenty characters";
   REQUIRE(data.string().size() > 120);

@@ -15,6 +15,7 @@
 #include "diffeomap/mapcompiler/partition.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
 #include "diffeomap/mapcompiler/render.hpp"
+#include "../common/test_output.hpp"
 
 using namespace diffeomap;
 using namespace diffeomap::mapcompiler;
@@ -23,7 +24,8 @@ using diffeomap::test::quoted;
 
 namespace {
 
-const std::string kOut = std::string(DIFFEOMAP_TEST_OUTPUT) + "/decomposition";
+/// This test case's output folder (pictures and their diffs).
+std::string out_dir() { return diffeomap::test::output_dir().string(); }
 const std::string kGolden = std::string(DIFFEOMAP_TESTS_DIR) + "/golden";
 
 std::string sample(const std::string& name) { return std::string(DIFFEOMAP_SAMPLES_DIR) + "/" + name; }
@@ -51,14 +53,14 @@ std::string run(const std::string& cmd) {
 }  // namespace
 
 TEST_CASE("render: samples match the golden pictures", "[render]") {
-  fs::create_directories(kOut);
+  fs::create_directories(out_dir());
   for (const std::string name : {"scenario1", "scenario2"}) {
     const std::string golden = kGolden + "/decomposition_" + name + ".png";
-    const std::string got = render_sample(name, DecompositionMethod::paper, kOut + "/" + name + ".png");
+    const std::string got = render_sample(name, DecompositionMethod::paper, out_dir() + "/" + name + ".png");
     if (std::getenv("DIFFEOMAP_UPDATE_GOLDEN")) fs::copy_file(got, golden, fs::copy_options::overwrite_existing);
     INFO("golden " << golden << ", rendered " << got);
     REQUIRE(fs::exists(golden));
-    const std::string diff = kOut + "/" + name + "-diff.png";
+    const std::string diff = out_dir() + "/" + name + "-diff.png";
     const ImageDiff d = compare_png(got, golden, 24, diff);
     INFO("differing pixels " << d.differing_fraction * 100 << "%, diff picture written to " << diff);
     REQUIRE(d.same_size);
@@ -70,21 +72,21 @@ TEST_CASE("render: samples match the golden pictures", "[render]") {
 }
 
 TEST_CASE("render: the golden comparison notices a different partition", "[render]") {
-  fs::create_directories(kOut);
+  fs::create_directories(out_dir());
   // a picture of scenario 1 against the golden picture of scenario 2 must fail the comparison
-  const std::string got = render_sample("scenario1", DecompositionMethod::paper, kOut + "/s1-vs-s2.png");
+  const std::string got = render_sample("scenario1", DecompositionMethod::paper, out_dir() + "/s1-vs-s2.png");
   const ImageDiff d = compare_png(got, kGolden + "/decomposition_scenario2.png", 24, "");
   REQUIRE(d.same_size);
   CHECK(d.differing_fraction > 0.02);
 }
 
 TEST_CASE("render: SVG output, layers, atomic writes", "[render]") {
-  fs::create_directories(kOut);
+  fs::create_directories(out_dir());
   const auto env = load_environment(sample("scenario2.geojson"));
   const auto part = decompose(env, DecompositionMethod::paper);
   RenderOptions o;
   o.layers = layer_all;
-  const std::string svg = kOut + "/scenario2.svg";
+  const std::string svg = out_dir() + "/scenario2.svg";
   render_partition(svg, env, part, o);
   std::ifstream in(svg);
   std::string head((std::istreambuf_iterator<char>(in)), {});
@@ -92,11 +94,11 @@ TEST_CASE("render: SVG output, layers, atomic writes", "[render]") {
   CHECK(parse_layers("region,obstacles") == (layer_region | layer_obstacles));
   CHECK(parse_layers("all") == layer_all);
   CHECK_THROWS_AS(parse_layers("grid"), diffeomap::Error);
-  CHECK_THROWS_AS(render_partition(kOut + "/x.jpg", env, part, o), diffeomap::Error);
-  const std::string missing = kOut + "/no-such-dir/x.png";
+  CHECK_THROWS_AS(render_partition(out_dir() + "/x.jpg", env, part, o), diffeomap::Error);
+  const std::string missing = out_dir() + "/no-such-dir/x.png";
   CHECK_THROWS_AS(render_partition(missing, env, part, o), diffeomap::Error);
   CHECK(!fs::exists(missing));
-  for (const auto& e : fs::directory_iterator(kOut)) CHECK(e.path().string().find(".tmp") == std::string::npos);
+  for (const auto& e : fs::directory_iterator(out_dir())) CHECK(e.path().string().find(".tmp") == std::string::npos);
 }
 
 TEST_CASE("diff_partitions: identical and different decompositions", "[render]") {
@@ -107,11 +109,11 @@ TEST_CASE("diff_partitions: identical and different decompositions", "[render]")
   CHECK(same.differing_area == 0.0);
   const auto env1 = load_environment(sample("scenario1.geojson"));
   const auto b = decompose(env1, DecompositionMethod::paper);
-  fs::create_directories(kOut);
-  const auto d = diff_partitions(env, a, env1, b, kOut + "/diff-s2-s1.png", "s2", "s1");
+  fs::create_directories(out_dir());
+  const auto d = diff_partitions(env, a, env1, b, out_dir() + "/diff-s2-s1.png", "s2", "s1");
   CHECK(d.differing_area > 0.0);
   CHECK(d.differing_area == Approx(100.0));  // no cell in common
-  CHECK(fs::exists(kOut + "/diff-s2-s1.png"));
+  CHECK(fs::exists(out_dir() + "/diff-s2-s1.png"));
 }
 
 #ifdef DIFFEOMAP_MAPCOMPILER
@@ -149,16 +151,16 @@ TEST_CASE("mapcompiler decompose --json: rings open and counter-clockwise, cells
 }
 
 TEST_CASE("mapcompiler diff and render: exit codes and no partial files", "[render]") {
-  fs::create_directories(kOut);
+  fs::create_directories(out_dir());
   const std::string tool = quoted(DIFFEOMAP_MAPCOMPILER);
   const std::string s2 = quoted(sample("scenario2.geojson"));
-  const std::string png = quoted(kOut + "/cli.png");
+  const std::string png = quoted(out_dir() + "/cli.png");
   const auto j = nlohmann::json::parse(run(tool + " diff " + s2 + " " + s2 + " --method-a paper --method-b approx --json"));
   CHECK(j["a"]["method"] == "paper");
   CHECK(j["b"]["method"] == "approx");
   CHECK(j["common_cells"].get<int>() <= j["a"]["cells"].get<int>());
   CHECK(std::system((tool + " render " + s2 + " -o " + png + " > /dev/null").c_str()) == 0);
-  CHECK(fs::exists(kOut + "/cli.png"));
+  CHECK(fs::exists(out_dir() + "/cli.png"));
   CHECK(std::system(
             (tool + " render " + s2 + " -o " + png + " --layers nonsense 2> /dev/null").c_str()) !=
         0);

@@ -26,6 +26,7 @@
 #include "diffeomap/mapcompiler/compile.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
 #include "diffeomap/runtime/elementary.hpp"
+#include "../common/test_output.hpp"
 
 using namespace diffeomap;
 using Catch::Matchers::Contains;
@@ -115,7 +116,7 @@ int probe(const formats::DmapFile& map, const Point2& focus, double nearest) {
 
 /// Holds one case to its outcome, through the library and through the CLI.
 void check_case(const Case& c) {
-  const fs::path dir = fs::path(DIFFEOMAP_TEST_OUTPUT) / "degenerate" / c.name;
+  const fs::path dir = diffeomap::test::output_dir() / "degenerate" / c.name;
   fs::remove_all(dir);
   fs::create_directories(dir / "out");
   const fs::path env_file = dir / (c.name + ".geojson");

@@ -12,6 +12,7 @@
 
 #include "../common/cli_run.hpp"
 #include "diffeomap/runtime/map.hpp"
+#include "../common/test_output.hpp"
 
 using namespace diffeomap;
 using nlohmann::json;
@@ -23,7 +24,7 @@ const std::string kBled = std::string(DIFFEOMAP_SAMPLES_DIR) + "/bled.geojson";
 
 /// A scratch folder of this test process below the test output.
 std::filesystem::path scratch() {
-  const auto dir = std::filesystem::path(DIFFEOMAP_TEST_OUTPUT) / ("geo_cli_" + std::to_string(::getpid()));
+  const auto dir = diffeomap::test::output_dir() / ("geo_cli_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return dir;
 }

@@ -19,6 +19,7 @@
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/environment.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
+#include "../common/test_output.hpp"
 
 using namespace diffeomap;
 using namespace diffeomap::formats;
@@ -106,7 +107,7 @@ Run run_mapcompiler(const std::string& args, const fs::path& scratch) {
 
 /// A fresh, empty directory under the test output tree.
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::path(DIFFEOMAP_TEST_OUTPUT) / "envtests" / name;
+  const fs::path d = diffeomap::test::output_dir() / "envtests" / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

@@ -30,6 +30,7 @@
 #include "diffeomap/mapcompiler/compile.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
 #include "diffeomap/mapcompiler/prepare.hpp"
+#include "../common/test_output.hpp"
 
 using namespace diffeomap;
 using Catch::Matchers::Contains;
@@ -49,7 +50,7 @@ fs::path scratch(const std::string& name) {
   static std::atomic<int> counter{0};
   std::string safe;
   for (char c : name) safe += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-  const fs::path dir = fs::path(DIFFEOMAP_TEST_OUTPUT) / "prepare" /
+  const fs::path dir = diffeomap::test::output_dir() / "prepare" /
                        (safe + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
   fs::remove_all(dir);
   fs::create_directories(dir);

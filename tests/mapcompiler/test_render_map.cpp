@@ -9,6 +9,7 @@
 #include "diffeomap/formats/dmap.hpp"
 #include "diffeomap/mapcompiler/render.hpp"
 #include "diffeomap/mapcompiler/render_map.hpp"
+#include "../common/test_output.hpp"
 
 namespace fs = std::filesystem;
 using namespace diffeomap;
@@ -18,7 +19,7 @@ namespace {
 const std::string kGolden = std::string(DIFFEOMAP_TESTS_DIR) + "/golden/scenario1-v1.dmap";
 
 std::string out_dir() {
-  const fs::path d = fs::path(DIFFEOMAP_TEST_OUTPUT) / "render_map";
+  const fs::path d = diffeomap::test::output_dir() / "render_map";
   fs::create_directories(d);
   return d.string();
 }

@@ -15,6 +15,7 @@
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/elementary.hpp"
 #include "diffeomap/text.hpp"
+#include "../common/test_output.hpp"
 
 using namespace diffeomap;
 
@@ -27,7 +28,7 @@ using test::Run;
 Run run(const std::string& args, const std::string& stdin_text = "") {
   static int counter = 0;
   // the pid keeps test cases that ctest runs in parallel apart
-  const std::string base = std::string(DIFFEOMAP_TEST_OUTPUT) + "/cli_phi_" + std::to_string(::getpid()) + "_" +
+  const std::string base = diffeomap::test::output_dir().string() + "/cli_phi_" + std::to_string(::getpid()) + "_" +
                            std::to_string(counter++);
   const std::string in = base + ".in";
   {
@@ -38,7 +39,7 @@ Run run(const std::string& args, const std::string& stdin_text = "") {
                             base + ".err");
 }
 
-std::string out_path(const std::string& name) { return std::string(DIFFEOMAP_TEST_OUTPUT) + "/" + name; }
+std::string out_path(const std::string& name) { return diffeomap::test::output_dir().string() + "/" + name; }
 std::string sample(const std::string& name) { return std::string(DIFFEOMAP_SAMPLES_DIR) + "/" + name; }
 
 std::vector<std::array<double, 4>> parse_rows(const std::string& text) {

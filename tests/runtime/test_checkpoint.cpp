@@ -11,6 +11,7 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/runtime/swarm.hpp"
+#include "../common/test_output.hpp"
 
 using namespace diffeomap;
 using namespace diffeomap::runtime;
@@ -172,7 +173,7 @@ TEST_CASE("checkpoint files: atomic save, damaged and foreign files rejected",
   auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
   Swarm a(map, params(), uavs());
   for (int k = 0; k < 5; ++k) a.step_simulated({});
-  const std::string path = std::string(DIFFEOMAP_TEST_OUTPUT) + "/runtime_checkpoint.bin";
+  const std::string path = diffeomap::test::output_dir().string() + "/runtime_checkpoint.bin";
   a.save_file(path);
   CHECK(!std::filesystem::exists(path + ".tmp"));
   Swarm b = Swarm::restore_file(map, path);

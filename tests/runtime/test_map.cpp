@@ -11,6 +11,7 @@
 #include "diffeomap/runtime/map.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 #include "map_fixture.hpp"
+#include "../common/test_output.hpp"
 
 using namespace diffeomap;
 using namespace diffeomap::runtime;
@@ -28,7 +29,7 @@ std::vector<Point2> free_points(const Map& m, int n, std::uint64_t seed) {
   return pts;
 }
 std::string write_fixture(const std::string& name) {
-  const std::string path = std::string(DIFFEOMAP_TEST_OUTPUT) + "/" + name;
+  const std::string path = diffeomap::test::output_dir().string() + "/" + name;
   formats::write_dmap(path, fixture::square_with_block());
   return path;
 }
@@ -135,7 +136,7 @@ TEST_CASE("map: load validates the file", "[runtime][map_load]") {
   std::ifstream in(path, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   auto write = [&](const std::string& name, const std::string& content) {
-    const std::string p = std::string(DIFFEOMAP_TEST_OUTPUT) + "/" + name;
+    const std::string p = diffeomap::test::output_dir().string() + "/" + name;
     std::ofstream(p, std::ios::binary) << content;
     return p;
   };

@@ -11,6 +11,7 @@
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/map.hpp"
 #include "diffeomap/runtime/swarm.hpp"
+#include "../common/test_output.hpp"
 
 using namespace diffeomap;
 using namespace diffeomap::runtime;
@@ -20,7 +21,7 @@ namespace {
 std::shared_ptr<const Map> scenario1() {
 #ifdef DIFFEOMAP_MAPCOMPILER
   static std::shared_ptr<const Map> map = []() -> std::shared_ptr<const Map> {
-    const std::string out = std::string(DIFFEOMAP_TEST_OUTPUT) + "/runtime_scenario1.dmap";
+    const std::string out = diffeomap::test::output_dir().string() + "/runtime_scenario1.dmap";
     const std::string cmd =
         test::quoted(DIFFEOMAP_MAPCOMPILER) + " compile " +
         test::quoted(std::string(DIFFEOMAP_SAMPLES_DIR) + "/scenario1.geojson") + " -o " +

@@ -26,6 +26,7 @@
 #include "../common/error_checks.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/scenario.hpp"
+#include "../common/test_output.hpp"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
@@ -134,7 +135,7 @@ std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> snapshot(co
 /// A copy of the corpus layout with tiny.dmap already compiled: <root>/data/bad/scenario/*,
 /// <root>/data/bad/env/bowtie_region.geojson, <root>/data/scenarios/tiny.{geojson,dmap}.
 fs::path make_layout(const std::string& name) {
-  const fs::path root = fs::path(DIFFEOMAP_TEST_OUTPUT) / ("bad_scenarios_" + name + "_" + std::to_string(::getpid()));
+  const fs::path root = diffeomap::test::output_dir() / ("bad_scenarios_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(root);
   fs::create_directories(root / "data" / "bad" / "env");
   fs::create_directories(root / "data" / "scenarios");

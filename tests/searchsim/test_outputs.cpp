@@ -22,6 +22,7 @@
 #include "report.hpp"
 #include "sim.hpp"
 #include "video.hpp"
+#include "../common/test_output.hpp"
 
 using namespace searchsim;
 namespace fs = std::filesystem;
@@ -224,7 +225,7 @@ TEST_CASE("trajectories.kml parses (Python's XML parser) with one LineString per
   TinyRun t = tiny_run();
   // Every XML special character in the one free-text field that reaches the file.
   t.world->scenario.name = "tiny <&> \"quoted\" 'x'";
-  const fs::path dir = fs::path(DIFFEOMAP_TEST_OUTPUT) / "searchsim_kml";
+  const fs::path dir = diffeomap::test::output_dir() / "searchsim_kml";
   fs::create_directories(dir);
   const std::vector<OutputCoordinates> frames{OutputCoordinates::planar(), equirectangular(1000.0)};
   std::string files;
@@ -322,7 +323,7 @@ TEST_CASE("the .plan files carry QGroundControl's structure and replay the flown
 
 TEST_CASE("run --out --video: GeoJSON, KML and a GIF with a frame every 5 steps and the last, an MP4 with ffmpeg",
           "[searchsim][outputs][video]") {
-  const fs::path dir = fs::path(DIFFEOMAP_TEST_OUTPUT) / "searchsim_video";
+  const fs::path dir = diffeomap::test::output_dir() / "searchsim_video";
   fs::remove_all(dir);
   fs::create_directories(dir);
   // 23 steps: frames at steps 0, 5, 10, 15, 20 and 23. No ffmpeg on this PATH: the GIF only.

@@ -15,6 +15,7 @@
 #include "geometry.hpp"
 #include "report.hpp"
 #include "safety.hpp"
+#include "../common/test_output.hpp"
 
 using namespace searchsim;
 namespace fs = std::filesystem;
@@ -43,7 +44,7 @@ bool ring_simple(const Ring& r) {
 }
 
 std::string output_dir(const std::string& name) {
-  const fs::path dir = fs::path(DIFFEOMAP_TEST_OUTPUT) / (name + "-" + std::to_string(::getpid()));
+  const fs::path dir = diffeomap::test::output_dir() / (name + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();

@@ -13,6 +13,7 @@
 #include "diffeomap/formats/scenario.hpp"
 #include "mapcache.hpp"
 #include "sim.hpp"
+#include "../common/test_output.hpp"
 
 #ifdef DIFFEOMAP_MAPCOMPILER
 namespace {
@@ -22,7 +23,7 @@ namespace fs = std::filesystem;
 /// Copies the scenario and its environment into the test output folder (so that the compiled map
 /// is cached there, not in the source tree) and builds its world on the compiled map.
 std::unique_ptr<searchsim::World> world_of(const fs::path& scenario_file) {
-  const fs::path dir = fs::path(DIFFEOMAP_TEST_OUTPUT) / "search_quality" / scenario_file.stem();
+  const fs::path dir = diffeomap::test::output_dir() / "search_quality" / scenario_file.stem();
   fs::create_directories(dir);
   const diffeomap::formats::Scenario original = diffeomap::formats::read_scenario(scenario_file.string());
   const fs::path env = dir / fs::path(original.environment_path).filename();

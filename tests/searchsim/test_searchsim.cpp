@@ -344,10 +344,11 @@ TEST_CASE("a bad scenario file gets its one clear line and exit code 1", "[searc
 
 #ifdef DIFFEOMAP_MAPCOMPILER
 #include <filesystem>
+#include "../common/test_output.hpp"
 TEST_CASE("the compiled map is cached beside the environment and rebuilt when it is older than the environment "
           "or the compiler", "[searchsim][cache]") {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::path(DIFFEOMAP_TEST_OUTPUT) / "searchsim_cache";
+  const fs::path dir = diffeomap::test::output_dir() / "searchsim_cache";
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path env = dir / "tiny.geojson";
@@ -385,7 +386,7 @@ TEST_CASE("the compiled map is cached beside the environment and rebuilt when it
 
 TEST_CASE("bench shards merge to the unsharded result", "[searchsim][bench]") {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::path(DIFFEOMAP_TEST_OUTPUT) / "searchsim_shards";
+  const fs::path dir = diffeomap::test::output_dir() / "searchsim_shards";
   fs::create_directories(dir);
   const std::string common =
       "bench " + quoted(kTiny) + " --runs 4 --threads 1 --map identity --horizon 40 --json";

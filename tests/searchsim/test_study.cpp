@@ -13,6 +13,7 @@
 #include "diffeomap/error.hpp"
 #include "report.hpp"
 #include "study.hpp"
+#include "../common/test_output.hpp"
 
 using namespace searchsim;
 using nlohmann::json;
@@ -24,7 +25,7 @@ const std::string kTinyScenario = std::string(DIFFEOMAP_TEST_DATA) + "/scenarios
 
 /// A fresh folder under the test output.
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::path(DIFFEOMAP_TEST_OUTPUT) / name;
+  const fs::path dir = diffeomap::test::output_dir() / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
