@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/dmap.hpp"
+#include "diffeomap/runtime/map.hpp"
 #include "diffeomap/text.hpp"
 
 namespace diffeomap::app {
@@ -198,8 +199,9 @@ void print_steps(const formats::DmapFile& m) {
   for (const auto& k : m.collapse_points) std::printf("    (%.9g, %.9g)\n", k.x(), k.y());
 }
 
-/// The three tables' grids and flag counts.
-void print_tables(const formats::DmapFile& m) {
+/// The three tables' grids and flag counts, and the share of cells the runtime's lookup evaluates
+/// exactly (after its re-qualification at load: what `query`, `check` and embedders get).
+void print_tables(const formats::DmapFile& m, const runtime::Map& lookup) {
   std::printf("  phi grid:     %d x %d nodes, spacing %.6g x %.6g; %zu free, %zu obstacle nodes; %zu straddle cells\n",
               m.phi.grid.size.x(), m.phi.grid.size.y(), m.phi.grid.spacing.x(), m.phi.grid.spacing.y(),
               count_flag(m.phi.flags, nf::kFree), count_flag(m.phi.flags, nf::kObstacle),
@@ -208,6 +210,8 @@ void print_tables(const formats::DmapFile& m) {
               m.phi_inv.grid.size.x(), m.phi_inv.grid.size.y(), m.phi_inv.grid.spacing.x(),
               m.phi_inv.grid.spacing.y(), count_flag(m.phi_inv.flags, nf::kFree),
               count_flag(m.phi_inv.flags, nf::kCollapse), count_flag(m.phi_inv.flags, nf::kStraddle));
+  std::printf("  runtime lookup: %.2f %% of phi cells and %.2f %% of phi-inv cells evaluated exactly\n",
+              100.0 * lookup.exact_cell_fraction(), 100.0 * lookup.exact_inverse_cell_fraction());
   std::printf("  resampling table: %d x %d cells, weights sum %.6g (area(F) %.6g)\n", m.resample.grid.size.x(),
               m.resample.grid.size.y(), weight_sum(m.resample), m.stats.area_free);
 }
@@ -216,14 +220,18 @@ void run_inspect(const InspectCmd& o) {
   const std::string bytes = read_bytes(o.input);
   const std::vector<formats::DmapSection> sections = formats::dmap_sections(bytes, o.input);
   const formats::DmapFile m = formats::parse_dmap(bytes, o.input);
+  const runtime::Map lookup(m, o.input);
   if (o.json) {
-    std::cout << inspect_json(o.input, bytes, sections, m).dump(2) << "\n";
+    nlohmann::json j = inspect_json(o.input, bytes, sections, m);
+    j["phi"]["exact_cell_fraction"] = lookup.exact_cell_fraction();
+    j["phi_inv"]["exact_cell_fraction"] = lookup.exact_inverse_cell_fraction();
+    std::cout << j.dump(2) << "\n";
     return;
   }
   print_header(o.input, bytes, sections, m);
   print_cells(m);
   print_steps(m);
-  print_tables(m);
+  print_tables(m, lookup);
 }
 
 }  // namespace

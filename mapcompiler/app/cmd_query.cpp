@@ -77,7 +77,9 @@ void register_query(CLI::App& app) {
       "query",
       "Evaluate a compiled map on points read from stdin, one \"x y\" per line (blank lines and\n"
       "# comments are skipped). Prints \"u v\" for phi and phi-inv, \"j00 j01 j10 j11\" for the\n"
-      "Jacobian of phi. From the tables (exact evaluation in flagged cells) unless --exact.\n"
+      "Jacobian of phi. From the tables through the runtime's lookup (runtime::Map, as Python's\n"
+      "Map and every embedder read them: exact evaluation where the table is not trusted) unless\n"
+      "--exact.\n"
       "A point outside the function's domain (F for phi and jacobian, conv(Q) minus K for\n"
       "phi-inv) prints nans and the run goes on.");
   sub->add_option("DMAP", o->input, "compiled map (.dmap)")->required()->check(CLI::ExistingFile);

@@ -344,6 +344,12 @@ void tabulate(formats::DmapFile& map, const TabulateOptions& o) {
 MapEvaluator::MapEvaluator(const formats::DmapFile& map)
     : map_(map), chain_(map.steps), domain_(std::make_shared<MapDomain>(map)) {
   diam_ = map.stats.diameter > 0 ? map.stats.diameter : bounding_box(map.hull).extent().norm();
+  if (map.phi.grid.nodes() == 0 && map.phi_inv.grid.nodes() == 0) return;  // exact maps only
+  try {
+    lookup_ = std::make_shared<const runtime::Map>(map, "tables");
+  } catch (const Error& e) {
+    table_error_ = e.what();
+  }
 }
 
 bool MapEvaluator::in_free_space(const Point2& x) const {
@@ -357,60 +363,31 @@ bool MapEvaluator::in_target(const Point2& y) const {
 }
 
 std::optional<Point2> MapEvaluator::phi(const Point2& x, bool exact) const {
+  if (!exact && tabulated()) return lookup_ ? lookup_->phi(x) : std::nullopt;
   if (!in_free_space(x)) return std::nullopt;
-  const auto& t = map_.phi;
-  int i, j;
-  double fx, fy;
-  if (exact || t.grid.nodes() == 0 || !locate(t.grid, x, i, j, fx, fy) ||
-      (t.flags[t.grid.index(i, j)] & nf::kStraddle))
-    return chain_.phi(x);
-  return table_point(t.u, t.v, t.grid, i, j, fx, fy);
+  return chain_.phi(x);
 }
 
 std::optional<Matrix2> MapEvaluator::jacobian(const Point2& x, bool exact) const {
+  if (!exact && tabulated()) return lookup_ ? lookup_->jacobian(x) : std::nullopt;
   if (!in_free_space(x)) return std::nullopt;
-  const auto& t = map_.phi;
-  int i, j;
-  double fx, fy;
   Matrix2 J;
-  if (exact || t.grid.nodes() == 0 || !locate(t.grid, x, i, j, fx, fy) ||
-      (t.flags[t.grid.index(i, j)] & nf::kStraddle)) {
-    chain_.phi(x, &J);
-    return J;
-  }
-  const GridSpec& g = t.grid;
-  const std::size_t k[4] = {g.index(i, j), g.index(i + 1, j), g.index(i, j + 1), g.index(i + 1, j + 1)};
-  for (int e = 0; e < 4; ++e)
-    J(e / 2, e % 2) = diffeomap::bilinear<double>(t.jacobian[4 * k[0] + e], t.jacobian[4 * k[1] + e],
-                                                  t.jacobian[4 * k[2] + e], t.jacobian[4 * k[3] + e], fx, fy);
+  chain_.phi(x, &J);
   return J;
 }
 
 std::optional<Point2> MapEvaluator::phi_inv(const Point2& y, bool exact) const {
+  if (!exact && tabulated()) return lookup_ ? lookup_->phi_inv(y) : std::nullopt;
   if (!in_target(y)) return std::nullopt;
-  const auto& t = map_.phi_inv;
-  int i, j;
-  double fx, fy;
-  if (exact || t.grid.nodes() == 0 || !locate(t.grid, y, i, j, fx, fy) ||
-      (t.flags[t.grid.index(i, j)] & nf::kStraddle))
-    return chain_.phi_inv(y);
-  return table_point(t.x, t.y, t.grid, i, j, fx, fy);
+  return chain_.phi_inv(y);
 }
 
 std::optional<double> MapEvaluator::det_inv(const Point2& y, bool exact) const {
+  if (!exact && tabulated()) return lookup_ ? lookup_->det_jacobian_inv(y) : std::nullopt;
   if (!in_target(y)) return std::nullopt;
-  const auto& t = map_.phi_inv;
-  int i, j;
-  double fx, fy;
-  if (exact || t.grid.nodes() == 0 || !locate(t.grid, y, i, j, fx, fy) ||
-      (t.flags[t.grid.index(i, j)] & nf::kStraddle)) {
-    Matrix2 Ji;
-    chain_.phi_inv(y, &Ji);
-    return std::abs(Ji.determinant());
-  }
-  const GridSpec& g = t.grid;
-  return diffeomap::bilinear<double>(t.det[g.index(i, j)], t.det[g.index(i + 1, j)], t.det[g.index(i, j + 1)],
-                                     t.det[g.index(i + 1, j + 1)], fx, fy);
+  Matrix2 Ji;
+  chain_.phi_inv(y, &Ji);
+  return std::abs(Ji.determinant());
 }
 
 // ---------------------------------------------------------------------------------------------

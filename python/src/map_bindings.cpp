@@ -42,16 +42,6 @@ void put_matrix(const std::optional<Matrix2>& J, double* o) {  // row-major [[du
   for (int e = 0; e < 4; ++e) o[e] = J ? (*J)(e / 2, e % 2) : kNaN;
 }
 
-/// |det Jφ⁻¹(q)| from the exact chain: 1 / |det Jφ(φ⁻¹(q))| (0 where Jφ is singular).
-std::optional<double> det_jacobian_inv_exact(const runtime::Map& m, const Point2& q) {
-  const auto p = m.phi_inv_exact(q);
-  if (!p) return std::nullopt;
-  const auto J = m.jacobian_exact(*p);
-  if (!J) return std::nullopt;
-  const double d = std::abs(J->determinant());
-  return d > 0.0 ? 1.0 / d : 0.0;
-}
-
 /// φ or φ⁻¹ of many points through the runtime's batch call (one call, GIL released).
 template <class Batch>
 py::object batch_points(const Points& p, Batch batch) {
@@ -188,11 +178,11 @@ Raises diffeomap.Error with a one-line message "PATH: problem" on any defect.)do
       .def("det_jacobian_inv_exact",
            [](const MapHandle& h, const py::object& points) {
              return per_point(as_points(points, "points"), {}, [&](const Point2& q, double* o) {
-               const auto d = det_jacobian_inv_exact(*h.map, q);
+               const auto d = h.map->det_jacobian_inv_exact(q);
                *o = d ? *d : kNaN;
              });
            },
-           py::arg("points"), "|det J_phi^-1(q)| = 1/|det J_phi(phi^-1(q))| by the exact chain (0 where singular).")
+           py::arg("points"), "|det J_phi^-1(q)| by the exact chain (runtime::Map::det_jacobian_inv_exact); NaN where q is outside Q^, on a collapse point or where it is not finite.")
       .def("contains",
            [](const MapHandle& h, const py::object& points) -> py::object {
              const Points p = as_points(points, "points");

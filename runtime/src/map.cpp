@@ -228,6 +228,15 @@ std::optional<Point2> Map::phi_inv_exact(const Point2& q) const {
   return chain_.phi_inv(q);
 }
 
+std::optional<double> Map::det_jacobian_inv_exact(const Point2& q) const {
+  if (!in_hull(q) || near_collapse(q)) return std::nullopt;
+  Matrix2 jac;
+  chain_.phi_inv(q, &jac);
+  const double d = std::abs(jac.determinant());
+  if (!std::isfinite(d)) return std::nullopt;
+  return d;
+}
+
 std::optional<Point2> Map::phi_slow(const Point2& p) const {
   int i, j;
   double a, b;
@@ -281,14 +290,7 @@ std::optional<double> Map::det_jacobian_inv(const Point2& q) const {
   int i, j;
   double a, b;
   if (!locate(q, i_origin_, i_inv_dx_, i_inv_dy_, i_nx_, i_ny_, i, j, a, b)) return std::nullopt;
-  if (!test_bit(i_fast_, static_cast<std::size_t>(j) * (i_nx_ - 1) + i)) {
-    if (!in_hull(q) || near_collapse(q)) return std::nullopt;
-    Matrix2 jac;
-    chain_.phi_inv(q, &jac);
-    const double d = std::abs(jac.determinant());
-    if (!std::isfinite(d)) return std::nullopt;
-    return d;
-  }
+  if (!test_bit(i_fast_, static_cast<std::size_t>(j) * (i_nx_ - 1) + i)) return det_jacobian_inv_exact(q);
   const std::size_t k00 = static_cast<std::size_t>(j) * i_nx_ + i, k10 = k00 + 1, k01 = k00 + i_nx_,
                     k11 = k01 + 1;
   return bilerp(file_.phi_inv.det, k00, k10, k01, k11, a, b);

@@ -333,6 +333,51 @@ TEST_CASE("dmap round trip of a compiled map keeps it evaluable", "[transformati
   CHECK(!a.phi_inv(Point2(11, 5), false).has_value());
 }
 
+/// Contract item `id` of a report.
+const CheckMetric& item(const CheckReport& r, const std::string& id) {
+  for (const auto& x : r.metrics)
+    if (x.id == id) return x;
+  FAIL("no item " << id);
+  throw;
+}
+
+TEST_CASE("check measures item 3 on the runtime's lookup", "[transformation][lookup]") {
+  // Issue 32: check read flagged cells exactly, where runtime::Map re-qualifies them and reads
+  // the table. Flag every free node: a lookup that kept them all exact would measure 0.
+  const std::vector<Ring> pieces = {rect(3, 3, 7, 4.5), rect(3, 4.5, 4, 7), rect(6, 4.5, 7, 7)};
+  formats::DmapFile m = make_map(kSquare, {kU}, {pieces}, 65);
+  for (auto& f : m.phi.flags)
+    if (f & formats::node_flags::kFree) f |= formats::node_flags::kStraddle;
+  const MapEvaluator ev(m);
+  REQUIRE(ev.lookup() != nullptr);
+  CHECK(ev.lookup()->exact_cell_fraction() < 0.5);  // most flagged cells are re-qualified
+  // the evaluator's table path is the runtime's, value for value
+  const runtime::Map rt(m);
+  for (double x = 0.13; x < 10; x += 0.31)
+    for (double y = 0.07; y < 10; y += 0.37) {
+      const auto a = ev.phi(Point2(x, y), false), b = rt.phi(Point2(x, y));
+      REQUIRE(a.has_value() == b.has_value());
+      if (a) CHECK((*a - *b).norm() == 0.0);
+      const auto ja = ev.jacobian(Point2(x, y), false), jb = rt.jacobian(Point2(x, y));
+      REQUIRE(ja.has_value() == jb.has_value());
+      if (ja) CHECK((*ja - *jb).norm() == 0.0);
+    }
+  CheckOptions co;
+  co.samples_per_side = 60;
+  co.scope = CheckScope::tables;
+  const CheckReport r = check_map(m, co);
+  const CheckMetric& phi_max = item(r, "3.phi.max");
+  CHECK(phi_max.value > 0.0);  // re-qualified cells read the table
+  CHECK(phi_max.pass);
+  // tables the runtime refuses fail item 3 instead of passing on the exact maps
+  formats::DmapFile broken = m;
+  broken.phi.jacobian.pop_back();
+  const MapEvaluator bad(broken);
+  CHECK(bad.lookup() == nullptr);
+  CHECK(!bad.table_error().empty());
+  CHECK_FALSE(item(check_map(broken, co), "3.phi.max").pass);
+}
+
 /// check_map at 60 samples per side: every non-informational metric that `which` selects passes.
 template <class Which>
 void check_metrics(const formats::DmapFile& m, int quadrature, Which which) {

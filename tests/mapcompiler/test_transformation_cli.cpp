@@ -14,6 +14,7 @@
 #include "../common/cli_run.hpp"
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/elementary.hpp"
+#include "diffeomap/runtime/map.hpp"
 #include "diffeomap/text.hpp"
 #include "../common/test_output.hpp"
 
@@ -167,6 +168,102 @@ TEST_CASE("compile, inspect, check and query scenario1", "[cli][scenario1]") {
   CHECK(bad.code == 1);
   CHECK(bad.err.find("line 1") != std::string::npos);
   independent_check(dmap, {kU});
+}
+
+/// n points uniform in `box` grown by 5 %, then n within 10⁻⁹..10⁻² of `diam` of the rings'
+/// edges (either side), edges drawn by length; fixed seed.
+std::vector<Point2> uniform_and_near_walls(const Box2& box, const std::vector<Ring>& rings, double diam,
+                                           int n, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::vector<Point2> pts;
+  const Vector2 pad = 0.05 * box.extent();
+  for (int k = 0; k < n; ++k)
+    pts.emplace_back(box.min.x() - pad.x() + u01(rng) * (box.extent().x() + 2 * pad.x()),
+                     box.min.y() - pad.y() + u01(rng) * (box.extent().y() + 2 * pad.y()));
+  std::vector<std::pair<Point2, Point2>> edges;
+  std::vector<double> lengths;
+  for (const Ring& r : rings)
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      edges.emplace_back(r[i], r[(i + 1) % r.size()]);
+      lengths.push_back((edges.back().second - edges.back().first).norm());
+    }
+  std::discrete_distribution<std::size_t> pick(lengths.begin(), lengths.end());
+  for (int k = 0; k < n; ++k) {
+    const auto& [a, b] = edges[pick(rng)];
+    const Vector2 t = (b - a).normalized(), normal(-t.y(), t.x());
+    const double d = diam * std::pow(10.0, -9.0 + 7.0 * u01(rng)) * (u01(rng) < 0.5 ? -1.0 : 1.0);
+    pts.push_back(a + u01(rng) * (b - a) + d * normal);
+  }
+  return pts;
+}
+
+std::string as_lines(const std::vector<Point2>& pts) {
+  std::string text;
+  for (const Point2& p : pts) text += printf_string("%.17g %.17g\n", p.x(), p.y());
+  return text;
+}
+
+/// |a − b| over every row, with NaN patterns required equal (NaN rows count 0).
+double worst_difference(const std::vector<std::array<double, 4>>& a, const std::vector<std::array<double, 4>>& b,
+                        int width) {
+  REQUIRE(a.size() == b.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    for (int e = 0; e < width; ++e) {
+      const double x = a[k][static_cast<std::size_t>(e)], y = b[k][static_cast<std::size_t>(e)];
+      INFO("row " << k << ", entry " << e << ": " << x << " vs " << y);
+      REQUIRE(std::isnan(x) == std::isnan(y));
+      if (!std::isnan(x)) worst = std::max(worst, std::abs(x - y));
+    }
+  return worst;
+}
+
+TEST_CASE("query is the runtime's lookup: phi, phi-inv and J agree with runtime::Map", "[cli][scenario1][lookup]") {
+  // Issue 32: query went through the compiler's own table reader, which kept every flagged cell
+  // exact where runtime::Map re-qualifies it; they differed by 2.5e-4·diam. One lookup now.
+  const std::string dmap = out_path("lookup_scenario1.dmap");
+  const Run c = run("compile " + quoted(sample("scenario1.geojson")) + " -o " + quoted(dmap) + " -q");
+  INFO(c.err);
+  REQUIRE(c.code == 0);
+  const auto map = runtime::Map::load(dmap);
+  const formats::DmapFile& f = map->file();
+  const double diam = bounding_box(f.region).extent().norm();
+  std::vector<Ring> walls = f.obstacles;
+  walls.push_back(f.region);
+  const std::vector<Point2> free_pts = uniform_and_near_walls(bounding_box(f.region), walls, diam, 3000, 32);
+  // φ⁻¹'s points: uniform over the hull's box, and the images of the points near the walls
+  std::vector<Point2> image_pts = uniform_and_near_walls(bounding_box(f.hull), {f.hull}, diam, 3000, 33);
+  for (std::size_t k = 3000; k < free_pts.size(); ++k)
+    if (const auto q = map->phi_exact(free_pts[k])) image_pts[k] = *q;
+  std::vector<std::array<double, 4>> phi_rt, inv_rt, jac_rt;
+  for (const Point2& p : free_pts) {
+    const auto q = map->phi(p);
+    phi_rt.push_back(q ? std::array<double, 4>{q->x(), q->y(), NAN, NAN} : std::array<double, 4>{NAN, NAN, NAN, NAN});
+    const auto J = map->jacobian(p);
+    jac_rt.push_back(J ? std::array<double, 4>{(*J)(0, 0), (*J)(0, 1), (*J)(1, 0), (*J)(1, 1)}
+                       : std::array<double, 4>{NAN, NAN, NAN, NAN});
+  }
+  for (const Point2& q : image_pts) {
+    const auto p = map->phi_inv(q);
+    inv_rt.push_back(p ? std::array<double, 4>{p->x(), p->y(), NAN, NAN} : std::array<double, 4>{NAN, NAN, NAN, NAN});
+  }
+  int finite_phi = 0;
+  for (const auto& r : phi_rt) finite_phi += std::isnan(r[0]) ? 0 : 1;
+  CHECK(finite_phi > 3000);  // most points, near the walls too, are in F
+  const Run qp = run("query " + quoted(dmap) + " --fn phi", as_lines(free_pts));
+  const Run qi = run("query " + quoted(dmap) + " --fn phi-inv", as_lines(image_pts));
+  const Run qj = run("query " + quoted(dmap) + " --fn jacobian", as_lines(free_pts));
+  REQUIRE((qp.code == 0 && qi.code == 0 && qj.code == 0));
+  CHECK(worst_difference(parse_rows(qp.out), phi_rt, 2) <= 1e-12 * diam);
+  CHECK(worst_difference(parse_rows(qi.out), inv_rt, 2) <= 1e-12 * diam);
+  CHECK(worst_difference(parse_rows(qj.out), jac_rt, 4) <= 1e-12);
+  // and the lookup is not the exact chain: some re-qualified cells read the table
+  double table_vs_exact = 0.0;
+  for (std::size_t k = 0; k < free_pts.size(); ++k)
+    if (const auto e = map->phi_exact(free_pts[k]); e && !std::isnan(phi_rt[k][0]))
+      table_vs_exact = std::max(table_vs_exact, (Point2(phi_rt[k][0], phi_rt[k][1]) - *e).norm());
+  CHECK(table_vs_exact > 0.0);
 }
 
 TEST_CASE("compile and check scenario2", "[cli][scenario2]") {

@@ -47,24 +47,45 @@ def test_exact_matches_cli(scenario1_map, scenario1_dmap, fn, method):
     pts = sample(m, 400, seed=11)
     if fn == "phi-inv":
         pts = m.phi(pts)[~np.isnan(m.phi(pts)[:, 0])]
+    assert worst_difference(m, scenario1_dmap, fn, method, pts, exact=True) <= 1e-9
+
+
+def worst_difference(m, dmap, fn, method, pts, exact):
+    """max |Map.method − query --fn fn| over pts (NaN patterns must agree), relative to diam for
+    points, absolute for Jacobians; and how many points were in the domain."""
     ours = getattr(m, method)(pts).reshape(len(pts), -1)
-    theirs = query(scenario1_dmap, fn, pts, exact=True)
+    theirs = query(dmap, fn, pts, exact=exact)
     assert ours.shape == theirs.shape
     np.testing.assert_array_equal(np.isnan(ours), np.isnan(theirs))
     ok = ~np.isnan(theirs)
+    assert ok[:, 0].sum() > 0.4 * len(pts)
     scale = diam(m) if fn != "jacobian" else 1.0
-    assert np.max(np.abs(ours[ok] - theirs[ok])) <= 1e-9 * scale
+    return np.max(np.abs(ours[ok] - theirs[ok])) / scale
 
 
-def test_table_matches_cli_within_contract(scenario1_map, scenario1_dmap):
+def near_walls(rings, n, diam, seed):
+    """n points within 1e-9..1e-2 of diam of the rings' edges (either side), edges by length."""
+    rng = np.random.default_rng(seed)
+    a = np.concatenate([r for r in rings])
+    b = np.concatenate([np.roll(r, -1, axis=0) for r in rings])
+    length = np.linalg.norm(b - a, axis=1)
+    k = rng.choice(len(a), size=n, p=length / length.sum())
+    t = (b[k] - a[k]) / length[k, None]
+    normal = np.stack([-t[:, 1], t[:, 0]], axis=1)
+    d = diam * 10.0 ** rng.uniform(-9, -2, size=n) * rng.choice([-1.0, 1.0], size=n)
+    return a[k] + rng.uniform(size=(n, 1)) * (b[k] - a[k]) + d[:, None] * normal
+
+
+@pytest.mark.parametrize("fn,method", [("phi", "phi"), ("phi-inv", "phi_inv"), ("jacobian", "jacobian")])
+def test_table_lookup_is_the_cli_lookup(scenario1_map, scenario1_dmap, fn, method):
+    # Issue 32: query and Python are one lookup (runtime::Map), near the walls too: to 1e-12.
     m = scenario1_map
-    pts = sample(m, 2000, seed=12)
-    ours, theirs = m.phi(pts), query(scenario1_dmap, "phi", pts, exact=False)
-    clear = m.clearance(pts) > 1e-6 * diam(m)  # the boundary itself may go either way
-    np.testing.assert_array_equal(np.isnan(ours[clear]), np.isnan(theirs[clear]))
-    ok = ~np.isnan(ours[:, 0]) & ~np.isnan(theirs[:, 0])
-    err = np.linalg.norm(ours[ok] - theirs[ok], axis=1)
-    assert ok.sum() > 1000 and err.max() <= 1e-3 * diam(m)  # the transformation contract's max
+    walls = near_walls(list(m.obstacles) + [m.region], 3000, diam(m), seed=15)
+    pts = np.concatenate([sample(m, 3000, seed=12), walls])
+    if fn == "phi-inv":
+        images = m.phi_exact(walls)
+        pts = np.concatenate([sample(m, 3000, seed=16), images[~np.isnan(images[:, 0])]])
+    assert worst_difference(m, scenario1_dmap, fn, method, pts, exact=False) <= 1e-12
 
 
 def test_domain_and_round_trip(scenario1_map):

@@ -13,6 +13,7 @@
 #include "diffeomap/formats/dmap.hpp"
 #include "diffeomap/formats/environment.hpp"
 #include "diffeomap/runtime/elementary.hpp"
+#include "diffeomap/runtime/map.hpp"
 
 namespace diffeomap::mapcompiler {
 
@@ -44,11 +45,14 @@ void tabulate(formats::DmapFile& map, const TabulateOptions& options);
 
 struct MapDomain;
 
-/// Evaluates a compiled map from its tables (bilinear, exact fallback in flagged cells) or
-/// exactly, with the domain checks of `query`.
+/// Evaluates a compiled map exactly (the elementary maps, with the domain checks of `query`) or
+/// from its tables. The tables are read through runtime::Map, the one table lookup there is:
+/// `query`, `check` (contract item 3) and the embedders' runtime give the same answer at every
+/// point, re-qualified cells and refined patches included.
 class MapEvaluator {
  public:
-  /// @param map a loaded map (kept by reference: it must outlive the evaluator)
+  /// @param map a loaded map (kept by reference: it must outlive the evaluator); when it has
+  ///        tables, a runtime::Map of a copy of it serves the table lookups
   explicit MapEvaluator(const formats::DmapFile& map);
 
   /// True when x is in the free space F (inside Q, outside every obstacle).
@@ -56,14 +60,23 @@ class MapEvaluator {
   /// True when y is in conv(Q) and not within 1e-12·diam of a collapse point.
   bool in_target(const Point2& y) const;
 
-  /// φ(x); nullopt when x ∉ F. @param exact evaluate the elementary maps instead of the table
+  /// φ(x); nullopt when x ∉ F.
+  /// @param exact evaluate the elementary maps; else runtime::Map::phi (the tables; a map without
+  ///        tables is evaluated exactly; a map whose tables the runtime refuses gives nullopt)
   std::optional<Point2> phi(const Point2& x, bool exact) const;
-  /// Jφ(x); nullopt when x ∉ F.
+  /// Jφ(x); nullopt when x ∉ F. @param exact as for phi (else runtime::Map::jacobian)
   std::optional<Matrix2> jacobian(const Point2& x, bool exact) const;
-  /// φ⁻¹(y); nullopt when y ∉ conv(Q) \ K.
+  /// φ⁻¹(y); nullopt when y ∉ conv(Q) \ K. @param exact as for phi (else runtime::Map::phi_inv)
   std::optional<Point2> phi_inv(const Point2& y, bool exact) const;
   /// |det Jφ⁻¹(y)|; nullopt when y ∉ conv(Q) \ K.
+  /// @param exact as for phi (else runtime::Map::det_jacobian_inv)
   std::optional<double> det_inv(const Point2& y, bool exact) const;
+
+  /// The runtime's lookup of the map's tables; null when the map has no tables or the runtime
+  /// refuses them (then table_error() says why).
+  const runtime::Map* lookup() const { return lookup_.get(); }
+  /// Why the runtime refused the map's tables (one line); empty when it did not.
+  const std::string& table_error() const { return table_error_; }
 
   /// The exact chain.
   const runtime::MapChain& chain() const { return chain_; }
@@ -74,7 +87,12 @@ class MapEvaluator {
   const formats::DmapFile& map_;
   runtime::MapChain chain_;
   std::shared_ptr<const MapDomain> domain_;
+  std::shared_ptr<const runtime::Map> lookup_;
+  std::string table_error_;
   double diam_ = 1.0;
+
+  /// Whether table lookups go to the runtime (false: the map has no tables, evaluate exactly).
+  bool tabulated() const { return lookup_ || !table_error_.empty(); }
 };
 
 /// Grid lines over bbox(F) and their images under φ, for drawing (paper Fig. 6): polylines are

@@ -36,13 +36,14 @@ struct MapOptions {
   /// Re-qualified cells must lie wholly in the domain (a disc through their corners clear of ∂F).
   /// Cells that still fail but lie wholly in F get a refined 4×4 patch of exact values if
   /// bilinear interpolation on the patch meets the same tolerance (kinks of φ cross them).
-  /// The default keeps the transformation contract (table vs exact: p99 ≤ 1e-4·diam, max ≤
-  /// 1e-3·diam); docs/performance.md ("Map lookup accuracy") has what it measures on the samples.
-  double requalify_tol = 3e-4;
+  /// The default, half the contract's p99 bound, keeps the transformation contract (table vs
+  /// exact: p99 ≤ 1e-4·diam, max ≤ 1e-3·diam) at every grid size; `check` measures item 3 on this
+  /// lookup. docs/performance.md ("Map lookup accuracy") has what it measures on the samples.
+  double requalify_tol = 0.5 * contract::kTableP99Error;
 };
-// Re-qualified cells meet the tolerance at their probes: the default must stay inside the
-// contract's largest table error (item 3), with room for the error between probes.
-static_assert(MapOptions{}.requalify_tol < contract::kTableMaxError,
+// Re-qualified cells meet the tolerance at their probes: the default must leave room inside the
+// contract's p99 table error (item 3) for the error between probes and in the cells never flagged.
+static_assert(MapOptions{}.requalify_tol <= 0.5 * contract::kTableP99Error,
               "MapOptions::requalify_tol must keep the contract's table accuracy (contract.hpp)");
 
 /// A compiled transformation map, ready for lookups. Lengths in the map's unit (km for samples).
@@ -97,6 +98,10 @@ class Map final : public Transform {
   std::optional<Point2> phi_inv_exact(const Point2& q) const;
   /// Jφ(p) by the chain rule over the elementary maps; std::nullopt when p ∉ F.
   std::optional<Matrix2> jacobian_exact(const Point2& p) const;
+  /// |det Jφ⁻¹(q)| by the chain rule over the inverse elementary maps; std::nullopt when
+  /// q ∉ conv(Q), on a collapse point or where the determinant is not finite (as
+  /// det_jacobian_inv does in the cells it evaluates exactly).
+  std::optional<double> det_jacobian_inv_exact(const Point2& q) const;
 
   /// φ of many points: out[k] = φ(in[k]), or (NaN, NaN) when in[k] ∉ F.
   /// @pre out.size() == in.size()
