@@ -3,13 +3,14 @@
 The documented, offline way (Debian packages only: python3-venv python3-setuptools python3-wheel
 pybind11-dev python3-dev python3-numpy and the C++ build dependencies of ./run):
 
-    python3 -m venv --system-site-packages v && v/bin/pip install --no-build-isolation .
+    /usr/bin/python3 -m venv --system-site-packages v && v/bin/pip install --no-build-isolation .
 
 CMake configures the source tree into build/pip (DIFFEOMAP_CMAKE_BUILD_DIR to change it) with this
 interpreter, builds the extensions (diffeomap._core, and diffeomap._compiler unless
 DIFFEOMAP_PIP_COMPILER=0) and the package directory build/.../python/diffeomap/ is what gets
 installed. DIFFEOMAP_PREBUILT=DIR packages an existing DIR/python/diffeomap without running CMake.
 """
+import importlib.util
 import os
 import pathlib
 import re
@@ -17,8 +18,18 @@ import shutil
 import subprocess
 import sys
 
-from setuptools import Extension, setup
-from setuptools.command.build_ext import build_ext
+# A python3 that is not Debian's (pyenv, conda) first on the PATH lacks the Debian packages the
+# offline build uses; without `wheel`, pip's message ("invalid command 'bdist_wheel'") does not say
+# so. One line that names the interpreter to use instead.
+_MISSING = [m for m in ("setuptools", "wheel", "numpy") if importlib.util.find_spec(m) is None]
+if _MISSING:
+    sys.exit(f"diffeomap setup.py: {sys.executable} (Python {sys.version.split()[0]}) has no "
+             f"{', '.join(_MISSING)}; the offline build needs Debian's /usr/bin/python3 with python3-setuptools "
+             "python3-wheel python3-numpy: /usr/bin/python3 -m venv --system-site-packages v && "
+             "v/bin/pip install --no-build-isolation .")
+
+from setuptools import Extension, setup  # noqa: E402
+from setuptools.command.build_ext import build_ext  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parent
 VERSION = re.search(r"project\(diffeomap VERSION ([0-9.]+)", (ROOT / "CMakeLists.txt").read_text()).group(1)

@@ -30,3 +30,13 @@ foreach(_f ${_diffeomap_py})
   get_filename_component(_n ${_f} NAME)
   configure_file(${_f} ${DIFFEOMAP_PYTHON_DIR}/${_n} COPYONLY)
 endforeach()
+
+# Paths recorded by the build that made the package: diffeomap.bench runs the searchsim built beside
+# it (docs/cluster.md) before any on PATH. A package built without the samples records none.
+if(TARGET searchsim)
+  set(_searchsim "\"$<TARGET_FILE:searchsim>\"")
+else()
+  set(_searchsim "None")
+endif()
+file(GENERATE OUTPUT ${DIFFEOMAP_PYTHON_DIR}/_build_paths.py
+  CONTENT "\"\"\"Written by CMake (python/CMakeLists.txt): executables built beside this package.\"\"\"\nSEARCHSIM = ${_searchsim}\n")

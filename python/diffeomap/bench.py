@@ -22,11 +22,23 @@ __all__ = ["run", "run_study", "run_job", "merge", "searchsim_path"]
 _ALGORITHMS = ("coverage", "sweep", "random")
 
 
+def _built_searchsim():
+    """The searchsim built beside this package (recorded by CMake in _build_paths.py), if it is there."""
+    try:
+        from . import _build_paths
+    except ImportError:  # a package assembled by hand
+        return None
+    path = _build_paths.SEARCHSIM
+    return path if path and os.access(path, os.X_OK) else None
+
+
 def searchsim_path(searchsim=None):
-    """The searchsim executable: `searchsim`, else $DIFFEOMAP_SEARCHSIM, else searchsim on PATH."""
-    path = searchsim or os.environ.get("DIFFEOMAP_SEARCHSIM") or shutil.which("searchsim")
+    """The searchsim executable: `searchsim`, else $DIFFEOMAP_SEARCHSIM, else the one built beside
+    this package (its path recorded when the package was built), else searchsim on PATH."""
+    path = searchsim or os.environ.get("DIFFEOMAP_SEARCHSIM") or _built_searchsim() or shutil.which("searchsim")
     if not path:
-        raise FileNotFoundError("searchsim: not found (pass searchsim=PATH or set DIFFEOMAP_SEARCHSIM)")
+        raise FileNotFoundError("searchsim: not found: this package was built without it and there is none on PATH "
+                                "(pass searchsim=PATH or set DIFFEOMAP_SEARCHSIM)")
     return str(path)
 
 

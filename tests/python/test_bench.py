@@ -62,3 +62,20 @@ def test_a_failing_job_raises_searchsim_s_message(tmp_path):
 
     with pytest.raises(RuntimeError, match="sensor.p0"):
         diffeomap.bench.run(SCENARIO, 2, ALGORITHMS, map=MAP, overrides={"sensor.p0": 2}, searchsim=tool("searchsim"))
+
+
+def test_the_docs_example_runs_as_written_from_the_build_tree(tmp_path):
+    # docs/cluster.md's Dask example, from the source tree with the build tree's package and no
+    # searchsim named anywhere: the one built beside the package runs (issue 32, item 4).
+    pytest.importorskip("distributed")
+    import os
+    import re
+    text = (SOURCE / "docs" / "cluster.md").read_text()
+    example = re.search(r"```python\n(.*?)```", text[text.index("## 3. Dask"):], re.S).group(1)
+    (tmp_path / "bench_dask.py").write_text(example)
+    env = {k: v for k, v in os.environ.items() if k != "DIFFEOMAP_SEARCHSIM"}
+    env["PATH"] = "/usr/bin:/bin"
+    done = subprocess.run([sys.executable, str(tmp_path / "bench_dask.py")], cwd=SOURCE, env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert 0.0 <= float(done.stdout.split()[0]) <= 1.0  # coverage's success rate, then its interval
