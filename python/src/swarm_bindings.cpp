@@ -115,7 +115,6 @@ std::unique_ptr<SwarmHandle> make_keyword(const py::object& map, const py::objec
   p.target_means = points_of(means, "means");
   h->targets = points_of(targets, "targets");
   const std::vector<Point2> pos = points_of(positions, "positions");
-  if (pos.empty()) throw py::value_error("positions: at least one UAV is needed");
   std::vector<double> head(pos.size(), 0.0);
   if (!headings.is_none()) {
     const DoubleArray a = as_doubles(headings, "headings");
@@ -123,25 +122,12 @@ std::unique_ptr<SwarmHandle> make_keyword(const py::object& map, const py::objec
       throw py::value_error("headings: expected shape (" + std::to_string(pos.size()) + ",)");
     std::memcpy(head.data(), a.data(), sizeof(double) * pos.size());
   }
-  const rt::FreeSpace& free = h->map.map->free_space();
   std::vector<rt::UavState> uavs(pos.size());
   for (std::size_t i = 0; i < pos.size(); ++i) {
-    if (!free.contains(pos[i]))
-      throw py::value_error("positions[" + std::to_string(i) + "]: (" + std::to_string(pos[i].x()) + ", " +
-                            std::to_string(pos[i].y()) + ") is not in the free space");
     uavs[i].position = pos[i];
     uavs[i].heading_rad = head[i];
   }
-  if (!(p.cell_km > 0.0)) throw py::value_error("cell_km: must be > 0");
-  if (!(p.control.dt_s > 0.0) || !(p.control.v_max_km_s > 0.0))
-    throw py::value_error("dt_s, v_max_km_s: must be > 0");
-  {
-    // The same refusal as a scenario's (grid too fine for memory) before anything is allocated.
-    formats::Scenario s;
-    s.path = "Swarm";
-    s.cell = p.cell_km;
-    rt::check_cell_count(s, free.box());
-  }
+  // The runtime checks what the swarm is given (diffeomap.Error, a ValueError, naming the value).
   py::gil_scoped_release release;
   h->own = std::make_unique<rt::Swarm>(h->map.map, p, std::move(uavs));
   return h;
@@ -242,7 +228,7 @@ std::vector<std::vector<std::uint8_t>> callback_outcomes(SwarmHandle& h, const p
   return outcomes;
 }
 
-/// The desired velocities of step(velocities=...): (N, 2) finite km/s, checked before the step.
+/// The desired velocities of step(velocities=...): (N, 2) km/s (the runtime refuses non-finite ones).
 std::vector<Vector2> desired_velocities(SwarmHandle& h, const py::object& velocities) {
   const int n = h.swarm().size();
   const DoubleArray a = as_doubles(velocities, "velocities");
@@ -251,8 +237,7 @@ std::vector<Vector2> desired_velocities(SwarmHandle& h, const py::object& veloci
                           py::str(py::module_::import("numpy").attr("shape")(velocities)).cast<std::string>());
   std::vector<Vector2> v(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
-    v[i] = Vector2(a.at(i, 0), a.at(i, 1));
-    if (!v[i].allFinite()) throw py::value_error("velocities[" + std::to_string(i) + "]: must be finite");
+    v[i] = Vector2(a.at(i, 0), a.at(i, 1));  // finite: the runtime checks
   }
   return v;
 }

@@ -7,6 +7,8 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/geometry.hpp"
+#include "diffeomap/runtime/scenario_search.hpp"  // kMaxScenarioCells, uniform01
+#include "diffeomap/text.hpp"
 
 namespace diffeomap::runtime {
 
@@ -22,9 +24,6 @@ constexpr double kLookedPeakFloor = 0.5;
 // Unit vector of a heading, radians from +x.
 Vector2 heading_vector(double heading_rad) { return {std::cos(heading_rad), std::sin(heading_rad)}; }
 
-// Uniform double in [0, 1) from 53 random bits (portable across standard libraries, unlike
-// std::uniform_real_distribution).
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 // Yaws a UAV in place from heading_before towards a direction, by at most θ_max; the next turn
 // limit is measured from the new heading.
@@ -33,14 +32,54 @@ void yaw_towards(UavState& u, double heading_before, const Vector2& dir, double 
   u.heading_rad = heading_before + std::clamp(psi, -theta_max, theta_max);
   u.velocity.setZero();
 }
+
+// The embedder's input, checked where it enters (issue 32): one Error naming the value, never an
+// assertion. The grid's cell count is refused before anything is allocated, as a scenario's is.
+void check_swarm_input(const Transform* transform, const SwarmParams& p, const std::vector<UavState>& uavs) {
+  if (transform == nullptr) throw Error("Swarm: no transform (a null map)");
+  if (uavs.empty()) throw Error("Swarm: no UAVs: at least one is needed");
+  const auto positive = [](const char* name, double value) {
+    if (!(value > 0.0) || !std::isfinite(value))
+      throw Error(printf_string("Swarm: %s = %g: must be a finite number > 0", name, value));
+  };
+  positive("cell_km", p.cell_km);
+  positive("dt_s", p.control.dt_s);
+  positive("v_max_km_s", p.control.v_max_km_s);
+  positive("sigma_km", p.sigma_km);
+  if (p.plan == GoalPlan::peaks) positive("replan_s", p.replan_s);
+  if (p.pattern == CoveragePattern::spiral) {
+    positive("pattern_chunk_km", p.pattern_chunk_km);
+    positive("pattern_radius_sigma", p.pattern_radius_sigma);
+  }
+  if (p.probability_map.confirm_looks < 0 || p.probability_map.confirm_looks > 250)
+    throw Error(printf_string("Swarm: confirm_looks = %d: must be in [0, 250]", p.probability_map.confirm_looks));
+  if (!(p.control.max_turn_rad >= 0.0) || !std::isfinite(p.control.max_turn_rad))
+    throw Error(printf_string("Swarm: max_turn_rad = %g: must be a finite number >= 0", p.control.max_turn_rad));
+  if (!(p.control.clearance_km >= 0.0) || !std::isfinite(p.control.clearance_km))
+    throw Error(printf_string("Swarm: clearance_km = %g: must be a finite number >= 0", p.control.clearance_km));
+  if (p.route == RouteMode::roadmap && !(p.route_margin_km > p.control.clearance_km))
+    throw Error(printf_string("Swarm: route_margin_km = %g: the roadmap's margin must exceed clearance_km = %g",
+                              p.route_margin_km, p.control.clearance_km));
+  const FreeSpace& free = transform->free_space();
+  const Vector2 e = free.box().extent();
+  const double cells = std::max(1.0, std::round(e.x() / p.cell_km)) * std::max(1.0, std::round(e.y() / p.cell_km));
+  if (!(cells <= kMaxScenarioCells))
+    throw Error(printf_string("Swarm: cell_km = %g gives %g cells over the free space's box (at most %g)", p.cell_km,
+                              cells, kMaxScenarioCells));
+  for (std::size_t i = 0; i < uavs.size(); ++i) {
+    const Point2& x = uavs[i].position;
+    if (!x.allFinite() || !free.contains(x))
+      throw Error(printf_string("Swarm: UAV %zu starts at (%.9g, %.9g), which is not in the free space", i, x.x(),
+                                x.y()));
+    if (!std::isfinite(uavs[i].heading_rad))
+      throw Error(printf_string("Swarm: UAV %zu: heading_rad = %g: must be finite", i, uavs[i].heading_rad));
+  }
+}
 }  // namespace
 
 Swarm::Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std::vector<UavState> uavs)
     : transform_(std::move(transform)), params_(std::move(params)), uavs_(std::move(uavs)), rng_(params_.seed) {
-  DIFFEOMAP_ASSERT(transform_ != nullptr, "swarm needs a transform");
-  DIFFEOMAP_ASSERT(!uavs_.empty(), "swarm needs at least one UAV");
-  DIFFEOMAP_ASSERT(params_.cell_km > 0 && params_.control.dt_s > 0 && params_.control.v_max_km_s > 0,
-                   "cell size, time step and speed must be positive");
+  check_swarm_input(transform_.get(), params_, uavs_);
   fov_ = FovShape::from(params_.sensor);
   const FreeSpace& free = transform_->free_space();
   auto grid = std::make_shared<SearchGrid>();
@@ -60,13 +99,10 @@ Swarm::Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std
   else
     push_ = std::make_shared<PushforwardTable>(runtime::pushforward_table(*transform_, grid->grid, grid->blocked, side));
   if (params_.route == RouteMode::roadmap) {
-    DIFFEOMAP_ASSERT(params_.route_margin_km > params_.control.clearance_km,
-                     "the roadmap margin must exceed the safety clearance");
     roadmap_ = std::make_shared<Roadmap>(free, params_.route_margin_km, params_.control.clearance_km);
   }
   probability_maps_.reserve(uavs_.size());
   for (std::size_t i = 0; i < uavs_.size(); ++i) {
-    DIFFEOMAP_ASSERT(free.contains(uavs_[i].position), "every UAV must start in the free space");
     probability_maps_.emplace_back(*grid_, params_.probability_map);
     if (uavs_[i].stage != Stage::T1) probability_maps_.back().set_stage(uavs_[i].stage);
     uavs_[i].goal = uavs_[i].position;
@@ -90,9 +126,13 @@ std::vector<FovCell> Swarm::view(int uav) const {
 }
 
 StepReport Swarm::step(const std::vector<std::vector<std::uint8_t>>& outcomes) {
-  DIFFEOMAP_ASSERT(outcomes.size() == uavs_.size(), "one outcome list per UAV");
-  return step([&](int i, Span<const FovCell> cells, Span<std::uint8_t> out) {
-    DIFFEOMAP_ASSERT(outcomes[i].size() == cells.size(), "one outcome per cell of view(i)");
+  if (outcomes.size() != uavs_.size())
+    throw Error(printf_string("Swarm::step: %zu outcome lists for %zu UAVs", outcomes.size(), uavs_.size()));
+  for (std::size_t i = 0; i < uavs_.size(); ++i)
+    if (const std::size_t seen = view(static_cast<int>(i)).size(); outcomes[i].size() != seen)
+      throw Error(printf_string("Swarm::step: UAV %zu: %zu outcomes for the %zu cells it sees", i, outcomes[i].size(),
+                                seen));
+  return step([&](int i, Span<const FovCell>, Span<std::uint8_t> out) {
     std::copy(outcomes[i].begin(), outcomes[i].end(), out.begin());
   });
 }
@@ -124,8 +164,13 @@ StepReport Swarm::step(const Sensor& sensor) {
 }
 
 StepReport Swarm::step_with_velocities(const Sensor& sensor, const std::vector<Vector2>& desired_km_s) {
-  DIFFEOMAP_ASSERT(desired_km_s.size() == uavs_.size(), "one desired velocity per UAV");
-  for (const Vector2& v : desired_km_s) DIFFEOMAP_ASSERT(v.allFinite(), "desired velocities must be finite");
+  if (desired_km_s.size() != uavs_.size())
+    throw Error(printf_string("Swarm::step_with_velocities: %zu velocities for %zu UAVs", desired_km_s.size(),
+                              uavs_.size()));
+  for (std::size_t i = 0; i < desired_km_s.size(); ++i)
+    if (!desired_km_s[i].allFinite())
+      throw Error(printf_string("Swarm::step_with_velocities: UAV %zu: velocity (%g, %g) km/s is not finite", i,
+                                desired_km_s[i].x(), desired_km_s[i].y()));
   std::vector<std::vector<int>> neighbours;
   StepReport report = sense_and_fuse(sensor, neighbours);
   for (int i = 0; i < size(); ++i) fly(i, desired_km_s[i], report);

@@ -185,17 +185,15 @@ def test_keyword_errors(scenario1_map):
         diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], speed=3)
     with pytest.raises(TypeError, match="^gain: expected a number"):
         diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], gain="fast")
-    with pytest.raises(ValueError, match=r"^positions\[0\]: .* is not in the free space"):
+    with pytest.raises(diffeomap.Error, match=r"^Swarm: UAV 0 starts at \(-5, 5\), which is not in the free space"):
         diffeomap.Swarm(scenario1_map, positions=[[-5.0, 5.0]])
-    with pytest.raises(ValueError, match="^positions: at least one UAV"):
+    with pytest.raises(diffeomap.Error, match="^Swarm: no UAVs"):
         diffeomap.Swarm(scenario1_map, positions=np.zeros((0, 2)))
     with pytest.raises(ValueError, match=r"^positions: expected shape"):
         diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0, 0.0]])
     with pytest.raises(ValueError, match=r"^headings: expected shape \(1,\)"):
         diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], headings=[0.0, 1.0])
-    with pytest.raises(ValueError, match="^cell_km: must be > 0"):
-        diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], cell_km=0.0)
-    with pytest.raises(diffeomap.Error, match="grid.cell_km"):
+    with pytest.raises(diffeomap.Error, match=r"^Swarm: cell_km = 0\.0001 gives .* cells"):
         diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], cell_km=1e-4)
     with pytest.raises(TypeError, match="^means: expected real numbers"):
         diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], means=[["a", "b"]])
@@ -212,7 +210,30 @@ def test_step_with_velocities(scenario1_map):
     seen = []
     s.step(lambda uav, cells, p: seen.append(uav) or np.zeros(len(cells), bool), velocities=np.zeros((2, 2)))
     assert seen == [0, 1] and s.steps == 3
-    for bad, err in [(np.zeros((3, 2)), ValueError), ([[0, np.inf], [0, 0]], ValueError), ("x", (ValueError, TypeError))]:
+    for bad, err in [(np.zeros((3, 2)), ValueError), ([[0, np.inf], [0, 0]], diffeomap.Error),
+                     ("x", (ValueError, TypeError))]:
         with pytest.raises(err):
             s.step(velocities=bad)
     assert s.steps == 3
+
+
+@pytest.mark.parametrize("key,value,message", [
+    ("cell_km", 0.0, r"cell_km = 0: must be a finite number > 0"),
+    ("cell_km", float("nan"), r"cell_km = nan: must be a finite number > 0"),
+    ("dt_s", -1.0, r"dt_s = -1: must be a finite number > 0"),
+    ("v_max_km_s", 0.0, r"v_max_km_s = 0: must be a finite number > 0"),
+    ("max_turn_deg", -0.5, r"max_turn_rad = -0\.00872665: must be a finite number >= 0"),
+    ("clearance_km", float("inf"), r"clearance_km = inf: must be a finite number >= 0"),
+])
+def test_the_runtime_rejects_bad_parameters(scenario1_map, key, value, message):
+    # Issue 32: the runtime checks what an embedder gives it; Python only converts and passes it on.
+    with pytest.raises(diffeomap.Error, match="^Swarm: " + message + "$"):
+        diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], **{key: value})
+
+
+def test_the_runtime_rejects_a_bad_start(scenario1_map):
+    with pytest.raises(diffeomap.Error, match=r"^Swarm: UAV 1 starts at \(4, 4\), which is not in the free space$"):
+        diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0], [4.0, 4.0]])
+    with pytest.raises(diffeomap.Error, match=r"^Swarm: UAV 0: heading_rad = nan: must be finite$"):
+        diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], headings=[float("nan")])
+    assert issubclass(diffeomap.Error, ValueError)  # bad input, as Python's own conversions say it

@@ -1,8 +1,11 @@
 // Whole-swarm runs on the identity map: targets found, no incursion, stage switch.
 #include <catch2/catch.hpp>
 #include <memory>
+#include <cmath>
+#include <limits>
 #include <random>
 
+#include "../common/error_checks.hpp"
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 
@@ -183,4 +186,53 @@ TEST_CASE("swarm: no desired velocity takes a UAV into an obstacle", "[runtime][
     }
   }
   CHECK(adjusted > 0);
+}
+
+TEST_CASE("swarm: an embedder's bad input throws one line naming the value", "[runtime][swarm][boundary]") {
+  // Issue 32: these were assertions (an abort in Release builds' callers, no message in Python).
+  using test::check_message;
+  using test::error_of;
+  auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto rejected = [&](auto edit, std::initializer_list<const char*> fragments) {
+    SwarmParams p = scenario_params();
+    std::vector<UavState> u = five();
+    edit(p, u);
+    check_message(error_of([&] { const Swarm swarm(map, p, u); }), "Swarm: ", fragments);
+  };
+  check_message(error_of([&] { const Swarm swarm(nullptr, scenario_params(), five()); }), "Swarm: ", {"no transform"});
+  rejected([](SwarmParams&, std::vector<UavState>& u) { u.clear(); }, {"no UAVs"});
+  rejected([](SwarmParams& p, auto&) { p.cell_km = 0.0; }, {"cell_km = 0", "> 0"});
+  rejected([&](SwarmParams& p, auto&) { p.cell_km = nan; }, {"cell_km = nan"});
+  rejected([](SwarmParams& p, auto&) { p.cell_km = 1e-4; }, {"cell_km = 0.0001 gives", "cells", "at most"});
+  rejected([](SwarmParams& p, auto&) { p.control.dt_s = -1.0; }, {"dt_s = -1"});
+  rejected([](SwarmParams& p, auto&) { p.control.v_max_km_s = 0.0; }, {"v_max_km_s = 0"});
+  rejected([](SwarmParams& p, auto&) { p.control.max_turn_rad = -0.1; }, {"max_turn_rad = -0.1", ">= 0"});
+  rejected([](SwarmParams& p, auto&) { p.control.clearance_km = -1e-3; }, {"clearance_km = -0.001"});
+  rejected([](SwarmParams& p, auto&) { p.sigma_km = 0.0; }, {"sigma_km = 0"});
+  rejected([](SwarmParams& p, auto&) { p.probability_map.confirm_looks = 300; }, {"confirm_looks = 300", "[0, 250]"});
+  rejected([](SwarmParams& p, auto&) {
+    p.route = RouteMode::roadmap;
+    p.route_margin_km = p.control.clearance_km;
+  }, {"route_margin_km", "must exceed clearance_km"});
+  rejected([](SwarmParams&, std::vector<UavState>& u) { u[2].position = {12, 5}; },
+           {"UAV 2 starts at (12, 5)", "not in the free space"});
+  rejected([&](SwarmParams&, std::vector<UavState>& u) { u[1].position = {nan, 5}; }, {"UAV 1 starts at (nan, 5)"});
+  rejected([&](SwarmParams&, std::vector<UavState>& u) { u[0].heading_rad = nan; }, {"UAV 0", "heading_rad = nan"});
+
+  Swarm swarm(map, scenario_params(), five());
+  const std::vector<std::vector<std::uint8_t>> too_few(4);
+  check_message(error_of([&] { swarm.step(too_few); }), "Swarm::step: ", {"4 outcome lists for 5 UAVs"});
+  std::vector<std::vector<std::uint8_t>> wrong(5);
+  for (int i = 0; i < 5; ++i) wrong[static_cast<std::size_t>(i)].assign(swarm.view(i).size(), 0);
+  wrong[3].push_back(0);
+  check_message(error_of([&] { swarm.step(wrong); }), "Swarm::step: ", {"UAV 3", "outcomes for the"});
+  std::vector<Vector2> velocities(5, Vector2::Zero());
+  velocities[4].x() = std::numeric_limits<double>::infinity();
+  check_message(error_of([&] { swarm.step_with_velocities(swarm.simulated_sensor({}), velocities); }),
+                "Swarm::step_with_velocities: ", {"UAV 4", "not finite"});
+  velocities.pop_back();
+  check_message(error_of([&] { swarm.step_with_velocities(swarm.simulated_sensor({}), velocities); }),
+                "Swarm::step_with_velocities: ", {"4 velocities for 5 UAVs"});
+  CHECK(swarm.steps() == 0);  // every refusal left the swarm as it was
 }

@@ -251,12 +251,17 @@ class Swarm {
   /// @param transform the transformation (shared, immutable)
   /// @param params  search parameters
   /// @param uavs    initial states (position in F, heading); at least one
+  /// @throws diffeomap::Error (one line naming the value) on a null transform, no UAVs, a cell
+  ///         size, Δt or v_max that is not finite and > 0, a negative θ_max or clearance, a
+  ///         roadmap margin not above the clearance, a grid of over kMaxScenarioCells cells, or a
+  ///         UAV that does not start in F (or has a non-finite heading)
   Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std::vector<UavState> uavs);
 
   /// One step with detections from the caller (see Sensor).
   StepReport step(const Sensor& sensor);
   /// One step with outcomes given up front: outcomes[i][k] for the cells view(i) returns now.
-  /// @pre outcomes.size() == uav count and outcomes[i].size() == view(i).size()
+  /// @throws diffeomap::Error unless outcomes.size() == uav count and outcomes[i].size() ==
+  ///         view(i).size() (the swarm is left as it was)
   StepReport step(const std::vector<std::vector<std::uint8_t>>& outcomes);
   /// One step with the built-in simulated sensor, drawing from the swarm's generator: a cell
   /// holding one of `targets` reports a detection with probability P(D|Z) (eq. 2), any other
@@ -277,7 +282,8 @@ class Swarm {
   /// stage (T1/T2), goal, cell mass and route state of every UAV are left as they were.
   /// @param sensor        detections, as for step(sensor)
   /// @param desired_km_s  per UAV, the desired velocity in the map frame (x, y), km/s
-  /// @pre desired_km_s.size() == size() and every component is finite
+  /// @throws diffeomap::Error unless desired_km_s.size() == size() and every component is
+  ///         finite (the swarm is left as it was)
   StepReport step_with_velocities(const Sensor& sensor, const std::vector<Vector2>& desired_km_s);
 
   /// The cells UAV i sees from its current pose (what step() will pass to the Sensor for it).
