@@ -307,6 +307,12 @@ bool central_differences(const Measured& m, const Point2& p, std::uint64_t sig, 
   return true;
 }
 
+/// Item 4.fd's steps: 1e-6·diam(Q) (where the round-off of the five-point differences is about
+/// 1e-10 relative) and that step divided by these factors (round-off at most 16× more, still 300×
+/// under the limit; truncation 4⁸ = 65536× less).
+constexpr double kDifferenceStep = 1e-6;
+constexpr double kDifferenceShrinks[] = {4.0, 16.0};
+
 /// Item 4: det Jφ > 0; the analytic Jφ against central differences away from kinks.
 JacobianCheck jacobian_check(const Measured& m, const Samples& s) {
   const double diam = m.diam;
@@ -314,7 +320,7 @@ JacobianCheck jacobian_check(const Measured& m, const Samples& s) {
   int nonpos = 0, compared = 0;
   double worst_rel = 0.0;
   Point2 at(0, 0), at_det(0, 0);
-  const double h = 1e-6 * diam;
+  const double h = kDifferenceStep * diam;
   for (std::size_t k = 0; k < s.free.size(); ++k) {
     const Point2& p = s.free[k];
     Matrix2 J;
@@ -333,12 +339,15 @@ JacobianCheck jacobian_check(const Measured& m, const Samples& s) {
     Matrix2 fd;
     if (!central_differences(m, p, sig, h, fd)) continue;
     ++compared;
+    // The differences' own error is (h/ℓ)⁴ truncation, ℓ the scale on which φ bends (down to
+    // the distance to a collapsed obstacle), plus ε·|φ|/h round-off. At one fixed step the
+    // truncation near thin features reaches the limit by itself; shrinking the step only where
+    // the limit is passed made the reported maximum the largest error left just under the limit
+    // (issue 32: 9.9e-7 on every real map). Every point is measured at the three steps, and the
+    // closest match counts: a right J is matched at one of them, a wrong one at none (the
+    // differences converge to the true derivative).
     double rel = (fd - J).norm() / std::max(J.norm(), 1.0);
-    // Next to a thin feature φ bends on a scale not far above h, and the truncation error of
-    // the differences (∝ h⁴) alone can pass the limit. A right J is then matched by a smaller
-    // step; a wrong one by none (the differences converge to the true derivative).
-    for (double shrink : {4.0, 16.0}) {
-      if (rel <= contract::kJacobianRelError) break;
+    for (double shrink : kDifferenceShrinks) {
       Matrix2 fine;
       if (central_differences(m, p, sig, h / shrink, fine)) rel = std::min(rel, (fine - J).norm() / std::max(J.norm(), 1.0));
     }

@@ -1,6 +1,7 @@
 // End-to-end: `mapcompiler compile / inspect / check / query` on the samples and on random
 // environments, plus an independent checker that uses nothing but `query`.
 #include <unistd.h>
+#include <algorithm>
 #include <array>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -264,6 +265,23 @@ TEST_CASE("query is the runtime's lookup: phi, phi-inv and J agree with runtime:
     if (const auto e = map->phi_exact(free_pts[k]); e && !std::isnan(phi_rt[k][0]))
       table_vs_exact = std::max(table_vs_exact, (Point2(phi_rt[k][0], phi_rt[k][1]) - *e).norm());
   CHECK(table_vs_exact > 0.0);
+}
+
+TEST_CASE("check's 4.fd measures the Jacobian, not the differences' step", "[cli][check][fd]") {
+  // Issue 32, item 7: 4.fd read 9.9e-7 against its limit of 1e-6 on every real map, because the
+  // step was shrunk only where the limit was passed. comb5's narrow slots read 9.56e-7; the
+  // analytic Jacobian matches its differences to about 3e-9 there.
+  const std::string dmap = out_path("fd_comb5.dmap");
+  const Run c = run("compile " + quoted(sample("comb5.geojson")) + " -o " + quoted(dmap) + " --grid 129 -q");
+  INFO(c.err);
+  REQUIRE(c.code == 0);
+  const Run k = run("check " + quoted(dmap) + " --json");
+  const auto j = nlohmann::json::parse(k.out);
+  const auto fd = std::find_if(j["metrics"].begin(), j["metrics"].end(), [](const auto& m) { return m["id"] == "4.fd"; });
+  REQUIRE(fd != j["metrics"].end());
+  INFO(fd->dump());
+  CHECK((*fd)["status"] == "pass");
+  CHECK((*fd)["value"].get<double>() < 0.05 * (*fd)["limit"].get<double>());
 }
 
 TEST_CASE("compile and check scenario2", "[cli][scenario2]") {
