@@ -261,94 +261,42 @@ rt::StepReport step(SwarmHandle& h, const py::object& sensor, const py::object& 
   return h.run ? h.run->step() : s.step_simulated(h.targets);
 }
 
-// ---- checkpoints: "DMPYSW01", kind, the runtime's checkpoint, then the run's extras ----
+// ---- checkpoints: the runtime's own (Swarm::save / ScenarioSearch::save), extras included ----
 
-constexpr char kMagic[8] = {'D', 'M', 'P', 'Y', 'S', 'W', '0', '1'};
-
-void put_u64(std::string& o, std::uint64_t v) { o.append(reinterpret_cast<const char*>(&v), 8); }
-void put_points(std::string& o, const std::vector<Point2>& v) {
-  put_u64(o, v.size());
-  for (const Point2& p : v) o.append(reinterpret_cast<const char*>(p.data()), 16);
-}
-
-struct Reader {
-  const std::string& s;
-  std::size_t at = 0;
-  [[noreturn]] void fail(const std::string& what) const {
-    throw Error("checkpoint: " + what + " at byte " + std::to_string(at) + " of " + std::to_string(s.size()));
-  }
-  std::string take(std::size_t n) {
-    if (n > s.size() - at) fail("truncated");
-    std::string r = s.substr(at, n);
-    at += n;
-    return r;
-  }
-  std::uint64_t u64() {
-    std::uint64_t v;
-    std::memcpy(&v, take(8).data(), 8);
-    return v;
-  }
-  std::vector<Point2> points() {
-    const std::uint64_t n = u64();
-    if (n > (s.size() - at) / 16) fail("bad point count");
-    std::vector<Point2> v(n);
-    for (auto& p : v) std::memcpy(p.data(), take(16).data(), 16);
-    return v;
-  }
-};
+/// The magic of the Python-only container of earlier versions (its own layout, host-endian).
+constexpr char kOldPythonMagic[8] = {'D', 'M', 'P', 'Y', 'S', 'W', '0', '1'};
 
 py::bytes checkpoint(SwarmHandle& h) {
-  std::ostringstream core;
-  h.swarm().save(core);
-  std::string o(kMagic, 8);
-  o.push_back(h.run ? 1 : 0);
-  put_u64(o, core.str().size());
-  o += core.str();
+  std::ostringstream out;
   if (h.run) {
-    const rt::GroundTruth& t = h.run->truth();
-    put_points(o, t.means);
-    put_points(o, t.targets);
-    std::vector<Point2> start, heading;  // start poses: positions, then (heading, 0) pairs
-    for (const auto& p : t.start) start.push_back(p.position), heading.emplace_back(p.heading_rad, 0.0);
-    put_points(o, start);
-    put_points(o, heading);
-    std::ostringstream rng;
-    rng << h.run->sensing();
-    put_u64(o, rng.str().size());
-    o += rng.str();
+    h.run->save(out);
   } else {
-    put_points(o, h.targets);
+    rt::RunExtras extras;
+    extras.kind = rt::RunExtras::Kind::simulated;
+    extras.targets = h.targets;
+    h.swarm().save(out, extras);
   }
-  return py::bytes(o);
+  return py::bytes(out.str());
 }
 
 std::unique_ptr<SwarmHandle> restore(const py::object& map, const py::bytes& data) {
   auto h = std::make_unique<SwarmHandle>();
   h->map = map_of(map);
   const std::string s = data;
-  Reader r{s};
-  if (r.take(8) != std::string(kMagic, 8)) r.fail("not a diffeomap.Swarm checkpoint (bad magic)");
-  const int kind = r.take(1)[0];
-  if (kind != 0 && kind != 1) r.fail("unknown kind");
-  std::istringstream core(r.take(r.u64()));
-  rt::Swarm swarm = rt::Swarm::restore(h->map.map, core);
-  if (kind == 1) {
-    rt::GroundTruth t;
-    t.means = r.points();
-    t.targets = r.points();
-    const std::vector<Point2> start = r.points(), heading = r.points();
-    if (heading.size() != start.size()) r.fail("start poses and headings differ in count");
-    for (std::size_t i = 0; i < start.size(); ++i) t.start.push_back(formats::Pose2{start[i], heading[i].x()});
-    std::istringstream rng(r.take(r.u64()));
-    std::mt19937_64 sensing;
-    rng >> sensing;
-    if (rng.fail()) r.fail("bad sensing stream");
-    h->run = std::make_unique<rt::ScenarioSearch>(std::move(swarm), std::move(t), sensing);
+  if (s.size() >= 8 && std::equal(s.begin(), s.begin() + 8, kOldPythonMagic))
+    throw Error("checkpoint: byte 0: an old diffeomap.Swarm checkpoint (DMPYSW01), which this version no longer "
+                "reads: it reads the runtime's versioned checkpoints (Swarm.checkpoint() of this version)");
+  std::istringstream in(s);
+  rt::RunExtras extras;
+  rt::Swarm swarm = rt::Swarm::restore(h->map.map, in, &extras);
+  if (in.peek() != std::char_traits<char>::eof())  // the bytes are one checkpoint, not a stream of them
+    throw Error("checkpoint: byte " + std::to_string(static_cast<long long>(in.tellg())) + ": trailing bytes after the checkpoint");
+  if (extras.kind == rt::RunExtras::Kind::scenario) {
+    h->run = std::make_unique<rt::ScenarioSearch>(rt::ScenarioSearch::from_checkpoint(std::move(swarm), extras));
   } else {
-    h->targets = r.points();
+    h->targets = std::move(extras.targets);
     h->own = std::make_unique<rt::Swarm>(std::move(swarm));
   }
-  if (r.at != s.size()) r.fail("trailing bytes");
   return h;
 }
 

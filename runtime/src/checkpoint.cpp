@@ -15,6 +15,7 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/geometry.hpp"
+#include "diffeomap/runtime/scenario_search.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 
 namespace diffeomap::runtime {
@@ -70,6 +71,32 @@ void enumv(Ar& ar, E& e, E last, E first = E{}) {
   if (v < static_cast<int>(first) || v > static_cast<int>(last))
     throw Error("checkpoint: enumeration value " + std::to_string(v) + " out of range");
   e = static_cast<E>(v);
+}
+/// Points as (count, x y ...); on load a count past what `limit` bytes can hold is refused.
+template <class Ar>
+void points(Ar& ar, std::vector<Point2>& v, std::size_t limit) {
+  std::uint64_t n = v.size();
+  ar& n;
+  if constexpr (Ar::is_loading::value) {
+    if (n > limit / 16) throw Error("checkpoint: implausible point count " + std::to_string(n));
+    v.resize(static_cast<std::size_t>(n));
+  }
+  for (Point2& p : v) point(ar, p);
+}
+/// The run's extras (version 7): their kind, then what that kind keeps.
+template <class Ar>
+void run_extras(Ar& ar, RunExtras& e, std::size_t limit) {
+  enumv(ar, e.kind, RunExtras::Kind::scenario);
+  if (e.kind == RunExtras::Kind::none) return;
+  points(ar, e.targets, limit);
+  if (e.kind != RunExtras::Kind::scenario) return;
+  points(ar, e.means, limit);
+  points(ar, e.start_positions, limit);
+  seq(ar, e.start_headings_rad, limit);
+  seq(ar, e.sensing_state, limit);
+  if constexpr (Ar::is_loading::value)
+    if (e.start_headings_rad.size() != e.start_positions.size())
+      throw Error("checkpoint: the run's start positions and headings differ in count");
 }
 template <class Ar>
 void params(Ar& ar, SwarmParams& p, std::size_t limit) {
@@ -152,11 +179,11 @@ struct CheckpointAccess {
     seq(ar, m.confirm_, limit);
     seq(ar, m.touched_, limit);
   }
-  static void save(const Swarm& s, std::ostream& out);
-  static Swarm restore(std::shared_ptr<const Transform> map, std::istream& in);
+  static void save(const Swarm& s, std::ostream& out, const RunExtras& extras);
+  static Swarm restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras);
 };
 
-void CheckpointAccess::save(const Swarm& s, std::ostream& out) {
+void CheckpointAccess::save(const Swarm& s, std::ostream& out, const RunExtras& extras) {
   std::ostringstream payload;
   {
     boost::archive::binary_oarchive ar(payload, boost::archive::no_header);
@@ -185,6 +212,8 @@ void CheckpointAccess::save(const Swarm& s, std::ostream& out) {
     PeakPlan plan = s.plan_;
     peak_plan(ar, plan, s.uavs_.size(), kAny);
     for (std::vector<int> t : s.pattern_tours_) seq(ar, t, kAny);
+    RunExtras e = extras;
+    run_extras(ar, e, kAny);
   }
   const std::string bytes = payload.str();
   const std::uint64_t size = bytes.size(), sum = fnv1a(bytes);
@@ -274,7 +303,7 @@ void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, con
 
 }  // namespace
 
-Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istream& in) {
+Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras) {
   char magic[8] = {};
   std::uint32_t version = 0;
   std::uint64_t size = 0, sum = 0;
@@ -359,6 +388,10 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
       for (int j : t)
         if (j < 0 || static_cast<std::size_t>(j) >= s.chunks_.size()) throw Error("checkpoint: bad pattern chunk index");
     }
+    RunExtras e;
+    run_extras(ar, e, limit);
+    if (payload.peek() != std::char_traits<char>::eof()) throw Error("checkpoint: trailing bytes after the run's extras");
+    if (extras) *extras = std::move(e);
     return s;
   } catch (const Error&) {
     throw;
@@ -367,12 +400,48 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
   }
 }
 
-void Swarm::save(std::ostream& out) const { CheckpointAccess::save(*this, out); }
+void Swarm::save(std::ostream& out, const RunExtras& extras) const { CheckpointAccess::save(*this, out, extras); }
 
 std::uint64_t Swarm::checkpoint_checksum(const std::string& payload) { return fnv1a(payload); }
 
-Swarm Swarm::restore(std::shared_ptr<const Transform> map, std::istream& in) {
-  return CheckpointAccess::restore(std::move(map), in);
+Swarm Swarm::restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras) {
+  return CheckpointAccess::restore(std::move(map), in, extras);
+}
+
+void ScenarioSearch::save(std::ostream& out) const {
+  RunExtras e;
+  e.kind = RunExtras::Kind::scenario;
+  e.targets = truth_.targets;
+  e.means = truth_.means;
+  for (const formats::Pose2& p : truth_.start) {
+    e.start_positions.push_back(p.position);
+    e.start_headings_rad.push_back(p.heading_rad);
+  }
+  std::ostringstream rng;
+  rng << sensing_;
+  e.sensing_state = rng.str();
+  swarm_.save(out, e);
+}
+
+ScenarioSearch ScenarioSearch::from_checkpoint(Swarm swarm, const RunExtras& e) {
+  if (e.kind != RunExtras::Kind::scenario)
+    throw Error("checkpoint: it holds a swarm, not a scenario run (ScenarioSearch::save writes those)");
+  GroundTruth truth;
+  truth.targets = e.targets;
+  truth.means = e.means;
+  for (std::size_t i = 0; i < e.start_positions.size(); ++i)
+    truth.start.push_back(formats::Pose2{e.start_positions[i], e.start_headings_rad[i]});
+  std::istringstream rng(e.sensing_state);
+  std::mt19937_64 sensing;
+  rng >> sensing;
+  if (rng.fail()) throw Error("checkpoint: the run's sensing stream is damaged");
+  return ScenarioSearch(std::move(swarm), std::move(truth), sensing);
+}
+
+ScenarioSearch ScenarioSearch::restore(std::shared_ptr<const Transform> map, std::istream& in) {
+  RunExtras e;
+  Swarm swarm = Swarm::restore(std::move(map), in, &e);
+  return from_checkpoint(std::move(swarm), e);
 }
 
 void Swarm::save_file(const std::string& path) const {

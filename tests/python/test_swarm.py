@@ -131,6 +131,29 @@ def test_damaged_checkpoints_raise(scenario1_map, tmp_path):
         diffeomap.Swarm.restore(diffeomap.Map.load(str(other)), data)
 
 
+def test_checkpoint_is_the_runtime_one(scenario1_map):
+    # Issue 32, item 6: one versioned, checksummed format; the run's extras are inside it.
+    s = keyword_swarm(scenario1_map)
+    s.step()
+    data = s.checkpoint()
+    assert data[:8] == b"DMCKPT01"
+    assert int.from_bytes(data[8:12], "little") >= 7  # the version with the run's extras
+    again = diffeomap.Swarm.restore(scenario1_map, data)
+    np.testing.assert_array_equal(again.targets, s.targets)
+    run = diffeomap.Swarm.from_scenario(SCENARIO1, scenario1_map, seed=5)
+    run.step()
+    assert run.checkpoint()[:8] == b"DMCKPT01"
+    np.testing.assert_array_equal(diffeomap.Swarm.restore(scenario1_map, run.checkpoint()).targets, run.targets)
+
+
+def test_an_old_python_checkpoint_is_refused_with_one_line(scenario1_map):
+    old = b"DMPYSW01\x00" + bytes(64)  # the layout of the container before the runtime's
+    with pytest.raises(diffeomap.Error) as e:
+        diffeomap.Swarm.restore(scenario1_map, old)
+    message = str(e.value)
+    assert "\n" not in message and "old diffeomap.Swarm checkpoint (DMPYSW01)" in message
+
+
 def test_unpickling_onto_a_changed_map_raises(scenario1_dmap, tmp_path):
     path = tmp_path / "moving.dmap"
     shutil.copy(scenario1_dmap, path)

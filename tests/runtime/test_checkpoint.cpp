@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/runtime/scenario_search.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 #include "../common/test_output.hpp"
 
@@ -310,4 +311,50 @@ TEST_CASE("checkpoint: the fuzz corpus seeds restore at the current version", "[
     ++seeds;
   }
   CHECK(seeds >= 3);
+}
+
+TEST_CASE("checkpoint: a run's extras travel in the one format (RunExtras, version 7)", "[runtime][checkpoint]") {
+  // Issue 32, item 6: Python kept a scenario run's truth and sensing stream in a container of its
+  // own (host-endian, headings as points); they are the runtime checkpoint's now.
+  auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
+  const formats::Scenario scenario = formats::read_scenario(std::string(DIFFEOMAP_SAMPLES_DIR) + "/scenario1.json");
+  ScenarioSearch run(scenario, map, 7);
+  for (int k = 0; k < 10; ++k) run.step();
+  std::stringstream saved;
+  run.save(saved);
+  const std::string bytes = saved.str();
+  std::vector<Point2> ahead;
+  for (int k = 0; k < 15; ++k) {
+    run.step();
+    for (const UavState& u : run.swarm().uavs()) ahead.push_back(u.position);
+  }
+  std::istringstream in(bytes);
+  ScenarioSearch again = ScenarioSearch::restore(map, in);
+  REQUIRE(again.swarm().steps() == 10);
+  CHECK(same_bits(again.truth().targets, run.truth().targets));
+  CHECK(same_bits(again.truth().means, run.truth().means));
+  REQUIRE(again.truth().start.size() == run.truth().start.size());
+  for (std::size_t i = 0; i < run.truth().start.size(); ++i)
+    CHECK(again.truth().start[i].heading_rad == run.truth().start[i].heading_rad);
+  std::vector<Point2> replay;
+  for (int k = 0; k < 15; ++k) {
+    again.step();
+    for (const UavState& u : again.swarm().uavs()) replay.push_back(u.position);
+  }
+  CHECK(same_bits(replay, ahead));  // the sensing stream resumed where it was
+
+  // a swarm with simulated targets keeps them; it is not a scenario run
+  Swarm swarm(map, params(), uavs());
+  RunExtras extras;
+  extras.kind = RunExtras::Kind::simulated;
+  extras.targets = {{2.5, 3.5}, {7.25, 8.0}};
+  std::stringstream plain;
+  swarm.save(plain, extras);
+  RunExtras back;
+  std::istringstream plain_in(plain.str());
+  (void)Swarm::restore(map, plain_in, &back);
+  CHECK(back.kind == RunExtras::Kind::simulated);
+  CHECK(same_bits(back.targets, extras.targets));
+  std::istringstream not_a_run(plain.str());
+  CHECK_THROWS_WITH(ScenarioSearch::restore(map, not_a_run), Catch::Contains("not a scenario run"));
 }

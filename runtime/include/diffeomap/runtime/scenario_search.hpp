@@ -116,6 +116,16 @@ class ScenarioSearch {
   /// Resumes a run from its parts (a restored swarm, the run's truth and its sensing stream), as
   /// a checkpoint of the run holds them.
   ScenarioSearch(Swarm swarm, GroundTruth truth, std::mt19937_64 sensing);
+  /// Writes the run (the swarm with RunExtras::Kind::scenario: truth and sensing stream) as one
+  /// checkpoint (Swarm::save's format).
+  void save(std::ostream& out) const;
+  /// Resumes a run from save()'s output on the same map; it continues bit for bit.
+  /// @throws diffeomap::Error when the checkpoint is damaged, was saved on another map, or holds a
+  ///         swarm without a scenario run
+  static ScenarioSearch restore(std::shared_ptr<const Transform> map, std::istream& in);
+  /// Resumes a run from a restored swarm and the extras saved with it.
+  /// @throws diffeomap::Error unless extras.kind is RunExtras::Kind::scenario and consistent
+  static ScenarioSearch from_checkpoint(Swarm swarm, const RunExtras& extras);
   /// One step: the swarm senses through the true sensor (sensing stream), fuses, declares, moves.
   StepReport step();
   /// One step in which UAV i flies desired_km_s[i] (map frame, km/s) instead of the Lloyd control:

@@ -201,6 +201,23 @@ struct SwarmParams {
   std::uint64_t seed = 1;             ///< seed of the swarm's generator (built-in sensor)
 };
 
+/// What a run keeps beside its swarm, saved in the same checkpoint (version 7) so that one
+/// versioned, checksummed format holds a whole run: nothing (a swarm its caller senses for), the
+/// true targets of step_simulated, or a ScenarioSearch's ground truth and sensing stream.
+struct RunExtras {
+  enum class Kind : std::uint8_t {
+    none = 0,       ///< the swarm only
+    simulated = 1,  ///< step_simulated's true targets
+    scenario = 2,   ///< a ScenarioSearch: its GroundTruth and sensing stream
+  };
+  Kind kind = Kind::none;
+  std::vector<Point2> targets;             ///< simulated and scenario: the true targets, map unit
+  std::vector<Point2> means;               ///< scenario: the expected positions μ_k, map unit
+  std::vector<Point2> start_positions;     ///< scenario: the initial UAV positions, map unit
+  std::vector<double> start_headings_rad;  ///< scenario: their headings, radians from +x
+  std::string sensing_state;               ///< scenario: the sensing stream (mt19937_64's <<)
+};
+
 /// The state of one UAV.
 struct UavState {
   Point2 position{0.0, 0.0};    ///< p, km (must be in F)
@@ -331,18 +348,21 @@ class Swarm {
 
   /// The checkpoint format's version, stored after the magic; restore() reads only this one.
   /// 2: quadrature; 3: turn limit and camera angles in radians; 4: the belief-peak plan
-  /// (GoalPlan::peaks); 5: its peak reference; 6: the coverage pattern and its chunk tours.
-  static constexpr std::uint32_t kCheckpointVersion = 6;
+  /// (GoalPlan::peaks); 5: its peak reference; 6: the coverage pattern and its chunk tours;
+  /// 7: the run's extras (RunExtras).
+  static constexpr std::uint32_t kCheckpointVersion = 7;
   /// CoveragePattern::spiral: points every this many probability cells of arc along a spiral
   /// (half a cell, so that every cell the lane crosses holds one).
   static constexpr double kPatternSpacingCells = 0.5;
 
   /// Writes the whole search state (parameters, UAV states, stages, maps, declarations, step
   /// count, generator) as a Boost.Serialization binary archive, with the map's fingerprint.
-  void save(std::ostream& out) const;
+  /// @param extras what the run keeps beside the swarm (ScenarioSearch::save passes its own)
+  void save(std::ostream& out, const RunExtras& extras = {}) const;
   /// Rebuilds a swarm from save()'s output on the same map; it continues bit for bit.
+  /// @param extras if not null, receives the run's extras saved with it
   /// @throws diffeomap::Error when the archive is damaged or was saved on another map
-  static Swarm restore(std::shared_ptr<const Transform> map, std::istream& in);
+  static Swarm restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras = nullptr);
   /// The checksum of a checkpoint payload (64-bit FNV-1a), as save() stores it in bytes 20-27 of
   /// the envelope (after the 8-byte magic, the 4-byte version and the 8-byte payload size); for
   /// tools, tests and fuzzers that write or repair checkpoints.
