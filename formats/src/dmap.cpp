@@ -222,6 +222,13 @@ void decode_meta(Reader& r, DmapFile& m) {
   m.stats.grid_n = r.scalar<std::int32_t>();
 }
 
+std::string encode_source(const DmapFile& m) {
+  Writer w;
+  w.str(m.source_hash);
+  return w.bytes();
+}
+void decode_source(Reader& r, DmapFile& m) { m.source_hash = r.str(); }
+
 std::string encode_geom(const DmapFile& m) {
   Writer w;
   w.ring(m.region);
@@ -552,6 +559,8 @@ const std::vector<SectionCodec>& codecs() {
       {"METHODS", encode_methods, decode_methods, true, std::nullopt},
       {"GEO", encode_geo, decode_geo, true, std::nullopt, 2},
       {"PROFILE", encode_profile, decode_profile, false, std::nullopt, 3},
+      // optional: maps compiled from memory have no source file; older readers skip the tag
+      {"SOURCE", encode_source, decode_source, true, std::nullopt, 3},
   };
   return c;
 }
@@ -583,7 +592,8 @@ void round_tables_to_precision(DmapFile& map) {
 std::string serialize_dmap(const DmapFile& map) {
   std::vector<std::pair<std::string, std::string>> payloads;
   for (const auto& c : codecs())
-    if (table_codec(c, map.precision) && (map.geo || std::string(c.tag) != "GEO"))
+    if (table_codec(c, map.precision) && (map.geo || std::string(c.tag) != "GEO") &&
+        (!map.source_hash.empty() || std::string(c.tag) != "SOURCE"))
       payloads.emplace_back(c.tag, c.encode(map));
   const std::size_t n = payloads.size();
   std::string out;
@@ -660,7 +670,10 @@ std::vector<DmapSection> dmap_sections(const std::string& bytes, const std::stri
   return out;
 }
 
-DmapFile parse_dmap(const std::string& bytes, const std::string& path) {
+namespace {
+/// Decodes the sections of a validated file that `wanted` selects (by tag) into a DmapFile.
+template <class Wanted>
+DmapFile decode_sections(const std::string& bytes, const std::string& path, const Wanted& wanted) {
   const std::vector<DmapSection> sections = dmap_sections(bytes, path);
   std::map<std::string, const DmapSection*> by_tag;
   for (const auto& s : sections) by_tag[s.tag] = &s;
@@ -670,7 +683,7 @@ DmapFile parse_dmap(const std::string& bytes, const std::string& path) {
   // the missing PHI is then reported).
   m.precision = by_tag.count("PHI32") && !by_tag.count("PHI") ? TablePrecision::float32 : TablePrecision::float64;
   for (const auto& c : codecs()) {
-    if (!table_codec(c, m.precision)) continue;
+    if (!table_codec(c, m.precision) || !wanted(std::string(c.tag))) continue;
     // A section of a later version is not ours to interpret in an older file (version 1 has no
     // GEO: planar; versions 1-2 have no PROFILE: linear steps, the legacy root core).
     if (m.version < c.since_version) continue;
@@ -696,8 +709,19 @@ DmapFile parse_dmap(const std::string& bytes, const std::string& path) {
   }
   return m;
 }
+}  // namespace
+
+DmapFile parse_dmap(const std::string& bytes, const std::string& path) {
+  return decode_sections(bytes, path, [](const std::string&) { return true; });
+}
 
 DmapFile read_dmap(const std::string& path) { return parse_dmap(read_file(path), path); }
+
+DmapProvenance read_dmap_provenance(const std::string& path) {
+  const DmapFile m =
+      decode_sections(read_file(path), path, [](const std::string& tag) { return tag == "META" || tag == "SOURCE"; });
+  return {m.source, m.source_hash, m.generator};
+}
 
 void write_dmap(const std::string& path, const DmapFile& map) {
   write_file_atomically(path, serialize_dmap(map));

@@ -1,6 +1,8 @@
 // Whole-file reads and atomic writes (temporary file beside the target, then rename).
 #include "diffeomap/formats/io.hpp"
 
+#include <cstdio>
+
 #include <unistd.h>
 
 #include <filesystem>
@@ -45,6 +47,21 @@ void write_file_atomically(const std::string& path, const std::string& content) 
     fs::remove(tmp, ec);
     throw Error(path + ": cannot rename temporary file into place");
   }
+}
+
+std::uint64_t fnv1a64(const std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string content_hash(const std::string& bytes) {
+  char text[8 + 16 + 1];
+  std::snprintf(text, sizeof text, "fnv1a64:%016llx", static_cast<unsigned long long>(fnv1a64(bytes)));
+  return text;
 }
 
 }  // namespace diffeomap::formats

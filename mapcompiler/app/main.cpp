@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "diffeomap/error.hpp"
+#include "diffeomap/version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -14,6 +15,8 @@ int main(int argc, char** argv) {
       "See docs/cli.md for the full contract."};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Show help for every subcommand");
+  // What every map it writes records as its generator (searchsim's map cache compares the two).
+  app.set_version_flag("--version", diffeomap::kCompilerGenerator, "Print the compiler's version (a map's generator) and exit");
   diffeomap::app::register_prepare(app);
   diffeomap::app::register_validate(app);
   diffeomap::app::register_decompose(app);

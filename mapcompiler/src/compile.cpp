@@ -11,6 +11,8 @@
 #include <tuple>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/formats/io.hpp"
+#include "diffeomap/version.hpp"
 #include "diffeomap/formats/place.hpp"
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/mapcompiler/compile.hpp"
@@ -395,6 +397,17 @@ Partition decompose_as_compiled(const formats::Environment& env, DecompositionMe
 }
 
 namespace {
+/// content_hash() of the environment file compiled, for a cache of maps keyed by content; empty
+/// for an environment without a readable file (built in memory).
+std::string source_hash(const std::string& path) {
+  if (path.empty()) return "";
+  try {
+    return formats::content_hash(formats::read_file(path));
+  } catch (const Error&) {
+    return "";
+  }
+}
+
 /// The map of a plan without its tables: geometry, steps, decompositions, cells and stats.
 formats::DmapFile untabulated_map(const formats::Environment& env, const CompilePlan& plan, const CompileOptions& o) {
   const Transformation& T = plan.transformation;
@@ -405,7 +418,8 @@ formats::DmapFile untabulated_map(const formats::Environment& env, const Compile
   m.units = env.units;
   m.geo = env.geo;
   m.source = env.path;
-  m.generator = "diffeomap mapcompiler 0.1.0";
+  m.source_hash = source_hash(env.path);
+  m.generator = kCompilerGenerator;
   m.region = env.region;
   m.hull = hull;
   for (const auto& ob : env.obstacles) m.obstacles.push_back(ob.ring);

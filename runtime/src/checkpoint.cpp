@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/formats/io.hpp"
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/scenario_search.hpp"
 #include "diffeomap/runtime/swarm.hpp"
@@ -24,14 +25,7 @@ namespace {
 constexpr char kMagic[8] = {'D', 'M', 'C', 'K', 'P', 'T', '0', '1'};
 constexpr std::uint32_t kVersion = Swarm::kCheckpointVersion;
 
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
+using formats::fnv1a64;
 
 /// A string or a vector of trivially copyable elements as (count, raw bytes). On load a count whose
 /// bytes exceed `limit` (the payload's size: a crafted count with a valid checksum) is refused
@@ -216,7 +210,7 @@ void CheckpointAccess::save(const Swarm& s, std::ostream& out, const RunExtras& 
     run_extras(ar, e, kAny);
   }
   const std::string bytes = payload.str();
-  const std::uint64_t size = bytes.size(), sum = fnv1a(bytes);
+  const std::uint64_t size = bytes.size(), sum = fnv1a64(bytes);
   out.write(kMagic, sizeof kMagic);
   out.write(reinterpret_cast<const char*>(&kVersion), sizeof kVersion);
   out.write(reinterpret_cast<const char*>(&size), sizeof size);
@@ -326,7 +320,7 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
     throw Error("checkpoint: byte 28: truncated payload (header says " + std::to_string(size) + " bytes)");
   std::string bytes(size, '\0');
   in.read(bytes.data(), static_cast<std::streamsize>(size));
-  if (!in || fnv1a(bytes) != sum) throw Error("checkpoint: byte 28: checksum mismatch (damaged file)");
+  if (!in || fnv1a64(bytes) != sum) throw Error("checkpoint: byte 28: checksum mismatch (damaged file)");
   try {
     std::istringstream payload(bytes);
     boost::archive::binary_iarchive ar(payload, boost::archive::no_header);
@@ -402,7 +396,7 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
 
 void Swarm::save(std::ostream& out, const RunExtras& extras) const { CheckpointAccess::save(*this, out, extras); }
 
-std::uint64_t Swarm::checkpoint_checksum(const std::string& payload) { return fnv1a(payload); }
+std::uint64_t Swarm::checkpoint_checksum(const std::string& payload) { return fnv1a64(payload); }
 
 Swarm Swarm::restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras) {
   return CheckpointAccess::restore(std::move(map), in, extras);

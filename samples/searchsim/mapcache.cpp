@@ -13,8 +13,11 @@
 #include <vector>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/formats/dmap.hpp"
 #include "diffeomap/formats/environment.hpp"
+#include "diffeomap/formats/io.hpp"
 #include "diffeomap/formats/scenario.hpp"
+#include "diffeomap/version.hpp"
 
 #if __has_include("diffeomap/runtime/map.hpp")
 #include "diffeomap/runtime/map.hpp"
@@ -64,14 +67,78 @@ std::string compiler_message(const std::string& output) {
   return last_tagged.empty() ? last : last_tagged;
 }
 
-/// Whether the compiler executable `tool` (a path; a bare name looked up on PATH is not checked)
-/// was written after `map`: a new compiler may build other maps (its defaults change), so a
-/// cached map older than it is compiled again.
-bool compiler_is_newer(const std::string& tool, const std::string& map) {
+/// What a process printed (stdout and stderr together) and its exit status (−1: it could not
+/// be started or did not exit normally).
+struct Captured {
+  int status = -1;
+  std::string output;
+};
+
+/// Runs `args` (args[0] looked up on PATH), stdout and stderr into one pipe.
+Captured run_captured(std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  Captured out;
+  int fds[2];
+  if (::pipe(fds) != 0) return out;
+  pid_t pid = 0;
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addclose(&fa, fds[0]);
+  posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
+  posix_spawn_file_actions_adddup2(&fa, fds[1], 2);
+  posix_spawn_file_actions_addclose(&fa, fds[1]);
+  const int rc = posix_spawnp(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  ::close(fds[1]);
+  if (rc != 0) {
+    ::close(fds[0]);
+    return out;
+  }
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n > 0) out.output.append(buf, static_cast<size_t>(n));
+    else if (n == 0 || errno != EINTR) break;
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  out.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
+}
+
+/// The generator the compiler `tool` writes into its maps: the line `tool --version` prints, or
+/// this build's kCompilerGenerator when the tool cannot be run (a shipped map is then still
+/// usable without a compiler).
+std::string compiler_generator(const std::string& tool) {
+  const Captured v = run_captured({tool, "--version"});
+  std::string line = v.output.substr(0, v.output.find('\n'));
+  return v.status == 0 && !line.empty() ? line : std::string(diffeomap::kCompilerGenerator);
+}
+
+/// Whether the cached `map` is the compile of the environment as it is now by this compiler.
+/// Decided by content: the environment's bytes against the map's SOURCE hash, the compiler's
+/// generator against the map's; so a shipped map in a read-only folder, older than the compiler,
+/// is used when it matches. A map without a hash (compiled before maps had one) is current when
+/// it is newer than the environment and the compiler executable, as before.
+bool map_is_current(const std::string& map, const std::string& environment_path, const std::string& tool) {
   std::error_code ec;
-  if (tool.find('/') == std::string::npos || !fs::is_regular_file(tool, ec)) return false;
-  const auto compiled = fs::last_write_time(tool, ec);
-  return !ec && compiled > fs::last_write_time(map, ec);
+  if (!fs::exists(map, ec)) return false;
+  diffeomap::formats::DmapProvenance p;
+  try {
+    p = diffeomap::formats::read_dmap_provenance(map);
+  } catch (const diffeomap::Error&) {
+    return false;  // damaged or of another version: compile it again
+  }
+  if (!p.source_hash.empty())
+    return p.source_hash == diffeomap::formats::content_hash(diffeomap::formats::read_file(environment_path)) &&
+           p.generator == compiler_generator(tool);
+  if (fs::last_write_time(map, ec) < fs::last_write_time(environment_path, ec)) return false;
+  if (tool.find('/') == std::string::npos || !fs::is_regular_file(tool, ec)) return true;
+  return !(fs::last_write_time(tool, ec) > fs::last_write_time(map, ec));
 }
 
 }  // namespace
@@ -85,51 +152,21 @@ std::string ensure_map(const std::string& environment_path, bool quiet) {
   if (!fs::is_regular_file(environment_path, ec))
     throw diffeomap::Error(file + ": environment is not a regular file (" + environment_path + ")");
   const std::string tool = mapcompiler_path();
-  if (fs::exists(map, ec) && fs::last_write_time(map, ec) >= fs::last_write_time(environment_path, ec) &&
-      !compiler_is_newer(tool, map))
-    return map;
+  if (map_is_current(map, environment_path, tool)) return map;
   // A notice for a person watching (the compile takes seconds); logs and scripts get exactly one
   // line when the compile fails.
   if (!quiet && ::isatty(2)) std::cerr << "searchsim: compiling " << environment_path << " -> " << map << "\n";
-  std::vector<std::string> args{tool, "compile", environment_path, "-o", map, "-q"};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
   // The compiler's stdout and stderr are collected: its warnings are passed on to stderr (stdout
   // carries searchsim's own, maybe JSON, output), its error becomes searchsim's one-line message.
-  int fds[2];
-  if (::pipe(fds) != 0) throw diffeomap::Error(file + ": cannot run the map compiler (pipe failed)");
-  pid_t pid = 0;
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addclose(&fa, fds[0]);
-  posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
-  posix_spawn_file_actions_adddup2(&fa, fds[1], 2);
-  posix_spawn_file_actions_addclose(&fa, fds[1]);
-  const int rc = posix_spawnp(&pid, tool.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  ::close(fds[1]);
-  if (rc != 0) {
-    ::close(fds[0]);
+  const Captured run = run_captured({tool, "compile", environment_path, "-o", map, "-q"});
+  if (run.status == -1 && run.output.empty())
     throw diffeomap::Error(tool + ": cannot run the map compiler (set DIFFEOMAP_MAPCOMPILER)");
-  }
-  std::string output;
-  char buf[4096];
-  for (;;) {
-    const ssize_t n = ::read(fds[0], buf, sizeof buf);
-    if (n > 0) output.append(buf, static_cast<size_t>(n));
-    else if (n == 0 || errno != EINTR) break;
-  }
-  ::close(fds[0]);
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    const std::string why = compiler_message(output);
+  if (run.status != 0) {
+    const std::string why = compiler_message(run.output);
     throw diffeomap::Error(why.empty() ? file + ": mapcompiler compile failed" : why);
   }
   if (!quiet) {
-    std::istringstream lines(output);
+    std::istringstream lines(run.output);
     for (std::string line; std::getline(lines, line);)
       if (line.rfind("warning: ", 0) == 0 || line.rfind("note: ", 0) == 0) std::cerr << line << "\n";
   }

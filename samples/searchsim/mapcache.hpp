@@ -1,8 +1,9 @@
 #pragma once
 /// @file mapcache.hpp
 /// The scenario's compiled map, cached beside its environment (scenario1.geojson →
-/// scenario1.dmap) and rebuilt with the `mapcompiler` executable when it is missing or older than
-/// the environment file or the executable.
+/// scenario1.dmap) and rebuilt with the `mapcompiler` executable when it is missing or is not the
+/// compile of the environment's bytes by that compiler (by content: the map's SOURCE hash and
+/// generator; maps without a hash by modification times).
 
 #include <memory>
 #include <string>
@@ -19,9 +20,11 @@ std::string cached_map_path(const std::string& environment_path);
 /// (compile definition), else "mapcompiler" on PATH.
 std::string mapcompiler_path();
 
-/// Makes sure the cached map exists and is not older than the environment nor than the compiler
-/// executable (when mapcompiler_path() is a path); compiles it otherwise
-/// (`mapcompiler compile ENV -o MAP -q`, which writes atomically).
+/// Makes sure the cached map exists and is the compile of the environment as it is now by the
+/// compiler (its hash of the environment's bytes and its generator match; a map without a hash:
+/// not older than the environment nor than the compiler executable); compiles it otherwise
+/// (`mapcompiler compile ENV -o MAP -q`, which writes atomically). A matching map is used
+/// whatever its modification time and wherever it lies (a shipped map in a read-only folder).
 /// @param quiet do not print the "compiling ..." notice (shown only when stderr is a terminal)
 ///              nor the compiler's warnings on stderr
 /// @return the map's path

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "diffeomap/contract.hpp"
+#include "diffeomap/version.hpp"
 
 namespace {
 
@@ -108,4 +109,17 @@ TEST_CASE("contract limits: docs/transformation.md's table says what contract.hp
   CHECK(last_number(row("8 cond").second) == contract::kConditionP99Aim);
   // the counts: nothing may fail
   for (const char* count : {"1 containment", "4 det J", "6 points of conv(Q)"}) CHECK(last_number(row(count).second) == 0.0);
+}
+
+TEST_CASE("version: version.hpp says what CMakeLists.txt's project() says", "[contract][version]") {
+  // A map cache trusts maps of the same generator (version.hpp): the version must be the one the
+  // build and the Python package carry (setup.py reads project()).
+  std::ifstream in(std::string(DIFFEOMAP_SOURCE_DIR) + "/CMakeLists.txt");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::smatch m;
+  const std::string cmake = text.str();
+  REQUIRE(std::regex_search(cmake, m, std::regex(R"(project\(diffeomap VERSION ([0-9.]+))")));
+  CHECK(m[1].str() == diffeomap::kVersion);
+  CHECK(std::string(diffeomap::kCompilerGenerator) == std::string("diffeomap mapcompiler ") + diffeomap::kVersion);
 }

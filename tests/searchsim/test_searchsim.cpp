@@ -343,44 +343,87 @@ TEST_CASE("a bad scenario file gets its one clear line and exit code 1", "[searc
 }
 
 #ifdef DIFFEOMAP_MAPCOMPILER
+#include <chrono>
 #include <filesystem>
 #include "../common/test_output.hpp"
-TEST_CASE("the compiled map is cached beside the environment and rebuilt when it is older than the environment "
-          "or the compiler", "[searchsim][cache]") {
+#include "diffeomap/formats/dmap.hpp"
+#include "diffeomap/formats/io.hpp"
+#include "diffeomap/version.hpp"
+/// A copy of tests/data/scenarios/tiny.geojson alone in a new folder `name` of the test's own.
+std::filesystem::path fresh_environment(const std::string& name) {
   namespace fs = std::filesystem;
-  const fs::path dir = diffeomap::test::output_dir() / "searchsim_cache";
+  const fs::path dir = diffeomap::test::output_dir() / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path env = dir / "tiny.geojson";
   fs::copy_file(fs::path(DIFFEOMAP_TEST_DATA) / "scenarios" / "tiny.geojson", env);
+  return env;
+}
+
+TEST_CASE("the compiled map is cached beside the environment and rebuilt when its content is not the "
+          "environment's", "[searchsim][cache]") {
+  namespace fs = std::filesystem;
+  const fs::path env = fresh_environment("searchsim_cache");
   const std::string map = ensure_map(env.string(), true);
-  CHECK(map == (dir / "tiny.dmap").string());
+  CHECK(map == (env.parent_path() / "tiny.dmap").string());
   REQUIRE(fs::exists(map));
+  const auto provenance = diffeomap::formats::read_dmap_provenance(map);
+  CHECK(provenance.source_hash == diffeomap::formats::content_hash(diffeomap::formats::read_file(env.string())));
+  CHECK(provenance.generator == diffeomap::kCompilerGenerator);
   const auto t1 = fs::last_write_time(map);
   CHECK(ensure_map(env.string(), true) == map);  // fresh: not rebuilt
   CHECK(fs::last_write_time(map) == t1);
-  // The environment changed after the map was compiled: the map is rebuilt.
-  fs::last_write_time(map, fs::last_write_time(env) - std::chrono::seconds(60));
-  const auto stale = fs::last_write_time(map);
-  ensure_map(env.string(), true);
-  CHECK(fs::last_write_time(map) > stale);
-  CHECK(fs::last_write_time(map) >= fs::last_write_time(env));
-  // A compiler built after the map (another version, other defaults): the map is rebuilt, though
-  // it is newer than the environment.
+  // Modification times no longer decide (issue 32, item 8): a map older than the environment
+  // and the compiler, whose content matches, is used as it is.
   const fs::path compiler = mapcompiler_path();
   REQUIRE(fs::is_regular_file(compiler));
-  fs::last_write_time(env, fs::last_write_time(compiler) - std::chrono::seconds(120));
-  fs::last_write_time(map, fs::last_write_time(compiler) - std::chrono::seconds(60));
-  const auto before_compiler = fs::last_write_time(map);
+  fs::last_write_time(map, fs::last_write_time(compiler) - std::chrono::hours(24));
+  const auto old = fs::last_write_time(map);
+  CHECK(ensure_map(env.string(), true) == map);
+  CHECK(fs::last_write_time(map) == old);
+  // The environment's bytes changed though its time says it is older than the map: rebuilt.
+  {
+    std::string text = diffeomap::formats::read_file(env.string());
+    text += "\n";  // the same environment, other bytes
+    diffeomap::formats::write_file_atomically(env.string(), text);
+  }
+  fs::last_write_time(env, old - std::chrono::hours(1));
   ensure_map(env.string(), true);
-  const auto rebuilt = fs::last_write_time(map);
-  CHECK(rebuilt > before_compiler);
-  CHECK(ensure_map(env.string(), true) == map);  // fresh again: not rebuilt
-  CHECK(fs::last_write_time(map) == rebuilt);
+  CHECK(fs::last_write_time(map) > old);
+  CHECK(diffeomap::formats::read_dmap_provenance(map).source_hash ==
+        diffeomap::formats::content_hash(diffeomap::formats::read_file(env.string())));
+  // Another compiler's map (its generator differs): rebuilt, whatever the times.
+  {
+    auto m = diffeomap::formats::read_dmap(map);
+    m.generator = "diffeomap mapcompiler 0.0.9";
+    diffeomap::formats::write_dmap(map, m);
+  }
+  ensure_map(env.string(), true);
+  CHECK(diffeomap::formats::read_dmap_provenance(map).generator == diffeomap::kCompilerGenerator);
   const auto t = load_transform(map, env.string());
   const auto q = t->phi({0.3, 0.3});
   REQUIRE(q);
   CHECK(!t->phi({1.0, 1.0}));  // inside the block: not in F
+}
+
+TEST_CASE("a shipped map in a read-only folder, older than the compiler, is used when it matches",
+          "[searchsim][cache]") {
+  namespace fs = std::filesystem;
+  const fs::path env = fresh_environment("shipped"), dir = env.parent_path();
+  const std::string map = ensure_map(env.string(), true);
+  const std::string bytes = diffeomap::formats::read_file(map);
+  fs::last_write_time(map, fs::last_write_time(mapcompiler_path()) - std::chrono::hours(24 * 30));
+  fs::permissions(dir, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                           fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
+  // No compiler at all (root ignores the folder's permissions, so this proves nothing is
+  // compiled): the shipped map is still the one used.
+  ::setenv("DIFFEOMAP_MAPCOMPILER", (dir / "no-such-mapcompiler").c_str(), 1);
+  std::string used;
+  CHECK_NOTHROW(used = ensure_map(env.string(), true));
+  ::unsetenv("DIFFEOMAP_MAPCOMPILER");
+  fs::permissions(dir, fs::perms::owner_all, fs::perm_options::add);
+  CHECK(used == map);
+  CHECK(diffeomap::formats::read_file(map) == bytes);
 }
 #endif
 

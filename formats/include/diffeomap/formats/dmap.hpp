@@ -199,7 +199,10 @@ struct DmapFile {
   std::optional<GeoFrame> geo;                ///< geographic map: its local frame (section GEO,
                                               ///< version ≥ 2; units are then m); empty: planar
   std::string source;                         ///< environment file it was compiled from
-  std::string generator;                      ///< e.g. "diffeomap mapcompiler 0.1.0"
+  /// content_hash() of that file's bytes (section SOURCE, optional: empty when the map was
+  /// compiled from memory or by an older compiler); with `generator` the key of a map cache.
+  std::string source_hash;
+  std::string generator;                      ///< kCompilerGenerator of the compiler that wrote it
   Ring region;                                ///< Q, counter-clockwise
   Ring hull;                                  ///< conv(Q), counter-clockwise
   std::vector<Ring> obstacles;                ///< obstacle polygons (CCW), for the safety check
@@ -246,6 +249,19 @@ DmapFile read_dmap(const std::string& path);
 /// Writes a .dmap file atomically (temporary file beside it, then rename).
 /// @throws diffeomap::Error when the file cannot be written
 void write_dmap(const std::string& path, const DmapFile& map);
+
+/// What a map records of where it came from (sections META and SOURCE), for a cache that
+/// decides by content whether a map is still the compile of its environment.
+struct DmapProvenance {
+  std::string source;       ///< DmapFile::source
+  std::string source_hash;  ///< DmapFile::source_hash ("" when the map has none)
+  std::string generator;    ///< DmapFile::generator
+};
+
+/// Reads a .dmap file's provenance: the header and section table are validated (CRCs included),
+/// only META and SOURCE are decoded.
+/// @throws diffeomap::Error as read_dmap does, on any defect of what it reads
+DmapProvenance read_dmap_provenance(const std::string& path);
 
 /// Reads the header and section table of a .dmap file and verifies the CRCs, without decoding the
 /// payloads (what `inspect` prints).
