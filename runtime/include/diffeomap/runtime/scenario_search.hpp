@@ -131,7 +131,8 @@ class ScenarioSearch {
   /// One step in which UAV i flies desired_km_s[i] (map frame, km/s) instead of the Lloyd control:
   /// the same true sensor and sensing stream as step(), then Swarm::step_with_velocities (speed
   /// and turn limits and the safety step, so no input leaves F).
-  /// @pre desired_km_s.size() == swarm().size() and every component is finite
+  /// @throws diffeomap::Error unless desired_km_s.size() == swarm().size() and every component
+  ///         is finite (Swarm::step_with_velocities; the run is left as it was)
   StepReport step_with_velocities(const std::vector<Vector2>& desired_km_s);
   /// The swarm.
   Swarm& swarm() { return swarm_; }
