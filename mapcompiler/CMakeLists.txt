@@ -21,6 +21,7 @@ add_library(diffeomap_mapcompiler
   src/check.cpp
   src/check_condition.cpp
   src/compile.cpp
+  src/look.cpp
   src/prepare.cpp
   src/prepare_clean.cpp
   src/prepare_height.cpp

@@ -16,6 +16,9 @@ if(DIFFEOMAP_SANITIZE)
   set(DIFFEOMAP_TEST_ENVIRONMENT
       "LSAN_OPTIONS=suppressions='${DIFFEOMAP_TESTS_ROOT}/lsan.supp':print_suppressions=0")
 endif()
+# compile's choice cache (mapcompiler/look.hpp) of the tests that are not Catch2 cases: in the build
+# tree, not in the user's home. catch_main.cpp gives each Catch2 test case a folder of its own.
+set(DIFFEOMAP_TEST_CACHE "DIFFEOMAP_CACHE_DIR=${CMAKE_BINARY_DIR}/test-output/choice-cache")
 
 # diffeomap_add_test(NAME SOURCES ... LIBS ...): one Catch2 executable, discovered into CTest.
 # Test data paths are passed in as absolute compile definitions, never relative to the cwd.
@@ -47,3 +50,8 @@ foreach(_list ${_test_lists})
     add_subdirectory(${_dir})
   endif()
 endforeach()
+
+# samples/decomposition_tests: the CTest example of docs/cli.md ("diff"), run on the mapcompiler built here
+if(TARGET mapcompiler)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/samples/decomposition_tests ${CMAKE_BINARY_DIR}/samples/decomposition_tests)
+endif()

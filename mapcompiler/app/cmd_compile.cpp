@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "commands.hpp"
+#include "diffeomap/mapcompiler/look.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/dmap.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
@@ -59,6 +60,8 @@ void run_compile(const CompileCmd& o) {
   for (const auto& n : notes) std::cerr << "note: " << n << "\n";
   const std::string bytes = formats::serialize_dmap(m);
   write_file_atomically(o.output, bytes);
+  // decompose, render and diff show this choice for the same bytes from now on (look.hpp)
+  if (co.method == mapcompiler::DecompositionMethod::automatic) mapcompiler::remember_choice(m);
   int point = 0, edge = 0;
   for (const auto& s : m.steps) (formats::is_point_collapse(s.kind) ? point : edge)++;
   if (o.json) {

@@ -1,5 +1,6 @@
-// `mapcompiler decompose ENV [--json] [--method auto|paper|optimal|approx|triangulation]`: convex pieces of every
-// obstacle and bay, the global partition into convex cells, and their Situations.
+// `mapcompiler decompose ENV|MAP.dmap [--json] [--method auto|paper|optimal|approx|triangulation]`:
+// convex pieces of every obstacle and bay, the global partition into convex cells, and their
+// Situations, as compile builds them (look.hpp).
 #include <algorithm>
 #include <chrono>
 #include <iostream>
@@ -8,8 +9,7 @@
 
 #include "commands.hpp"
 #include "diffeomap/mapcompiler/decomposition.hpp"
-#include "diffeomap/mapcompiler/normalize.hpp"
-#include "diffeomap/mapcompiler/compile.hpp"
+#include "diffeomap/mapcompiler/look.hpp"
 
 namespace diffeomap::app {
 namespace {
@@ -90,12 +90,14 @@ nlohmann::json cell_json(const mapcompiler::Cell& c) {
 
 /// Everything `decompose --json` prints.
 nlohmann::json decompose_json(const DecomposeOptions& o, mapcompiler::DecompositionMethod method,
-                              const formats::Environment& env, const mapcompiler::Partition& part,
-                              const PieceSummary& s, double ms) {
+                              const mapcompiler::Look& look, const PieceSummary& s, double ms) {
+  const formats::Environment& env = look.env;
+  const mapcompiler::Partition& part = look.partition;
   nlohmann::json j;
   j["file"] = o.input;
   j["units"] = formats::to_string(env.units);
-  j["method"] = mapcompiler::to_string(method);
+  j["method"] = look.origin == mapcompiler::LookOrigin::compiled_map ? "map" : mapcompiler::to_string(method);
+  j["choice"] = mapcompiler::to_string(look.origin);
   j["methods"] = nlohmann::json::array();
   for (std::size_t i = 0; i < part.obstacles.size(); ++i)
     j["methods"].push_back({{"obstacle", i}, {"method", mapcompiler::to_string(part.obstacles[i].method)}});
@@ -132,10 +134,17 @@ nlohmann::json decompose_json(const DecomposeOptions& o, mapcompiler::Decomposit
 
 /// The text report of `decompose`.
 void print_decomposition(const DecomposeOptions& o, mapcompiler::DecompositionMethod method,
-                         const formats::Environment& env, const mapcompiler::Partition& part, const PieceSummary& s,
-                         double ms) {
-  std::cout << o.input << ": method " << mapcompiler::to_string(method) << ", units "
-            << formats::to_string(env.units) << "\n";
+                         const mapcompiler::Look& look, const PieceSummary& s, double ms) {
+  const formats::Environment& env = look.env;
+  const mapcompiler::Partition& part = look.partition;
+  std::cout << o.input << ": ";
+  if (look.origin == mapcompiler::LookOrigin::compiled_map)
+    std::cout << "the compiled map's decomposition";
+  else
+    std::cout << "method " << mapcompiler::to_string(method);
+  if (look.origin == mapcompiler::LookOrigin::compile_cache) std::cout << " (compile's choice for these bytes)";
+  if (look.origin == mapcompiler::LookOrigin::predicted) std::cout << " (predicted)";
+  std::cout << ", units " << formats::to_string(env.units) << "\n";
   std::cout << "  conv(Q): " << part.hull.size() << " vertices; " << part.bays.size() << " bay(s) with "
             << s.bay_pieces << " piece(s)\n";
   for (std::size_t i = 0; i < env.obstacles.size(); ++i) {
@@ -159,17 +168,16 @@ void print_decomposition(const DecomposeOptions& o, mapcompiler::DecompositionMe
 
 void run_decompose(const DecomposeOptions& o) {
   const auto method = mapcompiler::parse_method(o.method);
-  const formats::Environment env = mapcompiler::load_environment(o.input);
-  for (const auto& w : env.warnings) std::cerr << "warning: " << w << "\n";
   const auto t0 = std::chrono::steady_clock::now();
-  const mapcompiler::Partition part = mapcompiler::decompose_as_compiled(env, method);
+  const mapcompiler::Look look = mapcompiler::look_at(o.input, method);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  const PieceSummary summary = summarise(part);
+  for (const auto& w : look.env.warnings) std::cerr << "warning: " << w << "\n";
+  const PieceSummary summary = summarise(look.partition);
   if (o.json) {
-    std::cout << decompose_json(o, method, env, part, summary, ms).dump(2) << "\n";
+    std::cout << decompose_json(o, method, look, summary, ms).dump(2) << "\n";
     return;
   }
-  print_decomposition(o, method, env, part, summary, ms);
+  print_decomposition(o, method, look, summary, ms);
 }
 
 }  // namespace
@@ -177,8 +185,9 @@ void run_decompose(const DecomposeOptions& o) {
 void register_decompose(CLI::App& app) {
   auto opts = std::make_shared<DecomposeOptions>();
   auto* cmd = app.add_subcommand(
-      "decompose", "Convex decomposition of every obstacle and bay and the partition of conv(Q) into cells");
-  cmd->add_option("ENV", opts->input, "environment file (GeoJSON or WKT)")->required();
+      "decompose", std::string("Convex decomposition of every obstacle and bay and the partition of conv(Q) into\n"
+                               "cells, as compile builds them. ") + kQuickLookHelp);
+  cmd->add_option("ENV", opts->input, "environment file (GeoJSON or WKT), or a compiled .dmap")->required();
   cmd->add_flag("--json", opts->json, "print pieces, cells and statistics as JSON");
   add_method_option(cmd, opts->method);
   cmd->callback([opts] { run_decompose(*opts); });

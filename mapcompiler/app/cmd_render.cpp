@@ -1,14 +1,14 @@
-// `mapcompiler render ENV -o FILE.svg|FILE.png [--layers ...] [--method M]`: a picture of the
-// decomposition and partition (Fig. 5 of the paper).
+// `mapcompiler render ENV|MAP.dmap -o FILE.svg|FILE.png [--layers ...] [--method M] [--show S]`: a
+// picture of the decomposition and partition (Fig. 5 of the paper), or of a compiled map's φ
+// (Fig. 6).
 #include <filesystem>
 #include <iostream>
 
 #include "commands.hpp"
-#include "diffeomap/mapcompiler/compile.hpp"
 #include "diffeomap/error.hpp"
-#include "diffeomap/mapcompiler/decomposition.hpp"
-#include "diffeomap/mapcompiler/normalize.hpp"
 #include "diffeomap/formats/dmap.hpp"
+#include "diffeomap/mapcompiler/decomposition.hpp"
+#include "diffeomap/mapcompiler/look.hpp"
 #include "diffeomap/mapcompiler/render.hpp"
 #include "diffeomap/mapcompiler/render_map.hpp"
 
@@ -21,6 +21,7 @@ struct RenderCmdOptions {
   std::string layers = "all";
   std::string method = "auto";
   std::string title;
+  std::string show;  ///< "phi" or "decomposition"; empty: phi for a map, decomposition otherwise
   int width = 900;
   int height = 900;
   double cond_max = 100.0;
@@ -28,50 +29,68 @@ struct RenderCmdOptions {
   bool height_set = false;
 };
 
-void run_render(const RenderCmdOptions& o) {
-  if (o.input.size() > 5 && o.input.substr(o.input.size() - 5) == ".dmap") {
-    // A compiled map: F and conv(Q) \ K side by side (Fig. 6), warped grid, points, cond(Jφ).
-    mapcompiler::MapRenderOptions mo;
-    mo.layers = mapcompiler::parse_map_layers(o.layers);
-    mo.width = o.width_set ? o.width : 1600;
-    mo.height = o.height_set ? o.height : 800;
-    mo.title = o.title;
-    mo.cond_saturation = o.cond_max;
-    const formats::DmapFile map = formats::read_dmap(o.input);
-    mapcompiler::render_map(o.output, map, mo);
-    std::cout << o.output << ": map drawn (" << map.steps.size() << " elementary maps)\n";
-    return;
-  }
+bool is_map(const std::string& path) { return std::filesystem::path(path).extension() == ".dmap"; }
+
+/// A compiled map like the paper's Fig. 6: F and conv(Q) \ K side by side, warped grid, points, cond(Jφ).
+void render_phi(const RenderCmdOptions& o) {
+  if (!is_map(o.input)) throw Error(o.input + ": --show phi needs a compiled .dmap map");
+  mapcompiler::MapRenderOptions mo;
+  mo.layers = mapcompiler::parse_map_layers(o.layers);
+  mo.width = o.width_set ? o.width : 1600;
+  mo.height = o.height_set ? o.height : 800;
+  mo.title = o.title;
+  mo.cond_saturation = o.cond_max;
+  const formats::DmapFile map = formats::read_dmap(o.input);
+  mapcompiler::render_map(o.output, map, mo);
+  std::cout << o.output << ": map drawn (" << map.steps.size() << " elementary maps)\n";
+}
+
+/// The decomposition and partition (Fig. 5) of an environment, or the one a map stores.
+void render_decomposition(const RenderCmdOptions& o) {
   const unsigned layers = mapcompiler::parse_layers(o.layers);
   const auto method = mapcompiler::parse_method(o.method);
-  if (o.width < 16 || o.height < 16 || o.width > 20000 || o.height > 20000)
-    throw Error("--width/--height: between 16 and 20000 pixels");
-  const formats::Environment env = mapcompiler::load_environment(o.input);
-  for (const auto& w : env.warnings) std::cerr << "warning: " << w << "\n";
-  const mapcompiler::Partition part = mapcompiler::decompose_as_compiled(env, method);
+  const mapcompiler::Look look = mapcompiler::look_at(o.input, method);
+  for (const auto& w : look.env.warnings) std::cerr << "warning: " << w << "\n";
   mapcompiler::RenderOptions ro;
   ro.width = o.width;
   ro.height = o.height;
   ro.layers = layers;
   // the file's name, not its path: an absolute path would fill the title and say where the
-  // author's checkout was
-  ro.title = o.title.empty()
-                 ? std::filesystem::path(o.input).filename().string() + " (" + mapcompiler::to_string(method) + ")"
-                 : o.title;
-  mapcompiler::render_partition(o.output, env, part, ro);
-  std::cout << o.output << ": " << part.cells.size() << " cells drawn\n";
+  // author's checkout was. A map and its environment get the same title, and so one picture.
+  const std::string name = std::filesystem::path(look.source).filename().string();
+  ro.title = o.title.empty() ? name + " (" + mapcompiler::to_string(method) + ")" : o.title;
+  mapcompiler::render_partition(o.output, look.env, look.partition, ro);
+  std::cout << o.output << ": " << look.partition.cells.size() << " cells drawn ("
+            << mapcompiler::to_string(look.origin) << ")\n";
+}
+
+void run_render(const RenderCmdOptions& o) {
+  if (o.width < 16 || o.height < 16 || o.width > 20000 || o.height > 20000)
+    throw Error("--width/--height: between 16 and 20000 pixels");
+  const std::string show = o.show.empty() ? (is_map(o.input) ? "phi" : "decomposition") : o.show;
+  if (show == "phi")
+    render_phi(o);
+  else
+    render_decomposition(o);
 }
 
 }  // namespace
 
 void register_render(CLI::App& app) {
   auto opts = std::make_shared<RenderCmdOptions>();
-  auto* cmd = app.add_subcommand("render", "Draw the decomposition and partition of an environment (SVG or PNG)");
+  auto* cmd = app.add_subcommand(
+      "render", std::string("Draw the decomposition and partition of an environment, or a compiled map (SVG or\n"
+                            "PNG). ") + kQuickLookHelp);
   cmd->add_option("ENV", opts->input,
                   "environment file (GeoJSON or WKT): decomposition and partition (Fig. 5); or a\n"
                   "compiled .dmap: F and conv(Q) \\ K side by side with the φ-warped grid, sampled\n"
-                  "points and their images, and a cond(Jφ) heat map (Fig. 6)")
+                  "points and their images, and a cond(Jφ) heat map (Fig. 6), or with --show\n"
+                  "decomposition the pieces and cells it stores (the picture of its environment)")
       ->required();
+  cmd->add_option("--show", opts->show,
+                  "decomposition (pieces and cells; the only picture of an environment) or phi (a\n"
+                  "map's Fig. 6; the default for a .dmap)")
+      ->check(CLI::IsMember({"decomposition", "phi"}));
   cmd->add_option("-o,--output", opts->output, "FILE.svg or FILE.png")->required();
   cmd->add_option("--layers", opts->layers,
                   "comma-separated. Environment: region, obstacles, pieces, cells, situations, legend, "

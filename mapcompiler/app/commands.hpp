@@ -35,6 +35,21 @@ void register_render(CLI::App& app);
 /// `diff A B -o FILE.png`: overlays two decompositions and prints how they differ.
 void register_diff(CLI::App& app);
 
+/// Thrown by a subcommand whose exit status says more than pass or fail (diff: 1 when the two
+/// differ, 2 on an error); main() returns `code` after the subcommand printed what it had to.
+struct ExitStatus {
+  int code = 0;  ///< the process exit status
+};
+
+/// What `--method auto` shows in decompose, render and diff (look.hpp), for their --help.
+inline constexpr char kQuickLookHelp[] =
+    "With --method auto an environment shows what `compile` chose for the same file bytes\n"
+    "when it compiled them last (remembered by content hash in $DIFFEOMAP_CACHE_DIR, else\n"
+    "$XDG_CACHE_HOME/diffeomap or ~/.cache/diffeomap), else a prediction at about the cost of\n"
+    "--method paper: per polygon the first decomposition whose pieces can be collapsed, as\n"
+    "compile's first build stage decides. compile's verification can still move a polygon to\n"
+    "another decomposition (1 of 80 held-out environments); a compiled .dmap shows its own.";
+
 /// Adds `--method` (the obstacle decomposition, default auto) to a subcommand, checked against
 /// the names parse_method accepts. @param what what the option sets, for the help text
 CLI::Option* add_method_option(CLI::App* cmd, std::string& method, const std::string& name = "--method",

@@ -30,6 +30,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  } catch (const diffeomap::app::ExitStatus& status) {
+    diffeomap::app::end_progress_line();
+    return status.code;
   } catch (const diffeomap::Error& e) {
     diffeomap::app::end_progress_line();
     std::cerr << "mapcompiler: " << e.what() << "\n";

@@ -234,20 +234,28 @@ std::string describe(const BuildStage& s, PointProfile requested) {
 constexpr int kVerifyQuadrature = 192;
 }  // namespace
 
+namespace {
+/// A construction's refusal as compile reports it: prefixed by the environment's path, and led by
+/// the closest pair of features when some are closer than the clearance.
+Error refusal(const formats::Environment& env, const TransformOptions& transform, const Error& e) {
+  const std::string what = e.what();
+  if (what.rfind(env.path + ": ", 0) == 0) return e;
+  // The construction needs every piece to keep a clearance of min_clearance·diam(Q) from the
+  // other material: features closer than that are the likely cause, and the clearer reason.
+  // The clearance as build_transformation measures it: a fraction of the bounding box diagonal.
+  const double fraction = std::max(transform.min_clearance, 1e-9);
+  const std::vector<CloseFeature> close = close_features(env, compile_clearance(env, transform), fraction);
+  if (!close.empty()) return Error(env.path + ": " + close.front().description + " (" + what + ")");
+  return Error(env.path + ": " + what);
+}
+}  // namespace
+
 formats::DmapFile compile_environment(const formats::Environment& env, const CompileOptions& o,
                                       std::vector<std::string>* notes) {
   try {
     return compile_unlabelled(env, o, notes);
   } catch (const Error& e) {
-    const std::string what = e.what();
-    if (what.rfind(env.path + ": ", 0) == 0) throw;
-    // The construction needs every piece to keep a clearance of min_clearance·diam(Q) from the
-    // other material: features closer than that are the likely cause, and the clearer reason.
-    // The clearance as build_transformation measures it: a fraction of the bounding box diagonal.
-    const double fraction = std::max(o.transform.min_clearance, 1e-9);
-    const std::vector<CloseFeature> close = close_features(env, compile_clearance(env, o.transform), fraction);
-    if (!close.empty()) throw Error(env.path + ": " + close.front().description + " (" + what + ")");
-    throw Error(env.path + ": " + what);
+    throw refusal(env, o.transform, e);
   }
 }
 
@@ -379,35 +387,23 @@ CompilePlan rebuild_plan(const formats::Environment& env, CompilePlan earlier, c
 
 Partition decompose_as_compiled(const formats::Environment& env, DecompositionMethod method) {
   if (method != DecompositionMethod::automatic) return decompose(env, method);
-  // compile's build stages in turn: the first that builds is the one compile's map starts from.
+  // Which decomposition collapses depends on the cells' geometry, not on their scores: one
+  // choosing build decides as the first of compile's build stages that builds (see
+  // BuildPurpose::decomposition_choice), and when it fails, every stage does.
   TransformOptions transform;
-  transform.threads = default_threads();
-  const std::vector<BuildStage> stages = build_stages(transform);
-  std::optional<CompilePlan> plan;
-  for (std::size_t k = 0; !plan; ++k) {
-    transform.set(stages[k]);
-    try {
-      plan = compile_plan(env, method, transform);
-    } catch (const Error&) {
-      if (k + 1 == stages.size()) throw;
-    }
+  transform.purpose = BuildPurpose::decomposition_choice;
+  std::optional<CompilePlan> chosen;
+  try {
+    chosen = compile_plan(env, method, transform);
+  } catch (const Error& e) {
+    throw refusal(env, transform, e);
   }
-  if (!plan->partition) throw Error(env.path + ": " + plan->notes.back());
-  return std::move(*plan->partition);
+  CompilePlan& plan = *chosen;
+  if (!plan.partition) throw Error(env.path + ": " + plan.notes.back());
+  return std::move(*plan.partition);
 }
 
 namespace {
-/// content_hash() of the environment file compiled, for a cache of maps keyed by content; empty
-/// for an environment without a readable file (built in memory).
-std::string source_hash(const std::string& path) {
-  if (path.empty()) return "";
-  try {
-    return formats::content_hash(formats::read_file(path));
-  } catch (const Error&) {
-    return "";
-  }
-}
-
 /// The map of a plan without its tables: geometry, steps, decompositions, cells and stats.
 formats::DmapFile untabulated_map(const formats::Environment& env, const CompilePlan& plan, const CompileOptions& o) {
   const Transformation& T = plan.transformation;
@@ -418,7 +414,7 @@ formats::DmapFile untabulated_map(const formats::Environment& env, const Compile
   m.units = env.units;
   m.geo = env.geo;
   m.source = env.path;
-  m.source_hash = source_hash(env.path);
+  m.source_hash = formats::content_hash_of_file(env.path);
   m.generator = kCompilerGenerator;
   m.region = env.region;
   m.hull = hull;

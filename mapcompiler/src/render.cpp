@@ -435,14 +435,44 @@ PartitionDiff diff_partitions(const formats::Environment& env_a, const Partition
     }
     return false;
   };
-  std::vector<char> matched_a(a.cells.size(), 0), matched_b(b.cells.size(), 0);
-  for (std::size_t i = 0; i < a.cells.size(); ++i)
-    for (std::size_t j = 0; j < b.cells.size(); ++j)
-      if (!matched_b[j] && same(a.cells[i].ring, b.cells[j].ring)) {
-        matched_a[i] = matched_b[j] = 1;
-        ++d.common_cells;
-        break;
-      }
+  // Pairs every ring of xs with an equal ring of ys, each used once; the flags say which were paired.
+  auto pair_up = [&same](const auto& xs, const auto& ys, auto ring_of, std::vector<char>& paired_x,
+                         std::vector<char>& paired_y) {
+    paired_x.assign(xs.size(), 0);
+    paired_y.assign(ys.size(), 0);
+    int common = 0;
+    for (std::size_t i = 0; i < xs.size(); ++i)
+      for (std::size_t j = 0; j < ys.size(); ++j)
+        if (!paired_y[j] && same(ring_of(xs[i]), ring_of(ys[j]))) {
+          paired_x[i] = paired_y[j] = 1;
+          ++common;
+          break;
+        }
+    return common;
+  };
+  std::vector<char> matched_a, matched_b;
+  d.common_cells = pair_up(a.cells, b.cells, [](const Cell& c) -> const Ring& { return c.ring; }, matched_a, matched_b);
+  // Pieces polygon by polygon: obstacles, then bays, by index.
+  auto polygons_of = [](const Partition& p) {
+    std::vector<const PolygonDecomposition*> out;
+    for (const auto& o : p.obstacles) out.push_back(&o);
+    for (const auto& o : p.bay_pieces) out.push_back(&o);
+    return out;
+  };
+  const auto polys_a = polygons_of(a), polys_b = polygons_of(b);
+  const auto identity = [](const Ring& r) -> const Ring& { return r; };
+  for (std::size_t k = 0; k < std::max(polys_a.size(), polys_b.size()); ++k) {
+    static const PolygonDecomposition kNone;
+    const auto& pa = k < polys_a.size() ? polys_a[k]->pieces : kNone.pieces;
+    const auto& pb = k < polys_b.size() ? polys_b[k]->pieces : kNone.pieces;
+    std::vector<char> in_a, in_b;
+    const int common = pair_up(pa, pb, identity, in_a, in_b);
+    d.pieces_removed += static_cast<int>(pa.size()) - common;
+    d.pieces_added += static_cast<int>(pb.size()) - common;
+    if (common != static_cast<int>(pa.size()) || common != static_cast<int>(pb.size()) || k >= polys_a.size() ||
+        k >= polys_b.size())
+      ++d.polygons_changed;
+  }
   for (std::size_t i = 0; i < a.cells.size(); ++i)
     if (!matched_a[i]) d.differing_area += signed_area(a.cells[i].ring);
   for (std::size_t j = 0; j < b.cells.size(); ++j)

@@ -577,7 +577,7 @@ class Builder {
     bool composed = opt_.edge_score == EdgeScore::composed;
     for (std::size_t p = 0; p < polygons.size(); ++p)
       composed = composed || opt_.settings_of(static_cast<int>(p)).edge_score == EdgeScore::composed;
-    if (composed) init_probes();
+    if (composed && !choosing()) init_probes();
   }
 
   /// Makes run() keep `earlier`'s maps for every polygon not in `rebuild`.
@@ -615,6 +615,9 @@ class Builder {
   }
 
  private:
+  /// BuildPurpose::decomposition_choice: only whether each collapse has a valid cell matters.
+  bool choosing() const { return opt_.purpose == BuildPurpose::decomposition_choice; }
+
   std::string name(int polygon) const {
     const auto& P = polys_[static_cast<std::size_t>(polygon)];
     if (!P.label.empty()) return P.label;
@@ -671,6 +674,8 @@ class Builder {
   /// collapse_polygon, with the notes and worst cond it adds recorded as the polygon's.
   void collapse_polygon_counted(int polygon) {
     settings_ = opt_.settings_of(polygon);
+    // A choice needs no probes nor concentrated profiles: the cells' geometry decides.
+    if (choosing()) settings_.edge_score = EdgeScore::cell_box;
     policy_ = settings_.edge_score;
     const double worst_before = out_.worst_cond;
     out_.worst_cond = 0.0;
@@ -1042,6 +1047,10 @@ class Builder {
   /// passing one with the lowest probe key after it is kept. Throws the first failure when none
   /// passes (collapse_polygon then takes the closest, see best_attempt_).
   void collapse_by_plans(int polygon, const std::vector<CollapsePlan>& plans) {
+    if (choosing()) {
+      first_plan_that_executes(polygon, plans);
+      return;
+    }
     const std::vector<EdgeScore> scores = attempt_scores();
     std::optional<Error> first;
     std::optional<std::pair<std::pair<double, double>, Attempt>> best;  // probe key, attempt
@@ -1084,6 +1093,27 @@ class Builder {
       execute(plans[static_cast<std::size_t>(best->second.plan)]);
       out_.chosen[static_cast<std::size_t>(polygon)] = best->second;
       return;
+    }
+    if (!first) throw Error(name(polygon) + ": every way of collapsing it was tried and given up");
+    throw *first;
+  }
+
+  /// BuildPurpose::decomposition_choice's collapse_by_plans: the first plan every step of which
+  /// finds a valid cell; throws the first failure when none does.
+  void first_plan_that_executes(int polygon, const std::vector<CollapsePlan>& plans) {
+    std::optional<Error> first;
+    for (std::size_t j = 0; j < plans.size(); ++j) {
+      const Attempt attempt{static_cast<int>(decomposition_), static_cast<int>(j), settings_.edge_score};
+      if (avoided(polygon, attempt)) continue;
+      const Snapshot before = snapshot(polygon);
+      try {
+        execute(plans[j]);
+        out_.chosen[static_cast<std::size_t>(polygon)] = attempt;
+        return;
+      } catch (const Error& e) {
+        if (!first) first = e;
+        restore(before);
+      }
     }
     if (!first) throw Error(name(polygon) + ": every way of collapsing it was tried and given up");
     throw *first;
@@ -1326,6 +1356,16 @@ class Builder {
     return std::nullopt;
   }
 
+  /// BuildPurpose::decomposition_choice's choice: the first candidate, in table order, whose
+  /// score (score_edge_step) is finite; a map that the scores would drop is not taken either.
+  static std::optional<Candidate> first_finite(std::vector<Candidate>& candidates, const std::vector<Point2>& band) {
+    for (Candidate& c : candidates) {
+      c.score = score_edge_step(c.step, band);
+      if (std::isfinite(c.score)) return c;
+    }
+    return std::nullopt;
+  }
+
   /// Mirror of eq. 24: the valid back collapses (centre behind the shared edge, a truncated wedge
   /// through it), unscored, over the kBackDepths × kBackShifts table in table order,
   /// each with the linear profile and (EdgeScore::composed) with every kConcentrations up to
@@ -1453,7 +1493,9 @@ class Builder {
     for (Candidate& c : front_collapses(self, edge, se, exempt, neighbours))
       candidates.push_back(std::move(c));
     std::optional<Candidate> best;
-    if (policy_ == EdgeScore::composed && !std::isfinite(settings_.composed_score_cap)) {
+    if (choosing()) {
+      best = first_finite(candidates, band);
+    } else if (policy_ == EdgeScore::composed && !std::isfinite(settings_.composed_score_cap)) {
       best = choose_by_probes(candidates, band);
     } else {
       score_candidates(candidates, band);

@@ -15,10 +15,10 @@ function(diffeomap_cluster_test name)
   add_test(NAME cluster:${name}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.sh $<TARGET_FILE:searchsim>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-output/cluster/${name})
-  set_tests_properties(cluster:${name} PROPERTIES LABELS cluster TIMEOUT 180)
-  if(DIFFEOMAP_TEST_ENVIRONMENT)  # the sanitizer pass: fontconfig's caches are not leaks
-    set_tests_properties(cluster:${name} PROPERTIES ENVIRONMENT "${DIFFEOMAP_TEST_ENVIRONMENT}")
-  endif()
+  set(_test_env "${DIFFEOMAP_TEST_CACHE}" ${DIFFEOMAP_TEST_ENVIRONMENT})
+  # DIFFEOMAP_TEST_ENVIRONMENT: the sanitizer pass (fontconfig's caches are not leaks)
+  set_tests_properties(cluster:${name} PROPERTIES LABELS cluster TIMEOUT 180
+                       ENVIRONMENT "${_test_env}")
 endfunction()
 
 if(DIFFEOMAP_GNU_PARALLEL)

@@ -2,7 +2,7 @@
 
 # decomposition, partition, rendering (issue 3)
 diffeomap_add_test(test_decomposition
-  SOURCES test_decomposition.cpp test_decomposition_render.cpp
+  SOURCES test_decomposition.cpp test_decomposition_render.cpp test_look.cpp
   LIBS diffeomap::mapcompiler CGAL::CGAL nlohmann_json::nlohmann_json)
 
 # transformation φ: elementary maps, construction, tabulation, check (issue 4)

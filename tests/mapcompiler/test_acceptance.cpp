@@ -317,6 +317,84 @@ TEST_CASE("acceptance: the default construction (root, composed) accepts the fir
   }
 }
 
+namespace {
+/// The methods of a `decompose --json` or `compile --json` report, in its order (obstacles, then bays).
+std::vector<std::string> methods_of(const nlohmann::json& report) {
+  std::vector<std::string> out;
+  for (const auto& m : report.at("methods")) out.push_back(m.at("method").get<std::string>());
+  return out;
+}
+
+/// How compile's notes name polygon `k` (obstacles, then bays) of `env`.
+std::string note_label(const formats::Environment& env, std::size_t k) {
+  if (k >= env.obstacles.size()) return "bay " + std::to_string(k - env.obstacles.size()) + " of the region";
+  std::string label = "obstacle (feature ";
+  const auto& features = env.obstacles[k].features;
+  for (std::size_t i = 0; i < features.size(); ++i) label += (i ? ", " : "") + std::to_string(features[i]);
+  return label + ")";
+}
+
+/// Whether compile's notes say its verification rebuilt the polygon labelled `label`.
+bool rebuilt(const nlohmann::json& notes, const std::string& label) {
+  for (const auto& n : notes) {
+    const std::string text = n.get<std::string>();
+    if (text.rfind(label + ": rebuilt alone", 0) == 0) return true;
+  }
+  return false;
+}
+}  // namespace
+
+TEST_CASE("quick look: decompose shows what compile stores in METHODS, for the first 20 environments of each tier "
+          "(suite seed 3)",
+          "[acceptance][look]") {
+  // Issue 36. Before compile, decompose predicts (BuildPurpose::decomposition_choice): the
+  // prediction equals compile's choice for every polygon, except where compile's verification
+  // rebuilt that polygon (its notes say so). After compile, decompose shows compile's own choice
+  // for the same bytes (the choice cache), with no exception.
+  const int per_tier = kSanitized ? 1 : 20;
+  int polygons = 0, predicted_right = 0;
+  for (envgen::Tier tier : {envgen::Tier::wide, envgen::Tier::narrow}) {
+    const fs::path dir = scratch(std::string("look-") + envgen::to_string(tier));
+    for (int i = 0; i < per_tier; ++i) {
+      const envgen::Environment generated = envgen::random_environment(tier, kSuiteSeed, kFirstIndex + i);
+      const fs::path file = dir / (generated.name + ".geojson");
+      std::ofstream(file, std::ios::binary) << envgen::to_geojson(generated);
+      INFO(file.string());
+      const test::Run before = run_mapcompiler("decompose " + quoted(file) + " --json", dir);
+      REQUIRE(before.code == 0);
+      const test::Run compiled = run_mapcompiler(
+          "compile " + quoted(file) + " -o " + quoted(dir / (generated.name + ".dmap")) + " --grid " +
+              std::to_string(kGrid) + " --json -q",
+          dir);
+      if (compiled.code != 0) continue;  // a refusal: the acceptance cases judge those
+      const test::Run after = run_mapcompiler("decompose " + quoted(file) + " --json", dir);
+      REQUIRE(after.code == 0);
+      const auto predicted = nlohmann::json::parse(before.out), stored = nlohmann::json::parse(compiled.out),
+                 shown = nlohmann::json::parse(after.out);
+      CHECK(predicted.at("choice") == "predicted");
+      CHECK(shown.at("choice") == "compile cache");
+      const std::vector<std::string> chose = methods_of(stored);
+      CHECK(methods_of(shown) == chose);
+      const std::vector<std::string> guess = methods_of(predicted);
+      REQUIRE(guess.size() == chose.size());
+      const formats::Environment env = mc::load_environment(file.string());
+      for (std::size_t k = 0; k < chose.size(); ++k) {
+        ++polygons;
+        if (guess[k] == chose[k]) {
+          ++predicted_right;
+          continue;
+        }
+        INFO("polygon " << k << " (" << note_label(env, k) << "): predicted " << guess[k] << ", compiled "
+                        << chose[k] << "; notes " << stored.at("notes").dump());
+        CHECK(rebuilt(stored.at("notes"), note_label(env, k)));
+      }
+    }
+  }
+  WARN("decompose's prediction matched compile's METHODS for " << predicted_right << " of " << polygons
+                                                              << " polygons");
+  CHECK(polygons > 0);
+}
+
 TEST_CASE("acceptance: a deep rectangular bay, --edge-score composed concentrates its back collapse's profile "
           "and meets issue 20's target for every map on it",
           "[acceptance][edge_score]") {

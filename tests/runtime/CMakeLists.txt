@@ -26,4 +26,4 @@ add_test(NAME runtime_embed_sample
     "-DDMAP_WRITER=$<TARGET_FILE:write_fixture_dmap>"
     $<$<TARGET_EXISTS:mapcompiler>:-DMAPCOMPILER=$<TARGET_FILE:mapcompiler>>
     -P "${CMAKE_CURRENT_SOURCE_DIR}/embed_test.cmake")
-set_tests_properties(runtime_embed_sample PROPERTIES TIMEOUT 900)
+set_tests_properties(runtime_embed_sample PROPERTIES TIMEOUT 900 ENVIRONMENT "${DIFFEOMAP_TEST_CACHE}")

@@ -51,9 +51,11 @@ CompilePlan rebuild_plan(const formats::Environment& env, CompilePlan earlier, c
                          const std::vector<int>& polygons);
 
 /// The partition that `compile` with this method builds: decompose(env, method) for a named
-/// method; for `automatic`, compile_plan's choice per polygon in the first of compile's build
-/// stages that builds (compile's verification may still change a polygon's choice).
-/// @throws diffeomap::Error when the environment cannot be decomposed or partitioned
+/// method; for `automatic`, the choice per polygon of a construction with
+/// BuildPurpose::decomposition_choice, which is that of compile's first build stage (at about the
+/// cost of `paper`; compile's verification may still change a polygon's choice, look.hpp).
+/// @throws diffeomap::Error when the environment cannot be decomposed or partitioned, with
+///         compile's reason
 Partition decompose_as_compiled(const formats::Environment& env, DecompositionMethod method);
 
 /// Two boundary features closer than compile's clearance: a sliver of free space between two

@@ -92,10 +92,19 @@ struct PartitionDiff {
   double differing_area = 0.0; ///< area of A's cells that are not cells of B (same polygon)
   double differing_area_b = 0.0; ///< area of B's cells that are not cells of A
   int cells_a = 0, cells_b = 0, pieces_a = 0, pieces_b = 0, common_cells = 0;  ///< counts
+  int pieces_added = 0;    ///< pieces of B (obstacles and bays) that no piece of A equals
+  int pieces_removed = 0;  ///< pieces of A that no piece of B equals
+  /// Polygons (obstacles, then bays, by index) whose pieces differ, or that only one side has.
+  int polygons_changed = 0;
+  /// The same decomposition and partition: every piece and every cell has its equal.
+  bool identical() const {
+    return pieces_added == 0 && pieces_removed == 0 && polygons_changed == 0 && common_cells == cells_a &&
+           common_cells == cells_b;
+  }
 };
 
-/// Compares two partitions cell by cell (a cell is common when B has a cell with the same
-/// vertices, to 1e-9·diameter) and, when `png` is not empty, writes an overlay picture: A in
+/// Compares two partitions piece by piece and cell by cell (a piece or cell is common when the
+/// other side has one with the same vertices, to 1e-9·diameter, from any start) and, when `png` is not empty, writes an overlay picture: A in
 /// red, B in blue, cells that differ tinted. @throws diffeomap::Error when the file cannot be written
 PartitionDiff diff_partitions(const formats::Environment& env_a, const Partition& a,
                               const formats::Environment& env_b, const Partition& b, const std::string& png,

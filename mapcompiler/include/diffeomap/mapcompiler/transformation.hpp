@@ -81,6 +81,14 @@ struct CollapseSettings {
   }
 };
 
+/// What a construction of φ is for.
+enum class BuildPurpose {
+  map,                   ///< φ itself: every choice scored, every polygon's round trip checked
+  decomposition_choice,  ///< only which decomposition of each polygon can be collapsed (decompose's
+                         ///< quick look): every collapse takes its first valid cell with a finite
+                         ///< score and no round trip is checked, so the maps are not fit to use
+};
+
 /// Tuning of the construction. The defaults are compile's first build stage: a map built with
 /// them alone (build_transformation, no verification) can miss a contract item that compile's
 /// later, more conservative stages then meet (compile.hpp).
@@ -117,6 +125,12 @@ struct TransformOptions {
   /// verification builds the blamed polygon with a later build stage's); missing or empty
   /// entries take the ones above.
   std::vector<std::optional<CollapseSettings>> polygon_settings;
+  /// BuildPurpose::decomposition_choice decides Transformation::chosen only, 10-100 × faster.
+  /// Whether a decomposition can be collapsed depends on the cells' geometry alone (a piece
+  /// thick enough, a valid cell clear of the other material), not on how candidates are
+  /// scored, so it decides as the first of compile's build stages does, except where a
+  /// polygon's only collapsible attempts miss the local round trip.
+  BuildPurpose purpose = BuildPurpose::map;
 
   /// The settings above, as one value.
   CollapseSettings settings() const { return {edge_score, max_concentration, composed_score_cap, point_profile}; }
