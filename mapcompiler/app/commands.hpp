@@ -48,7 +48,7 @@ inline constexpr char kQuickLookHelp[] =
     "$XDG_CACHE_HOME/diffeomap or ~/.cache/diffeomap), else a prediction at about the cost of\n"
     "--method paper: per polygon the first decomposition whose pieces can be collapsed, as\n"
     "compile's first build stage decides. compile's verification can still move a polygon to\n"
-    "another decomposition (1 of 80 held-out environments); a compiled .dmap shows its own.";
+    "another decomposition (1 of 120 generated environments); a compiled .dmap shows its own.";
 
 /// Adds `--method` (the obstacle decomposition, default auto) to a subcommand, checked against
 /// the names parse_method accepts. @param what what the option sets, for the help text

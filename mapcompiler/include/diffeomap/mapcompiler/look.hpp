@@ -8,7 +8,7 @@
 ///     compiler (kCompilerGenerator), remembered by content hash, never by modification time;
 ///  2. a prediction: one construction with BuildPurpose::decomposition_choice, which decides per
 ///     polygon as compile's first build stage does. compile's verification can still move a
-///     polygon to another decomposition (1 of 80 held-out environments, docs/performance.md).
+///     polygon to another decomposition (how often: docs/performance.md, "Quick looks").
 /// A compiled map shows its own METHODS section and cells.
 
 #include <optional>
