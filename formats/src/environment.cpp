@@ -264,7 +264,10 @@ std::string to_geojson(const Environment& env) {
 }
 
 RawEnvironment read_environment(const std::string& path) {
-  return parse_environment(read_file(path), path);
+  const std::string bytes = read_file(path);
+  RawEnvironment raw = parse_environment(bytes, path);
+  raw.source_hash = content_hash(bytes);
+  return raw;
 }
 
 }  // namespace diffeomap::formats

@@ -64,13 +64,4 @@ std::string content_hash(const std::string& bytes) {
   return text;
 }
 
-std::string content_hash_of_file(const std::string& path) {
-  if (path.empty()) return "";
-  try {
-    return content_hash(read_file(path));
-  } catch (const Error&) {
-    return "";
-  }
-}
-
 }  // namespace diffeomap::formats

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "diffeomap/mapcompiler/tabulate.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/dmap.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
@@ -16,6 +17,7 @@ struct CheckCmd {
   bool json = false;
   int samples = 160;
   unsigned seed = 1;
+  int threads = 0;  ///< 0: default_threads()
 };
 
 /// How many obstacles and elementary maps the text report lists (--json lists them all).
@@ -72,6 +74,7 @@ void run_check(const CheckCmd& o) {
   mapcompiler::CheckOptions co;
   co.samples_per_side = o.samples;
   co.seed = o.seed;
+  co.threads = o.threads > 0 ? o.threads : mapcompiler::default_threads();
   const mapcompiler::CheckReport r = mapcompiler::check_map(m, co);
   int failed = 0;
   std::string failed_ids;
@@ -125,6 +128,8 @@ void register_check(CLI::App& app) {
   sub->add_flag("--json", o->json, "print the report as JSON");
   sub->add_option("--samples", o->samples, "jittered samples per side of the bounding box (default 160)");
   sub->add_option("--seed", o->seed, "seed of the sample jitter (default 1)");
+  sub->add_option("--threads", o->threads,
+                  "worker threads (default: hardware, at most 8); the report does not depend on it");
   sub->callback([o]() { run_check(*o); });
 }
 

@@ -30,6 +30,15 @@ struct CompileCmd {
   bool no_verify = false;
 };
 
+/// Whether a compile's choice is what decompose shows for its bytes: that of --method auto with the
+/// default construction (edge score, point profile) and the verification on.
+bool remembers_choice(const mapcompiler::CompileOptions& co) {
+  const mapcompiler::TransformOptions defaults;
+  return co.method == mapcompiler::DecompositionMethod::automatic && co.verify &&
+         co.transform.settings() == defaults.settings() && co.transform.min_clearance == defaults.min_clearance &&
+         co.transform.min_corner_gap_deg == defaults.min_corner_gap_deg;
+}
+
 void run_compile(const CompileCmd& o) {
   if (o.grid < 3 || o.grid > 8192) throw Error("--grid: " + std::to_string(o.grid) + " is outside [3, 8192]");
   if (o.density < 0 || o.density > 8192) throw Error("--density: " + std::to_string(o.density) + " is outside [0, 8192]");
@@ -60,8 +69,9 @@ void run_compile(const CompileCmd& o) {
   for (const auto& n : notes) std::cerr << "note: " << n << "\n";
   const std::string bytes = formats::serialize_dmap(m);
   write_file_atomically(o.output, bytes);
-  // decompose, render and diff show this choice for the same bytes from now on (look.hpp)
-  if (co.method == mapcompiler::DecompositionMethod::automatic) mapcompiler::remember_choice(m);
+  // decompose, render and diff show this choice for the same bytes from now on (look.hpp), when it
+  // is the choice of compile's own construction, verified
+  if (remembers_choice(co)) mapcompiler::remember_choice(m);
   int point = 0, edge = 0;
   for (const auto& s : m.steps) (formats::is_point_collapse(s.kind) ? point : edge)++;
   if (o.json) {

@@ -102,6 +102,9 @@ void register_diff(CLI::App& app) {
     } catch (const Error& e) {
       end_progress_line();
       std::cerr << "mapcompiler: " << e.what() << "\n";
+    } catch (const std::exception& e) {  // never taken for a difference: exit 2 all the same
+      end_progress_line();
+      std::cerr << "mapcompiler: internal error: " << e.what() << "\n";
     }
     if (status != kSame) throw ExitStatus{status};
   });

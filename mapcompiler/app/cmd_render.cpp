@@ -29,11 +29,9 @@ struct RenderCmdOptions {
   bool height_set = false;
 };
 
-bool is_map(const std::string& path) { return std::filesystem::path(path).extension() == ".dmap"; }
-
 /// A compiled map like the paper's Fig. 6: F and conv(Q) \ K side by side, warped grid, points, cond(Jφ).
 void render_phi(const RenderCmdOptions& o) {
-  if (!is_map(o.input)) throw Error(o.input + ": --show phi needs a compiled .dmap map");
+  if (!mapcompiler::is_map_path(o.input)) throw Error(o.input + ": --show phi needs a compiled .dmap map");
   mapcompiler::MapRenderOptions mo;
   mo.layers = mapcompiler::parse_map_layers(o.layers);
   mo.width = o.width_set ? o.width : 1600;
@@ -67,7 +65,7 @@ void render_decomposition(const RenderCmdOptions& o) {
 void run_render(const RenderCmdOptions& o) {
   if (o.width < 16 || o.height < 16 || o.width > 20000 || o.height > 20000)
     throw Error("--width/--height: between 16 and 20000 pixels");
-  const std::string show = o.show.empty() ? (is_map(o.input) ? "phi" : "decomposition") : o.show;
+  const std::string show = o.show.empty() ? (mapcompiler::is_map_path(o.input) ? "phi" : "decomposition") : o.show;
   if (show == "phi")
     render_phi(o);
   else

@@ -11,7 +11,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "mapcompiler — compiles a polygon environment (search region with arbitrary, also concave,\n"
       "obstacles) into a .dmap transformation map for obstacle-aware multi-UAV search.\n"
-      "Every error is one line on stderr and exit code 1; no partial output is ever written.\n"
+      "Every error is one line on stderr and exit code 1 (diff: 2); no partial output is ever written.\n"
       "See docs/cli.md for the full contract."};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Show help for every subcommand");

@@ -14,6 +14,7 @@
 #include "check_condition.hpp"
 #include "det_integral.hpp"
 #include "map_domain.hpp"
+#include "parallel.hpp"
 #include "singular_values.hpp"
 
 namespace diffeomap::mapcompiler {
@@ -93,7 +94,17 @@ struct Samples {
 /// Jittered uniform samples of bbox(F) ∩ F and bbox(conv(Q)) ∩ conv(Q) \ K (n × n each), then
 /// samples close to every obstacle, where the maps stretch most, and around every collapse
 /// point, where φ⁻¹ blows up; with their exact images.
-Samples draw_samples(const Measured& m, int per_side, std::mt19937& rng) {
+/// out[i] = f(in[i]) for every i, on `threads` threads.
+template <class F>
+std::vector<Point2> images(const std::vector<Point2>& in, int threads, F f) {
+  std::vector<Point2> out(in.size(), Point2(0.0, 0.0));
+  parallel_for(static_cast<int>(in.size()), threads, [&](int i) {
+    out[static_cast<std::size_t>(i)] = f(in[static_cast<std::size_t>(i)]);
+  });
+  return out;
+}
+
+Samples draw_samples(const Measured& m, int per_side, std::mt19937& rng, int threads) {
   std::uniform_real_distribution<double> U(0.0, 1.0);
   const Box2 fbox = bounding_box(m.map.region), qbox = bounding_box(m.map.hull);
   const double diam = m.diam;
@@ -123,10 +134,12 @@ Samples draw_samples(const Measured& m, int per_side, std::mt19937& rng) {
       }
   // The exact images every item below needs, evaluated once: φ of the free samples and φ⁻¹ of
   // the target samples, and their round trips.
-  for (const auto& p : s.free) s.phi_free.push_back(m.chain.phi(p));
-  for (const auto& q : s.target) s.inv_target.push_back(m.chain.phi_inv(q));
-  for (const auto& q : s.phi_free) s.back_free.push_back(m.chain.phi_inv(q));
-  for (const auto& p : s.inv_target) s.back_target.push_back(m.chain.phi(p));
+  const auto phi = [&m](const Point2& p) { return m.chain.phi(p); };
+  const auto phi_inv = [&m](const Point2& q) { return m.chain.phi_inv(q); };
+  s.phi_free = images(s.free, threads, phi);
+  s.inv_target = images(s.target, threads, phi_inv);
+  s.back_free = images(s.phi_free, threads, phi_inv);
+  s.back_target = images(s.inv_target, threads, phi);
   return s;
 }
 
@@ -313,46 +326,66 @@ bool central_differences(const Measured& m, const Point2& p, std::uint64_t sig, 
 constexpr double kDifferenceStep = 1e-6;
 constexpr double kDifferenceShrinks[] = {4.0, 16.0};
 
-/// Item 4: det Jφ > 0; the analytic Jφ against central differences away from kinks.
-JacobianCheck jacobian_check(const Measured& m, const Samples& s) {
-  const double diam = m.diam;
+/// Item 4 at one sample: Jφ, and the closest relative match of the differences to it.
+struct JacobianSample {
+  Matrix2 J = Matrix2::Zero();
+  double det = 0.0;
+  bool compared = false;  ///< the differences could be taken (no kink or ∂F within the stencil)
+  double rel = 0.0;       ///< |fd − J| / max(|J|, 1), the closest of the three steps
+};
+
+JacobianSample jacobian_sample(const Measured& m, const Point2& p, double h) {
+  JacobianSample out;
+  m.chain.phi(p, &out.J);
+  out.det = out.J.determinant();
+  if (!(out.det > 0.0)) return out;
+  const std::uint64_t sig = m.chain.signature(p);
+  Matrix2 fd;
+  if (!central_differences(m, p, sig, h, fd)) return out;
+  out.compared = true;
+  // The differences' own error is (h/ℓ)⁴ truncation, ℓ the scale on which φ bends (down to the
+  // distance to a collapsed obstacle), plus ε·|φ|/h round-off. At one fixed step the truncation
+  // near thin features reaches the limit by itself; shrinking the step only where the limit is
+  // passed made the reported maximum the largest error left just under the limit. Every point is
+  // measured at the three steps, and the closest match counts: a right J is matched at one of
+  // them, a wrong one at none (the differences converge to the true derivative).
+  const double scale = std::max(out.J.norm(), 1.0);
+  out.rel = (fd - out.J).norm() / scale;
+  for (double shrink : kDifferenceShrinks) {
+    Matrix2 fine;
+    if (central_differences(m, p, sig, h / shrink, fine)) out.rel = std::min(out.rel, (fine - out.J).norm() / scale);
+  }
+  return out;
+}
+
+/// Item 4: det Jφ > 0; the analytic Jφ against central differences away from kinks. The samples
+/// are measured on `threads` threads and reduced in sample order.
+JacobianCheck jacobian_check(const Measured& m, const Samples& s, int threads) {
+  const double h = kDifferenceStep * m.diam;
+  std::vector<JacobianSample> measured(s.free.size());
+  parallel_for(static_cast<int>(s.free.size()), threads, [&](int k) {
+    measured[static_cast<std::size_t>(k)] = jacobian_sample(m, s.free[static_cast<std::size_t>(k)], h);
+  });
   JacobianCheck out;
   int nonpos = 0, compared = 0;
   double worst_rel = 0.0;
   Point2 at(0, 0), at_det(0, 0);
-  const double h = kDifferenceStep * diam;
   for (std::size_t k = 0; k < s.free.size(); ++k) {
     const Point2& p = s.free[k];
-    Matrix2 J;
-    m.chain.phi(p, &J);
-    const double d = J.determinant();
-    if (!(d > 0.0)) {
+    const JacobianSample& x = measured[k];
+    if (!(x.det > 0.0)) {
       if (!nonpos++) at_det = p;
       add_failing(out.nonpositive, p);
       continue;
     }
     if (k < s.uniform_free) {
-      out.conds.push_back(condition_number(J));
+      out.conds.push_back(condition_number(x.J));
       out.cond_points.push_back(p);
     }
-    const std::uint64_t sig = m.chain.signature(p);
-    Matrix2 fd;
-    if (!central_differences(m, p, sig, h, fd)) continue;
+    if (!x.compared) continue;
     ++compared;
-    // The differences' own error is (h/ℓ)⁴ truncation, ℓ the scale on which φ bends (down to
-    // the distance to a collapsed obstacle), plus ε·|φ|/h round-off. At one fixed step the
-    // truncation near thin features reaches the limit by itself; shrinking the step only where
-    // the limit is passed made the reported maximum the largest error left just under the limit
-    // (issue 32: 9.9e-7 on every real map). Every point is measured at the three steps, and the
-    // closest match counts: a right J is matched at one of them, a wrong one at none (the
-    // differences converge to the true derivative).
-    double rel = (fd - J).norm() / std::max(J.norm(), 1.0);
-    for (double shrink : kDifferenceShrinks) {
-      Matrix2 fine;
-      if (central_differences(m, p, sig, h / shrink, fine)) rel = std::min(rel, (fine - J).norm() / std::max(J.norm(), 1.0));
-    }
-    if (rel > worst_rel) {
-      worst_rel = rel;
+    if (x.rel > worst_rel) {
+      worst_rel = x.rel;
       at = p;
     }
   }
@@ -430,12 +463,13 @@ CheckMetric coverage(const Measured& m, const Samples& s) {
 
 /// Item 6, area: ∫|det Jφ⁻¹| over conv(Q) (midpoint rule on quadrature_n² cells, refined next to
 /// K) against area(F).
-CheckMetric area_integral(const Measured& m, int quadrature_n) {
+CheckMetric area_integral(const Measured& m, int quadrature_n, int threads) {
   const Box2 qbox = bounding_box(m.map.hull);
   const int n = std::max(16, quadrature_n);
   const double dx = qbox.extent().x() / n, dy = qbox.extent().y() / n;
-  double integral = 0.0;
-  for (int j = 0; j < n; ++j)
+  // Each quadrature cell on its own, then summed in row order: the same sum on any thread count.
+  std::vector<double> cells(static_cast<std::size_t>(n) * static_cast<std::size_t>(n), 0.0);
+  parallel_for(n, threads, [&](int j) {
     for (int i = 0; i < n; ++i) {
       const Point2 q = qbox.min + Vector2((i + 0.5) * dx, (j + 0.5) * dy);
       // a sample exactly on a collapsed edge (a bay's lid) is refined too, skipping the edge
@@ -444,8 +478,12 @@ CheckMetric area_integral(const Measured& m, int quadrature_n) {
       const double dc = std::abs(Jc.determinant());
       const int sub = det_subdivision(!std::isfinite(dc) || dc > kDetSingular, std::hypot(dx, dy),
                                       [&](double r) { return m.domain.near_k(q, r); });
-      integral += det_integral(m.chain, q, dx, dy, sub, [&](const Point2& s) { return m.ev.in_target(s); });
+      cells[static_cast<std::size_t>(j) * static_cast<std::size_t>(n) + static_cast<std::size_t>(i)] =
+          det_integral(m.chain, q, dx, dy, sub, [&](const Point2& s) { return m.ev.in_target(s); });
     }
+  });
+  double integral = 0.0;
+  for (const double c : cells) integral += c;
   const double area_f = m.map.stats.area_free;
   const double rel = area_f > 0 ? std::abs(integral - area_f) / area_f : 1.0;
   std::ostringstream d;
@@ -508,7 +546,7 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
   const double diam = map.stats.diameter > 0 ? map.stats.diameter : bounding_box(map.hull).extent().norm();
   const Measured m{map, ev, ev.chain(), domain, diam};
   std::mt19937 rng(o.seed);  // the samples draw first, then item 5's probes
-  const Samples s = draw_samples(m, o.samples_per_side, rng);
+  const Samples s = draw_samples(m, o.samples_per_side, rng, o.threads);
   CheckReport rep;
   rep.free_samples = static_cast<int>(s.free.size());
   rep.target_samples = static_cast<int>(s.target.size());
@@ -523,11 +561,11 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
     rep.metrics.push_back(resampling_area(map));
     return rep;
   }
-  JacobianCheck jacobian = jacobian_check(m, s);
+  JacobianCheck jacobian = jacobian_check(m, s, o.threads);
   append(rep.metrics, std::move(jacobian.metrics));
   rep.metrics.push_back(continuity(m, rng));
   rep.metrics.push_back(coverage(m, s));
-  rep.metrics.push_back(area_integral(m, o.quadrature_n));
+  rep.metrics.push_back(area_integral(m, o.quadrature_n, o.threads));
   if (tables) rep.metrics.push_back(resampling_area(map));
   rep.metrics.push_back(boundary_identity(m));
   rep.condition = condition_report(map, m.chain, jacobian.cond_points, jacobian.conds);

@@ -385,22 +385,40 @@ CompilePlan rebuild_plan(const formats::Environment& env, CompilePlan earlier, c
   return plan;
 }
 
+namespace {
+/// compile's build stages in turn, each built in full: the first that builds is the one compile's
+/// map starts from. The quick prediction's fallback.
+CompilePlan first_stage_that_builds(const formats::Environment& env, DecompositionMethod method) {
+  TransformOptions transform;
+  transform.threads = default_threads();
+  const std::vector<BuildStage> stages = build_stages(transform);
+  for (std::size_t k = 0;; ++k) {
+    transform.set(stages[k]);
+    try {
+      return compile_plan(env, method, transform);
+    } catch (const Error& e) {
+      if (k + 1 == stages.size()) throw refusal(env, transform, e);
+    }
+  }
+}
+}  // namespace
+
 Partition decompose_as_compiled(const formats::Environment& env, DecompositionMethod method) {
   if (method != DecompositionMethod::automatic) return decompose(env, method);
   // Which decomposition collapses depends on the cells' geometry, not on their scores: one
   // choosing build decides as the first of compile's build stages that builds (see
-  // BuildPurpose::decomposition_choice), and when it fails, every stage does.
+  // BuildPurpose::decomposition_choice). Where it finds none, the stages themselves decide (a
+  // concentrated profile's score can be finite where the linear one's is not).
   TransformOptions transform;
   transform.purpose = BuildPurpose::decomposition_choice;
-  std::optional<CompilePlan> chosen;
+  std::optional<CompilePlan> plan;
   try {
-    chosen = compile_plan(env, method, transform);
-  } catch (const Error& e) {
-    throw refusal(env, transform, e);
+    plan = compile_plan(env, method, transform);
+  } catch (const Error&) {
+    plan = first_stage_that_builds(env, method);
   }
-  CompilePlan& plan = *chosen;
-  if (!plan.partition) throw Error(env.path + ": " + plan.notes.back());
-  return std::move(*plan.partition);
+  if (!plan->partition) throw Error(env.path + ": " + plan->notes.back());
+  return std::move(*plan->partition);
 }
 
 namespace {
@@ -414,7 +432,7 @@ formats::DmapFile untabulated_map(const formats::Environment& env, const Compile
   m.units = env.units;
   m.geo = env.geo;
   m.source = env.path;
-  m.source_hash = formats::content_hash_of_file(env.path);
+  m.source_hash = env.source_hash;  // the bytes compiled, hashed when they were read
   m.generator = kCompilerGenerator;
   m.region = env.region;
   m.hull = hull;
@@ -468,6 +486,7 @@ std::optional<CheckMetric> verification_failure(const formats::DmapFile& m, cons
   co.samples_per_side = o.verify_samples;
   co.quadrature_n = kVerifyQuadrature;
   co.scope = scope;
+  co.threads = o.tabulate.threads;
   const CheckReport rep = check_map(m, co);
   const bool coarse = o.tabulate.grid_n < 256;
   for (const auto& x : rep.metrics) {

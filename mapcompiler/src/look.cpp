@@ -27,8 +27,6 @@ const char* to_string(LookOrigin origin) {
 
 namespace {
 
-bool is_map_path(const std::string& path) { return std::filesystem::path(path).extension() == ".dmap"; }
-
 /// The partition around every polygon decomposed by its own method: obstacles first, then the
 /// bays, as `methods` lists them (DecompositionRecord order).
 Partition partition_by_methods(const formats::Environment& env, const HullAndBays& hull_bays,
@@ -94,6 +92,7 @@ void free_parts(const Point2& a, const Point2& b, const formats::DmapFile& map, 
     }
   }
   std::sort(ts.begin(), ts.end());
+  const std::size_t first = out.size();  // only this edge's own stretches are joined
   const Vector2 d = b - a;
   for (std::size_t k = 0; k + 1 < ts.size(); ++k) {
     const Point2 p = a + ts[k] * d, q = a + ts[k + 1] * d;
@@ -102,7 +101,7 @@ void free_parts(const Point2& a, const Point2& b, const formats::DmapFile& map, 
     for (const Ring* ring : near)
       material = material || on_boundary(p, q, *ring, tol) || point_in_ring(0.5 * (p + q), *ring);
     if (material) continue;
-    if (!out.empty() && (out.back().b - p).norm() <= tol)
+    if (out.size() > first && (out.back().b - p).norm() <= tol)
       out.back().b = q;  // the next stretch of the same edge
     else
       out.push_back({p, q});
@@ -188,9 +187,8 @@ Look look_at_environment(const formats::Environment& env, DecompositionMethod me
     look.partition = decompose(env, method);
     return look;
   }
-  const std::string hash = formats::content_hash_of_file(env.path);
-  if (!hash.empty()) {
-    if (const auto methods = recall_choice(hash)) {
+  if (!env.source_hash.empty()) {
+    if (const auto methods = recall_choice(env.source_hash)) {
       try {
         look.partition = partition_by_methods(env, hull_and_bays(env.region), *methods, env.path);
         look.origin = LookOrigin::compile_cache;
@@ -204,6 +202,8 @@ Look look_at_environment(const formats::Environment& env, DecompositionMethod me
   look.partition = decompose_as_compiled(env, method);
   return look;
 }
+
+bool is_map_path(const std::string& path) { return std::filesystem::path(path).extension() == ".dmap"; }
 
 Look look_at(const std::string& path, DecompositionMethod method) {
   if (!is_map_path(path)) return look_at_environment(load_environment(path), method);

@@ -538,6 +538,7 @@ formats::Environment normalize_environment(const formats::RawEnvironment& raw) {
   const std::string& path = raw.path;
   formats::Environment env;
   env.path = path;
+  env.source_hash = raw.source_hash;
   env.units = raw.units;
   env.geo = raw.geo;
   env.prepared_for_height_m = raw.prepared_for_height_m;

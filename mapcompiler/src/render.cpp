@@ -413,9 +413,10 @@ void render_partition(const std::string& path, const formats::Environment& env, 
   });
 }
 
-PartitionDiff diff_partitions(const formats::Environment& env_a, const Partition& a, const formats::Environment& env_b,
-                              const Partition& b, const std::string& png, const std::string& label_a,
-                              const std::string& label_b) {
+namespace {
+/// The counts of diff_partitions; `matched_a` / `matched_b` flag the cells the other side shares.
+PartitionDiff compare_partitions(const Partition& a, const Partition& b, std::vector<char>& matched_a,
+                                 std::vector<char>& matched_b) {
   PartitionDiff d;
   d.area_a = signed_area(a.hull);
   d.area_b = signed_area(b.hull);
@@ -450,7 +451,6 @@ PartitionDiff diff_partitions(const formats::Environment& env_a, const Partition
         }
     return common;
   };
-  std::vector<char> matched_a, matched_b;
   d.common_cells = pair_up(a.cells, b.cells, [](const Cell& c) -> const Ring& { return c.ring; }, matched_a, matched_b);
   // Pieces polygon by polygon: obstacles, then bays, by index.
   auto polygons_of = [](const Partition& p) {
@@ -477,7 +477,13 @@ PartitionDiff diff_partitions(const formats::Environment& env_a, const Partition
     if (!matched_a[i]) d.differing_area += signed_area(a.cells[i].ring);
   for (std::size_t j = 0; j < b.cells.size(); ++j)
     if (!matched_b[j]) d.differing_area_b += signed_area(b.cells[j].ring);
-  if (png.empty()) return d;
+  return d;
+}
+
+/// diff_partitions' overlay picture: A in red, B in blue dashed, the cells only one side has tinted.
+void draw_partition_diff(const std::string& png, const formats::Environment& env_a, const Partition& a,
+                         const formats::Environment& env_b, const Partition& b, const std::vector<char>& matched_a,
+                         const PartitionDiff& d, const std::string& label_a, const std::string& label_b) {
 
   Box2 box = region_box(env_a);
   const Box2 bb = region_box(env_b);
@@ -534,6 +540,15 @@ PartitionDiff diff_partitions(const formats::Environment& env_a, const Partition
       y += 17;
     }
   });
+}
+}  // namespace
+
+PartitionDiff diff_partitions(const formats::Environment& env_a, const Partition& a, const formats::Environment& env_b,
+                              const Partition& b, const std::string& png, const std::string& label_a,
+                              const std::string& label_b) {
+  std::vector<char> matched_a, matched_b;
+  const PartitionDiff d = compare_partitions(a, b, matched_a, matched_b);
+  if (!png.empty()) draw_partition_diff(png, env_a, a, env_b, b, matched_a, d, label_a, label_b);
   return d;
 }
 

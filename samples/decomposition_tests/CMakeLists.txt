@@ -32,3 +32,10 @@ add_test(NAME decomposition:scenario1-triangulation-differs
          COMMAND ${_mapcompiler} diff ${_samples}/scenario1.geojson ${_samples}/scenario1.geojson --method-b triangulation)
 set_tests_properties(decomposition:scenario1-triangulation-differs PROPERTIES
                      PASS_REGULAR_EXPRESSION "differ: [0-9]+ piece\\(s\\) added")
+
+# In Diffeomap's own tree: the build tree's choice cache, not the developer's (what they compiled
+# must not decide these tests).
+if(DEFINED DIFFEOMAP_TEST_CACHE)
+  get_property(_tests DIRECTORY PROPERTY TESTS)
+  set_tests_properties(${_tests} PROPERTIES ENVIRONMENT "${DIFFEOMAP_TEST_CACHE}")
+endif()

@@ -55,9 +55,10 @@ std::size_t piece_count(const Partition& p) {
 }  // namespace
 
 TEST_CASE("look: a compiled map shows the decomposition and cells of its environment", "[look]") {
-  // scenario1: a concave obstacle; deep_bay: a bay of a nonconvex region; comb5: auto takes
-  // another method than the paper's for its comb.
-  for (const std::string name : {"scenario1.geojson", "deep_bay.geojson", "comb5.geojson"}) {
+  // scenario1: a concave obstacle; deep_bay: a bay of a nonconvex region; comb5: a comb; bled:
+  // convex cells whose neighbouring edges both run in increasing (x, y) order (a regression:
+  // they were once merged into one line across the cell).
+  for (const std::string name : {"scenario1.geojson", "deep_bay.geojson", "comb5.geojson", "bled.geojson"}) {
     INFO(name);
     const formats::Environment env = load_environment(sample(name));
     const formats::DmapFile map = quick_compile(env);
@@ -101,7 +102,7 @@ TEST_CASE("look: the choice cache shows compile's choice for the same bytes and 
   // A choice compile could have made (triangulation for the concave obstacle), remembered as
   // compile remembers it.
   formats::DmapFile map = quick_compile(env);
-  REQUIRE(map.source_hash == formats::content_hash_of_file(file));
+  REQUIRE(map.source_hash == formats::content_hash(formats::read_file(file)));
   REQUIRE(map.decompositions.size() == 1);
   map.decompositions[0].method = "triangulation";
   REQUIRE(remember_choice(map));
@@ -122,7 +123,7 @@ TEST_CASE("look: the choice cache shows compile's choice for the same bytes and 
   CHECK(look_at_environment(changed, DecompositionMethod::automatic).origin == LookOrigin::predicted);
 
   // Another compiler's entry for these bytes is not trusted.
-  map.source_hash = formats::content_hash_of_file(file);
+  map.source_hash = changed.source_hash;
   map.generator = std::string(kCompilerGenerator) + "-other";
   REQUIRE(remember_choice(map));
   CHECK(!recall_choice(map.source_hash));

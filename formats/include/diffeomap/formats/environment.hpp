@@ -58,6 +58,8 @@ struct RawEnvironment {
   SourceRing region;                 ///< the search region's outer ring
   std::vector<SourceRing> obstacles; ///< obstacle outer rings and region holes
   std::vector<std::string> warnings; ///< reader's warnings (wide geographic region, long edges)
+  std::string source_hash;           ///< content_hash of the file's bytes as read; empty when
+                                     ///< parsed from memory
   std::optional<double> prepared_for_height_m;  ///< region's properties.prepared_for_height_m:
                                                 ///< `prepare --above H` kept what reaches H, metres
   PreparedHeights prepared;                     ///< the rest of what `prepare --above` recorded
@@ -82,6 +84,8 @@ struct Environment {
                                    ///< its boundary have been cut out of it as bays
   std::vector<Obstacle> obstacles; ///< obstacles strictly inside Q (pairwise disjoint)
   std::vector<std::string> warnings;  ///< one line each: united obstacles, bays, dropped vertices
+  std::string source_hash;  ///< content_hash of the bytes this was read from (a map's SOURCE, the
+                            ///< choice cache's key); empty when parsed from memory
   std::optional<double> prepared_for_height_m;  ///< `prepare --above H`: obstacles lower than H
                                                 ///< (less the margin) were left out, metres
   PreparedHeights prepared;                     ///< the rest of what `prepare --above` recorded

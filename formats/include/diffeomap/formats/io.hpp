@@ -27,7 +27,4 @@ std::uint64_t fnv1a64(const std::string& bytes);
 /// "fnv1a64:" and 16 lower-case hex digits. For cache keys, not for security.
 std::string content_hash(const std::string& bytes);
 
-/// content_hash of a file's bytes, or "" when the path is empty or the file cannot be read.
-std::string content_hash_of_file(const std::string& path);
-
 }  // namespace diffeomap::formats

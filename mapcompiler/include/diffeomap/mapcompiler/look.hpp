@@ -41,6 +41,9 @@ struct Look {
   std::string source;  ///< the environment file (of a map: the one it was compiled from, as it records)
 };
 
+/// Whether a path names a compiled map (extension .dmap), not an environment file.
+bool is_map_path(const std::string& path);
+
 /// The quick look at an environment file or a compiled map (by the extension .dmap).
 /// @param path environment file (GeoJSON, WKT) or .dmap
 /// @param method decomposition of an environment; a map takes its own (any value but

@@ -101,6 +101,10 @@ struct CheckOptions {
   int quadrature_n = 500;      ///< midpoint rule for ∫|det Jφ⁻¹| (cells per side)
   std::uint32_t seed = 1;      ///< fixed seed of the jitter
   CheckScope scope = CheckScope::all;  ///< the items measured
+  /// Worker threads for the samples' exact images, item 4's Jacobians and item 6's quadrature;
+  /// the report does not depend on it (each sample is evaluated alone, the reductions run in
+  /// sample order).
+  int threads = 1;
 };
 
 /// Whether contract item `id` ("3.phi.max", "6.table", …) is one of the tables'.
