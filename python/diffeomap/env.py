@@ -1,10 +1,13 @@
 """diffeomap.env: SearchEnv, a multi-agent environment for learning search policies.
 
-SearchEnv follows the PettingZoo ParallelEnv API (``possible_agents``, ``agents``,
-``observation_space(agent)``, ``action_space(agent)``, ``reset(seed, options)``,
-``step(actions)``, ``render()``, ``close()``) without importing PettingZoo or Gymnasium: its
-spaces are the small duck-typed ``Box`` and ``Dict`` below (``shape``, ``dtype``, ``low``,
-``high``, ``sample()``, ``contains()``, ``seed()``). The world is a scenario run of
+SearchEnv is a PettingZoo ParallelEnv: it subclasses PettingZoo's own ``ParallelEnv`` when
+PettingZoo is importable, and otherwise ``ParallelEnvBase`` below, which has the same members
+(``possible_agents``, ``agents``, ``num_agents``, ``max_num_agents``, ``observation_spaces``,
+``action_spaces``, ``observation_space(agent)``, ``action_space(agent)``, ``metadata``,
+``render_mode``, ``unwrapped``, ``state()``, ``reset(seed, options)``, ``step(actions)``,
+``render()``, ``close()``). Its spaces are Gymnasium's where Gymnasium is importable, else the
+small duck-typed ``Box`` and ``Dict`` below with the same names (``shape``, ``dtype``, ``low``,
+``high``, ``sample()``, ``contains()``, ``seed()``). ``search_aec()`` gives the turn-based view through PettingZoo's ``parallel_to_aec``. The world is a scenario run of
 ``diffeomap.Swarm`` (the true sensor, fusion and declarations of ``searchsim run``), in which the
 agents' actions replace the Lloyd control: an action is a desired velocity that the runtime
 passes through its speed limit, turn limit and safety step, so no policy can fly a UAV into an
@@ -20,7 +23,7 @@ import numpy as np
 
 from ._core import Map, Swarm
 
-__all__ = ["Box", "Dict", "SearchEnv"]
+__all__ = ["Box", "Dict", "ParallelEnvBase", "SearchEnv", "search_aec", "HAVE_PETTINGZOO", "HAVE_GYMNASIUM"]
 
 
 class Box:
@@ -103,26 +106,109 @@ class Dict:
         return "Dict(" + ", ".join(f"{k}: {s!r}" for k, s in self.spaces.items()) + ")"
 
 
+class ParallelEnvBase:
+    """What PettingZoo's ``ParallelEnv`` gives an environment, for machines without PettingZoo:
+    the attributes a parallel environment declares, the default ``observation_space`` /
+    ``action_space`` (from the dicts), ``num_agents``, ``max_num_agents``, ``unwrapped`` and
+    ``str()``. A subclass overrides ``reset``, ``step``, ``render``, ``close`` and ``state``."""
+
+    metadata = {}
+    render_mode = None
+    possible_agents = []
+    agents = []
+    observation_spaces = {}
+    action_spaces = {}
+
+    def reset(self, seed=None, options=None):
+        raise NotImplementedError
+
+    def step(self, actions):
+        raise NotImplementedError
+
+    def render(self):
+        raise NotImplementedError
+
+    def close(self):
+        pass
+
+    def state(self):
+        """A global view of the environment (centralised training); not every environment has one."""
+        raise NotImplementedError(f"state() is not implemented by {self}")
+
+    def observation_space(self, agent):
+        return self.observation_spaces[agent]
+
+    def action_space(self, agent):
+        return self.action_spaces[agent]
+
+    @property
+    def num_agents(self):
+        """Agents live now."""
+        return len(self.agents)
+
+    @property
+    def max_num_agents(self):
+        """Agents an episode can have."""
+        return len(self.possible_agents)
+
+    @property
+    def unwrapped(self):
+        """The environment under any wrappers: itself."""
+        return self
+
+    def __str__(self):
+        return self.metadata.get("name", type(self).__name__)
+
+
+try:  # the real base class where PettingZoo is installed (it is not a Debian package)
+    from pettingzoo import ParallelEnv as _Base
+    HAVE_PETTINGZOO = True
+except ImportError:
+    _Base = ParallelEnvBase
+    HAVE_PETTINGZOO = False
+
+try:  # Gymnasium's spaces where it is installed, which PettingZoo's and SuperSuit's wrappers expect
+    import gymnasium.spaces as _gym_spaces
+    HAVE_GYMNASIUM = True
+except ImportError:
+    _gym_spaces = None
+    HAVE_GYMNASIUM = False
+
+
+def _box(low, high, shape=None, dtype=np.float64):
+    """A Box space: Gymnasium's where it is installed, else the one above (same arguments)."""
+    return (_gym_spaces.Box if HAVE_GYMNASIUM else Box)(low, high, shape=shape, dtype=dtype)
+
+
+def _dict(spaces):
+    """A Dict space: Gymnasium's where it is installed, else the one above."""
+    return (_gym_spaces.Dict if HAVE_GYMNASIUM else Dict)(spaces)
+
+
 def _wrap(angle):
     """Angles (radians) wrapped to [-pi, pi)."""
     return (np.asarray(angle) + math.pi) % (2.0 * math.pi) - math.pi
 
 
-class SearchEnv:
-    """A scenario's cooperative search as a PettingZoo-style parallel environment.
+class SearchEnv(_Base):
+    """A scenario's cooperative search as a PettingZoo parallel environment.
 
     scenario: a scenario JSON (docs/scenarios.md). map: its compiled diffeomap.Map or a .dmap path.
     patch: side k (odd) of the probability patch, cells. max_neighbours: neighbours observed at
     the most (default: all the others). time_cost: c, subtracted from every agent's reward every
     step. false_penalty: subtracted from the declaring agent per false declaration. max_steps:
     the horizon, steps (default floor(time.horizon_s / dt_s), as searchsim). seed: seeds the
-    generator that picks a run's seed when reset() is given none.
+    generator that picks a run's seed when reset() is given none. render_mode: None (the only
+    one: plot env.swarm's views instead).
     """
 
     metadata = {"name": "diffeomap_search_v0", "render_modes": [], "is_parallelizable": True}
 
     def __init__(self, scenario, map, *, patch=11, max_neighbours=None, time_cost=0.01, false_penalty=1.0,
-                 max_steps=None, seed=None):
+                 max_steps=None, seed=None, render_mode=None):
+        if render_mode is not None:
+            raise ValueError(f"render_mode: SearchEnv has no renderer (render_modes is empty), got {render_mode!r}")
+        self.render_mode = None
         self.scenario = os.fspath(scenario)
         self.map = map if isinstance(map, Map) else Map.load(os.fspath(map))
         if int(patch) < 1 or int(patch) % 2 == 0:
@@ -160,18 +246,19 @@ class SearchEnv:
         k = self.max_neighbours
         r = self.comm_range
         self._observation_spaces = {
-            a: Dict({
-                "pose": Box([x0, y0, -math.pi], [x1, y1, math.pi], dtype=np.float64),
-                "neighbours": Box(np.tile([-r, -r, -math.pi], (k, 1)), np.tile([r, r, math.pi], (k, 1)),
+            a: _dict({
+                "pose": _box(np.array([x0, y0, -math.pi]), np.array([x1, y1, math.pi]), dtype=np.float64),
+                "neighbours": _box(np.tile([-r, -r, -math.pi], (k, 1)), np.tile([r, r, math.pi], (k, 1)),
                                   shape=(k, 3), dtype=np.float64),
-                "neighbour_mask": Box(0, 1, shape=(k,), dtype=np.int8),
-                "patch": Box(-1.0, 1.0, shape=(self.patch, self.patch), dtype=np.float32),
+                "neighbour_mask": _box(0, 1, shape=(k,), dtype=np.int8),
+                "patch": _box(-1.0, 1.0, shape=(self.patch, self.patch), dtype=np.float32),
             })
             for a in self.possible_agents
         }
         self._action_spaces = {
-            a: Box(-self.v_max, self.v_max, shape=(2,), dtype=np.float64) for a in self.possible_agents
+            a: _box(-self.v_max, self.v_max, shape=(2,), dtype=np.float64) for a in self.possible_agents
         }
+        self._state_space = _box(-1.0, 1.0, shape=tuple(self._shape), dtype=np.float32)
         self.swarm = None
         self.run_seed = None
         self.incursions = 0
@@ -187,6 +274,33 @@ class SearchEnv:
     def action_space(self, agent):
         """The action space of `agent`: a desired velocity (vx, vy), map frame, unit/s."""
         return self._action_spaces[agent]
+
+    @property
+    def observation_spaces(self):
+        """Every agent's observation space (the objects observation_space returns)."""
+        return self._observation_spaces
+
+    @property
+    def action_spaces(self):
+        """Every agent's action space (the objects action_space returns)."""
+        return self._action_spaces
+
+    @property
+    def state_space(self):
+        """The space of state(): the grid's cells, rows first."""
+        return self._state_space
+
+    def state(self):
+        """The global state for centralised training: the swarm's fused map, the mean of the UAVs'
+        probability maps (what their consensus drives each map to), on the grid's cells (rows =
+        y, float32), -1 at blocked cells. Needs a run (reset())."""
+        if self.swarm is None:
+            raise RuntimeError("SearchEnv.state: no run: call reset()")
+        fused = np.mean([self.swarm.probability(i) for i in range(len(self.possible_agents))], axis=0)
+        out = fused.astype(np.float32)
+        h = self.patch // 2
+        out[self._void[h:h + self._shape[0], h:h + self._shape[1]]] = -1.0
+        return out
 
     # ---- episode ----
 
@@ -313,3 +427,14 @@ class SearchEnv:
             "safety": int(last["safety"][i]) if last else 0,
             "incursion": bool(last["incursion"][i]) if last else False,
         }
+
+
+def search_aec(scenario, map, **kwargs):
+    """The turn-based (AEC) view of SearchEnv(scenario, map, **kwargs), through PettingZoo's
+    parallel_to_aec. Raises ImportError naming the package when PettingZoo is not installed."""
+    try:
+        from pettingzoo.utils.conversions import parallel_to_aec
+    except ImportError as e:
+        raise ImportError("diffeomap.env.search_aec needs PettingZoo (pip install pettingzoo); "
+                          "SearchEnv itself does not") from e
+    return parallel_to_aec(SearchEnv(scenario, map, **kwargs))

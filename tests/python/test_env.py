@@ -50,6 +50,12 @@ def incursions(m, s0, s1):
     return int(np.count_nonzero(bad))
 
 
+def uniform_action(env, agent, rng):
+    """A uniform action from the numpy Generator `rng` (Gymnasium's Box.sample takes no generator)."""
+    space = env.action_space(agent)
+    return rng.uniform(space.low, space.high)
+
+
 def fly(env, policy, steps):
     """Runs `steps` environment steps (resetting when an episode ends); returns the segments flown,
     the heading changes and the number of safety-step interventions."""
@@ -161,7 +167,7 @@ def test_reset_is_deterministic(scenario1_map):
         rng = np.random.default_rng(3)
         trace = [obs]
         for _ in range(40):
-            obs, rew, *_ = env.step({a: env.action_space(a).sample(rng) for a in env.agents})
+            obs, rew, *_ = env.step({a: uniform_action(env, a, rng) for a in env.agents})
             trace += [obs, rew]
         return trace
 
@@ -239,7 +245,7 @@ def test_reward_accounting(scenario1_map, tmp_path):
 
 def test_random_actions_never_enter_an_obstacle(env, scenario1_map):
     rng = np.random.default_rng(11)
-    s0, s1, turns, safety = fly(env, lambda e: {a: e.action_space(a).sample(rng) for a in e.agents}, 10_000)
+    s0, s1, turns, safety = fly(env, lambda e: {a: uniform_action(e, a, rng) for a in e.agents}, 10_000)
     assert len(s0) == 50_000
     assert env.incursions == 0                                               # the env's own count
     assert incursions(scenario1_map, s0, s1) == 0                            # the independent referee
