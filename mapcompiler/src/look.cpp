@@ -11,6 +11,7 @@
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/mapcompiler/compile.hpp"
 #include "diffeomap/mapcompiler/normalize.hpp"
+#include "diffeomap/runtime/elementary.hpp"
 #include "diffeomap/version.hpp"
 
 namespace diffeomap::mapcompiler {
@@ -52,14 +53,7 @@ Partition partition_by_methods(const formats::Environment& env, const HullAndBay
 
 /// Whether segment ab lies on the boundary of `ring`: its midpoint within `tol` of an edge.
 bool on_boundary(const Point2& a, const Point2& b, const Ring& ring, double tol) {
-  const Point2 m = 0.5 * (a + b);
-  for (std::size_t k = 0; k < ring.size(); ++k) {
-    const Point2& p = ring[k];
-    const Vector2 e = ring[(k + 1) % ring.size()] - p;
-    const double t = std::clamp((m - p).dot(e) / std::max(e.squaredNorm(), 1e-300), 0.0, 1.0);
-    if ((m - (p + t * e)).norm() <= tol) return true;
-  }
-  return false;
+  return runtime::distance_to_ring(ring, 0.5 * (a + b)) <= tol;
 }
 
 /// Where segment ab meets the boundary of `ring`, as parameters t in (0, 1) along it.
