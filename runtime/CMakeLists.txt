@@ -1,20 +1,27 @@
 # diffeomap::runtime — loads .dmap files and drives the search. Eigen and Boost.Serialization
 # (checkpoints) only, plus diffeomap::formats: never CGAL (checked by tests/runtime: no_cgal and the CGAL-free link).
 add_library(diffeomap_runtime
+  src/belief_peak_goal.cpp
   src/box_grid.cpp
+  src/centroid_goal.cpp
   src/checkpoint.cpp
+  src/composition.cpp
   src/control.cpp
   src/coverage.cpp
   src/elementary.cpp
   src/free_space.cpp
+  src/fusion.cpp
+  src/greedy_peak_goal.cpp
   src/makespan.cpp
   src/map.cpp
   src/peak_plan.cpp
   src/coverage_pattern.cpp
   src/probability_map.cpp
   src/roadmap.cpp
+  src/routing.cpp
   src/scenario_search.cpp
   src/sensor.cpp
+  src/spiral_goal.cpp
   src/swarm.cpp
   src/transform.cpp
 )

@@ -1,6 +1,7 @@
 // Checkpoints of the whole search state with Boost.Serialization (binary archive inside a small
 // checksummed envelope, so that a damaged file is rejected before the archive is parsed).
 
+#include <algorithm>
 #include <boost/archive/binary_iarchive.hpp>
 #include <boost/archive/binary_oarchive.hpp>
 #include <boost/serialization/binary_object.hpp>
@@ -174,6 +175,18 @@ struct CheckpointAccess {
     seq(ar, m.touched_, limit);
   }
   static void save(const Swarm& s, std::ostream& out, const RunExtras& extras);
+  /// The belief-peak plan and the pattern's tours of a restored swarm (a swarm without them
+  /// takes only their empty values).
+  static void restore_goal_state(Swarm& s, PeakPlan plan, std::vector<std::vector<int>> tours) {
+    BeliefPeakGoal* planner = s.parts_.peak_plan.get();
+    const bool empty_plan = plan.planned_step < 0 && plan.peaks.empty();
+    if (!planner && !empty_plan) throw Error("checkpoint: a belief-peak plan for a swarm without one");
+    SpiralGoal* pattern = planner ? planner->pattern() : nullptr;
+    const bool empty_tours = std::all_of(tours.begin(), tours.end(), [](const auto& t) { return t.empty(); });
+    if (pattern ? !pattern->set_tours(std::move(tours)) : !empty_tours)
+      throw Error("checkpoint: bad pattern chunk index");
+    if (planner) planner->set_plan(std::move(plan));
+  }
   static Swarm restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras);
 };
 
@@ -203,9 +216,9 @@ void CheckpointAccess::save(const Swarm& s, std::ostream& out, const RunExtras& 
       ar& d.step& d.uav& d.cell;
       point(ar, d.position);
     }
-    PeakPlan plan = s.plan_;
+    PeakPlan plan = s.peak_plan();
     peak_plan(ar, plan, s.uavs_.size(), kAny);
-    for (std::vector<int> t : s.pattern_tours_) seq(ar, t, kAny);
+    for (std::vector<int> t : s.pattern_tours()) seq(ar, t, kAny);
     RunExtras e = extras;
     run_extras(ar, e, kAny);
   }
@@ -375,13 +388,12 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
       if (d.cell < 0 || static_cast<std::size_t>(d.cell) >= cells) throw Error("checkpoint: bad cell index");
       s.declared_[d.cell] = 1;
     }
-    peak_plan(ar, s.plan_, n, limit);
-    if (s.plan_.planned_step > step) throw Error("checkpoint: implausible plan step");
-    for (std::vector<int>& t : s.pattern_tours_) {
-      seq(ar, t, limit);
-      for (int j : t)
-        if (j < 0 || static_cast<std::size_t>(j) >= s.chunks_.size()) throw Error("checkpoint: bad pattern chunk index");
-    }
+    PeakPlan plan;
+    peak_plan(ar, plan, n, limit);
+    if (plan.planned_step > step) throw Error("checkpoint: implausible plan step");
+    std::vector<std::vector<int>> tours(n);
+    for (std::vector<int>& t : tours) seq(ar, t, limit);
+    restore_goal_state(s, std::move(plan), std::move(tours));
     RunExtras e;
     run_extras(ar, e, limit);
     if (payload.peek() != std::char_traits<char>::eof()) throw Error("checkpoint: trailing bytes after the run's extras");

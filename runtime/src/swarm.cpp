@@ -16,10 +16,6 @@ namespace {
 // The line of approach of GoalMode::footprint turns in steps of 22.5°, up to 15 turns (±180°).
 constexpr double kStandoffTurnRad = kPi / 8.0;
 constexpr int kStandoffTurns = 15;
-// CoveragePattern::spiral: the looked-at peak is planned only while its fused TP is at least this
-// share of the prior's top: a cell looked at and seen empty sinks to about a fifth of its prior,
-// so what passes has had a positive look.
-constexpr double kLookedPeakFloor = 0.5;
 
 // Unit vector of a heading, radians from +x.
 Vector2 heading_vector(double heading_rad) { return {std::cos(heading_rad), std::sin(heading_rad)}; }
@@ -98,9 +94,6 @@ Swarm::Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std
     table_ = std::make_shared<ResamplingTable>(transform_->resampling_table(grid->grid, grid->blocked, side));
   else
     push_ = std::make_shared<PushforwardTable>(runtime::pushforward_table(*transform_, grid->grid, grid->blocked, side));
-  if (params_.route == RouteMode::roadmap) {
-    roadmap_ = std::make_shared<Roadmap>(free, params_.route_margin_km, params_.control.clearance_km);
-  }
   probability_maps_.reserve(uavs_.size());
   for (std::size_t i = 0; i < uavs_.size(); ++i) {
     probability_maps_.emplace_back(*grid_, params_.probability_map);
@@ -108,14 +101,19 @@ Swarm::Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std
     uavs_[i].goal = uavs_[i].position;
   }
   declared_.assign(static_cast<std::size_t>(n), 0);
-  plan_.tours.assign(uavs_.size(), {});
-  if (params_.plan == GoalPlan::peaks && params_.pattern == CoveragePattern::spiral) build_pattern();
-  pattern_tours_.assign(uavs_.size(), {});
-  stamp_.assign(static_cast<std::size_t>(n), 0);
-  pending_.resize(uavs_.size());
+  // The free space shared with the transform that holds it (an aliasing pointer).
+  std::shared_ptr<const FreeSpace> shared_free(transform_, &free);
+  parts_ = compose(params_, context(), std::move(shared_free));
+  no_plan_.tours.assign(uavs_.size(), {});
+  no_tours_.assign(uavs_.size(), {});
   seen_.resize(uavs_.size());
   outcomes_.resize(uavs_.size());
   found_.resize(uavs_.size());
+}
+
+SearchContext Swarm::context() const {
+  return SearchContext{*transform_, params_,     *grid_,      fov_,  uavs_,
+                       probability_maps_, push_.get(), table_.get(), step_, prior_peak_tp_};
 }
 
 std::vector<FovCell> Swarm::view(int uav) const {
@@ -178,6 +176,33 @@ StepReport Swarm::step_with_velocities(const Sensor& sensor, const std::vector<V
   return report;
 }
 
+void Swarm::sense(int i, const Sensor& sensor, StepReport& report) {
+  UavState& u = uavs_[i];
+  std::vector<FovCell>& cells = seen_[i];
+  std::vector<std::uint8_t>& outcomes = outcomes_[i];
+  cells.clear();
+  fov_cells(grid_->grid, grid_->blocked, params_.sensor, fov_, u.position, u.heading_rad, cells);
+  outcomes.assign(cells.size(), 0);
+  if (sensor)
+    sensor(i, Span<const FovCell>(cells.data(), cells.size()), Span<std::uint8_t>(outcomes.data(), outcomes.size()));
+  const UpdateResult r = probability_maps_[i].update(Span<const FovCell>(cells.data(), cells.size()),
+                                                     Span<const std::uint8_t>(outcomes.data(), outcomes.size()),
+                                                     params_.sensor);
+  if (params_.stage_switch == StageSwitch::information) {
+    const std::size_t w = static_cast<std::size_t>(std::max(1, params_.stagnation_steps));
+    if (u.recent_change.size() != w) u.recent_change.assign(w, std::numeric_limits<double>::infinity());
+    u.recent_change[static_cast<std::size_t>(step_) % w] = r.change;
+  }
+  for (std::int32_t c : r.declared) {
+    found_[i].push_back(c);
+    if (declared_[c]) continue;
+    declared_[c] = 1;
+    Declaration d{step_, i, c, grid_->grid.center(c)};
+    declarations_.push_back(d);
+    report.declared.push_back(d);
+  }
+}
+
 StepReport Swarm::sense_and_fuse(const Sensor& sensor, std::vector<std::vector<int>>& neighbours) {
   const int n = size();
   StepReport report;
@@ -185,106 +210,16 @@ StepReport Swarm::sense_and_fuse(const Sensor& sensor, std::vector<std::vector<i
   report.safety.assign(n, SafetyAction::none);
   report.neighbours.assign(n, 0);
   report.moves.resize(n);
-
-  // 1. Sensing and own-map update.
-  for (int i = 0; i < n; ++i) {
-    UavState& u = uavs_[i];
-    std::vector<FovCell>& cells = seen_[i];
-    std::vector<std::uint8_t>& outcomes = outcomes_[i];
-    cells.clear();
-    fov_cells(grid_->grid, grid_->blocked, params_.sensor, fov_, u.position, u.heading_rad, cells);
-    outcomes.assign(cells.size(), 0);
-    if (sensor) sensor(i, Span<const FovCell>(cells.data(), cells.size()),
-                       Span<std::uint8_t>(outcomes.data(), outcomes.size()));
-    const UpdateResult r = probability_maps_[i].update(Span<const FovCell>(cells.data(), cells.size()),
-                                           Span<const std::uint8_t>(outcomes.data(), outcomes.size()),
-                                           params_.sensor);
-    if (params_.stage_switch == StageSwitch::information) {
-      const std::size_t w = static_cast<std::size_t>(std::max(1, params_.stagnation_steps));
-      if (u.recent_change.size() != w) u.recent_change.assign(w, std::numeric_limits<double>::infinity());
-      u.recent_change[static_cast<std::size_t>(step_) % w] = r.change;
-    }
-    for (std::int32_t c : r.declared) {
-      found_[i].push_back(c);
-      if (declared_[c]) continue;
-      declared_[c] = 1;
-      Declaration d{step_, i, c, grid_->grid.center(c)};
-      declarations_.push_back(d);
-      report.declared.push_back(d);
-    }
-  }
-
-  // 2. Neighbours within R_C (positions at the start of the exchange).
+  for (int i = 0; i < n; ++i) sense(i, sensor, report);
+  // Neighbours within R_C (positions at the start of the exchange).
   neighbours.assign(n, {});
   const double rc2 = params_.comm_range_km * params_.comm_range_km;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
-      if (j != i && (uavs_[i].position - uavs_[j].position).squaredNorm() <= rc2)
-        neighbours[i].push_back(j);
+      if (j != i && (uavs_[i].position - uavs_[j].position).squaredNorm() <= rc2) neighbours[i].push_back(j);
   for (int i = 0; i < n; ++i) report.neighbours[i] = static_cast<int>(neighbours[i].size());
-
-  // 3. Fusion (synchronous).
-  if (params_.fusion == FusionRule::consensus) fuse_consensus(neighbours);
-  else fuse_observations(neighbours);
+  parts_.fusion->fuse(probability_maps_, found_, Exchange{neighbours, seen_, outcomes_, params_.sensor});
   return report;
-}
-
-void Swarm::fuse_consensus(const std::vector<std::vector<int>>& neighbours) {
-  const int n = size();
-  const double inv_n = 1.0 / n;
-  for (int i = 0; i < n; ++i) {
-    Pending& p = pending_[i];
-    p.cell.clear();
-    p.tp.clear();
-    p.flags.clear();
-    if (neighbours[i].empty()) continue;
-    if (stamp_counter_ == std::numeric_limits<int>::max()) {
-      std::fill(stamp_.begin(), stamp_.end(), 0);
-      stamp_counter_ = 0;
-    }
-    const int mark = ++stamp_counter_;
-    const double w_self = 1.0 - static_cast<double>(neighbours[i].size()) * inv_n;
-    auto visit = [&](const ProbabilityMap& m) {
-      for (std::int32_t c : m.touched()) {
-        if (stamp_[c] == mark) continue;
-        stamp_[c] = mark;
-        double v = w_self * probability_maps_[i].tp()[c];
-        std::uint8_t f = probability_maps_[i].flags()[c];
-        for (int j : neighbours[i]) {
-          v += inv_n * probability_maps_[j].tp()[c];
-          f |= probability_maps_[j].flags()[c];
-        }
-        f &= static_cast<std::uint8_t>(cell_flags::kObserved | cell_flags::kFound | cell_flags::kCleared);
-        if (f & cell_flags::kCleared) v = 0.0;
-        p.cell.push_back(c);
-        p.tp.push_back(v);
-        p.flags.push_back(f);
-      }
-    };
-    visit(probability_maps_[i]);
-    for (int j : neighbours[i]) visit(probability_maps_[j]);
-  }
-  for (int i = 0; i < n; ++i) {
-    const Pending& p = pending_[i];
-    for (std::size_t k = 0; k < p.cell.size(); ++k) probability_maps_[i].assign(p.cell[k], p.tp[k], p.flags[k]);
-  }
-}
-
-void Swarm::fuse_observations(const std::vector<std::vector<int>>& neighbours) {
-  const int n = size();
-  // Found lists from the start of the exchange.
-  const std::vector<std::vector<std::int32_t>> found = found_;
-  for (int i = 0; i < n; ++i) {
-    for (int j : neighbours[i]) {
-      probability_maps_[i].absorb(Span<const FovCell>(seen_[j].data(), seen_[j].size()),
-                      Span<const std::uint8_t>(outcomes_[j].data(), outcomes_[j].size()), params_.sensor);
-      for (std::int32_t c : found[j])
-        if (!(probability_maps_[i].flags()[c] & cell_flags::kFound)) {
-          probability_maps_[i].declare(c);
-          found_[i].push_back(c);
-        }
-    }
-  }
 }
 
 Swarm::Flight Swarm::fly(int i, const Vector2& desired, StepReport& report) {
@@ -348,252 +283,6 @@ CellMoments Swarm::cell_moments(int i, const std::vector<Point2>& q, const std::
   return push_ ? gather_moments(*push_, cell, density) : gather_moments(*table_, cell, density);
 }
 
-Swarm::Target Swarm::pick_target(int i, const CellMoments& mom) const {
-  const UavState& u = uavs_[i];
-  Target t{mom.centroid, std::nullopt, u.goal_node};
-  if (params_.pick != GoalPick::greedy || !(mom.peak_density > 0.0)) return t;
-  const float* density = probability_maps_[i].density().data();
-  long node = mom.peak_node;
-  const long samples = push_ ? static_cast<long>(push_->cell.size()) : static_cast<long>(table_->source.size());
-  auto cell_of_sample = [&](long k) {
-    return push_ ? push_->cell[static_cast<std::size_t>(k)] : table_->source[static_cast<std::size_t>(k)];
-  };
-  if (u.goal_node >= 0 && u.goal_node < samples && u.goal_node != node) {
-    // Hysteresis: stay with a goal still worth it.
-    const std::int32_t s = cell_of_sample(u.goal_node);
-    const double kept = s >= 0 ? density[s] : 0.0;
-    if (kept > 0.0 && kept >= params_.commit_ratio * mom.peak_density) node = u.goal_node;
-  }
-  t.node = node;
-  if (push_) {
-    t.q = push_->image[static_cast<std::size_t>(node)];
-    t.p = grid_->grid.center(cell_of_sample(node));
-  } else {
-    t.q = table_->nodes.center(static_cast<int>(node));
-  }
-  return t;
-}
-
-std::optional<Swarm::Target> Swarm::planned_target(int i) const {
-  if (params_.plan != GoalPlan::peaks || plan_.tours[i].empty())
-    return std::nullopt;
-  const Point2 p = plan_.peaks[static_cast<std::size_t>(plan_.tours[i].front())];
-  const std::optional<Point2> q = transform_->phi(p);
-  if (!q) return std::nullopt;
-  return Target{*q, p, -1};
-}
-
-void Swarm::build_pattern() {
-  const FreeSpace& free = transform_->free_space();
-  const CellGrid& grid = grid_->grid;
-  const auto in_free = [&](const Point2& p) {
-    const std::optional<std::int32_t> c = grid.cell_of(p);
-    return c && !grid_->blocked[*c] && free.contains(p);
-  };
-  SpiralShape shape;
-  shape.radius_km = params_.pattern_radius_sigma * params_.sigma_km;
-  shape.lane_km = 2.0 * fov_.dy;
-  shape.spacing_km = Swarm::kPatternSpacingCells * params_.cell_km;
-  shape.chunk_km = params_.pattern_chunk_km;
-  chunks_ = spiral_chunks(params_.target_means, shape, in_free);
-  chunk_cells_.clear();
-  for (const PatternChunk& chunk : chunks_) {
-    std::vector<std::int32_t> cells;
-    for (const Point2& p : chunk.points) cells.push_back(*grid.cell_of(p));
-    chunk_cells_.push_back(std::move(cells));
-  }
-}
-
-bool Swarm::pattern_seen(int chunk, std::size_t k) const {
-  const std::int32_t c = chunk_cells_[static_cast<std::size_t>(chunk)][k];
-  return std::any_of(probability_maps_.begin(), probability_maps_.end(),
-                     [c](const ProbabilityMap& m) { return (m.flags()[c] & cell_flags::kObserved) != 0; });
-}
-
-std::optional<Point2> Swarm::pattern_point(int i) const {
-  if (chunks_.empty() || !plan_.tours[i].empty() || pattern_tours_[i].empty()) return std::nullopt;
-  const int j = pattern_tours_[i].front();
-  const UavState& u = uavs_[i];
-  const std::vector<Point2>& points = chunks_[static_cast<std::size_t>(j)].points;
-  const auto k = pattern_goal(points, [&](std::size_t k) { return pattern_seen(j, k); }, u.position, u.heading_rad,
-                              fov_.dx2);
-  if (!k) return std::nullopt;
-  return points[*k];
-}
-
-std::vector<Swarm::OpenChunk> Swarm::open_chunks() const {
-  const double step_km = params_.control.v_max_km_s * params_.control.dt_s;
-  const double share = 1.0 / static_cast<double>(probability_maps_.size());
-  std::vector<OpenChunk> open;
-  for (int j = 0; j < static_cast<int>(chunks_.size()); ++j) {
-    const std::vector<Point2>& points = chunks_[static_cast<std::size_t>(j)].points;
-    OpenChunk o{j, {}, 0.0, 0.0};
-    int unseen = 0;
-    for (std::size_t k = 0; k < points.size(); ++k) {
-      if (pattern_seen(j, k)) continue;
-      if (unseen++ == 0) o.first = points[k];
-      const std::int32_t c = chunk_cells_[static_cast<std::size_t>(j)][k];
-      for (const ProbabilityMap& m : probability_maps_) o.mass += share * m.tp()[c];
-    }
-    if (unseen == 0) continue;
-    o.arc_steps = unseen * Swarm::kPatternSpacingCells * params_.cell_km / step_km;
-    open.push_back(o);
-  }
-  return open;
-}
-
-std::vector<std::vector<int>> Swarm::assign_chunks(const std::vector<std::vector<int>>& current) const {
-  const double step_km = params_.control.v_max_km_s * params_.control.dt_s;
-  const std::vector<OpenChunk> open = open_chunks();
-  std::vector<std::vector<int>> tours(uavs_.size());
-  std::vector<std::uint8_t> taken(open.size(), 0);
-  // Every UAV keeps the chunk it flies (or was flying before a peak took it) while it is open.
-  for (std::size_t u = 0; u < tours.size(); ++u) {
-    if (current[u].empty()) continue;
-    for (std::size_t j = 0; j < open.size(); ++j)
-      if (open[j].chunk == current[u].front() && !taken[j]) {
-        taken[j] = 1;
-        tours[u].push_back(open[j].chunk);
-      }
-  }
-  // The others, best pair first: the chunk whose unseen belief mass per step of travel and
-  // flight is largest.
-  for (;;) {
-    double best_rate = 0.0;
-    std::size_t best_u = tours.size(), best_j = open.size();
-    for (std::size_t u = 0; u < tours.size(); ++u) {
-      if (!tours[u].empty()) continue;
-      for (std::size_t j = 0; j < open.size(); ++j) {
-        if (taken[j]) continue;
-        const double travel = (open[j].first - uavs_[u].position).norm() / step_km;
-        const double rate = open[j].mass / (travel + open[j].arc_steps);
-        if (rate > best_rate) best_rate = rate, best_u = u, best_j = j;
-      }
-    }
-    if (best_u == tours.size()) break;
-    taken[best_j] = 1;
-    tours[best_u].push_back(open[best_j].chunk);
-  }
-  return tours;
-}
-
-void Swarm::update_pattern() {
-  bool starved = false;
-  for (std::size_t u = 0; u < uavs_.size(); ++u) {
-    std::vector<int>& tour = pattern_tours_[u];
-    tour.erase(std::remove_if(tour.begin(), tour.end(),
-                              [&](int j) {
-                                const std::size_t n = chunks_[static_cast<std::size_t>(j)].points.size();
-                                for (std::size_t k = 0; k < n; ++k)
-                                  if (!pattern_seen(j, k)) return false;
-                                return true;
-                              }),
-               tour.end());
-    starved = starved || tour.empty();
-  }
-  if (starved) pattern_tours_ = assign_chunks(pattern_tours_);
-}
-
-Vector2 Swarm::pattern_velocity(UavState& u, const Point2& point) const {
-  const Vector2 leg = point - u.position;
-  const Vector2 straight = leg.norm() > 0.0 ? Vector2(params_.control.v_max_km_s * leg.normalized()) : Vector2(0.0, 0.0);
-  if (!roadmap_) return straight;
-  const Route r = route(u, point, straight);
-  u.detour = r.detour;
-  return r.desired;
-}
-
-std::vector<std::int32_t> Swarm::plan_peak_cells() const {
-  const std::vector<double> fused = fused_tp(*grid_, probability_maps_);
-  const auto peaks_at = [&](double reference_tp) {
-    return belief_peaks(grid_->grid, fused, params_.peak_share * reference_tp, params_.peak_separation_km,
-                        params_.plan_max_peaks);
-  };
-  std::vector<std::int32_t> cells = peaks_at(prior_peak_tp_);
-  if (!chunks_.empty() && cells.empty()) return looked_peak(fused);
-  if (params_.peak_reference == PeakReference::prior || !cells.empty()) return cells;
-  return peaks_at(fused_top_tp(fused));
-}
-
-std::vector<std::int32_t> Swarm::looked_peak(const std::vector<double>& fused) const {
-  const double level_tp = params_.peak_share * prior_peak_tp_;
-  std::vector<double> looked(fused.size(), -1.0);
-  for (std::size_t c = 0; c < fused.size(); ++c)
-    if (fused[c] >= 0.0 && grid_->prior[c] >= level_tp && std::any_of(probability_maps_.begin(), probability_maps_.end(), [&](const ProbabilityMap& m) {
-          return (m.flags()[c] & cell_flags::kObserved) != 0;
-        }))
-      looked[c] = fused[c];
-  const double top = fused_top_tp(looked);
-  if (!(top >= kLookedPeakFloor * prior_peak_tp_)) return {};
-  return belief_peaks(grid_->grid, looked, params_.peak_share * top, params_.peak_separation_km, 1);
-}
-
-void Swarm::update_plan() {
-  const std::vector<std::int32_t> cells = plan_peak_cells();
-  std::vector<Point2> fresh;
-  fresh.reserve(cells.size());
-  for (std::int32_t c : cells) fresh.push_back(grid_->grid.center(c));
-  const std::vector<int> match = match_peaks(plan_.peaks, fresh, params_.peak_separation_km);
-  const bool due = plan_.planned_step < 0 || (step_ - plan_.planned_step) * params_.control.dt_s >= params_.replan_s;
-  if (same_peaks(match, fresh.size()) && !due) {
-    // The same peaks, perhaps a few cells on: follow them.
-    for (std::size_t k = 0; k < match.size(); ++k) plan_.peaks[k] = fresh[static_cast<std::size_t>(match[k])];
-    return;
-  }
-  plan_ = replan(fresh, match);
-}
-
-PeakPlan Swarm::replan(const std::vector<Point2>& fresh, const std::vector<int>& match) const {
-  const TourCosts costs = plan_costs(fresh);
-  std::vector<std::vector<int>> kept(uavs_.size());
-  std::vector<std::uint8_t> planned(fresh.size(), 0);
-  for (std::size_t u = 0; u < kept.size(); ++u)
-    for (int k : plan_.tours[u])
-      if (const int j = match[static_cast<std::size_t>(k)]; j >= 0) {
-        kept[u].push_back(j);
-        planned[static_cast<std::size_t>(j)] = 1;
-      }
-  std::vector<int> unplanned;
-  for (std::size_t j = 0; j < fresh.size(); ++j)
-    if (!planned[j]) unplanned.push_back(static_cast<int>(j));
-  const MakespanPlan carried = extend_greedily(costs, std::move(kept), unplanned);
-  const MakespanPlan best = min_makespan(costs);
-  const bool first = plan_.planned_step < 0;
-  const bool better = best.makespan < (1.0 - params_.plan_hysteresis) * carried.makespan;
-  return PeakPlan{fresh, first || better ? best.tours : carried.tours, step_};
-}
-
-TourCosts Swarm::plan_costs(const std::vector<Point2>& peaks) const {
-  const std::size_t n = peaks.size(), uavs = uavs_.size();
-  const double step_km = params_.control.v_max_km_s * params_.control.dt_s;
-  std::vector<Point2> from;  // the UAVs, then the peaks
-  from.reserve(uavs + n);
-  for (const UavState& u : uavs_) from.push_back(u.position);
-  from.insert(from.end(), peaks.begin(), peaks.end());
-  const std::vector<std::vector<double>> km = travel_km(from, peaks);
-  TourCosts c;
-  c.from_start.assign(uavs, std::vector<double>(n, 0.0));
-  for (std::size_t u = 0; u < uavs; ++u)
-    for (std::size_t j = 0; j < n; ++j) c.from_start[u][j] = km[u][j] / step_km;
-  c.between.assign(n, std::vector<double>(n, 0.0));
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = i + 1; j < n; ++j) c.between[i][j] = c.between[j][i] = km[uavs + i][j] / step_km;
-  // The looks a declaration takes at the peak: one past P_max plus the confirmation looks.
-  c.declare.assign(n, static_cast<double>(params_.probability_map.confirm_looks + 1));
-  return c;
-}
-
-std::vector<std::vector<double>> Swarm::travel_km(const std::vector<Point2>& from,
-                                                  const std::vector<Point2>& to) const {
-  std::vector<std::vector<double>> km =
-      roadmap_ ? roadmap_->path_lengths(from, to)
-               : std::vector<std::vector<double>>(from.size(), std::vector<double>(to.size(), std::numeric_limits<double>::infinity()));
-  for (std::size_t i = 0; i < from.size(); ++i)
-    for (std::size_t j = 0; j < to.size(); ++j)
-      if (!std::isfinite(km[i][j])) km[i][j] = (to[j] - from[i]).norm();  // no route: straight
-  return km;
-}
-
 Swarm::FootprintAim Swarm::footprint_aim(const UavState& u, const Point2& previous_goal) const {
   // Stand off: aim the airframe d̄ short of the goal on its line of approach, so that it arrives
   // facing the goal with the footprint centre on it.
@@ -617,21 +306,6 @@ Swarm::FootprintAim Swarm::footprint_aim(const UavState& u, const Point2& previo
   }
   if (a) f.aim = Aim{*a, standoff};
   return f;
-}
-
-Swarm::Route Swarm::route(const UavState& u, const Point2& aim_p, const Vector2& law_velocity) const {
-  // The airframe's aim: the goal, or in footprint mode the stand-off point.
-  const bool hidden = !roadmap_->visible(u.position, aim_p);
-  Route r{law_velocity, u.detour};
-  if (hidden) r.detour = true;
-  else if ((aim_p - u.position).norm() < params_.route_release_km) r.detour = false;
-  if (r.detour) {
-    // In sight, the aim itself (what waypoint() would return after testing it again).
-    const Point2 w = hidden ? roadmap_->waypoint(u.position, aim_p) : aim_p;
-    const Vector2 leg = w - u.position;
-    if (leg.norm() > 0.0) r.desired = params_.control.v_max_km_s * leg.normalized();
-  }
-  return r;
 }
 
 bool Swarm::looks_at_goal(const UavState& u, const Flight& f, bool have_goal) const {
@@ -661,57 +335,75 @@ Swarm::StageCheck Swarm::stage_check(const UavState& u, bool have_goal) const {
   return c;
 }
 
+Goal Swarm::goal_of(const SearchContext& context, int i, const CellMoments& moments) const {
+  for (const auto& source : parts_.goals)
+    if (std::optional<Goal> g = source->goal(context, i, moments)) return *g;
+  // The last source gives every UAV a goal; a composition without one leaves the UAV hovering.
+  Goal none;
+  none.active = false;
+  none.node = uavs_[i].goal_node;
+  return none;
+}
+
+Vector2 Swarm::desired_velocity(UavState& u, const Goal& goal, bool have_goal, const Generators& g, int i) const {
+  const double v_max = params_.control.v_max_km_s;
+  if (goal.approach == Goal::Approach::fly) {
+    u.goal = *goal.p;
+    const Vector2 leg = u.goal - u.position;
+    const Vector2 straight = leg.norm() > 0.0 ? Vector2(v_max * leg.normalized()) : Vector2(0.0, 0.0);
+    const Route r = parts_.routing->route(u, u.goal, straight, v_max);
+    u.detour = r.detour;
+    return r.desired;
+  }
+  if (!have_goal) {
+    u.goal = u.position;
+    return Vector2(0.0, 0.0);
+  }
+  const Point2 previous_goal = u.goal;
+  if (goal.p) u.goal = *goal.p;
+  else if (const auto p = transform_->phi_inv(goal.q)) u.goal = *p;
+  Aim aim{goal.q, u.goal};  // the airframe steers for aim.p, in F
+  if (params_.goal == GoalMode::footprint) {
+    const FootprintAim f = footprint_aim(u, previous_goal);
+    u.approach = f.approach;
+    if (f.aim) aim = *f.aim;
+  }
+  Vector2 desired = control_velocity(g.jacobian[i], g.q[i], aim.q, params_.control.gain);
+  if (!desired.allFinite()) desired.setZero();
+  const Route r = parts_.routing->route(u, aim.p, desired, v_max);
+  u.detour = r.detour;
+  return r.desired;
+}
+
+void Swarm::switch_stage(int i, bool have_goal) {
+  UavState& u = uavs_[i];
+  if (u.stage != Stage::T1) return;
+  const StageCheck c = stage_check(u, have_goal);
+  u.still_steps = c.still_steps;
+  if (!c.switch_now) return;
+  u.stage = Stage::T2;
+  probability_maps_[i].set_stage(Stage::T2);
+}
+
 void Swarm::control(const std::vector<std::vector<int>>& neighbours, StepReport& report) {
-  const ControlParams& cp = params_.control;
   // Generators q_j = φ(p_j), from the positions at the start of the step.
   const Generators g = generators();
-  if (params_.plan == GoalPlan::peaks) update_plan();
-  if (!chunks_.empty()) update_pattern();
+  const SearchContext ctx = context();
+  for (const auto& source : parts_.goals) source->update(ctx);
   for (int i = 0; i < size(); ++i) {
     UavState& u = uavs_[i];
     const CellMoments mom = cell_moments(i, g.q, neighbours[i]);
     u.cell_mass = mom.mass;
-    const std::optional<Target> planned = planned_target(i);
-    const std::optional<Point2> lane = planned ? std::nullopt : pattern_point(i);
-    const bool have_goal = lane || (g.valid[i] && (planned || mom.mass > 0.0));
-    const Target target = planned ? *planned : pick_target(i, mom);
-    u.goal_node = lane ? -1 : target.node;
-    Vector2 desired(0.0, 0.0);
-    if (lane) {
-      u.goal = *lane;
-      desired = pattern_velocity(u, *lane);
-    } else if (have_goal) {
-      const Point2 previous_goal = u.goal;
-      if (target.p) u.goal = *target.p;
-      else if (const auto goal = transform_->phi_inv(target.q)) u.goal = *goal;
-      Aim aim{target.q, u.goal};  // the airframe steers for aim.p, in F
-      if (params_.goal == GoalMode::footprint) {
-        const FootprintAim f = footprint_aim(u, previous_goal);
-        u.approach = f.approach;
-        if (f.aim) aim = *f.aim;
-      }
-      desired = control_velocity(g.jacobian[i], g.q[i], aim.q, cp.gain);
-      if (!desired.allFinite()) desired.setZero();
-      // Detour (RouteMode::roadmap): fly the roadmap's first leg in F at full speed.
-      if (roadmap_) {
-        const Route r = route(u, aim.p, desired);
-        u.detour = r.detour;
-        desired = r.desired;
-      }
-    } else {
-      u.goal = u.position;
-    }
+    const Goal goal = goal_of(ctx, i, mom);
+    const bool fly_to = goal.approach == Goal::Approach::fly;
+    const bool have_goal = fly_to || (g.valid[i] && goal.active);
+    u.goal_node = goal.node;
+    const Vector2 desired = desired_velocity(u, goal, have_goal, g, i);
     const Flight f = fly(i, desired, report);
-    if (roadmap_ && f.action != SafetyAction::none) u.detour = true;
-    if (looks_at_goal(u, f, have_goal)) yaw_towards(u, f.heading_before, u.goal - u.position, cp.max_turn_rad);
-    if (u.stage == Stage::T1) {
-      const StageCheck c = stage_check(u, have_goal);
-      u.still_steps = c.still_steps;
-      if (c.switch_now) {
-        u.stage = Stage::T2;
-        probability_maps_[i].set_stage(Stage::T2);
-      }
-    }
+    if (parts_.routing->detour_after_safety() && f.action != SafetyAction::none) u.detour = true;
+    if (looks_at_goal(u, f, have_goal))
+      yaw_towards(u, f.heading_before, u.goal - u.position, params_.control.max_turn_rad);
+    switch_stage(i, have_goal);
   }
 }
 

@@ -1,0 +1,40 @@
+#pragma once
+/// @file composition.hpp
+/// The parts a swarm is composed of (goal sources, routing, fusion) and the named compositions
+/// that build them. A composition owns its parts; a swarm holds one.
+
+#include <memory>
+#include <vector>
+
+#include "diffeomap/runtime/belief_peak_goal.hpp"
+#include "diffeomap/runtime/fusion.hpp"
+#include "diffeomap/runtime/goal_source.hpp"
+#include "diffeomap/runtime/routing.hpp"
+
+namespace diffeomap::runtime {
+
+/// A swarm's parts. Copying a composition copies its stateful parts (goal sources, fusion) and
+/// shares the immutable routing.
+struct Composition {
+  Composition() = default;
+  Composition(const Composition& other);
+  Composition& operator=(const Composition& other);
+  Composition(Composition&&) = default;
+  Composition& operator=(Composition&&) = default;
+
+  std::vector<std::shared_ptr<GoalSource>> goals;  ///< asked in order; the last gives every UAV one
+  std::shared_ptr<const Routing> routing;          ///< how UAVs head for their goals
+  std::shared_ptr<Fusion> fusion;                  ///< how neighbours fuse their maps
+  std::shared_ptr<BeliefPeakGoal> peak_plan;       ///< the belief-peak plan when it is among the
+                                                   ///< goals (checkpoints save its state), else null
+};
+
+/// The composition `params` asks for, part by part: the belief-peak plan (with the spiral
+/// pattern) first when GoalPlan::peaks, then the Voronoi cell's centroid or greedy peak
+/// (GoalPick); roadmap or straight routing (RouteMode); the fusion rule (FusionRule). The
+/// engineered preset (ScenarioSearch) asks for the belief-peak plan with the spiral, the greedy
+/// peak and the roadmap.
+/// @param free the free space, shared with the transform that holds it
+Composition compose(const SwarmParams& params, const SearchContext& context, std::shared_ptr<const FreeSpace> free);
+
+}  // namespace diffeomap::runtime
