@@ -187,7 +187,8 @@ struct CheckpointAccess {
       throw Error("checkpoint: bad pattern chunk index");
     if (planner) planner->set_plan(std::move(plan));
   }
-  static Swarm restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras);
+  static Swarm restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras,
+                       const Composer& composer);
 };
 
 void CheckpointAccess::save(const Swarm& s, std::ostream& out, const RunExtras& extras) {
@@ -310,7 +311,8 @@ void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, con
 
 }  // namespace
 
-Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras) {
+Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras,
+                               const Composer& composer) {
   char magic[8] = {};
   std::uint32_t version = 0;
   std::uint64_t size = 0, sum = 0;
@@ -359,7 +361,7 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
     // Construct with T1 stages, then overwrite every piece of state.
     std::vector<UavState> init = uavs;
     for (UavState& u : init) u.stage = Stage::T1;
-    Swarm s(map, p, init);
+    Swarm s(map, p, init, composer);
     s.uavs_ = uavs;
     s.step_ = step;
     std::istringstream rng(rs);
@@ -410,8 +412,9 @@ void Swarm::save(std::ostream& out, const RunExtras& extras) const { CheckpointA
 
 std::uint64_t Swarm::checkpoint_checksum(const std::string& payload) { return fnv1a64(payload); }
 
-Swarm Swarm::restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras) {
-  return CheckpointAccess::restore(std::move(map), in, extras);
+Swarm Swarm::restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras,
+                     const Composer& composer) {
+  return CheckpointAccess::restore(std::move(map), in, extras, composer);
 }
 
 void ScenarioSearch::save(std::ostream& out) const {

@@ -73,7 +73,8 @@ void check_swarm_input(const Transform* transform, const SwarmParams& p, const s
 }
 }  // namespace
 
-Swarm::Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std::vector<UavState> uavs)
+Swarm::Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std::vector<UavState> uavs,
+             const Composer& composer)
     : transform_(std::move(transform)), params_(std::move(params)), uavs_(std::move(uavs)), rng_(params_.seed) {
   check_swarm_input(transform_.get(), params_, uavs_);
   fov_ = FovShape::from(params_.sensor);
@@ -103,7 +104,9 @@ Swarm::Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std
   declared_.assign(static_cast<std::size_t>(n), 0);
   // The free space shared with the transform that holds it (an aliasing pointer).
   std::shared_ptr<const FreeSpace> shared_free(transform_, &free);
-  parts_ = compose(params_, context(), std::move(shared_free));
+  parts_ = composer(params_, context(), std::move(shared_free));
+  if (!parts_.routing || !parts_.fusion || parts_.goals.empty())
+    throw Error("Swarm: the composer gave no routing, no fusion or no goal source");
   no_plan_.tours.assign(uavs_.size(), {});
   no_tours_.assign(uavs_.size(), {});
   seen_.resize(uavs_.size());

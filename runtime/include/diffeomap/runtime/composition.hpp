@@ -3,6 +3,7 @@
 /// The parts a swarm is composed of (goal sources, routing, fusion) and the named compositions
 /// that build them. A composition owns its parts; a swarm holds one.
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -28,6 +29,13 @@ struct Composition {
   std::shared_ptr<BeliefPeakGoal> peak_plan;       ///< the belief-peak plan when it is among the
                                                    ///< goals (checkpoints save its state), else null
 };
+
+/// Builds a swarm's parts once its grid, tables and maps exist (Swarm's constructor calls it).
+/// compose() is the built-in one; an embedder's own passes its own goal sources, e.g. one in
+/// front of compose()'s (docs/architecture.md shows one).
+/// @param free the free space, shared with the transform that holds it
+using Composer =
+    std::function<Composition(const SwarmParams& params, const SearchContext& context, std::shared_ptr<const FreeSpace> free)>;
 
 /// The composition `params` asks for, part by part: the belief-peak plan (with the spiral
 /// pattern) first when GoalPlan::peaks, then the Voronoi cell's centroid or greedy peak

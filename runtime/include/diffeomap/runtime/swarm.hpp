@@ -81,7 +81,10 @@ class Swarm {
   ///         size, Δt or v_max that is not finite and > 0, a negative θ_max or clearance, a
   ///         roadmap margin not above the clearance, a grid of over kMaxScenarioCells cells, or a
   ///         UAV that does not start in F (or has a non-finite heading)
-  Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std::vector<UavState> uavs);
+  /// @param composer builds the swarm's parts (goal sources, routing, fusion); compose() builds
+  ///                 the ones `params` asks for
+  Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std::vector<UavState> uavs,
+        const Composer& composer = compose);
 
   /// One step with detections from the caller (see Sensor).
   StepReport step(const Sensor& sensor);
@@ -175,9 +178,13 @@ class Swarm {
   /// @param extras what the run keeps beside the swarm (ScenarioSearch::save passes its own)
   void save(std::ostream& out, const RunExtras& extras = {}) const;
   /// Rebuilds a swarm from save()'s output on the same map; it continues bit for bit.
-  /// @param extras if not null, receives the run's extras saved with it
+  /// @param extras   if not null, receives the run's extras saved with it
+  /// @param composer the composer the saved swarm was built with: the checkpoint holds the state
+  ///                 of the built-in parts (the belief-peak plan, the pattern's tours), not of an
+  ///                 embedder's own goal sources
   /// @throws diffeomap::Error when the archive is damaged or was saved on another map
-  static Swarm restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras = nullptr);
+  static Swarm restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras = nullptr,
+                       const Composer& composer = compose);
   /// The checksum of a checkpoint payload (64-bit FNV-1a), as save() stores it in bytes 20-27 of
   /// the envelope (after the 8-byte magic, the 4-byte version and the 8-byte payload size); for
   /// tools, tests and fuzzers that write or repair checkpoints.
