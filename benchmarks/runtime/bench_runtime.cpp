@@ -174,7 +174,7 @@ void run_control_steps(benchmark::State& state, const std::shared_ptr<const Map>
                        bool engineered) {
   SwarmParams p;
   const Box2 box = m->free_space().box();
-  p.cell_km = std::max(box.extent().x(), box.extent().y()) / side;
+  p.cell_size = std::max(box.extent().x(), box.extent().y()) / side;
   p.density_side = side;
   p.target_means = {{1.5, 1.5}, {8.5, 1.5}, {5, 5.8}, {1.5, 8.5}, {8.5, 8.5}, {5, 9}};
   p.seed = 3;

@@ -221,8 +221,8 @@ class SearchEnv(_Base):
         n = probe.size
         params = probe.params
         self.dt_s = params["dt_s"]
-        self.v_max = params["v_max_km_s"]
-        self.comm_range = params["comm_range_km"]
+        self.v_max = params["v_max"]
+        self.comm_range = params["comm_range"]
         if max_steps is None:
             with open(self.scenario) as f:
                 horizon = json.load(f).get("time", {}).get("horizon_s", 500.0)

@@ -70,19 +70,19 @@ Setter degrees(S rt::SwarmParams::*outer, double S::*member_rad) {
 
 const std::map<std::string, Setter>& setters() {
   static const std::map<std::string, Setter> s = {
-      {"cell_km", field(&rt::SwarmParams::cell_km)},
+      {"cell_size", field(&rt::SwarmParams::cell_size)},
       {"density_side", field(&rt::SwarmParams::density_side)},
-      {"comm_range_km", field(&rt::SwarmParams::comm_range_km)},
-      {"sigma_km", field(&rt::SwarmParams::sigma_km)},
-      {"stop_tolerance_km", field(&rt::SwarmParams::stop_tolerance_km)},
-      {"stop_steps", field(&rt::SwarmParams::stop_steps)},
+      {"comm_range", field(&rt::SwarmParams::comm_range)},
+      {"sigma", field(&rt::SwarmParams::sigma)},
+      {"stop_tolerance", nested(&rt::SwarmParams::stage, &rt::StageSwitchOptions::stop_tolerance)},
+      {"stop_steps", nested(&rt::SwarmParams::stage, &rt::StageSwitchOptions::stop_steps)},
       {"seed", field(&rt::SwarmParams::seed)},
       {"gain", nested(&rt::SwarmParams::control, &rt::ControlParams::gain)},
       {"dt_s", nested(&rt::SwarmParams::control, &rt::ControlParams::dt_s)},
-      {"v_max_km_s", nested(&rt::SwarmParams::control, &rt::ControlParams::v_max_km_s)},
+      {"v_max", nested(&rt::SwarmParams::control, &rt::ControlParams::v_max)},
       {"max_turn_deg", degrees(&rt::SwarmParams::control, &rt::ControlParams::max_turn_rad)},
-      {"clearance_km", nested(&rt::SwarmParams::control, &rt::ControlParams::clearance_km)},
-      {"height_km", nested(&rt::SwarmParams::sensor, &rt::SensorParams::height_km)},
+      {"clearance", nested(&rt::SwarmParams::control, &rt::ControlParams::clearance)},
+      {"height", nested(&rt::SwarmParams::sensor, &rt::SensorParams::height)},
       {"alpha_deg", degrees(&rt::SwarmParams::sensor, &rt::SensorParams::alpha_rad)},
       {"beta_deg", degrees(&rt::SwarmParams::sensor, &rt::SensorParams::beta_rad)},
       {"gamma_deg", degrees(&rt::SwarmParams::sensor, &rt::SensorParams::gamma_rad)},
@@ -91,7 +91,7 @@ const std::map<std::string, Setter>& setters() {
       {"lambda_", nested(&rt::SwarmParams::sensor, &rt::SensorParams::lambda)},
       {"p_max", nested(&rt::SwarmParams::sensor, &rt::SensorParams::p_max)},
       {"confirm_looks", nested(&rt::SwarmParams::probability_map, &rt::MapParams::confirm_looks)},
-      {"found_clear_radius_km", nested(&rt::SwarmParams::probability_map, &rt::MapParams::found_clear_radius_km)},
+      {"found_clear_radius", nested(&rt::SwarmParams::probability_map, &rt::MapParams::found_clear_radius)},
   };
   return s;
 }
@@ -105,7 +105,18 @@ std::unique_ptr<SwarmHandle> make_keyword(const py::object& map, const py::objec
   for (const auto& kv : kwargs) {
     const std::string key = py::str(kv.first).cast<std::string>();
     const auto it = setters().find(key);
-    if (it == setters().end()) throw py::type_error("Swarm: unknown parameter '" + key + "'");
+    if (it == setters().end()) {
+      // Keywords renamed when lengths stopped claiming km (CHANGELOG.md, 2026-12-25).
+      static const std::map<std::string, std::string> renamed = {
+          {"cell_km", "cell_size"}, {"comm_range_km", "comm_range"}, {"sigma_km", "sigma"},
+          {"stop_tolerance_km", "stop_tolerance"}, {"v_max_km_s", "v_max"}, {"clearance_km", "clearance"},
+          {"height_km", "height"}, {"found_clear_radius_km", "found_clear_radius"}};
+      const auto r = renamed.find(key);
+      if (r != renamed.end())
+        throw py::type_error("Swarm: parameter '" + key + "' was renamed '" + r->second +
+                             "' (lengths are in the map's unit; CHANGELOG.md)");
+      throw py::type_error("Swarm: unknown parameter '" + key + "'");
+    }
     try {
       it->second(p, kv.second);
     } catch (const py::cast_error&) {
@@ -316,10 +327,10 @@ keyword parameters (Swarm(map, positions, ...)). Not thread-safe; the Map may be
 map: a diffeomap.Map or a .dmap path. positions: (N, 2) start positions in F. headings: (N,)
 radians from +x (default 0). means: (K, 2) expected target positions mu_k of the prior (eq. 38).
 targets: (T, 2) true target positions seen by the built-in simulated sensor of step().
-Other keywords (runtime::SwarmParams): cell_km, density_side, comm_range_km, sigma_km,
-stop_tolerance_km, stop_steps, seed, gain (1/s), dt_s, v_max_km_s, max_turn_deg, clearance_km,
-height_km, alpha_deg, beta_deg, gamma_deg, p0, false_alarm, lambda_ (1/unit^2), p_max,
-confirm_looks, found_clear_radius_km. An unknown keyword raises TypeError.)doc")
+Other keywords (runtime::SwarmParams): cell_size, density_side, comm_range, sigma,
+stop_tolerance, stop_steps, seed, gain (1/s), dt_s, v_max, max_turn_deg, clearance,
+height, alpha_deg, beta_deg, gamma_deg, p0, false_alarm, lambda_ (1/unit^2), p_max,
+confirm_looks, found_clear_radius. An unknown keyword raises TypeError.)doc")
       .def_static("from_scenario",
                   [](const py::object& path, const py::object& map, std::uint64_t seed) {
                     const std::string p = py::str(py::module_::import("os").attr("fspath")(path));
@@ -439,10 +450,10 @@ through the speed limit v_max, the turn limit theta_max and the safety step, so 
                              [](SwarmHandle& h) {
                                const rt::SwarmParams& p = h.swarm().params();
                                py::dict d;
-                               d["dt_s"] = p.control.dt_s, d["v_max_km_s"] = p.control.v_max_km_s;
+                               d["dt_s"] = p.control.dt_s, d["v_max"] = p.control.v_max;
                                d["max_turn_deg"] = p.control.max_turn_rad * 180.0 / diffeomap::kPi, d["gain"] = p.control.gain;
-                               d["clearance_km"] = p.control.clearance_km, d["cell_km"] = p.cell_km;
-                               d["comm_range_km"] = p.comm_range_km, d["p_max"] = p.sensor.p_max;
+                               d["clearance"] = p.control.clearance, d["cell_size"] = p.cell_size;
+                               d["comm_range"] = p.comm_range, d["p_max"] = p.sensor.p_max;
                                d["seed"] = p.seed;
                                return d;
                              },

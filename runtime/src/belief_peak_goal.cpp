@@ -1,5 +1,7 @@
 #include "diffeomap/runtime/belief_peak_goal.hpp"
 
+#include "diffeomap/runtime/swarm_params.hpp"
+
 namespace diffeomap::runtime {
 
 BeliefPeakGoal::BeliefPeakGoal(Options options, std::size_t uav_count, std::shared_ptr<const Routing> routing,
@@ -61,7 +63,7 @@ PeakPlan BeliefPeakGoal::replan(const SearchContext& context, const std::vector<
 
 TourCosts BeliefPeakGoal::costs(const SearchContext& context, const std::vector<Point2>& peaks) const {
   const std::size_t n = peaks.size(), uavs = context.uavs.size();
-  const double step_km = context.params.control.v_max_km_s * context.params.control.dt_s;
+  const double step_km = context.params.control.v_max * context.params.control.dt_s;
   std::vector<Point2> from;  // the UAVs, then the peaks
   from.reserve(uavs + n);
   for (const UavState& u : context.uavs) from.push_back(u.position);

@@ -1,5 +1,7 @@
 #include "diffeomap/runtime/centroid_goal.hpp"
 
+#include "diffeomap/runtime/swarm_params.hpp"
+
 namespace diffeomap::runtime {
 
 std::optional<Goal> CentroidGoal::goal(const SearchContext& context, int uav, const CellMoments& cell) const {

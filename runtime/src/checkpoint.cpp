@@ -96,13 +96,13 @@ void run_extras(Ar& ar, RunExtras& e, std::size_t limit) {
 template <class Ar>
 void params(Ar& ar, SwarmParams& p, std::size_t limit) {
   SensorParams& s = p.sensor;
-  ar& s.height_km& s.alpha_rad& s.beta_rad& s.gamma_rad& s.p0& s.false_alarm& s.lambda& s.p_max;
+  ar& s.height& s.alpha_rad& s.beta_rad& s.gamma_rad& s.p0& s.false_alarm& s.lambda& s.p_max;
   enumv(ar, s.orientation, FovOrientation::axis);
   enumv(ar, p.probability_map.rule, UpdateRule::fov);
-  ar& p.probability_map.confirm_looks& p.probability_map.found_clear_radius_km& p.probability_map.candidate_tp;
+  ar& p.probability_map.confirm_looks& p.probability_map.found_clear_radius& p.probability_map.candidate_tp;
   ControlParams& c = p.control;
-  ar& c.gain& c.dt_s& c.v_max_km_s& c.max_turn_rad& c.clearance_km& c.reaim_directions;
-  ar& p.cell_km& p.density_side& p.comm_range_km;
+  ar& c.gain& c.dt_s& c.v_max& c.max_turn_rad& c.clearance& c.reaim_directions;
+  ar& p.cell_size& p.density_side& p.comm_range;
   enumv(ar, p.fusion, FusionRule::observations);
   enumv(ar, p.prior, PriorKind::mass);
   std::uint64_t n = p.target_means.size();
@@ -110,21 +110,21 @@ void params(Ar& ar, SwarmParams& p, std::size_t limit) {
   if (n > limit / (2 * sizeof(double))) throw Error("checkpoint: implausible target count");
   p.target_means.resize(static_cast<std::size_t>(n));
   for (Point2& m : p.target_means) point(ar, m);
-  ar& p.sigma_km;
+  ar& p.sigma;
   enumv(ar, p.stage_switch, StageSwitch::information);
-  ar& p.stop_tolerance_km& p.stop_steps& p.stagnation_change& p.stagnation_steps;
+  ar& p.stage.stop_tolerance& p.stage.stop_steps& p.stage.stagnation_change& p.stage.stagnation_steps;
   enumv(ar, p.goal, GoalMode::footprint);
-  ar& p.look_speed_fraction;
+  ar& p.footprint.look_speed_fraction;
   enumv(ar, p.pick, GoalPick::greedy);
-  ar& p.commit_ratio;
+  ar& p.greedy.commit_ratio;
   enumv(ar, p.route, RouteMode::roadmap);
   enumv(ar, p.quadrature, Quadrature::pullback);
-  ar& p.route_margin_km& p.route_release_km;
+  ar& p.roadmap.margin& p.roadmap.release;
   enumv(ar, p.plan, GoalPlan::peaks);
-  enumv(ar, p.peak_reference, PeakReference::exhausted);
-  ar& p.peak_share& p.peak_separation_km& p.plan_max_peaks& p.replan_s& p.plan_hysteresis;
+  enumv(ar, p.peaks.reference, PeakReference::exhausted);
+  ar& p.peaks.share& p.peaks.separation& p.peaks.max_peaks& p.peaks.replan_s& p.peaks.hysteresis;
   enumv(ar, p.pattern, CoveragePattern::spiral);
-  ar& p.pattern_radius_sigma& p.pattern_chunk_km;
+  ar& p.spiral.radius_sigma& p.spiral.chunk_length;
   ar& p.seed;
 }
 /// The belief-peak plan; on load every tour entry must name one of its peaks.
@@ -244,7 +244,7 @@ void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, con
   auto bad = [](const std::string& what) { throw Error("checkpoint: implausible " + what); };
   auto finite_positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   const SensorParams& s = p.sensor;
-  for (double v : {s.height_km, s.alpha_rad, s.beta_rad, s.gamma_rad, s.lambda})
+  for (double v : {s.height, s.alpha_rad, s.beta_rad, s.gamma_rad, s.lambda})
     if (!std::isfinite(v)) bad("sensor parameter");
   // The field of view must be a finite rectangle no larger than the map's unit can index.
   const FovShape fov = FovShape::from(s);
@@ -253,20 +253,20 @@ void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, con
   for (double v : {s.p0, s.false_alarm, s.p_max})
     if (!(v >= 0.0 && v <= 1.0)) bad("sensor probability");
   if (!(p.probability_map.confirm_looks >= 0 && p.probability_map.confirm_looks <= 250)) bad("confirmation look count");
-  if (!(p.probability_map.found_clear_radius_km >= 0.0 && p.probability_map.found_clear_radius_km < 1e6)) bad("clear radius");
+  if (!(p.probability_map.found_clear_radius >= 0.0 && p.probability_map.found_clear_radius < 1e6)) bad("clear radius");
   if (!(p.probability_map.candidate_tp >= 0.0 && p.probability_map.candidate_tp <= 1.0)) bad("candidate_tp");
   const ControlParams& c = p.control;
-  if (!finite_positive(c.gain) || !finite_positive(c.dt_s) || !finite_positive(c.v_max_km_s))
+  if (!finite_positive(c.gain) || !finite_positive(c.dt_s) || !finite_positive(c.v_max))
     bad("control gain, time step or speed");
   if (!(std::isfinite(c.max_turn_rad) && c.max_turn_rad >= 0.0)) bad("turn limit");
-  if (!(c.clearance_km >= 0.0 && c.clearance_km < 1e6)) bad("clearance");
+  if (!(c.clearance >= 0.0 && c.clearance < 1e6)) bad("clearance");
   if (!(c.reaim_directions >= 0 && c.reaim_directions <= 10000)) bad("re-aim direction count");
-  if (!finite_positive(p.cell_km) || !finite_positive(p.sigma_km)) bad("cell size or sigma");
+  if (!finite_positive(p.cell_size) || !finite_positive(p.sigma)) bad("cell size or sigma");
   const Vector2 e = map.free_space().box().extent();
   // Every UAV's map stores TP (8 bytes), flags and a confirmation counter (1 byte each) per cell,
   // so the payload bounds the grid before any of it is allocated.
-  if (!((e.x() / p.cell_km + 1.0) * (e.y() / p.cell_km + 1.0) <= 1e8)) bad("grid size");
-  const double cells = CellGrid::with_cell_size(map.free_space().box(), p.cell_km).cells();
+  if (!((e.x() / p.cell_size + 1.0) * (e.y() / p.cell_size + 1.0) <= 1e8)) bad("grid size");
+  const double cells = CellGrid::with_cell_size(map.free_space().box(), p.cell_size).cells();
   if (!(cells * 10.0 * static_cast<double>(uavs.size()) <= static_cast<double>(payload)))
     bad("grid size for the payload");
   // The density grid is not stored: bound it by the probability grid (which the payload bounds),
@@ -274,30 +274,30 @@ void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, con
   if (p.density_side > 0 &&
       !(static_cast<double>(p.density_side) * p.density_side <= std::max(64.0 * cells, 4096.0 * 4096.0)))
     bad("density side");
-  if (!(p.comm_range_km >= 0.0)) bad("communication range");
+  if (!(p.comm_range >= 0.0)) bad("communication range");
   if (p.target_means.size() > 1000000) bad("target count");
   for (const Point2& m : p.target_means)
     if (!m.allFinite()) bad("target mean");
-  if (!(p.stop_tolerance_km >= 0.0) || p.stop_steps < 0 || !(p.stagnation_change >= 0.0) ||
-      p.stagnation_steps < 0 || p.stagnation_steps > 1000000)
+  if (!(p.stage.stop_tolerance >= 0.0) || p.stage.stop_steps < 0 || !(p.stage.stagnation_change >= 0.0) ||
+      p.stage.stagnation_steps < 0 || p.stage.stagnation_steps > 1000000)
     bad("stage switch parameter");
-  if (!(std::isfinite(p.look_speed_fraction) && p.look_speed_fraction >= 0.0)) bad("look speed fraction");
-  if (!std::isfinite(p.commit_ratio)) bad("commit ratio");
-  if (p.route == RouteMode::roadmap && !(p.route_margin_km > c.clearance_km && p.route_margin_km < 1e6))
+  if (!(std::isfinite(p.footprint.look_speed_fraction) && p.footprint.look_speed_fraction >= 0.0)) bad("look speed fraction");
+  if (!std::isfinite(p.greedy.commit_ratio)) bad("commit ratio");
+  if (p.route == RouteMode::roadmap && !(p.roadmap.margin > c.clearance && p.roadmap.margin < 1e6))
     bad("roadmap margin");
-  if (!(p.route_release_km >= 0.0)) bad("roadmap release distance");
-  if (!(p.peak_share > 0.0 && p.peak_share <= 1.0) || !(p.peak_separation_km >= 0.0 && p.peak_separation_km < 1e6) ||
-      p.plan_max_peaks < 0 || p.plan_max_peaks > 1000000 || !finite_positive(p.replan_s) ||
-      !(p.plan_hysteresis >= 0.0 && p.plan_hysteresis < 1.0))
+  if (!(p.roadmap.release >= 0.0)) bad("roadmap release distance");
+  if (!(p.peaks.share > 0.0 && p.peaks.share <= 1.0) || !(p.peaks.separation >= 0.0 && p.peaks.separation < 1e6) ||
+      p.peaks.max_peaks < 0 || p.peaks.max_peaks > 1000000 || !finite_positive(p.peaks.replan_s) ||
+      !(p.peaks.hysteresis >= 0.0 && p.peaks.hysteresis < 1.0))
     bad("belief-peak plan parameter");
-  if (!(p.pattern_radius_sigma > 0.0 && p.pattern_radius_sigma < 1e3) ||
-      !(p.pattern_chunk_km > 0.0 && p.pattern_chunk_km < 1e6))
+  if (!(p.spiral.radius_sigma > 0.0 && p.spiral.radius_sigma < 1e3) ||
+      !(p.spiral.chunk_length > 0.0 && p.spiral.chunk_length < 1e6))
     bad("coverage pattern parameter");
   if (p.plan == GoalPlan::peaks && p.pattern == CoveragePattern::spiral) {
     // The spirals' points: area / (lane × spacing) per mean, with the swarm's lane and spacing.
-    const double radius = p.pattern_radius_sigma * p.sigma_km, lane = 2.0 * FovShape::from(p.sensor).dy;
+    const double radius = p.spiral.radius_sigma * p.sigma, lane = 2.0 * FovShape::from(p.sensor).dy;
     const double points = static_cast<double>(p.target_means.size()) * kPi * radius * radius /
-                          (lane * Swarm::kPatternSpacingCells * p.cell_km);
+                          (lane * Swarm::kPatternSpacingCells * p.cell_size);
     if (!(lane > 0.0) || !(points < kMaxPatternPoints)) bad("coverage pattern size");
   }
   for (const UavState& u : uavs) {

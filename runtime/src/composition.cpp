@@ -13,12 +13,11 @@ std::shared_ptr<Fusion> fusion_of(const SwarmParams& p) {
 
 std::shared_ptr<const Routing> routing_of(const SwarmParams& p, std::shared_ptr<const FreeSpace> free) {
   if (p.route != RouteMode::roadmap) return std::make_shared<StraightRouting>();
-  return std::make_shared<RoadmapRouting>(
-      std::move(free), RoadmapRouting::Options{p.route_margin_km, p.route_release_km, p.control.clearance_km});
+  return std::make_shared<RoadmapRouting>(std::move(free), p.roadmap, p.control.clearance);
 }
 
 std::shared_ptr<GoalSource> cell_goal_of(const SwarmParams& p) {
-  if (p.pick == GoalPick::greedy) return std::make_shared<GreedyPeakGoal>(GreedyPeakGoal::Options{p.commit_ratio});
+  if (p.pick == GoalPick::greedy) return std::make_shared<GreedyPeakGoal>(p.greedy);
   return std::make_shared<CentroidGoal>();
 }
 
@@ -26,10 +25,8 @@ std::shared_ptr<BeliefPeakGoal> peak_plan_of(const SwarmParams& p, const SearchC
                                              std::shared_ptr<const Routing> routing) {
   std::shared_ptr<SpiralGoal> pattern;
   if (p.pattern == CoveragePattern::spiral)
-    pattern = std::make_shared<SpiralGoal>(SpiralGoal::Options{p.pattern_radius_sigma, p.pattern_chunk_km}, context);
-  const BeliefPeakGoal::Options o{p.peak_share, p.peak_reference, p.peak_separation_km,
-                                  p.plan_max_peaks, p.replan_s, p.plan_hysteresis};
-  return std::make_shared<BeliefPeakGoal>(o, context.uavs.size(), std::move(routing), std::move(pattern));
+    pattern = std::make_shared<SpiralGoal>(p.spiral, context);
+  return std::make_shared<BeliefPeakGoal>(p.peaks, context.uavs.size(), std::move(routing), std::move(pattern));
 }
 }  // namespace
 

@@ -45,7 +45,7 @@ Vector2 limit_turn(const Vector2& u, const Vector2& u_prev, double heading_rad, 
 
 SafeMove safety_step(const FreeSpace& free, const Point2& p, const Vector2& step,
                      const Vector2& prev_dir, double max_turn_rad, const ControlParams& params) {
-  const double delta = params.clearance_km;
+  const double delta = params.clearance;
   const double half = 0.5 * delta;
   const double len = step.norm();
   SafeMove r{p, SafetyAction::none};

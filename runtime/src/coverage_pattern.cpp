@@ -14,22 +14,22 @@ namespace {
 /// cos 60°: points more than 60° off the heading and within the blind radius are skipped for now.
 constexpr double kBlindCos = 0.5;
 
-/// The points of one spiral around `mean`, spacing_km of arc apart, each tagged with its arc
+/// The points of one spiral around `mean`, spacing of arc apart, each tagged with its arc
 /// length from the spiral's start (km); points outside F dropped.
 std::vector<std::pair<double, Point2>> spiral_points(const Point2& mean, const SpiralShape& s,
                                                      const std::function<bool(const Point2&)>& in_free) {
-  const double b = s.lane_km / (2.0 * kPi);  // r = b θ
+  const double b = s.lane_width / (2.0 * kPi);  // r = b θ
   std::vector<std::pair<double, Point2>> out;
   double theta = 0.0, arc = 0.0;  // from the mean itself, so the core lies within half a lane too
-  while (b * theta <= s.radius_km) {
+  while (b * theta <= s.radius) {
     const double r = b * theta;
     const Point2 p = mean + r * Vector2(std::cos(theta), std::sin(theta));
     if (in_free(p)) out.emplace_back(arc, p);
     // ds = √(r² + b²) dθ, with r taken half a step on (the step from r alone overshoots near the mean).
-    double dtheta = s.spacing_km / std::hypot(r, b);
-    dtheta = s.spacing_km / std::hypot(b * (theta + 0.5 * dtheta), b);
+    double dtheta = s.spacing / std::hypot(r, b);
+    dtheta = s.spacing / std::hypot(b * (theta + 0.5 * dtheta), b);
     theta += dtheta;
-    arc += s.spacing_km;
+    arc += s.spacing;
   }
   return out;
 }
@@ -38,13 +38,13 @@ std::vector<std::pair<double, Point2>> spiral_points(const Point2& mean, const S
 
 std::vector<PatternChunk> spiral_chunks(const std::vector<Point2>& means, const SpiralShape& shape,
                                         const std::function<bool(const Point2&)>& in_free) {
-  DIFFEOMAP_ASSERT(shape.lane_km > 0.0 && shape.spacing_km > 0.0 && shape.chunk_km > 0.0,
+  DIFFEOMAP_ASSERT(shape.lane_width > 0.0 && shape.spacing > 0.0 && shape.chunk_length > 0.0,
                    "spiral lanes, point spacing and chunks must be positive");
   std::vector<std::vector<PatternChunk>> per_mean(means.size());
   std::size_t rings = 0;
   for (std::size_t k = 0; k < means.size(); ++k) {
     for (const auto& [arc, p] : spiral_points(means[k], shape, in_free)) {
-      const int ring = static_cast<int>(arc / shape.chunk_km);
+      const int ring = static_cast<int>(arc / shape.chunk_length);
       while (static_cast<int>(per_mean[k].size()) <= ring)
         per_mean[k].push_back(PatternChunk{static_cast<int>(k), static_cast<int>(per_mean[k].size()), {}});
       per_mean[k][static_cast<std::size_t>(ring)].points.push_back(p);
@@ -59,7 +59,7 @@ std::vector<PatternChunk> spiral_chunks(const std::vector<Point2>& means, const 
 }
 
 std::optional<std::size_t> pattern_goal(const std::vector<Point2>& points, const std::function<bool(std::size_t)>& seen,
-                                        const Point2& position, double heading_rad, double blind_km) {
+                                        const Point2& position, double heading_rad, double blind_radius) {
   const Vector2 ahead(std::cos(heading_rad), std::sin(heading_rad));
   std::optional<std::size_t> first_unseen;
   for (std::size_t k = 0; k < points.size(); ++k) {
@@ -67,8 +67,8 @@ std::optional<std::size_t> pattern_goal(const std::vector<Point2>& points, const
     if (!first_unseen) first_unseen = k;
     const Vector2 d = points[k] - position;
     const double dist = d.norm();
-    const bool blind = dist < blind_km && dist > 0.0 && d.dot(ahead) < kBlindCos * dist;
-    if (!blind) return k;
+    const bool hidden = dist < blind_radius && dist > 0.0 && d.dot(ahead) < kBlindCos * dist;
+    if (!hidden) return k;
   }
   return first_unseen;  // only blind points left: the first of them
 }

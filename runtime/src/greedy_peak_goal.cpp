@@ -1,5 +1,7 @@
 #include "diffeomap/runtime/greedy_peak_goal.hpp"
 
+#include "diffeomap/runtime/swarm_params.hpp"
+
 namespace diffeomap::runtime {
 
 std::optional<Goal> GreedyPeakGoal::goal(const SearchContext& context, int uav, const CellMoments& cell) const {

@@ -42,7 +42,7 @@ std::vector<double> fused_tp(const SearchGrid& grid, const std::vector<Probabili
 }
 
 std::vector<std::int32_t> belief_peaks(const CellGrid& grid, const std::vector<double>& fused, double min_tp,
-                                       double separation_km, int max_peaks) {
+                                       double separation, int max_peaks) {
   DIFFEOMAP_ASSERT(fused.size() == static_cast<std::size_t>(grid.cells()), "one fused TP per cell");
   std::vector<std::pair<double, std::int32_t>> candidates;
   for (int j = 0; j < grid.ny; ++j)
@@ -54,7 +54,7 @@ std::vector<std::int32_t> belief_peaks(const CellGrid& grid, const std::vector<d
             [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
   std::vector<std::int32_t> peaks;
   std::vector<Point2> at;
-  const double sep2 = separation_km * separation_km;
+  const double sep2 = separation * separation;
   for (const auto& [tp, c] : candidates) {
     if (static_cast<int>(peaks.size()) >= max_peaks) break;
     const Point2 p = grid.center(c);
@@ -69,11 +69,11 @@ double fused_top_tp(const std::vector<double>& fused) {
   return std::max(0.0, fused.empty() ? 0.0 : *std::max_element(fused.begin(), fused.end()));
 }
 
-std::vector<int> match_peaks(const std::vector<Point2>& planned, const std::vector<Point2>& fresh, double radius_km) {
+std::vector<int> match_peaks(const std::vector<Point2>& planned, const std::vector<Point2>& fresh, double radius) {
   std::vector<int> match(planned.size(), -1);
   std::vector<std::uint8_t> taken(fresh.size(), 0);
   for (size_t i = 0; i < planned.size(); ++i) {
-    double best = radius_km;
+    double best = radius;
     for (size_t j = 0; j < fresh.size(); ++j) {
       const double d = (fresh[j] - planned[i]).norm();
       if (!taken[j] && d <= best) best = d, match[i] = static_cast<int>(j);

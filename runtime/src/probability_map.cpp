@@ -15,12 +15,12 @@ double normal_cdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
 }  // namespace
 
 std::vector<double> make_prior(const CellGrid& grid, const std::vector<std::uint8_t>& blocked,
-                               PriorKind kind, const std::vector<Point2>& means, double sigma_km) {
-  DIFFEOMAP_ASSERT(sigma_km > 0, "sigma must be positive");
+                               PriorKind kind, const std::vector<Point2>& means, double sigma) {
+  DIFFEOMAP_ASSERT(sigma > 0, "sigma must be positive");
   DIFFEOMAP_ASSERT(blocked.empty() || blocked.size() == static_cast<std::size_t>(grid.cells()),
                    "blocked mask must match the grid");
   std::vector<double> prior(static_cast<std::size_t>(grid.cells()), 0.0);
-  const double peak = 1.0 / (sigma_km * std::sqrt(2.0 * kPi));
+  const double peak = 1.0 / (sigma * std::sqrt(2.0 * kPi));
   for (int j = 0; j < grid.ny; ++j)
     for (int i = 0; i < grid.nx; ++i) {
       const int k = grid.index(i, j);
@@ -29,7 +29,7 @@ std::vector<double> make_prior(const CellGrid& grid, const std::vector<std::uint
       double v = 0.0;
       if (kind == PriorKind::paper) {
         for (const Point2& m : means)
-          v = std::max(v, peak * std::exp(-(c - m).squaredNorm() / (2.0 * sigma_km * sigma_km)));
+          v = std::max(v, peak * std::exp(-(c - m).squaredNorm() / (2.0 * sigma * sigma)));
         // Eq. 38's density exceeds 1 near a mean when σ < 1/√(2π) ≈ 0.4 km; as a probability it is
         // capped below 1, so that a look that sees nothing still lowers it.
         v = std::min(v, kMaxPaperPrior);
@@ -38,8 +38,8 @@ std::vector<double> make_prior(const CellGrid& grid, const std::vector<std::uint
         const double y0 = grid.origin.y() + j * grid.dy, y1 = y0 + grid.dy;
         double none = 1.0;
         for (const Point2& m : means) {
-          const double wx = normal_cdf((x1 - m.x()) / sigma_km) - normal_cdf((x0 - m.x()) / sigma_km);
-          const double wy = normal_cdf((y1 - m.y()) / sigma_km) - normal_cdf((y0 - m.y()) / sigma_km);
+          const double wx = normal_cdf((x1 - m.x()) / sigma) - normal_cdf((x0 - m.x()) / sigma);
+          const double wy = normal_cdf((y1 - m.y()) / sigma) - normal_cdf((y0 - m.y()) / sigma);
           none *= 1.0 - std::clamp(wx * wy, 0.0, 1.0);
         }
         v = 1.0 - none;
@@ -150,7 +150,7 @@ void ProbabilityMap::renormalise() {
 void ProbabilityMap::declare(std::int32_t cell) {
   const CellGrid& g = shared_->grid;
   flags_[cell] |= cell_flags::kFound;
-  const double r = params_.found_clear_radius_km;
+  const double r = params_.found_clear_radius;
   const Point2 c0 = g.center(cell);
   const int ci = g.col(cell), cj = g.row(cell);
   const int ri = static_cast<int>(std::ceil(r / g.dx)), rj = static_cast<int>(std::ceil(r / g.dy));
@@ -164,113 +164,125 @@ void ProbabilityMap::declare(std::int32_t cell) {
 
 UpdateResult ProbabilityMap::update(Span<const FovCell> cells, Span<const std::uint8_t> outcomes,
                                     const SensorParams& sensor) {
-  return apply(cells, outcomes, sensor, true);
+  UpdateResult r;
+  r.change = look(cells, outcomes, sensor);
+  r.declared = confirmations(sensor.p_max);
+  for (std::int32_t c : r.declared)
+    if (!(flags_[c] & cell_flags::kFound)) declare(c);
+  return r;
 }
 
 void ProbabilityMap::absorb(Span<const FovCell> cells, Span<const std::uint8_t> outcomes,
                             const SensorParams& sensor) {
-  apply(cells, outcomes, sensor, false);
+  // A neighbour's looks move TP but never count as this UAV's confirmations.
+  look(cells, outcomes, sensor);
 }
 
-UpdateResult ProbabilityMap::apply(Span<const FovCell> cells, Span<const std::uint8_t> outcomes,
-                                   const SensorParams& sensor, bool own) {
+double ProbabilityMap::look(Span<const FovCell> cells, Span<const std::uint8_t> outcomes, const SensorParams& sensor) {
   DIFFEOMAP_ASSERT(cells.size() == outcomes.size(), "one outcome per cell in view");
-  UpdateResult r;
-  if (cells.empty()) return r;
-  const double pa = sensor.false_alarm, pmax = sensor.p_max;
+  changes_.clear();
+  if (cells.empty()) return 0.0;
+  return params_.rule == UpdateRule::cell ? look_cells(cells, outcomes, sensor) : look_fov(cells, outcomes, sensor);
+}
+
+std::vector<std::int32_t> ProbabilityMap::confirmations(double p_max) {
   const std::uint8_t need = static_cast<std::uint8_t>(params_.confirm_looks);
-
-  auto judge = [&](std::int32_t c, double before, double after, bool positive) {
-    if (!own) return;  // a neighbour's looks move TP but never count as this UAV's confirmations
-    if (after > pmax) {
-      if (before > pmax && positive && confirm_[c] < 255) ++confirm_[c];
-      if (confirm_[c] >= need) r.declared.push_back(c);
+  std::vector<std::int32_t> declared;
+  for (const CellChange& d : changes_) {
+    if (d.after > p_max) {
+      if (d.before > p_max && d.positive && confirm_[d.cell] < 255) ++confirm_[d.cell];
+      if (confirm_[d.cell] >= need) declared.push_back(d.cell);
     } else {
-      confirm_[c] = 0;
-    }
-  };
-
-  if (params_.rule == UpdateRule::cell) {
-    // The loop is bound by memory latency (N maps of grid size; a field of view is rows of a few
-    // dozen cells, one page apart): fetch the cells a few rows ahead.
-    constexpr std::size_t kAhead = 24;
-    for (std::size_t k = 0; k < cells.size(); ++k) {
-      if (k + kAhead < cells.size()) {
-        const std::int32_t a = cells[k + kAhead].cell;
-        __builtin_prefetch(&tp_[a], 1);
-        __builtin_prefetch(&flags_[a], 1);
-        __builtin_prefetch(&gamma_[a], 1);
-      }
-      const std::int32_t c = cells[k].cell;
-      if (flags_[c] & cell_flags::kCleared) continue;
-      const bool z = outcomes[k] != 0;
-      const double pd = cells[k].p_detect;
-      const double l1 = z ? pd : 1.0 - pd;       // P(z | target in c)
-      const double l0 = z ? pa : 1.0 - pa;       // P(z | no target in c)
-      const double t = tp_[c];
-      const double den = l1 * t + l0 * (1.0 - t);
-      const double t2 = den > 0.0 ? l1 * t / den : t;
-      r.change += std::abs(t2 - t);
-      tp_[c] = t2;
-      flags_[c] |= cell_flags::kObserved;
-      touch(c);
-      judge(c, t, t2, z);
-      refresh(c);
-    }
-  } else {
-    bool s = false;
-    for (std::size_t k = 0; k < outcomes.size(); ++k) s = s || outcomes[k] != 0;
-    const int m = static_cast<int>(cells.size());
-    const double qa = 1.0 - pa;
-    const double none_other = std::pow(qa, m - 1);  // no false alarm in the other M−1 cells
-    const double out0 = qa * none_other;             // P(s = 0 | target not in view) = p̄a^M
-    const double l_out = s ? 1.0 - out0 : out0;
-    double total = 0.0;
-    for (double v : tp_) total += v;
-    double in_mass = 0.0, in_weighted = 0.0;
-    std::vector<double> l_in(cells.size());
-    for (std::size_t k = 0; k < cells.size(); ++k) {
-      const double miss = (1.0 - cells[k].p_detect) * none_other;  // P(s = 0 | target in c)
-      l_in[k] = s ? 1.0 - miss : miss;
-      in_mass += tp_[cells[k].cell];
-      in_weighted += l_in[k] * tp_[cells[k].cell];
-    }
-    const double z = l_out * (total - in_mass) + in_weighted;
-    if (z > 0.0) {
-      std::vector<double> before(cells.size());
-      for (std::size_t k = 0; k < cells.size(); ++k) before[k] = tp_[cells[k].cell];
-      for (std::size_t c = 0; c < tp_.size(); ++c) {
-        if (tp_[c] == 0.0) continue;
-        tp_[c] = tp_[c] * l_out / z;
-        touch(static_cast<std::int32_t>(c));
-      }
-      for (std::size_t k = 0; k < cells.size(); ++k) {
-        const std::int32_t c = cells[k].cell;
-        if (before[k] == 0.0) continue;
-        tp_[c] = l_in[k] * before[k] / z;
-      }
-      for (std::size_t c = 0; c < tp_.size(); ++c)
-        if (flags_[c] & cell_flags::kTouched) refresh(static_cast<std::int32_t>(c));
-      for (std::size_t k = 0; k < cells.size(); ++k) {
-        const std::int32_t c = cells[k].cell;
-        r.change += std::abs(tp_[c] - before[k]);
-        judge(c, before[k], tp_[c], s);
-      }
-    }
-    for (std::size_t k = 0; k < cells.size(); ++k) {
-      const std::int32_t c = cells[k].cell;
-      if (!(flags_[c] & cell_flags::kObserved)) {
-        flags_[c] |= cell_flags::kObserved;
-        touch(c);
-        refresh(c);
-      }
+      confirm_[d.cell] = 0;
     }
   }
-  std::sort(r.declared.begin(), r.declared.end());
-  r.declared.erase(std::unique(r.declared.begin(), r.declared.end()), r.declared.end());
-  for (std::int32_t c : r.declared)
-    if (!(flags_[c] & cell_flags::kFound)) declare(c);
-  return r;
+  std::sort(declared.begin(), declared.end());
+  declared.erase(std::unique(declared.begin(), declared.end()), declared.end());
+  return declared;
+}
+
+double ProbabilityMap::look_cells(Span<const FovCell> cells, Span<const std::uint8_t> outcomes,
+                                  const SensorParams& sensor) {
+  const double pa = sensor.false_alarm;
+  double change = 0.0;
+  // The loop is bound by memory latency (N maps of grid size; a field of view is rows of a few
+  // dozen cells, one page apart): fetch the cells a few rows ahead.
+  constexpr std::size_t kAhead = 24;
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    if (k + kAhead < cells.size()) {
+      const std::int32_t a = cells[k + kAhead].cell;
+      __builtin_prefetch(&tp_[a], 1);
+      __builtin_prefetch(&flags_[a], 1);
+      __builtin_prefetch(&gamma_[a], 1);
+    }
+    const std::int32_t c = cells[k].cell;
+    if (flags_[c] & cell_flags::kCleared) continue;
+    const bool z = outcomes[k] != 0;
+    const double pd = cells[k].p_detect;
+    const double l1 = z ? pd : 1.0 - pd;  // P(z | target in c)
+    const double l0 = z ? pa : 1.0 - pa;  // P(z | no target in c)
+    const double t = tp_[c];
+    const double den = l1 * t + l0 * (1.0 - t);
+    const double t2 = den > 0.0 ? l1 * t / den : t;
+    change += std::abs(t2 - t);
+    tp_[c] = t2;
+    flags_[c] |= cell_flags::kObserved;
+    touch(c);
+    changes_.push_back({c, t, t2, z});
+    refresh(c);
+  }
+  return change;
+}
+
+double ProbabilityMap::look_fov(Span<const FovCell> cells, Span<const std::uint8_t> outcomes,
+                                const SensorParams& sensor) {
+  const double pa = sensor.false_alarm;
+  bool s = false;
+  for (std::size_t k = 0; k < outcomes.size(); ++k) s = s || outcomes[k] != 0;
+  const int m = static_cast<int>(cells.size());
+  const double qa = 1.0 - pa;
+  const double none_other = std::pow(qa, m - 1);  // no false alarm in the other M−1 cells
+  const double out0 = qa * none_other;             // P(s = 0 | target not in view) = p̄a^M
+  const double l_out = s ? 1.0 - out0 : out0;
+  double total = 0.0;
+  for (double v : tp_) total += v;
+  double in_mass = 0.0, in_weighted = 0.0;
+  std::vector<double> l_in(cells.size());
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    const double miss = (1.0 - cells[k].p_detect) * none_other;  // P(s = 0 | target in c)
+    l_in[k] = s ? 1.0 - miss : miss;
+    in_mass += tp_[cells[k].cell];
+    in_weighted += l_in[k] * tp_[cells[k].cell];
+  }
+  const double z = l_out * (total - in_mass) + in_weighted;
+  double change = 0.0;
+  if (z > 0.0) {
+    std::vector<double> before(cells.size());
+    for (std::size_t k = 0; k < cells.size(); ++k) before[k] = tp_[cells[k].cell];
+    for (std::size_t c = 0; c < tp_.size(); ++c) {
+      if (tp_[c] == 0.0) continue;
+      tp_[c] = tp_[c] * l_out / z;
+      touch(static_cast<std::int32_t>(c));
+    }
+    for (std::size_t k = 0; k < cells.size(); ++k)
+      if (before[k] != 0.0) tp_[cells[k].cell] = l_in[k] * before[k] / z;
+    for (std::size_t c = 0; c < tp_.size(); ++c)
+      if (flags_[c] & cell_flags::kTouched) refresh(static_cast<std::int32_t>(c));
+    for (std::size_t k = 0; k < cells.size(); ++k) {
+      const std::int32_t c = cells[k].cell;
+      change += std::abs(tp_[c] - before[k]);
+      changes_.push_back({c, before[k], tp_[c], s});
+    }
+  }
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    const std::int32_t c = cells[k].cell;
+    if (!(flags_[c] & cell_flags::kObserved)) {
+      flags_[c] |= cell_flags::kObserved;
+      touch(c);
+      refresh(c);
+    }
+  }
+  return change;
 }
 
 std::vector<double> ProbabilityMap::uncertainty_map() const {

@@ -28,8 +28,8 @@ std::vector<std::vector<double>> StraightRouting::travel_lengths(const std::vect
                                 from, to);
 }
 
-RoadmapRouting::RoadmapRouting(std::shared_ptr<const FreeSpace> free, Options options)
-    : free_(std::move(free)), options_(options), roadmap_(*free_, options.margin, options.clearance) {}
+RoadmapRouting::RoadmapRouting(std::shared_ptr<const FreeSpace> free, Options options, double clearance)
+    : free_(std::move(free)), options_(options), roadmap_(*free_, options.margin, clearance) {}
 
 Route RoadmapRouting::route(const UavState& u, const Point2& aim, const Vector2& law_velocity, double v_max) const {
   const bool hidden = !roadmap_.visible(u.position, aim);

@@ -122,7 +122,7 @@ GroundTruth draw_truth(const formats::Scenario& s, const FreeSpace& free, std::m
 SensorParams sensor_params(const formats::Scenario& s) {
   SensorParams p;
   const double unit_per_km = 1.0 / s.km_per_unit();
-  p.height_km = s.height_m / 1000.0 * unit_per_km;  // in the map's unit
+  p.height = s.height_m / 1000.0 * unit_per_km;  // in the map's unit
   p.alpha_rad = s.alpha_rad;
   p.beta_rad = s.beta_rad;
   p.gamma_rad = s.gamma_rad;
@@ -144,7 +144,7 @@ MapParams map_params(const formats::Scenario& s) {
   // the target with it), and clearing 1 km (= σ) around a declared target stops its prior from
   // attracting.
   m.confirm_looks = o.confirm_looks.value_or(paper ? 0 : 5);
-  m.found_clear_radius_km = o.found_clear_radius.value_or((paper ? 0.0 : 1.0) / s.km_per_unit());
+  m.found_clear_radius = o.found_clear_radius.value_or((paper ? 0.0 : 1.0) / s.km_per_unit());
   // In stage T2 a cell past P_max that still awaits its confirmation looks keeps γ = TP (eq. 7's
   // −TP ln TP would make it the least attractive cell of all).
   m.candidate_tp = o.candidate_tp.value_or(paper ? 0.0 : s.p_max);
@@ -162,7 +162,7 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   p.sensor = sensor_params(s);
   p.probability_map = map_params(s);
   p.control.dt_s = s.dt_s;
-  p.control.v_max_km_s = s.speed;
+  p.control.v_max = s.speed;
   p.control.max_turn_rad = s.max_turn_rad;
   // Engineered gain k = 0.3/s: the speed −k·J⁻¹(φ(f) − C̄) then falls off within 330 m of the
   // goal and the footprint settles on it; with k·Δt = 1 a UAV flies turn-limited hexagons around
@@ -172,16 +172,16 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   // The runtime's length defaults are kilometres; a scenario in metres (every geographic one)
   // gets them converted to its unit.
   const double unit_per_km = 1.0 / s.km_per_unit();
-  p.control.clearance_km = o.clearance.value_or(p.control.clearance_km * unit_per_km);
-  p.stop_tolerance_km *= unit_per_km;
-  p.route_margin_km *= unit_per_km;
-  p.route_release_km *= unit_per_km;
-  p.cell_km = s.cell;
+  p.control.clearance = o.clearance.value_or(p.control.clearance * unit_per_km);
+  p.stage.stop_tolerance *= unit_per_km;
+  p.roadmap.margin *= unit_per_km;
+  p.roadmap.release *= unit_per_km;
+  p.cell_size = s.cell;
   if (o.density_side) p.density_side = *o.density_side;
-  p.comm_range_km = s.comms_range;
+  p.comm_range = s.comms_range;
   p.prior = prior_kind(s);
   p.target_means = means;
-  p.sigma_km = s.sigma;
+  p.sigma = s.sigma;
   const std::string sw = o.stage_switch.value_or(paper ? "position" : "information");
   p.stage_switch = sw == "information" ? StageSwitch::information : StageSwitch::position;
   // The footprint goal (search.md's suggestion): stand off d̄ short of the goal and yaw onto it
@@ -199,38 +199,38 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   // Both presets: every probability cell counts once in the Lloyd sums (swarm.hpp, Quadrature).
   const std::string quadrature = o.quadrature.value_or("pushforward");
   p.quadrature = quadrature == "pullback" ? Quadrature::pullback : Quadrature::pushforward;
-  p.look_speed_fraction = o.look_speed.value_or(0.5);
-  p.commit_ratio = o.commit_ratio.value_or(1.0);
+  p.footprint.look_speed_fraction = o.look_speed.value_or(0.5);
+  p.greedy.commit_ratio = o.commit_ratio.value_or(1.0);
   // The belief-peak plan (engineered): the fused belief's peaks on a min-makespan plan, so that no
   // two UAVs serve one region while another flies to two far targets last (docs/results.md,
   // robustness); peaks one σ apart, so that each of eq. 38's Gaussians gives one.
   const std::string plan = o.plan.value_or(paper ? "voronoi" : "peaks");
   p.plan = plan == "peaks" ? GoalPlan::peaks : GoalPlan::voronoi;
-  p.peak_separation_km = s.sigma;
+  p.peaks.separation = s.sigma;
   // Engineered: peaks at 0.95 × the prior's top and, once none is left, at 0.95 × the current
   // fused top, so the belief left around visited means (sampled targets) is planned too; at 0.7
   // false alarms keep the eroded peaks near the means above the level and the swarm never leaves
   // them (docs/results.md, robustness: found at 500 s 1.75 → 2.30 on scenario1_sampled, the
   // mean-target sets unchanged).
-  p.peak_share = o.peak_share.value_or(paper ? p.peak_share : 0.95);
+  p.peaks.share = o.peak_share.value_or(paper ? p.peaks.share : 0.95);
   // Engineered: UAVs without a planned peak spiral around the means (docs/results.md, sampled
   // targets: found at 500 s on scenario1_sampled / scenario2_sampled 2.80 / 3.50, 2.30 / 2.40
   // without; the mean-target sets do not lose).
   const std::string pattern = o.pattern.value_or(paper ? "none" : "spiral");
   p.pattern = pattern == "spiral" ? CoveragePattern::spiral : CoveragePattern::none;
-  if (o.pattern_radius) p.pattern_radius_sigma = *o.pattern_radius;
-  p.pattern_chunk_km = o.pattern_chunk.value_or(p.pattern_chunk_km * unit_per_km);
+  if (o.pattern_radius) p.spiral.radius_sigma = *o.pattern_radius;
+  p.spiral.chunk_length = o.pattern_chunk.value_or(p.spiral.chunk_length * unit_per_km);
   // With a pattern the peaks stay at the prior's level: the pattern, not the eroded rings, covers
   // the belief around the visited means.
   const bool pattern_on = p.pattern != CoveragePattern::none;
   const std::string reference = o.peak_reference.value_or(paper || pattern_on ? "prior" : "exhausted");
-  p.peak_reference = reference == "exhausted" ? PeakReference::exhausted : PeakReference::prior;
-  if (o.replan_s) p.replan_s = *o.replan_s;
-  if (o.plan_hysteresis) p.plan_hysteresis = *o.plan_hysteresis;
-  if (o.stop_tolerance) p.stop_tolerance_km = *o.stop_tolerance;
-  if (o.stop_steps) p.stop_steps = *o.stop_steps;
-  if (o.stagnation_change) p.stagnation_change = *o.stagnation_change;
-  if (o.stagnation_steps) p.stagnation_steps = *o.stagnation_steps;
+  p.peaks.reference = reference == "exhausted" ? PeakReference::exhausted : PeakReference::prior;
+  if (o.replan_s) p.peaks.replan_s = *o.replan_s;
+  if (o.plan_hysteresis) p.peaks.hysteresis = *o.plan_hysteresis;
+  if (o.stop_tolerance) p.stage.stop_tolerance = *o.stop_tolerance;
+  if (o.stop_steps) p.stage.stop_steps = *o.stop_steps;
+  if (o.stagnation_change) p.stage.stagnation_change = *o.stagnation_change;
+  if (o.stagnation_steps) p.stage.stagnation_steps = *o.stagnation_steps;
   p.seed = seed;
   return p;
 }
@@ -317,8 +317,8 @@ Sensor ScenarioSearch::true_sensor() {
 
 StepReport ScenarioSearch::step() { return swarm_.step(true_sensor()); }
 
-StepReport ScenarioSearch::step_with_velocities(const std::vector<Vector2>& desired_km_s) {
-  return swarm_.step_with_velocities(true_sensor(), desired_km_s);
+StepReport ScenarioSearch::step_with_velocities(const std::vector<Vector2>& desired_velocities) {
+  return swarm_.step_with_velocities(true_sensor(), desired_velocities);
 }
 
 }  // namespace diffeomap::runtime

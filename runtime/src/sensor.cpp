@@ -10,9 +10,9 @@ namespace diffeomap::runtime {
 FovShape FovShape::from(const SensorParams& s) {
   const double a = s.alpha_rad, b = s.beta_rad, g = s.gamma_rad;
   FovShape f;
-  f.dx1 = s.height_km * (std::tan(a) - std::tan(a - b));
-  f.dx2 = s.height_km * (std::tan(a + b) - std::tan(a));
-  f.dy = s.height_km * std::tan(g) / std::cos(a);
+  f.dx1 = s.height * (std::tan(a) - std::tan(a - b));
+  f.dx2 = s.height * (std::tan(a + b) - std::tan(a));
+  f.dy = s.height * std::tan(g) / std::cos(a);
   return f;
 }
 

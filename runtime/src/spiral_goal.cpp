@@ -1,5 +1,7 @@
 #include "diffeomap/runtime/spiral_goal.hpp"
 
+#include "diffeomap/runtime/swarm_params.hpp"
+
 #include <algorithm>
 
 #include "diffeomap/runtime/peak_plan.hpp"
@@ -26,10 +28,10 @@ SpiralGoal::SpiralGoal(Options options, const SearchContext& context) {
     return c && !context.grid.blocked[*c] && free.contains(p);
   };
   SpiralShape shape;
-  shape.radius_km = options.radius_sigma * context.params.sigma_km;
-  shape.lane_km = 2.0 * context.fov.dy;
-  shape.spacing_km = kSpacingCells * context.params.cell_km;
-  shape.chunk_km = options.chunk_length;
+  shape.radius = options.radius_sigma * context.params.sigma;
+  shape.lane_width = 2.0 * context.fov.dy;
+  shape.spacing = kSpacingCells * context.params.cell_size;
+  shape.chunk_length = options.chunk_length;
   chunks_ = spiral_chunks(context.params.target_means, shape, in_free);
   for (const PatternChunk& chunk : chunks_) {
     std::vector<std::int32_t> cells;
@@ -68,7 +70,7 @@ std::optional<Goal> SpiralGoal::goal(const SearchContext& context, int uav, cons
 
 std::vector<SpiralGoal::OpenChunk> SpiralGoal::open_chunks(const SearchContext& context) const {
   const ControlParams& cp = context.params.control;
-  const double step_km = cp.v_max_km_s * cp.dt_s;
+  const double step_km = cp.v_max * cp.dt_s;
   const double share = 1.0 / static_cast<double>(context.maps.size());
   std::vector<OpenChunk> open;
   for (int j = 0; j < static_cast<int>(chunks_.size()); ++j) {
@@ -82,7 +84,7 @@ std::vector<SpiralGoal::OpenChunk> SpiralGoal::open_chunks(const SearchContext& 
       for (const ProbabilityMap& m : context.maps) o.mass += share * m.tp()[c];
     }
     if (unseen == 0) continue;
-    o.arc_steps = unseen * kSpacingCells * context.params.cell_km / step_km;
+    o.arc_steps = unseen * kSpacingCells * context.params.cell_size / step_km;
     open.push_back(o);
   }
   return open;
@@ -90,7 +92,7 @@ std::vector<SpiralGoal::OpenChunk> SpiralGoal::open_chunks(const SearchContext& 
 
 std::vector<std::vector<int>> SpiralGoal::assign(const SearchContext& context) const {
   const ControlParams& cp = context.params.control;
-  const double step_km = cp.v_max_km_s * cp.dt_s;
+  const double step_km = cp.v_max * cp.dt_s;
   const std::vector<OpenChunk> open = open_chunks(context);
   std::vector<std::vector<int>> tours(context.uavs.size());
   std::vector<std::uint8_t> taken(open.size(), 0);

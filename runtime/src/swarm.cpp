@@ -38,29 +38,29 @@ void check_swarm_input(const Transform* transform, const SwarmParams& p, const s
     if (!(value > 0.0) || !std::isfinite(value))
       throw Error(printf_string("Swarm: %s = %g: must be a finite number > 0", name, value));
   };
-  positive("cell_km", p.cell_km);
+  positive("cell_size", p.cell_size);
   positive("dt_s", p.control.dt_s);
-  positive("v_max_km_s", p.control.v_max_km_s);
-  positive("sigma_km", p.sigma_km);
-  if (p.plan == GoalPlan::peaks) positive("replan_s", p.replan_s);
+  positive("v_max", p.control.v_max);
+  positive("sigma", p.sigma);
+  if (p.plan == GoalPlan::peaks) positive("replan_s", p.peaks.replan_s);
   if (p.pattern == CoveragePattern::spiral) {
-    positive("pattern_chunk_km", p.pattern_chunk_km);
-    positive("pattern_radius_sigma", p.pattern_radius_sigma);
+    positive("pattern_chunk_km", p.spiral.chunk_length);
+    positive("pattern_radius_sigma", p.spiral.radius_sigma);
   }
   if (p.probability_map.confirm_looks < 0 || p.probability_map.confirm_looks > 250)
     throw Error(printf_string("Swarm: confirm_looks = %d: must be in [0, 250]", p.probability_map.confirm_looks));
   if (!(p.control.max_turn_rad >= 0.0) || !std::isfinite(p.control.max_turn_rad))
     throw Error(printf_string("Swarm: max_turn_rad = %g: must be a finite number >= 0", p.control.max_turn_rad));
-  if (!(p.control.clearance_km >= 0.0) || !std::isfinite(p.control.clearance_km))
-    throw Error(printf_string("Swarm: clearance_km = %g: must be a finite number >= 0", p.control.clearance_km));
-  if (p.route == RouteMode::roadmap && !(p.route_margin_km > p.control.clearance_km))
-    throw Error(printf_string("Swarm: route_margin_km = %g: the roadmap's margin must exceed clearance_km = %g",
-                              p.route_margin_km, p.control.clearance_km));
+  if (!(p.control.clearance >= 0.0) || !std::isfinite(p.control.clearance))
+    throw Error(printf_string("Swarm: clearance = %g: must be a finite number >= 0", p.control.clearance));
+  if (p.route == RouteMode::roadmap && !(p.roadmap.margin > p.control.clearance))
+    throw Error(printf_string("Swarm: route_margin_km = %g: the roadmap's margin must exceed clearance = %g",
+                              p.roadmap.margin, p.control.clearance));
   const FreeSpace& free = transform->free_space();
   const Vector2 e = free.box().extent();
-  const double cells = std::max(1.0, std::round(e.x() / p.cell_km)) * std::max(1.0, std::round(e.y() / p.cell_km));
+  const double cells = std::max(1.0, std::round(e.x() / p.cell_size)) * std::max(1.0, std::round(e.y() / p.cell_size));
   if (!(cells <= kMaxScenarioCells))
-    throw Error(printf_string("Swarm: cell_km = %g gives %g cells over the free space's box (at most %g)", p.cell_km,
+    throw Error(printf_string("Swarm: cell_size = %g gives %g cells over the free space's box (at most %g)", p.cell_size,
                               cells, kMaxScenarioCells));
   for (std::size_t i = 0; i < uavs.size(); ++i) {
     const Point2& x = uavs[i].position;
@@ -80,12 +80,12 @@ Swarm::Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std
   fov_ = FovShape::from(params_.sensor);
   const FreeSpace& free = transform_->free_space();
   auto grid = std::make_shared<SearchGrid>();
-  grid->grid = CellGrid::with_cell_size(free.box(), params_.cell_km);
+  grid->grid = CellGrid::with_cell_size(free.box(), params_.cell_size);
   const int n = grid->grid.cells();
   grid->blocked.assign(static_cast<std::size_t>(n), 0);
   for (int c = 0; c < n; ++c) grid->blocked[c] = free.contains(grid->grid.center(c)) ? 0 : 1;
   grid->prior = make_prior(grid->grid, grid->blocked, params_.prior, params_.target_means,
-                           params_.sigma_km);
+                           params_.sigma);
   grid->prepare();
   grid_ = grid;
   prior_peak_tp_ = grid->prior.empty() ? 0.0 : *std::max_element(grid->prior.begin(), grid->prior.end());
@@ -164,17 +164,17 @@ StepReport Swarm::step(const Sensor& sensor) {
   return report;
 }
 
-StepReport Swarm::step_with_velocities(const Sensor& sensor, const std::vector<Vector2>& desired_km_s) {
-  if (desired_km_s.size() != uavs_.size())
-    throw Error(printf_string("Swarm::step_with_velocities: %zu velocities for %zu UAVs", desired_km_s.size(),
+StepReport Swarm::step_with_velocities(const Sensor& sensor, const std::vector<Vector2>& desired_velocities) {
+  if (desired_velocities.size() != uavs_.size())
+    throw Error(printf_string("Swarm::step_with_velocities: %zu velocities for %zu UAVs", desired_velocities.size(),
                               uavs_.size()));
-  for (std::size_t i = 0; i < desired_km_s.size(); ++i)
-    if (!desired_km_s[i].allFinite())
+  for (std::size_t i = 0; i < desired_velocities.size(); ++i)
+    if (!desired_velocities[i].allFinite())
       throw Error(printf_string("Swarm::step_with_velocities: UAV %zu: velocity (%g, %g) km/s is not finite", i,
-                                desired_km_s[i].x(), desired_km_s[i].y()));
+                                desired_velocities[i].x(), desired_velocities[i].y()));
   std::vector<std::vector<int>> neighbours;
   StepReport report = sense_and_fuse(sensor, neighbours);
-  for (int i = 0; i < size(); ++i) fly(i, desired_km_s[i], report);
+  for (int i = 0; i < size(); ++i) fly(i, desired_velocities[i], report);
   ++step_;
   return report;
 }
@@ -192,7 +192,7 @@ void Swarm::sense(int i, const Sensor& sensor, StepReport& report) {
                                                      Span<const std::uint8_t>(outcomes.data(), outcomes.size()),
                                                      params_.sensor);
   if (params_.stage_switch == StageSwitch::information) {
-    const std::size_t w = static_cast<std::size_t>(std::max(1, params_.stagnation_steps));
+    const std::size_t w = static_cast<std::size_t>(std::max(1, params_.stage.stagnation_steps));
     if (u.recent_change.size() != w) u.recent_change.assign(w, std::numeric_limits<double>::infinity());
     u.recent_change[static_cast<std::size_t>(step_) % w] = r.change;
   }
@@ -216,7 +216,7 @@ StepReport Swarm::sense_and_fuse(const Sensor& sensor, std::vector<std::vector<i
   for (int i = 0; i < n; ++i) sense(i, sensor, report);
   // Neighbours within R_C (positions at the start of the exchange).
   neighbours.assign(n, {});
-  const double rc2 = params_.comm_range_km * params_.comm_range_km;
+  const double rc2 = params_.comm_range * params_.comm_range;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
       if (j != i && (uavs_[i].position - uavs_[j].position).squaredNorm() <= rc2) neighbours[i].push_back(j);
@@ -229,7 +229,7 @@ Swarm::Flight Swarm::fly(int i, const Vector2& desired, StepReport& report) {
   UavState& u = uavs_[i];
   const ControlParams& cp = params_.control;
   const double theta_max = cp.max_turn_rad;
-  Vector2 cmd = saturate_speed(desired, cp.v_max_km_s);
+  Vector2 cmd = saturate_speed(desired, cp.v_max);
   cmd = limit_turn(cmd, u.velocity, u.heading_rad, theta_max);
   const Vector2 prev_dir = u.velocity.norm() > 0.0 ? Vector2(u.velocity) : heading_vector(u.heading_rad);
   const SafeMove mv = safety_step(transform_->free_space(), u.position, cmd * cp.dt_s, prev_dir,
@@ -242,7 +242,7 @@ Swarm::Flight Swarm::fly(int i, const Vector2& desired, StepReport& report) {
   f.heading_before = u.heading_rad;
   // A step shorter than a millionth of the largest step (a UAV held against a wall moves by
   // rounding noise) carries no direction: keep the heading, so the turn limit stays exact.
-  const bool held = !(f.applied.norm() * cp.dt_s > 1e-6 * cp.v_max_km_s * cp.dt_s);
+  const bool held = !(f.applied.norm() * cp.dt_s > 1e-6 * cp.v_max * cp.dt_s);
   if (!held) {
     u.velocity = f.applied;
     u.heading_rad = std::atan2(f.applied.y(), f.applied.x());
@@ -317,7 +317,7 @@ bool Swarm::looks_at_goal(const UavState& u, const Flight& f, bool have_goal) co
   // edge it does not: it flies its loop back to the stand-off point.
   const double to_goal = (u.goal - u.position).norm();
   return !f.yawed && params_.goal == GoalMode::footprint && have_goal &&
-         f.applied.norm() < params_.look_speed_fraction * params_.control.v_max_km_s && to_goal >= fov_.dx1 &&
+         f.applied.norm() < params_.footprint.look_speed_fraction * params_.control.v_max && to_goal >= fov_.dx1 &&
          to_goal <= fov_.dx2;
 }
 
@@ -327,13 +327,13 @@ Swarm::StageCheck Swarm::stage_check(const UavState& u, bool have_goal) const {
   if (params_.stage_switch == StageSwitch::position) {
     Point2 looked_at = u.position;  // the footprint centre in footprint mode
     if (params_.goal == GoalMode::footprint) looked_at += fov_.center_offset() * heading_vector(u.heading_rad);
-    if (have_goal && (looked_at - u.goal).norm() < params_.stop_tolerance_km) ++c.still_steps;
+    if (have_goal && (looked_at - u.goal).norm() < params_.stage.stop_tolerance) ++c.still_steps;
     else c.still_steps = 0;
-    c.switch_now = c.still_steps >= params_.stop_steps;
+    c.switch_now = c.still_steps >= params_.stage.stop_steps;
   } else {
     double s = 0.0;
     for (double change : u.recent_change) s += change;
-    c.switch_now = !u.recent_change.empty() && s < params_.stagnation_change;
+    c.switch_now = !u.recent_change.empty() && s < params_.stage.stagnation_change;
   }
   return c;
 }
@@ -349,7 +349,7 @@ Goal Swarm::goal_of(const SearchContext& context, int i, const CellMoments& mome
 }
 
 Vector2 Swarm::desired_velocity(UavState& u, const Goal& goal, bool have_goal, const Generators& g, int i) const {
-  const double v_max = params_.control.v_max_km_s;
+  const double v_max = params_.control.v_max;
   if (goal.approach == Goal::Approach::fly) {
     u.goal = *goal.p;
     const Vector2 leg = u.goal - u.position;

@@ -85,7 +85,7 @@ class Baseline final : public Algorithm {
     // blind them to a true target next to a false declaration).
     rt::MapParams mp = map_params(w.scenario);
     mp.confirm_looks = 0;
-    mp.found_clear_radius_km = 0.0;
+    mp.found_clear_radius = 0.0;
     map_ = rt::ProbabilityMap(grid_, mp);
   }
 

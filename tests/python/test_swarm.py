@@ -83,7 +83,7 @@ def test_views_are_views(scenario1_map):
 def keyword_swarm(m, seed=4):
     return diffeomap.Swarm(m, positions=[[1.0, 5.0], [9.0, 5.0], [5.0, 1.0]], headings=[0.0, np.pi, 1.0],
                            means=[[1.5, 1.5], [8.5, 8.5]], targets=[[1.5, 1.5], [8.5, 8.5]], seed=seed,
-                           cell_km=0.1, comm_range_km=5.0, gain=0.3)
+                           cell_size=0.1, comm_range=5.0, gain=0.3)
 
 
 def run_poses(s, steps):
@@ -206,6 +206,8 @@ def test_sensor_callback(scenario1_map):
 def test_keyword_errors(scenario1_map):
     with pytest.raises(TypeError, match="unknown parameter 'speed'"):
         diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], speed=3)
+    with pytest.raises(TypeError, match="parameter 'cell_km' was renamed 'cell_size'"):
+        diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], cell_km=0.1)
     with pytest.raises(TypeError, match="^gain: expected a number"):
         diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], gain="fast")
     with pytest.raises(diffeomap.Error, match=r"^Swarm: UAV 0 starts at \(-5, 5\), which is not in the free space"):
@@ -216,8 +218,8 @@ def test_keyword_errors(scenario1_map):
         diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0, 0.0]])
     with pytest.raises(ValueError, match=r"^headings: expected shape \(1,\)"):
         diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], headings=[0.0, 1.0])
-    with pytest.raises(diffeomap.Error, match=r"^Swarm: cell_km = 0\.0001 gives .* cells"):
-        diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], cell_km=1e-4)
+    with pytest.raises(diffeomap.Error, match=r"^Swarm: cell_size = 0\.0001 gives .* cells"):
+        diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], cell_size=1e-4)
     with pytest.raises(TypeError, match="^means: expected real numbers"):
         diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], means=[["a", "b"]])
 
@@ -241,12 +243,12 @@ def test_step_with_velocities(scenario1_map):
 
 
 @pytest.mark.parametrize("key,value,message", [
-    ("cell_km", 0.0, r"cell_km = 0: must be a finite number > 0"),
-    ("cell_km", float("nan"), r"cell_km = nan: must be a finite number > 0"),
+    ("cell_size", 0.0, r"cell_size = 0: must be a finite number > 0"),
+    ("cell_size", float("nan"), r"cell_size = nan: must be a finite number > 0"),
     ("dt_s", -1.0, r"dt_s = -1: must be a finite number > 0"),
-    ("v_max_km_s", 0.0, r"v_max_km_s = 0: must be a finite number > 0"),
+    ("v_max", 0.0, r"v_max = 0: must be a finite number > 0"),
     ("max_turn_deg", -0.5, r"max_turn_rad = -0\.00872665: must be a finite number >= 0"),
-    ("clearance_km", float("inf"), r"clearance_km = inf: must be a finite number >= 0"),
+    ("clearance", float("inf"), r"clearance = inf: must be a finite number >= 0"),
 ])
 def test_the_runtime_rejects_bad_parameters(scenario1_map, key, value, message):
     # Issue 32: the runtime checks what an embedder gives it; Python only converts and passes it on.

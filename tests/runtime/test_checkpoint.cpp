@@ -22,8 +22,8 @@ SwarmParams params() {
   SwarmParams p;
   p.target_means = {{1.5, 1.5}, {8.5, 1.5}, {5, 5.8}, {1.5, 8.5}, {8.5, 8.5}, {5, 9}};
   p.seed = 99;
-  p.stop_tolerance_km = 0.3;  // make stage switches happen within the run
-  p.stop_steps = 2;
+  p.stage.stop_tolerance = 0.3;  // make stage switches happen within the run
+  p.stage.stop_steps = 2;
   return p;
 }
 std::vector<UavState> uavs() {
@@ -75,7 +75,7 @@ bool approach_held(const Swarm& s, const std::vector<Point2>& targets) {
     const Vector2 to_goal = u.goal - u.position;
     if (!(u.approach.norm() > 0.0) || to_goal.norm() > 2.0 * d || to_goal.norm() < 1e-9) continue;
     if (u.approach.normalized().dot(to_goal.normalized()) > std::cos(5.0 * 3.14159265358979 / 180.0)) continue;
-    if (u.velocity.norm() >= 0.9 * s.params().control.v_max_km_s) continue;
+    if (u.velocity.norm() >= 0.9 * s.params().control.v_max) continue;
     if (next.uavs()[i].approach == u.approach) return true;
   }
   return false;
@@ -99,13 +99,13 @@ TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]"
     p.fusion = FusionRule::observations;
     p.goal = GoalMode::footprint;
     p.pick = GoalPick::greedy;
-    p.probability_map.found_clear_radius_km = 0.3;
+    p.probability_map.found_clear_radius = 0.3;
   }
   SECTION("roadmap detours, footprint yaw, goal hysteresis") {
     p.route = RouteMode::roadmap;
     p.goal = GoalMode::footprint;
     p.pick = GoalPick::greedy;
-    p.commit_ratio = 0.8;
+    p.greedy.commit_ratio = 0.8;
   }
   // The engineered preset's belief-peak plan with its roadmap and footprint goals.
   const auto peak_plan = [&] {
@@ -113,19 +113,19 @@ TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]"
     p.route = RouteMode::roadmap;
     p.goal = GoalMode::footprint;
     p.pick = GoalPick::greedy;
-    p.probability_map.found_clear_radius_km = 1.0;
+    p.probability_map.found_clear_radius = 1.0;
   };
   SECTION("belief-peak plan") {
     // A replan period that does not divide the save step: the restored plan step decides when
     // the next periodic replan comes.
     peak_plan();
-    p.replan_s = 17.0;
+    p.peaks.replan_s = 17.0;
   }
   SECTION("belief-peak plan with the spiral pattern") {
     // Chunks held by UAVs at the save must be held by the same UAVs after the restore.
     peak_plan();
     p.pattern = CoveragePattern::spiral;
-    p.pattern_chunk_km = 2.0;
+    p.spiral.chunk_length = 2.0;
   }
   Swarm a(map, p, uavs());
   for (int k = 0; k < 40; ++k) a.step_simulated(p.target_means);
@@ -215,7 +215,7 @@ TEST_CASE("checkpoint: crafted payloads with a valid checksum are restored in ra
           "[runtime][checkpoint]") {
   auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
   SwarmParams p = params();
-  p.cell_km = 0.5;  // 400 cells: a restore is cheap, so every byte can be tried
+  p.cell_size = 0.5;  // 400 cells: a restore is cheap, so every byte can be tried
   p.route = RouteMode::roadmap;
   p.goal = GoalMode::footprint;
   p.pick = GoalPick::greedy;
@@ -254,8 +254,8 @@ TEST_CASE("checkpoint: crafted payloads with a valid checksum are restored in ra
         REQUIRE(static_cast<int>(q.goal) <= static_cast<int>(GoalMode::footprint));
         REQUIRE(static_cast<int>(q.pick) <= static_cast<int>(GoalPick::greedy));
         REQUIRE(static_cast<int>(q.stage_switch) <= static_cast<int>(StageSwitch::information));
-        REQUIRE(q.cell_km > 0.0);
-        REQUIRE(q.control.v_max_km_s > 0.0);
+        REQUIRE(q.cell_size > 0.0);
+        REQUIRE(q.control.v_max > 0.0);
         for (const UavState& u : b.uavs()) REQUIRE(map->free_space().contains(u.position));
         ++restored;
       } catch (const Error&) {
@@ -276,8 +276,8 @@ TEST_CASE("checkpoint: unusual legal parameters round-trip", "[runtime][checkpoi
   SwarmParams p = params();
   p.density_side = GENERATE(-1, 0, 1024);
   p.control.max_turn_rad = 1.5 * kPi;  // 270°
-  p.look_speed_fraction = 1.5;
-  p.stop_steps = 0;
+  p.footprint.look_speed_fraction = 1.5;
+  p.stage.stop_steps = 0;
   Swarm a(map, p, uavs());
   for (int k = 0; k < 3; ++k) a.step_simulated({});
   std::stringstream s;

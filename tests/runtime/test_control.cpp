@@ -124,8 +124,8 @@ TEST_CASE("safety: adversarial steps at obstacle corners never enter", "[runtime
         REQUIRE(fs.contains(m.next));     // a hair inside (placed there): it steps back out
       }
       REQUIRE(point_in_ring(m.next, kSquare));
-      if (fs.clearance(p) >= cp.clearance_km / 2) REQUIRE(fs.clearance(m.next) >= cp.clearance_km / 2 * 0.999);
-      REQUIRE((m.next - p).norm() <= std::max(step.norm(), cp.clearance_km) + 1e-15);
+      if (fs.clearance(p) >= cp.clearance / 2) REQUIRE(fs.clearance(m.next) >= cp.clearance / 2 * 0.999);
+      REQUIRE((m.next - p).norm() <= std::max(step.norm(), cp.clearance) + 1e-15);
     }
   }
   CHECK(total > 2000);
@@ -142,7 +142,7 @@ TEST_CASE("safety: diagonal cut across a convex corner is shortened or re-aimed"
   const SafeMove m = safety_step(fs, p, step, {1, 0}, kPi / 3, cp);
   CHECK(m.action == SafetyAction::shortened);
   CHECK(!enters(kU, p, m.next));
-  CHECK(fs.segment_clearance(p, m.next) >= cp.clearance_km / 2 * 0.999);
+  CHECK(fs.segment_clearance(p, m.next) >= cp.clearance / 2 * 0.999);
 }
 
 TEST_CASE("safety: flying through a 1 m gap and along walls, many steps", "[runtime][safety]") {

@@ -36,42 +36,42 @@ TEST_CASE("spiral_chunks: the lanes cover the disc around each mean within half 
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (int trial = 0; trial < 4; ++trial) {
     SpiralShape shape;
-    shape.radius_km = 0.5 + 1.5 * unit(rng);
-    shape.lane_km = 0.1 + 0.15 * unit(rng);
-    shape.spacing_km = 0.02;
-    shape.chunk_km = 1.0 + 4.0 * unit(rng);
+    shape.radius = 0.5 + 1.5 * unit(rng);
+    shape.lane_width = 0.1 + 0.15 * unit(rng);
+    shape.spacing = 0.02;
+    shape.chunk_length = 1.0 + 4.0 * unit(rng);
     const std::vector<Point2> means{{10.0 * unit(rng), 10.0 * unit(rng)}, {30.0, 30.0}};
     const std::vector<PatternChunk> chunks = spiral_chunks(means, shape, kEverywhere);
-    INFO("radius " << shape.radius_km << " lane " << shape.lane_km);
+    INFO("radius " << shape.radius << " lane " << shape.lane_width);
     // Every point of the disc (inside the last full turn) lies within half a lane of the spiral,
     // up to the spacing of its points: a footprint 2 d_y = lane wide flown along it covers it.
     for (int k = 0; k < 300; ++k) {
-      const double r = (shape.radius_km - shape.lane_km) * std::sqrt(unit(rng)), a = 2.0 * kPi * unit(rng);
+      const double r = (shape.radius - shape.lane_width) * std::sqrt(unit(rng)), a = 2.0 * kPi * unit(rng);
       const Point2& m = means[static_cast<std::size_t>(k % 2)];
       const Point2 p = m + r * Vector2(std::cos(a), std::sin(a));
-      CHECK(nearest_point_km(chunks, p) <= 0.5 * shape.lane_km + shape.spacing_km);
+      CHECK(nearest_point_km(chunks, p) <= 0.5 * shape.lane_width + shape.spacing);
     }
     // And it stays within the radius.
     for (const PatternChunk& c : chunks)
       for (const Point2& q : c.points)
-        CHECK((q - means[static_cast<std::size_t>(c.mean)]).norm() <= shape.radius_km + 1e-9);
+        CHECK((q - means[static_cast<std::size_t>(c.mean)]).norm() <= shape.radius + 1e-9);
   }
 }
 
-TEST_CASE("spiral_chunks: consecutive arcs of at most chunk_km, innermost chunks first", "[runtime][pattern]") {
+TEST_CASE("spiral_chunks: consecutive arcs of at most chunk_length, innermost chunks first", "[runtime][pattern]") {
   SpiralShape shape;
-  shape.radius_km = 1.5;
-  shape.lane_km = 0.16;
-  shape.spacing_km = 0.05;
-  shape.chunk_km = 3.0;
+  shape.radius = 1.5;
+  shape.lane_width = 0.16;
+  shape.spacing = 0.05;
+  shape.chunk_length = 3.0;
   const std::vector<Point2> means{{2, 2}, {8, 8}, {2, 8}};
   const std::vector<PatternChunk> chunks = spiral_chunks(means, shape, kEverywhere);
   REQUIRE(chunks.size() > 3);
   for (std::size_t j = 0; j < chunks.size(); ++j) {
     const PatternChunk& c = chunks[j];
-    CHECK(c.points.size() <= static_cast<std::size_t>(shape.chunk_km / shape.spacing_km) + 1);
+    CHECK(c.points.size() <= static_cast<std::size_t>(shape.chunk_length / shape.spacing) + 1);
     for (std::size_t k = 1; k < c.points.size(); ++k)
-      CHECK((c.points[k] - c.points[k - 1]).norm() <= 1.1 * shape.spacing_km);  // no gap in F
+      CHECK((c.points[k] - c.points[k - 1]).norm() <= 1.1 * shape.spacing);  // no gap in F
     if (j > 0) CHECK(chunks[j - 1].ring <= c.ring);
   }
   // Each mean's rings appear in order, each once.
@@ -79,14 +79,14 @@ TEST_CASE("spiral_chunks: consecutive arcs of at most chunk_km, innermost chunks
     int ring = 0;
     for (const PatternChunk& c : chunks)
       if (c.mean == m) CHECK(c.ring == ring++);
-    CHECK(ring * shape.chunk_km >= kPi * shape.radius_km * shape.radius_km / shape.lane_km - shape.chunk_km);
+    CHECK(ring * shape.chunk_length >= kPi * shape.radius * shape.radius / shape.lane_width - shape.chunk_length);
   }
 }
 
 TEST_CASE("spiral_chunks: points outside F are skipped, the others kept", "[runtime][pattern]") {
   SpiralShape shape;
-  shape.radius_km = 1.2;
-  shape.lane_km = 0.15;
+  shape.radius = 1.2;
+  shape.lane_width = 0.15;
   const std::vector<Point2> means{{5, 5}};
   // An obstacle: the square [5, 6] × [4.5, 5.5] beside the mean.
   const auto in_obstacle = [](const Point2& p) { return p.x() >= 5.0 && p.x() <= 6.0 && p.y() >= 4.5 && p.y() <= 5.5; };
@@ -126,7 +126,7 @@ TEST_CASE("swarm, spiral pattern: one chunk per UAV without a peak, flown toward
   auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
   SwarmParams p;
   p.target_means = {{2.5, 2.5}, {7.5, 7.5}};
-  p.sigma_km = 1.0;
+  p.sigma = 1.0;
   p.plan = GoalPlan::peaks;
   p.pattern = CoveragePattern::spiral;
   p.goal = GoalMode::footprint;

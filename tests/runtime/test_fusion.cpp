@@ -11,7 +11,7 @@ using Catch::Detail::Approx;
 namespace {
 SwarmParams params() {
   SwarmParams p;
-  p.cell_km = 0.1;
+  p.cell_size = 0.1;
   p.target_means = {{2.5, 2.5}, {7.5, 7.5}};
   p.probability_map.confirm_looks = 5;  // no declaration in these few steps
   p.fusion = FusionRule::consensus;  // the paper's eq. 19-20 (the observation test sets its own)

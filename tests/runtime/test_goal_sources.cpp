@@ -67,10 +67,10 @@ struct SourceCase {
 
 std::vector<SourceCase> source_cases() {
   SwarmParams base;
-  base.cell_km = 0.25;
+  base.cell_size = 0.25;
   base.target_means = {{2.0, 2.0}, {8.0, 7.5}};
-  base.sigma_km = 1.0;
-  base.control.v_max_km_s = 0.02;
+  base.sigma = 1.0;
+  base.control.v_max = 0.02;
   std::vector<SourceCase> cases;
   SourceCase centroid{"centroid (paper)", base};
   cases.push_back(centroid);
@@ -86,8 +86,8 @@ std::vector<SourceCase> source_cases() {
   spiral.params.pattern = CoveragePattern::spiral;
   spiral.params.pick = GoalPick::greedy;
   spiral.params.route = RouteMode::roadmap;
-  spiral.params.route_margin_km = 0.2;
-  spiral.params.control.clearance_km = 0.05;
+  spiral.params.roadmap.margin = 0.2;
+  spiral.params.control.clearance = 0.05;
   spiral.params.sensor.false_alarm = 0.0;  // peaks erode, so the pattern gets UAVs
   cases.push_back(spiral);
   return cases;
@@ -182,7 +182,7 @@ TEST_CASE("goal sources: an embedder's own source in front of compose()'s is ask
     return c;
   };
   SwarmParams p;
-  p.cell_km = 0.25;
+  p.cell_size = 0.25;
   p.target_means = {{2.0, 8.0}};
   Swarm swarm(map, p, starts(5, *map), with_rendezvous);
   for (int k = 0; k < 600; ++k) swarm.step_simulated({});

@@ -51,12 +51,12 @@ bool visits_each_once(const std::vector<std::vector<int>>& tours, int n) {
 SwarmParams peak_params() {
   SwarmParams p;
   p.target_means = {{1.5, 1.5}, {8.5, 1.5}, {5, 5.8}, {1.5, 8.5}, {8.5, 8.5}, {5, 9}};
-  p.sigma_km = 1.0;
+  p.sigma = 1.0;
   p.plan = GoalPlan::peaks;
   p.goal = GoalMode::footprint;
   p.pick = GoalPick::greedy;
   p.probability_map.confirm_looks = 3;
-  p.probability_map.found_clear_radius_km = 1.0;
+  p.probability_map.found_clear_radius = 1.0;
   p.seed = 5;
   return p;
 }
@@ -66,7 +66,7 @@ SearchGrid open_grid(const SwarmParams& p) {
   SearchGrid g;
   g.grid = CellGrid::with_cell_size(Box2{{0, 0}, {10, 10}}, 0.1);
   g.blocked.assign(static_cast<std::size_t>(g.grid.cells()), 0);
-  g.prior = make_prior(g.grid, g.blocked, PriorKind::paper, p.target_means, p.sigma_km);
+  g.prior = make_prior(g.grid, g.blocked, PriorKind::paper, p.target_means, p.sigma);
   g.prepare();
   return g;
 }
@@ -147,8 +147,8 @@ TEST_CASE("belief peaks, exhausted reference: the ring around a cleared mean giv
   CHECK(ring.size() >= 3);  // at least three around the circle, 1 km (the separation) apart
   for (std::int32_t c : ring) {
     const double r = (g.grid.center(c) - g.grid.center(found)).norm();
-    CHECK(r > p.probability_map.found_clear_radius_km);
-    CHECK(r < p.probability_map.found_clear_radius_km + 0.3);
+    CHECK(r > p.probability_map.found_clear_radius);
+    CHECK(r < p.probability_map.found_clear_radius + 0.3);
   }
 }
 
@@ -162,7 +162,7 @@ TEST_CASE("swarm, exhausted reference: UAVs keep planned goals after the prior's
   p.sensor.false_alarm = 0.0;
   const std::vector<Point2> truth;
   auto planned_uavs_after = [&](PeakReference reference, int steps) {
-    p.peak_reference = reference;
+    p.peaks.reference = reference;
     Swarm swarm(map, p, three());
     for (int k = 0; k < steps; ++k) swarm.step_simulated(truth);
     const auto& tours = swarm.peak_plan().tours;
@@ -191,7 +191,7 @@ TEST_CASE("match_peaks: drifted peaks keep their match, a lost or new one change
 TEST_CASE("swarm, belief-peak plan: every peak planned once, the plan kept between replans", "[runtime][plan][swarm]") {
   auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
   SwarmParams p = peak_params();
-  p.replan_s = 15.0;
+  p.peaks.replan_s = 15.0;
   Swarm swarm(map, p, three());
   std::vector<Point2> truth = p.target_means;
   PeakPlan previous;

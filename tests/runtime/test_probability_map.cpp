@@ -197,7 +197,7 @@ TEST_CASE("found-clear radius clears the neighbourhood", "[runtime][map]") {
   g.blocked.assign(100, 0);
   g.prior.assign(100, 0.3);
   MapParams mp;
-  mp.found_clear_radius_km = 0.15;
+  mp.found_clear_radius = 0.15;
   ProbabilityMap m(g, mp);
   m.declare(g.grid.index(5, 5));
   CHECK(m.tp()[g.grid.index(5, 5)] == 0.0);

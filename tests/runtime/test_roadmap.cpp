@@ -190,7 +190,7 @@ struct CornerCase {
   }
   UavState uav(const SwarmParams& p) const {
     UavState u;
-    const double h = 0.5 * p.control.clearance_km + 1e-9;
+    const double h = 0.5 * p.control.clearance + 1e-9;
     u.position = {4.0 + h, 4.5 + h};
     u.heading_rad = -3.0 * kPi / 4.0;  // 225°: into the corner
     return u;
@@ -222,7 +222,7 @@ TEST_CASE("a UAV held in a concave corner yaws in place and leaves it", "[runtim
   {
     const StepReport r = s.step(Sensor{});
     CHECK(r.safety[0] != SafetyAction::none);
-    CHECK((s.uavs()[0].position - u0.position).norm() < 1e-6 * p.control.v_max_km_s * p.control.dt_s);
+    CHECK((s.uavs()[0].position - u0.position).norm() < 1e-6 * p.control.v_max * p.control.dt_s);
     CHECK(wrap(s.uavs()[0].heading_rad - u0.heading_rad) == Approx(-theta).margin(1e-12));
     CHECK((s.uavs()[0].goal - c.goal).norm() < 1e-12);
   }

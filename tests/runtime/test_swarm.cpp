@@ -95,8 +95,8 @@ TEST_CASE("swarm: stage switch T1 -> T2 when a UAV settles (eq. 8)", "[runtime][
   auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(2.0));
   SwarmParams p;
   p.target_means = {{1.0, 1.0}};
-  p.sigma_km = 0.3;
-  p.stop_tolerance_km = 0.12;
+  p.sigma = 0.3;
+  p.stage.stop_tolerance = 0.12;
   std::vector<UavState> u(1);
   u[0].position = {0.3, 0.3};
   Swarm swarm(map, p, u);
@@ -113,10 +113,10 @@ TEST_CASE("swarm: fov rule and information stage switch run", "[runtime][swarm]"
   auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
   SwarmParams p = scenario_params();
   p.probability_map.rule = UpdateRule::fov;
-  p.cell_km = 0.25;
+  p.cell_size = 0.25;
   p.stage_switch = StageSwitch::information;
-  p.stagnation_steps = 5;
-  p.stagnation_change = 1e-3;
+  p.stage.stagnation_steps = 5;
+  p.stage.stagnation_change = 1e-3;
   Swarm swarm(map, p, five());
   for (int k = 0; k < 60; ++k) swarm.step_simulated(p.target_means);
   double total = 0.0;
@@ -202,19 +202,19 @@ TEST_CASE("swarm: an embedder's bad input throws one line naming the value", "[r
   };
   check_message(error_of([&] { const Swarm swarm(nullptr, scenario_params(), five()); }), "Swarm: ", {"no transform"});
   rejected([](SwarmParams&, std::vector<UavState>& u) { u.clear(); }, {"no UAVs"});
-  rejected([](SwarmParams& p, auto&) { p.cell_km = 0.0; }, {"cell_km = 0", "> 0"});
-  rejected([&](SwarmParams& p, auto&) { p.cell_km = nan; }, {"cell_km = nan"});
-  rejected([](SwarmParams& p, auto&) { p.cell_km = 1e-4; }, {"cell_km = 0.0001 gives", "cells", "at most"});
+  rejected([](SwarmParams& p, auto&) { p.cell_size = 0.0; }, {"cell_size = 0", "> 0"});
+  rejected([&](SwarmParams& p, auto&) { p.cell_size = nan; }, {"cell_size = nan"});
+  rejected([](SwarmParams& p, auto&) { p.cell_size = 1e-4; }, {"cell_size = 0.0001 gives", "cells", "at most"});
   rejected([](SwarmParams& p, auto&) { p.control.dt_s = -1.0; }, {"dt_s = -1"});
-  rejected([](SwarmParams& p, auto&) { p.control.v_max_km_s = 0.0; }, {"v_max_km_s = 0"});
+  rejected([](SwarmParams& p, auto&) { p.control.v_max = 0.0; }, {"v_max = 0"});
   rejected([](SwarmParams& p, auto&) { p.control.max_turn_rad = -0.1; }, {"max_turn_rad = -0.1", ">= 0"});
-  rejected([](SwarmParams& p, auto&) { p.control.clearance_km = -1e-3; }, {"clearance_km = -0.001"});
-  rejected([](SwarmParams& p, auto&) { p.sigma_km = 0.0; }, {"sigma_km = 0"});
+  rejected([](SwarmParams& p, auto&) { p.control.clearance = -1e-3; }, {"clearance = -0.001"});
+  rejected([](SwarmParams& p, auto&) { p.sigma = 0.0; }, {"sigma = 0"});
   rejected([](SwarmParams& p, auto&) { p.probability_map.confirm_looks = 300; }, {"confirm_looks = 300", "[0, 250]"});
   rejected([](SwarmParams& p, auto&) {
     p.route = RouteMode::roadmap;
-    p.route_margin_km = p.control.clearance_km;
-  }, {"route_margin_km", "must exceed clearance_km"});
+    p.roadmap.margin = p.control.clearance;
+  }, {"route_margin_km", "must exceed clearance"});
   rejected([](SwarmParams&, std::vector<UavState>& u) { u[2].position = {12, 5}; },
            {"UAV 2 starts at (12, 5)", "not in the free space"});
   rejected([&](SwarmParams&, std::vector<UavState>& u) { u[1].position = {nan, 5}; }, {"UAV 1 starts at (nan, 5)"});

@@ -475,18 +475,18 @@ TEST_CASE("a geographic scenario runs in its map's frame with a 20 m margin, bas
   const auto world = make_world(s, map, golden);
   CHECK(world->margin >= diffeomap::formats::kGeoClearanceM);  // baselines: at least δ
   const auto params = diffeomap::runtime::swarm_params(s, s.means, 1);
-  CHECK(params.control.clearance_km == diffeomap::formats::kGeoClearanceM);  // metres here
-  CHECK(params.route_margin_km == Approx(100.0));                            // 0.1 km in metres
+  CHECK(params.control.clearance == diffeomap::formats::kGeoClearanceM);  // metres here
+  CHECK(params.roadmap.margin == Approx(100.0));                            // 0.1 km in metres
   CHECK(params.plan == diffeomap::runtime::GoalPlan::peaks);                 // engineered default
   CHECK(params.pattern == diffeomap::runtime::CoveragePattern::spiral);      // engineered too
-  CHECK(params.peak_reference == diffeomap::runtime::PeakReference::prior);  // with the pattern
-  CHECK(params.pattern_chunk_km == Approx(5000.0));                          // 5 km in metres
+  CHECK(params.peaks.reference == diffeomap::runtime::PeakReference::prior);  // with the pattern
+  CHECK(params.spiral.chunk_length == Approx(5000.0));                          // 5 km in metres
   auto none = s;
   none.coverage.pattern = "none";
   const auto without = diffeomap::runtime::swarm_params(none, none.means, 1);
   CHECK(without.pattern == diffeomap::runtime::CoveragePattern::none);
-  CHECK(without.peak_reference == diffeomap::runtime::PeakReference::exhausted);  // as before the pattern
-  CHECK(params.peak_separation_km == Approx(s.sigma));                       // σ, in metres too
+  CHECK(without.peaks.reference == diffeomap::runtime::PeakReference::exhausted);  // as before the pattern
+  CHECK(params.peaks.separation == Approx(s.sigma));                       // σ, in metres too
   RunOptions opt;
   opt.horizon_s = 60.0;
   for (const auto alg : {AlgorithmKind::coverage, AlgorithmKind::sweep}) {

@@ -16,6 +16,36 @@
 
 namespace diffeomap::runtime {
 
+/// Where a UAV's goal comes from.
+enum class GoalPlan : std::uint8_t {
+  voronoi,  ///< default, the paper: from its own Voronoi cell (GoalPick)
+  peaks,    ///< engineering option, the belief-peak plan: the swarm extracts the uncleared peaks
+            ///< of its fused belief (belief_peaks: TP averaged over the UAVs' maps ≥ peak_share ×
+            ///< the prior's largest TP, at least peak_separation_km apart, at most plan_max_peaks)
+            ///< and assigns them to the UAVs by a min-makespan plan with visiting orders
+            ///< (makespan.hpp) over roadmap path lengths (straight lines without a roadmap); a
+            ///< UAV's goal is its first planned peak (footprint stand-off, looks and confirmation
+            ///< as for any goal). The plan is kept while the set of peaks is unchanged (each
+            ///< planned peak still has a fresh one within peak_separation_km, which it follows,
+            ///< and no new one appeared); when it changes, or replan_s after the last plan, the
+            ///< new min-makespan plan replaces the current one (its tours on the surviving
+            ///< peaks, new peaks appended greedily) only if it is shorter by plan_hysteresis,
+            ///< so goals do not flip. A UAV without a planned peak falls back on GoalPick. The
+            ///< plan is centralised over the maps of all UAVs (it assumes they are shared)
+};
+
+/// What the belief-peak plan (GoalPlan::peaks) counts as a peak: the level that a peak's fused TP
+/// must reach is peak_share × a reference TP.
+enum class PeakReference : std::uint8_t {
+  prior,      ///< default: the prior's largest TP. Once the peaks near the prior's means are
+              ///< visited and cleared, the belief left around them (targets drawn σ away) lies
+              ///< below that level, and the UAVs fall back on GoalPick
+  exhausted,  ///< engineering option: the prior's largest TP while any peak reaches that level;
+              ///< when none does, the current fused belief's largest uncleared TP, so the rings
+              ///< around cleared discs become peaks and are planned like the first ones. Runs in
+              ///< which some peak stays above the prior's level until the end plan as `prior`
+};
+
 /// The swarm extracts the uncleared peaks of its fused belief (belief_peaks: TP averaged over the
 /// UAVs' maps ≥ share × a reference TP, at least separation apart, at most max_peaks) and assigns
 /// them to the UAVs by a min-makespan plan with visiting orders (makespan.hpp) over the routing's

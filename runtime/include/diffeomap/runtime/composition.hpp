@@ -11,6 +11,7 @@
 #include "diffeomap/runtime/fusion.hpp"
 #include "diffeomap/runtime/goal_source.hpp"
 #include "diffeomap/runtime/routing.hpp"
+#include "diffeomap/runtime/swarm_params.hpp"
 
 namespace diffeomap::runtime {
 

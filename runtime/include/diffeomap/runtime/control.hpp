@@ -3,7 +3,8 @@
 /// The control law in the transformed domain (paper Sec. 4.2): ṗ = −k·Jφ(p)⁻¹·(φ(p) − C̄)
 /// (eq. 31 written consistently, see search.md), its discretisation p_{k+1} = p_k + Δt·u_k
 /// (eq. 33), the speed saturation (eq. 34), the turn limit (eq. 35-37), and the safety step that
-/// keeps every segment p_k → p_{k+1} in the free space. Units: km, s, km/s, radians.
+/// keeps every segment p_k → p_{k+1} in the free space. Units: lengths in the map's unit (km for planar km maps, m for metre and geographic maps;
+/// "unit" below), s, unit/s, radians.
 
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/free_space.hpp"
@@ -15,16 +16,16 @@ namespace diffeomap::runtime {
 struct ControlParams {
   double gain = 1.0;              ///< k of eq. 31, 1/s (k·Δt = 1: the linearised step reaches C̄)
   double dt_s = 1.0;              ///< Δt of eq. 33, s
-  double v_max_km_s = 0.1;        ///< v_max of eq. 34 (100 m/s), km/s
+  double v_max = 0.1;        ///< v_max of eq. 34 (100 m/s), unit/s
   double max_turn_rad = kPi / 3.0;  ///< θ_max of eq. 35-37, radians per step (60°)
-  double clearance_km = 1e-4;     ///< safety margin δ kept between a trajectory and ∂F, km
+  double clearance = 1e-4;     ///< safety margin δ kept between a trajectory and ∂F, unit
   int reaim_directions = 12;      ///< directions tried (within ±θ_max) when a step is blocked
 };
 
 /// v rotated counter-clockwise by `a` radians.
 Vector2 rotate(const Vector2& v, double a);
 
-/// The continuous control law ṗ = −k·Jφ(p)⁻¹·(φ(p) − C̄), km/s.
+/// The continuous control law ṗ = −k·Jφ(p)⁻¹·(φ(p) − C̄), unit/s.
 /// @param jacobian Jφ(p) (must be invertible)
 /// @param q        φ(p), in Q̂
 /// @param goal     C̄, the centroid in Q̂
@@ -40,8 +41,8 @@ Vector2 saturate_speed(const Vector2& u, double v_max);
 /// as positive). Keeping ‖u‖ rather than ‖u_prev‖ lets a UAV slow down while it turns, so it can
 /// settle on its centroid (the stage switch of eq. 8 needs that). When u_prev is zero (a stopped
 /// UAV) the heading direction plays its role. A zero u is returned as is.
-/// @param u        desired (saturated) input, km/s
-/// @param u_prev   previous input, km/s
+/// @param u        desired (saturated) input, unit/s
+/// @param u_prev   previous input, unit/s
 /// @param heading_rad current heading, radians from +x (used when u_prev is zero)
 /// @param max_turn_rad θ_max, radians
 Vector2 limit_turn(const Vector2& u, const Vector2& u_prev, double heading_rad, double max_turn_rad);
@@ -70,7 +71,7 @@ struct SafeMove {
 /// the endpoint nearest the desired endpoint wins; none ⇒ blocked (stay).
 /// @param free      the free space (from the map)
 /// @param p         current position p_k ∈ F
-/// @param step      desired displacement Δt·u_k, km
+/// @param step      desired displacement Δt·u_k, unit
 /// @param prev_dir  previous direction of motion (any length; zero = unconstrained)
 /// @param max_turn_rad θ_max, radians
 /// @param params    clearance δ and number of re-aim directions

@@ -14,7 +14,7 @@
 namespace diffeomap::runtime {
 
 /// The region Q and the obstacle polygons, with point-in-free-space and distance queries.
-/// Immutable after construction, so concurrent queries are safe. Lengths in the map's unit (km).
+/// Immutable after construction, so concurrent queries are safe. Lengths in the map's unit.
 class FreeSpace {
  public:
   /// An empty free space (contains nothing).

@@ -13,6 +13,18 @@
 
 namespace diffeomap::runtime {
 
+/// How neighbours fuse their maps.
+/// The default is `observations`: it scales (O(N·k·FoV) a step, against O(N·k·touched cells)) and
+/// finds more targets in the simulator (docs/runtime.md has the numbers); `consensus` is the
+/// paper's rule, kept for reproducing it.
+enum class FusionRule : std::uint8_t {
+  consensus,     ///< the paper's eq. 19-20: TP_i ← Σ_j ω_ij TP_j over the cells where the
+                 ///< neighbourhood's maps differ (cost O(N·k·cells touched so far))
+  observations,  ///< default: each UAV applies its neighbours' sensor outcomes of this step with
+                 ///< the same Bayes update (decentralised Bayesian fusion) and merges their
+                 ///< found-target lists; cost O(N·k·FoV), independent of how much was searched
+};
+
 /// What one exchange sees: per UAV, its neighbours within R_C (positions at the start of the
 /// exchange), the cells it looked at this step and their outcomes.
 struct Exchange {

@@ -18,11 +18,12 @@
 #include "diffeomap/runtime/coverage.hpp"
 #include "diffeomap/runtime/probability_map.hpp"
 #include "diffeomap/runtime/sensor.hpp"
-#include "diffeomap/runtime/swarm_params.hpp"
 #include "diffeomap/runtime/transform.hpp"
 #include "diffeomap/runtime/uav_state.hpp"
 
 namespace diffeomap::runtime {
+
+struct SwarmParams;
 
 /// What the parts of a swarm may read of it during a step. Every reference is the swarm's own and
 /// lives as long as the swarm; the view is rebuilt for every step.

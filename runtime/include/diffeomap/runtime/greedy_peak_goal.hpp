@@ -7,6 +7,17 @@
 
 namespace diffeomap::runtime {
 
+/// Which point of its Voronoi cell a UAV heads for.
+enum class GoalPick : std::uint8_t {
+  centroid,  ///< default, the paper: the centroid C̄ of eq. 29-30
+  greedy,    ///< engineering option: the sample with the largest γ in the cell (a probability
+             ///< cell with the push-forward quadrature, a density node with the pull-back one:
+             ///< the cell's most likely target), which avoids the stall of a centroid that sits
+             ///< between truncated Gaussians (search.md); mass and Voronoi cell are unchanged.
+             ///< The UAV keeps its previous goal sample while its γ is at least commit_ratio ×
+             ///< the cell's peak (hysteresis: no flip-flop between peaks as the cells move)
+};
+
 /// The sample with the largest γ in the UAV's Voronoi cell (GoalPick::greedy): a probability cell
 /// with the push-forward quadrature, a density node with the pull-back one. The UAV keeps its
 /// previous sample (UavState::goal_node) while its γ is at least commit_ratio × the cell's peak,

@@ -3,7 +3,7 @@
 /// The pieces of the belief-peak plan (SwarmParams::plan, GoalPlan::peaks): the uncleared peaks
 /// of the swarm's fused target probability, and how a new set of peaks is matched with the
 /// planned one (so that a peak that drifts by a few cells as the UAVs look at it keeps its UAV).
-/// Lengths in the map's unit (km).
+/// Lengths in the map's unit.
 
 #include <cstdint>
 #include <vector>
@@ -15,7 +15,7 @@ namespace diffeomap::runtime {
 
 /// The swarm's current belief-peak plan: the peaks and which UAV visits which, in order.
 struct PeakPlan {
-  std::vector<Point2> peaks;            ///< peak cell centres, km (in F)
+  std::vector<Point2> peaks;            ///< peak cell centres, unit (in F)
   std::vector<std::vector<int>> tours;  ///< per UAV: indices into `peaks`, visiting order
   int planned_step = -1;                ///< step of the last (re)plan; −1: never planned
 };
@@ -23,16 +23,16 @@ struct PeakPlan {
 /// The peaks of the fused belief, highest first: free cells that no map has found or cleared,
 /// whose TP averaged over `maps` (the fused TP) is at least `min_tp`, no lower than that of any
 /// of their 8 neighbours (found or cleared neighbours count as lower), and the highest within
-/// `separation_km` (greedy non-maximum suppression: a cell is a peak unless a higher peak lies
-/// closer than `separation_km`; ties go to the lower cell index), at most `max_peaks` of them.
+/// `separation` (greedy non-maximum suppression: a cell is a peak unless a higher peak lies
+/// closer than `separation`; ties go to the lower cell index), at most `max_peaks` of them.
 /// @param grid          the shared search grid's cells
 /// @param fused         the fused TP per cell (fused_tp)
 /// @param min_tp        smallest fused TP of a peak
-/// @param separation_km smallest distance between two peaks, km
+/// @param separation smallest distance between two peaks, unit
 /// @param max_peaks     most peaks returned (≥ 0)
 /// @return peak cells
 std::vector<std::int32_t> belief_peaks(const CellGrid& grid, const std::vector<double>& fused, double min_tp,
-                                       double separation_km, int max_peaks);
+                                       double separation, int max_peaks);
 
 /// The fused TP per cell of `grid`: TP averaged over `maps` (at least one), −1 where the cell is
 /// blocked or some map has found or cleared it (no peak, and no obstacle to one). Computed once
@@ -45,9 +45,9 @@ std::vector<double> fused_tp(const SearchGrid& grid, const std::vector<Probabili
 double fused_top_tp(const std::vector<double>& fused);
 
 /// Matches the planned peaks with freshly extracted ones: each planned peak, in its index order
-/// (highest first when planned), takes the nearest fresh peak not yet taken within `radius_km`.
+/// (highest first when planned), takes the nearest fresh peak not yet taken within `radius`.
 /// @return per planned peak the index of its fresh peak, −1 when none is left within the radius
-std::vector<int> match_peaks(const std::vector<Point2>& planned, const std::vector<Point2>& fresh, double radius_km);
+std::vector<int> match_peaks(const std::vector<Point2>& planned, const std::vector<Point2>& fresh, double radius);
 
 /// True when `match` (match_peaks of `fresh_count` fresh peaks) pairs every planned peak with a
 /// fresh one and leaves no fresh peak over: the set of peaks is unchanged.

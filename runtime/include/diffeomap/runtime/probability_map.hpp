@@ -21,7 +21,7 @@
 /// `confirm_looks` further positive looks by the same UAV (0 = the paper's rule: declared as soon
 /// as TP > P_max). A negative look drops TP below P_max again (for Table 1's numbers), which is
 /// how confirmation looks filter false alarms. A declared cell is marked found and, with every
-/// cell within `found_clear_radius_km` of it, "cleared": its TP is set to 0, it is marked
+/// cell within `found_clear_radius` of it, "cleared": its TP is set to 0, it is marked
 /// observed, it takes no further updates and contributes nothing to the density (so a found
 /// target stops attracting). Found/cleared marks spread to neighbours with fusion.
 
@@ -65,7 +65,7 @@ inline constexpr std::uint8_t kTouched = 8;   ///< differs from the prior (liste
 struct MapParams {
   UpdateRule rule = UpdateRule::cell;  ///< update rule
   int confirm_looks = 1;               ///< positive looks needed after TP > P_max (0 = paper)
-  double found_clear_radius_km = 0.0;  ///< cells within this distance of a found cell are cleared
+  double found_clear_radius = 0.0;  ///< cells within this distance of a found cell are cleared
   double candidate_tp = 0.0;           ///< engineering option (0 = off, the paper): in stage T2 a
                                        ///< cell with TP ≥ this keeps γ = TP instead of eq. 7's
                                        ///< −TP ln TP, so a likely target awaiting its confirmation
@@ -74,7 +74,7 @@ struct MapParams {
 
 /// The searchable cells shared by every UAV: the grid, the obstacle mask and the prior.
 struct SearchGrid {
-  CellGrid grid;                       ///< probability-map grid over bbox(Q), km
+  CellGrid grid;                       ///< probability-map grid over bbox(Q), unit
   std::vector<std::uint8_t> blocked;   ///< per cell: 1 when the centre is not in F
   std::vector<double> prior;           ///< TP0 per cell (0 on blocked cells)
   /// Optional caches (fill with prepare()): γ of the untouched prior in stage T1 and T2, so that
@@ -85,14 +85,14 @@ struct SearchGrid {
 };
 
 /// The prior of eq. 38 on a grid.
-/// @param grid    probability-map grid, km
+/// @param grid    probability-map grid, unit
 /// @param blocked per cell, nonzero for obstacle cells (their prior is 0); may be empty
 /// @param kind    paper or mass reading
-/// @param means   expected target positions μ_k, km
-/// @param sigma_km σ (eq. 38; 1 km in the paper). The paper reading's density exceeds 1 near a
+/// @param means   expected target positions μ_k, unit
+/// @param sigma σ (eq. 38; 1 km in the paper). The paper reading's density exceeds 1 near a
 ///        mean when σ < 1/√(2π) ≈ 0.4 km; it is then capped at 1 − 10⁻⁶.
 std::vector<double> make_prior(const CellGrid& grid, const std::vector<std::uint8_t>& blocked,
-                               PriorKind kind, const std::vector<Point2>& means, double sigma_km);
+                               PriorKind kind, const std::vector<Point2>& means, double sigma);
 
 /// The uncertainty of eq. 7: −TP·ln TP when TP ≠ 0; 0 when TP = 0 and the cell was observed;
 /// 0.5 when TP = 0 and the cell was never observed.
@@ -170,8 +170,20 @@ class ProbabilityMap {
 
  private:
   friend struct CheckpointAccess;
-  UpdateResult apply(Span<const FovCell> cells, Span<const std::uint8_t> outcomes,
-                     const SensorParams& sensor, bool own);
+  /// One looked-at cell's TP before and after a look, and whether the look was positive.
+  struct CellChange {
+    std::int32_t cell = 0;
+    double before = 0.0;
+    double after = 0.0;
+    bool positive = false;
+  };
+  /// The Bayes update of the map's rule for one UAV's looks (its own or a neighbour's); the
+  /// looked-at cells' changes go into changes_. Returns Σ|ΔTP| over them.
+  double look(Span<const FovCell> cells, Span<const std::uint8_t> outcomes, const SensorParams& sensor);
+  double look_cells(Span<const FovCell> cells, Span<const std::uint8_t> outcomes, const SensorParams& sensor);
+  double look_fov(Span<const FovCell> cells, Span<const std::uint8_t> outcomes, const SensorParams& sensor);
+  /// The cells an own look declares: past P_max after `confirm_looks` positive looks past it.
+  std::vector<std::int32_t> confirmations(double p_max);
   void touch(std::int32_t c);
   void refresh(std::int32_t c) {
     gamma_[c] = shared_->blocked[c] ? 0.0f : density_float(tp_[c], flags_[c], stage_);
@@ -190,6 +202,7 @@ class ProbabilityMap {
   std::vector<std::uint8_t> flags_;
   std::vector<std::uint8_t> confirm_;
   std::vector<std::int32_t> touched_;
+  std::vector<CellChange> changes_;  // scratch of look(), not state
 };
 
 }  // namespace diffeomap::runtime

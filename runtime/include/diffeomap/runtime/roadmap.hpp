@@ -2,7 +2,7 @@
 /// @file roadmap.hpp
 /// A visibility roadmap of the free space: shortest admissible polylines between free points,
 /// for a UAV whose goal is hidden behind an obstacle (SwarmParams::route). Lengths in the map's
-/// unit (km).
+/// unit.
 ///
 /// Why the search needs it: Q̂ = conv(Q) \ K is convex only up to the collapse set K (points and
 /// segments the obstacles were collapsed onto). A straight line in Q̂ from φ(p) to a goal on the

@@ -4,6 +4,7 @@
 /// obstacles on a visibility roadmap (RouteMode::roadmap). Lengths in the map's unit (km for the
 /// samples), velocities in unit/s.
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -13,6 +14,17 @@
 #include "diffeomap/runtime/uav_state.hpp"
 
 namespace diffeomap::runtime {
+
+/// How a UAV heads for a goal hidden behind an obstacle.
+enum class RouteMode : std::uint8_t {
+  direct,   ///< default, the paper: the control law towards the goal, whatever lies between
+  roadmap,  ///< engineering option: a UAV whose goal is hidden behind an obstacle, or whose last
+            ///< step the safety step had to cut (pressed against a wall), detours: it flies at
+            ///< full speed, in F, towards the farthest visible vertex of the shortest path on a
+            ///< visibility roadmap (the goal itself once in sight), until the goal is in sight
+            ///< and closer than route_release_km; then the control law resumes (roadmap.hpp
+            ///< says why the law alone gets stuck)
+};
 
 /// A UAV's desired velocity after routing, and whether it is on a detour.
 struct Route {
@@ -55,12 +67,12 @@ class RoadmapRouting final : public Routing {
  public:
   /// Options of the roadmap.
   struct Options {
-    double margin = 0.1;    ///< how far its nodes sit off the boundary, unit (> clearance)
-    double release = 1.0;   ///< a detour ends this close to a visible aim, unit
-    double clearance = 0.0; ///< the legs keep clearance/2 from ∂F, unit (ControlParams)
+    double margin = 0.1;   ///< how far its nodes sit off the boundary, unit (> the clearance)
+    double release = 1.0;  ///< a detour ends this close to a visible aim, unit
   };
-  /// @param free the free space; shared, so that the roadmap's pointer into it stays valid
-  RoadmapRouting(std::shared_ptr<const FreeSpace> free, Options options);
+  /// @param free      the free space; shared, so that the roadmap's pointer into it stays valid
+  /// @param clearance the legs keep clearance/2 from ∂F, unit (ControlParams::clearance)
+  RoadmapRouting(std::shared_ptr<const FreeSpace> free, Options options, double clearance);
   Route route(const UavState& u, const Point2& aim, const Vector2& law_velocity, double v_max) const override;
   bool detour_after_safety() const override { return true; }
   std::vector<std::vector<double>> travel_lengths(const std::vector<Point2>& from,

@@ -60,7 +60,7 @@ struct GroundTruth {
 ///         same for uavs.initial), or when no free point is found
 GroundTruth draw_truth(const formats::Scenario& s, const FreeSpace& free, std::mt19937_64& rng);
 
-/// Most probability-map cells a scenario may ask for (grid.cell_km over bbox(Q)).
+/// Most probability-map cells a scenario may ask for (grid.cell_size over bbox(Q)).
 inline constexpr double kMaxScenarioCells = 1.0e7;
 /// Refuses a scenario whose probability grid over `box` (bbox(Q), unit) would exceed
 /// kMaxScenarioCells, before anything is allocated.
@@ -128,12 +128,12 @@ class ScenarioSearch {
   static ScenarioSearch from_checkpoint(Swarm swarm, const RunExtras& extras);
   /// One step: the swarm senses through the true sensor (sensing stream), fuses, declares, moves.
   StepReport step();
-  /// One step in which UAV i flies desired_km_s[i] (map frame, km/s) instead of the Lloyd control:
+  /// One step in which UAV i flies desired_velocities[i] (map frame, unit/s) instead of the Lloyd control:
   /// the same true sensor and sensing stream as step(), then Swarm::step_with_velocities (speed
   /// and turn limits and the safety step, so no input leaves F).
-  /// @throws diffeomap::Error unless desired_km_s.size() == swarm().size() and every component
+  /// @throws diffeomap::Error unless desired_velocities.size() == swarm().size() and every component
   ///         is finite (Swarm::step_with_velocities; the run is left as it was)
-  StepReport step_with_velocities(const std::vector<Vector2>& desired_km_s);
+  StepReport step_with_velocities(const std::vector<Vector2>& desired_velocities);
   /// The swarm.
   Swarm& swarm() { return swarm_; }
   /// The swarm (read-only).

@@ -1,7 +1,7 @@
 #pragma once
 /// @file sensor.hpp
 /// The downward-looking sensor of the paper (Sec. 2.2): the field of view of eq. 1 and the
-/// detection model of eq. 2. Units: lengths in km, angles in radians unless the name says _deg.
+/// detection model of eq. 2. Units: lengths in the map's unit ("unit" below), angles in radians unless the name says _deg.
 
 #include <cstdint>
 #include <vector>
@@ -18,15 +18,15 @@ enum class FovOrientation : std::uint8_t {
   axis,     ///< as printed in eq. 1: axis aligned, "ahead" meaning +x whatever the heading
 };
 
-/// Sensor and detection parameters (Table 1 of the paper), lengths in km.
+/// Sensor and detection parameters (Table 1 of the paper), lengths in the map's unit.
 struct SensorParams {
-  double height_km = 0.1;          ///< flight height h (Table 1: 100 m)
+  double height = 0.1;          ///< flight height h (Table 1: 100 m)
   double alpha_rad = kPi / 4.0;    ///< α_s: tilt of the optical axis from the vertical, radians (45°)
   double beta_rad = kPi / 6.0;     ///< β_s: along-track half-angle around the optical axis, radians (30°)
   double gamma_rad = kPi / 6.0;    ///< γ_s: cross-track half-angle, radians (30°)
   double p0 = 0.9;                 ///< P0 of eq. 2: detection probability at zero range
   double false_alarm = 0.1;        ///< p_a: P(detect | no target in the cell)
-  double lambda = 1.0;             ///< λ of eq. 2, in 1/km² (distances in km)
+  double lambda = 1.0;             ///< λ of eq. 2, in 1/unit²
   double p_max = 0.9;              ///< P_max: a cell whose probability exceeds it is declared
   FovOrientation orientation = FovOrientation::rotated;  ///< see FovOrientation
 };
@@ -36,12 +36,12 @@ struct SensorParams {
 ///   d_x1 = h·(tan α − tan(α − β)),  d_x2 = h·(tan(α + β) − tan α),  d_y = h·tan γ / cos α.
 /// Table 1 gives d_x1 ≈ 0.073 km, d_x2 ≈ 0.273 km, d_y ≈ 0.082 km (search.md).
 struct FovShape {
-  double dx1 = 0.0;  ///< near edge, km ahead of the UAV
-  double dx2 = 0.0;  ///< far edge, km ahead of the UAV
-  double dy = 0.0;   ///< half width, km
+  double dx1 = 0.0;  ///< near edge, unit ahead of the UAV
+  double dx2 = 0.0;  ///< far edge, unit ahead of the UAV
+  double dy = 0.0;   ///< half width, unit
   /// Evaluates eq. 1 for the given parameters.
   static FovShape from(const SensorParams& s);
-  /// Distance from the UAV to the footprint's centre along the heading, (dx1 + dx2)/2, km.
+  /// Distance from the UAV to the footprint's centre along the heading, (dx1 + dx2)/2, unit.
   double center_offset() const { return 0.5 * (dx1 + dx2); }
 };
 
@@ -51,11 +51,11 @@ struct FovCell {
   double p_detect = 0.0;   ///< P(D | Z) of eq. 2 for a target in this cell: P0·exp(−λ·d²)
 };
 
-/// The detection probability of eq. 2, P0·exp(−λ‖p − o‖²), distances in km. (Eq. 11 prints the
+/// The detection probability of eq. 2, P0·exp(−λ‖p − o‖²), distances in the map's unit. (Eq. 11 prints the
 /// exponent without the square; eq. 2 is used, as search.md says.)
 /// @param s  sensor parameters
-/// @param uav UAV position p, km
-/// @param cell_center o, the cell centre, km
+/// @param uav UAV position p, unit
+/// @param cell_center o, the cell centre, unit
 double detection_probability(const SensorParams& s, const Point2& uav, const Point2& cell_center);
 
 /// True when point o lies in the field of view of a UAV at `uav` with heading `heading_rad`
@@ -63,7 +63,7 @@ double detection_probability(const SensorParams& s, const Point2& uav, const Poi
 bool in_fov(const FovShape& fov, FovOrientation orientation, const Point2& uav, double heading_rad,
             const Point2& o);
 
-/// The four corners of the field-of-view rectangle (counter-clockwise), km.
+/// The four corners of the field-of-view rectangle (counter-clockwise), unit.
 Ring fov_polygon(const FovShape& fov, FovOrientation orientation, const Point2& uav,
                  double heading_rad);
 
@@ -73,7 +73,7 @@ Ring fov_polygon(const FovShape& fov, FovOrientation orientation, const Point2& 
 /// @param blocked per cell, nonzero for obstacle cells (may be empty)
 /// @param s       sensor parameters (orientation, P0, λ)
 /// @param fov     rectangle of eq. 1
-/// @param uav     UAV position, km
+/// @param uav     UAV position, unit
 /// @param heading_rad UAV heading, radians from +x
 void fov_cells(const CellGrid& grid, const std::vector<std::uint8_t>& blocked,
                const SensorParams& s, const FovShape& fov, const Point2& uav, double heading_rad,

@@ -12,6 +12,22 @@
 
 namespace diffeomap::runtime {
 
+/// What a UAV without a planned peak flies under the belief-peak plan (GoalPlan::peaks).
+enum class CoveragePattern : std::uint8_t {
+  none,    ///< default: it falls back on GoalPick (its Voronoi cell)
+  spiral,  ///< engineering option: spirals outward from each of the prior's means to
+           ///< pattern_radius_sigma × σ, lanes one swath (2 d_y) apart, cut into chunks of
+           ///< pattern_chunk_km of arc (coverage_pattern.hpp). Each UAV holds one chunk until no
+           ///< map has a point of it left unobserved (kept while a peak diverts it); a UAV
+           ///< without one takes, best pair first, the open chunk with the most unseen fused TP
+           ///< (expected detections) per step of travel plus flight. A UAV without a planned peak
+           ///< flies at v_max towards its chunk's first point whose cell no map has observed
+           ///< (pattern_goal), on the roadmap when it is hidden. Peaks (the means, and candidates
+           ///< lifted by positive looks) come first; once none reaches the prior's level, the
+           ///< highest looked-at cell of the discs at the means is one more while its fused TP is
+           ///< at least half the prior's top (a mean target whose looks were mixed)
+};
+
 /// Spirals outward from each of the prior's means to radius_sigma × σ, lanes one swath (2 d_y)
 /// apart, cut into chunks of chunk_length of arc (coverage_pattern.hpp). Each UAV holds one chunk
 /// until no map has a point of it left unobserved; a UAV without one takes, best pair first, the

@@ -1,13 +1,14 @@
 #pragma once
 /// @file swarm.hpp
 /// A swarm of UAVs running the paper's cooperative search on a Transform (usually a loaded Map).
-/// Units: km, s, km/s, radians (unless a name says _deg).
+/// Units: lengths in the map's unit (km for planar km maps, m for metre and geographic maps;
+/// "unit" below), s, unit/s, radians (unless a name says _deg).
 ///
 /// One call to Swarm::step does, for every UAV, in this order:
 ///  1. sensing: the cells in its field of view (eq. 1) get detection outcomes (from the caller's
 ///     Sensor callback, or from the built-in simulated sensor), and its own map is updated
 ///     (`cell` or `fov` rule) and may declare targets;
-///  2. fusion with the UAVs within comm_range_km, synchronous (FusionRule): by default each UAV
+///  2. fusion with the UAVs within comm_range, synchronous (FusionRule): by default each UAV
 ///     applies its neighbours' sensor outcomes of this step; with `consensus`, the paper's
 ///     eq. 19-20 over the maps as they were at the start of the exchange, ω_ii = 1 − |ζ_i|/N,
 ///     ω_ij = 1/N;
@@ -95,11 +96,11 @@ class Swarm {
   /// One step with the built-in simulated sensor, drawing from the swarm's generator: a cell
   /// holding one of `targets` reports a detection with probability P(D|Z) (eq. 2), any other
   /// cell with probability p_a.
-  /// @param targets true target positions, km (the caller removes the ones it counts as found)
+  /// @param targets true target positions, unit (the caller removes the ones it counts as found)
   StepReport step_simulated(const std::vector<Point2>& targets);
   /// The built-in simulated sensor of step_simulated as a Sensor (it draws from the swarm's
   /// generator when called), for step_with_velocities.
-  /// @param targets true target positions, km
+  /// @param targets true target positions, unit
   Sensor simulated_sensor(const std::vector<Point2>& targets);
   /// One step in which the caller, not the Lloyd control, chooses where the UAVs fly. Sensing,
   /// own-map update, declarations and fusion are exactly those of step(sensor); then UAV i's
@@ -110,10 +111,10 @@ class Swarm {
   /// direction (by at most θ_max), as in step(). No Voronoi cell or centroid is computed, and the
   /// stage (T1/T2), goal, cell mass and route state of every UAV are left as they were.
   /// @param sensor        detections, as for step(sensor)
-  /// @param desired_km_s  per UAV, the desired velocity in the map frame (x, y), km/s
-  /// @throws diffeomap::Error unless desired_km_s.size() == size() and every component is
+  /// @param desired_velocities  per UAV, the desired velocity in the map frame (x, y), unit/s
+  /// @throws diffeomap::Error unless desired_velocities.size() == size() and every component is
   ///         finite (the swarm is left as it was)
-  StepReport step_with_velocities(const Sensor& sensor, const std::vector<Vector2>& desired_km_s);
+  StepReport step_with_velocities(const Sensor& sensor, const std::vector<Vector2>& desired_velocities);
 
   /// The cells UAV i sees from its current pose (what step() will pass to the Sensor for it).
   std::vector<FovCell> view(int uav) const;
@@ -205,7 +206,7 @@ class Swarm {
   /// What fly() did to one UAV.
   struct Flight {
     SafetyAction action = SafetyAction::none;  // the safety step's verdict
-    Vector2 applied{0.0, 0.0};                 // (p_{k+1} − p_k)/Δt, km/s
+    Vector2 applied{0.0, 0.0};                 // (p_{k+1} − p_k)/Δt, unit/s
     double heading_before = 0.0;               // θ_k, radians
     bool yawed = false;                        // held by the safety step, it yawed towards desired
   };
@@ -245,11 +246,11 @@ class Swarm {
   CellMoments cell_moments(int uav, const std::vector<Point2>& q, const std::vector<int>& neighbours) const;
   /// The first goal the composition's sources give UAV i.
   Goal goal_of(const SearchContext& context, int uav, const CellMoments& moments) const;
-  /// The desired velocity towards a goal (km/s), routed; updates the UAV's goal, approach and
+  /// The desired velocity towards a goal (unit/s), routed; updates the UAV's goal, approach and
   /// detour. `have_goal` false: it hovers.
   Vector2 desired_velocity(UavState& u, const Goal& goal, bool have_goal, const Generators& g, int uav) const;
   FootprintAim footprint_aim(const UavState& u, const Point2& previous_goal) const;
-  // Saturation, turn limit and safety step of UAV i's desired velocity (km/s); moves it, sets its
+  // Saturation, turn limit and safety step of UAV i's desired velocity (unit/s); moves it, sets its
   // velocity and heading, and records the move in the report.
   Flight fly(int uav, const Vector2& desired, StepReport& report);
   // GoalMode::footprint: whether a UAV that has flown yaws towards its goal.

@@ -74,7 +74,7 @@ class IdentityTransform final : public Transform {
   /// @param region    Q (and Q̂), a convex polygon for a meaningful Lloyd step
   /// @param obstacles polygons seen only by the safety step and the blocked-cell mask
   explicit IdentityTransform(Ring region, std::vector<Ring> obstacles = {});
-  /// The axis-aligned square [0, side]² (km) without obstacles.
+  /// The axis-aligned square [0, side]² (unit) without obstacles.
   static IdentityTransform square(double side);
 
   const FreeSpace& free_space() const override { return free_; }
