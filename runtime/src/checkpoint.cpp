@@ -189,6 +189,16 @@ struct CheckpointAccess {
   }
   static Swarm restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras,
                        const Composer& composer);
+  /// The parameters, step, generator and UAV states, checked, as a swarm built on `map`.
+  template <class Ar>
+  static Swarm restore_swarm(Ar& ar, std::shared_ptr<const Transform> map, std::size_t limit,
+                             const Composer& composer);
+  /// Every UAV's map and found list.
+  template <class Ar>
+  static void restore_maps(Ar& ar, Swarm& s, std::size_t limit);
+  /// The swarm's declarations.
+  template <class Ar>
+  static void restore_declarations(Ar& ar, Swarm& s);
 };
 
 void CheckpointAccess::save(const Swarm& s, std::ostream& out, const RunExtras& extras) {
@@ -237,82 +247,107 @@ namespace {
 /// Most spiral points a restored swarm may build (about 100 MB of points and cells).
 constexpr double kMaxPatternPoints = 1e7;
 
-/// Refuses, with diffeomap::Error, a restored state that the Swarm constructor or a later step
-/// would only assert on: the archive's checksum guards against damage, not against a crafted file.
-void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, const Transform& map,
-                    std::size_t payload) {
-  auto bad = [](const std::string& what) { throw Error("checkpoint: implausible " + what); };
-  auto finite_positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+[[noreturn]] void implausible(const std::string& what) { throw Error("checkpoint: implausible " + what); }
+
+bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
+
+/// check_restored's sensor and probability-map parameters.
+void check_restored_sensing(const SwarmParams& p) {
   const SensorParams& s = p.sensor;
   for (double v : {s.height, s.alpha_rad, s.beta_rad, s.gamma_rad, s.lambda})
-    if (!std::isfinite(v)) bad("sensor parameter");
+    if (!std::isfinite(v)) implausible("sensor parameter");
   // The field of view must be a finite rectangle no larger than the map's unit can index.
   const FovShape fov = FovShape::from(s);
   for (double v : {fov.dx1, fov.dx2, fov.dy})
-    if (!(std::isfinite(v) && std::abs(v) <= 1e6)) bad("sensor geometry");
+    if (!(std::isfinite(v) && std::abs(v) <= 1e6)) implausible("sensor geometry");
   for (double v : {s.p0, s.false_alarm, s.p_max})
-    if (!(v >= 0.0 && v <= 1.0)) bad("sensor probability");
-  if (!(p.probability_map.confirm_looks >= 0 && p.probability_map.confirm_looks <= 250)) bad("confirmation look count");
-  if (!(p.probability_map.found_clear_radius >= 0.0 && p.probability_map.found_clear_radius < 1e6)) bad("clear radius");
-  if (!(p.probability_map.candidate_tp >= 0.0 && p.probability_map.candidate_tp <= 1.0)) bad("candidate_tp");
-  const ControlParams& c = p.control;
+    if (!(v >= 0.0 && v <= 1.0)) implausible("sensor probability");
+  const MapParams& m = p.probability_map;
+  if (!(m.confirm_looks >= 0 && m.confirm_looks <= 250)) implausible("confirmation look count");
+  if (!(m.found_clear_radius >= 0.0 && m.found_clear_radius < 1e6)) implausible("clear radius");
+  if (!(m.candidate_tp >= 0.0 && m.candidate_tp <= 1.0)) implausible("candidate_tp");
+}
+
+/// check_restored's control parameters.
+void check_restored_control(const ControlParams& c) {
   if (!finite_positive(c.gain) || !finite_positive(c.dt_s) || !finite_positive(c.v_max))
-    bad("control gain, time step or speed");
-  if (!(std::isfinite(c.max_turn_rad) && c.max_turn_rad >= 0.0)) bad("turn limit");
-  if (!(c.clearance >= 0.0 && c.clearance < 1e6)) bad("clearance");
-  if (!(c.reaim_directions >= 0 && c.reaim_directions <= 10000)) bad("re-aim direction count");
-  if (!finite_positive(p.cell_size) || !finite_positive(p.sigma)) bad("cell size or sigma");
+    implausible("control gain, time step or speed");
+  if (!(std::isfinite(c.max_turn_rad) && c.max_turn_rad >= 0.0)) implausible("turn limit");
+  if (!(c.clearance >= 0.0 && c.clearance < 1e6)) implausible("clearance");
+  if (!(c.reaim_directions >= 0 && c.reaim_directions <= 10000)) implausible("re-aim direction count");
+}
+
+/// check_restored's grids: the probability grid bounded by the payload, the density grid by it.
+void check_restored_grids(const SwarmParams& p, std::size_t uav_count, const Transform& map, std::size_t payload) {
+  if (!finite_positive(p.cell_size) || !finite_positive(p.sigma)) implausible("cell size or sigma");
   const Vector2 e = map.free_space().box().extent();
   // Every UAV's map stores TP (8 bytes), flags and a confirmation counter (1 byte each) per cell,
   // so the payload bounds the grid before any of it is allocated.
-  if (!((e.x() / p.cell_size + 1.0) * (e.y() / p.cell_size + 1.0) <= 1e8)) bad("grid size");
+  if (!((e.x() / p.cell_size + 1.0) * (e.y() / p.cell_size + 1.0) <= 1e8)) implausible("grid size");
   const double cells = CellGrid::with_cell_size(map.free_space().box(), p.cell_size).cells();
-  if (!(cells * 10.0 * static_cast<double>(uavs.size()) <= static_cast<double>(payload)))
-    bad("grid size for the payload");
+  if (!(cells * 10.0 * static_cast<double>(uav_count) <= static_cast<double>(payload)))
+    implausible("grid size for the payload");
   // The density grid is not stored: bound it by the probability grid (which the payload bounds),
   // with room for any density grid up to 4096² and for one 8× finer per side than the cells.
   if (p.density_side > 0 &&
       !(static_cast<double>(p.density_side) * p.density_side <= std::max(64.0 * cells, 4096.0 * 4096.0)))
-    bad("density side");
-  if (!(p.comm_range >= 0.0)) bad("communication range");
-  if (p.target_means.size() > 1000000) bad("target count");
+    implausible("density side");
+  if (!(p.comm_range >= 0.0)) implausible("communication range");
+  if (p.target_means.size() > 1000000) implausible("target count");
   for (const Point2& m : p.target_means)
-    if (!m.allFinite()) bad("target mean");
+    if (!m.allFinite()) implausible("target mean");
+}
+
+/// check_restored's options of the swarm's parts (stage switch, goal sources, routing).
+void check_restored_parts(const SwarmParams& p) {
   if (!(p.stage.stop_tolerance >= 0.0) || p.stage.stop_steps < 0 || !(p.stage.stagnation_change >= 0.0) ||
       p.stage.stagnation_steps < 0 || p.stage.stagnation_steps > 1000000)
-    bad("stage switch parameter");
-  if (!(std::isfinite(p.footprint.look_speed_fraction) && p.footprint.look_speed_fraction >= 0.0)) bad("look speed fraction");
-  if (!std::isfinite(p.greedy.commit_ratio)) bad("commit ratio");
-  if (p.route == RouteMode::roadmap && !(p.roadmap.margin > c.clearance && p.roadmap.margin < 1e6))
-    bad("roadmap margin");
-  if (!(p.roadmap.release >= 0.0)) bad("roadmap release distance");
+    implausible("stage switch parameter");
+  if (!(std::isfinite(p.footprint.look_speed_fraction) && p.footprint.look_speed_fraction >= 0.0))
+    implausible("look speed fraction");
+  if (!std::isfinite(p.greedy.commit_ratio)) implausible("commit ratio");
+  if (p.route == RouteMode::roadmap && !(p.roadmap.margin > p.control.clearance && p.roadmap.margin < 1e6))
+    implausible("roadmap margin");
+  if (!(p.roadmap.release >= 0.0)) implausible("roadmap release distance");
   if (!(p.peaks.share > 0.0 && p.peaks.share <= 1.0) || !(p.peaks.separation >= 0.0 && p.peaks.separation < 1e6) ||
       p.peaks.max_peaks < 0 || p.peaks.max_peaks > 1000000 || !finite_positive(p.peaks.replan_s) ||
       !(p.peaks.hysteresis >= 0.0 && p.peaks.hysteresis < 1.0))
-    bad("belief-peak plan parameter");
+    implausible("belief-peak plan parameter");
   if (!(p.spiral.radius_sigma > 0.0 && p.spiral.radius_sigma < 1e3) ||
       !(p.spiral.chunk_length > 0.0 && p.spiral.chunk_length < 1e6))
-    bad("coverage pattern parameter");
+    implausible("coverage pattern parameter");
   if (p.plan == GoalPlan::peaks && p.pattern == CoveragePattern::spiral) {
     // The spirals' points: area / (lane × spacing) per mean, with the swarm's lane and spacing.
     const double radius = p.spiral.radius_sigma * p.sigma, lane = 2.0 * FovShape::from(p.sensor).dy;
     const double points = static_cast<double>(p.target_means.size()) * kPi * radius * radius /
                           (lane * Swarm::kPatternSpacingCells * p.cell_size);
-    if (!(lane > 0.0) || !(points < kMaxPatternPoints)) bad("coverage pattern size");
+    if (!(lane > 0.0) || !(points < kMaxPatternPoints)) implausible("coverage pattern size");
   }
+}
+
+/// Refuses, with diffeomap::Error, a restored state that the Swarm constructor or a later step
+/// would only assert on: the archive's checksum guards against damage, not against a crafted file.
+void check_restored(const SwarmParams& p, const std::vector<UavState>& uavs, const Transform& map,
+                    std::size_t payload) {
+  check_restored_sensing(p);
+  check_restored_control(p.control);
+  check_restored_grids(p, uavs.size(), map, payload);
+  check_restored_parts(p);
   for (const UavState& u : uavs) {
-    if (!u.position.allFinite() || !map.free_space().contains(u.position)) bad("UAV position");
-    if (u.still_steps < 0 || u.still_steps > 1000000000) bad("UAV step counter");
+    if (!u.position.allFinite() || !map.free_space().contains(u.position)) implausible("UAV position");
+    if (u.still_steps < 0 || u.still_steps > 1000000000) implausible("UAV step counter");
     if (!std::isfinite(u.heading_rad) || !u.velocity.allFinite() || !u.goal.allFinite() ||
         !u.approach.allFinite())
-      bad("UAV state");
+      implausible("UAV state");
   }
 }
 
 }  // namespace
 
-Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras,
-                               const Composer& composer) {
+namespace {
+/// The payload of a checkpoint envelope (magic, version, size, checksum), checked before any of
+/// it is parsed; never allocates more than the stream holds.
+std::string read_envelope(std::istream& in) {
   char magic[8] = {};
   std::uint32_t version = 0;
   std::uint64_t size = 0, sum = 0;
@@ -326,7 +361,6 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
   in.read(reinterpret_cast<char*>(&size), sizeof size);
   in.read(reinterpret_cast<char*>(&sum), sizeof sum);
   if (!in) throw Error("checkpoint: byte 12: truncated header");
-  // Never allocate more than the stream holds.
   const auto here = in.tellg();
   in.seekg(0, std::ios::end);
   const auto end = in.tellg();
@@ -336,64 +370,24 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
   std::string bytes(size, '\0');
   in.read(bytes.data(), static_cast<std::streamsize>(size));
   if (!in || fnv1a64(bytes) != sum) throw Error("checkpoint: byte 28: checksum mismatch (damaged file)");
+  return bytes;
+}
+}  // namespace
+
+Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras,
+                               const Composer& composer) {
+  const std::string bytes = read_envelope(in);
   try {
     std::istringstream payload(bytes);
     boost::archive::binary_iarchive ar(payload, boost::archive::no_header);
     const std::size_t limit = bytes.size();
-    std::string fp;
-    seq(ar, fp, limit);
-    if (fp != map->fingerprint())
-      throw Error("checkpoint: saved on map '" + fp + "', not on '" + map->fingerprint() + "'");
-    SwarmParams p;
-    params(ar, p, limit);
-    int step = 0;
-    ar& step;
-    std::string rs;
-    seq(ar, rs, limit);
-    std::size_t n = 0;
-    ar& n;
-    if (n == 0 || n > 1000000 || n > limit / 64)  // a UAV state takes more than 64 bytes
-      throw Error("checkpoint: implausible UAV count " + std::to_string(n));
-    std::vector<UavState> uavs(n);
-    for (UavState& u : uavs) uav(ar, u, limit);
-    check_restored(p, uavs, *map, limit);
-    if (step < 0 || step > 1000000000) throw Error("checkpoint: implausible step count");
-    // Construct with T1 stages, then overwrite every piece of state.
-    std::vector<UavState> init = uavs;
-    for (UavState& u : init) u.stage = Stage::T1;
-    Swarm s(map, p, init, composer);
-    s.uavs_ = uavs;
-    s.step_ = step;
-    std::istringstream rng(rs);
-    rng >> s.rng_;
-    const std::size_t cells = static_cast<std::size_t>(s.grid_->grid.cells());
-    for (ProbabilityMap& m : s.probability_maps_) {
-      map_state(ar, m, limit);
-      if (m.tp_.size() != cells || m.flags_.size() != cells || m.confirm_.size() != cells)
-        throw Error("checkpoint: map size does not match the grid");
-      for (std::int32_t c : m.touched_)
-        if (c < 0 || static_cast<std::size_t>(c) >= cells) throw Error("checkpoint: bad cell index");
-      m.set_stage(m.stage_);  // recompute γ from TP, flags and stage
-    }
-    s.found_.assign(n, {});
-    for (std::vector<std::int32_t>& f : s.found_) seq(ar, f, limit);
-    for (const auto& f : s.found_)
-      for (std::int32_t c : f)
-        if (c < 0 || static_cast<std::size_t>(c) >= cells) throw Error("checkpoint: bad cell index");
-    std::size_t nd = 0;
-    ar& nd;
-    if (nd > cells) throw Error("checkpoint: implausible declaration count");
-    s.declarations_.resize(nd);
-    for (Declaration& d : s.declarations_) {
-      ar& d.step& d.uav& d.cell;
-      point(ar, d.position);
-      if (d.cell < 0 || static_cast<std::size_t>(d.cell) >= cells) throw Error("checkpoint: bad cell index");
-      s.declared_[d.cell] = 1;
-    }
+    Swarm s = restore_swarm(ar, std::move(map), limit, composer);
+    restore_maps(ar, s, limit);
+    restore_declarations(ar, s);
     PeakPlan plan;
-    peak_plan(ar, plan, n, limit);
-    if (plan.planned_step > step) throw Error("checkpoint: implausible plan step");
-    std::vector<std::vector<int>> tours(n);
+    peak_plan(ar, plan, s.uavs_.size(), limit);
+    if (plan.planned_step > s.step_) throw Error("checkpoint: implausible plan step");
+    std::vector<std::vector<int>> tours(s.uavs_.size());
     for (std::vector<int>& t : tours) seq(ar, t, limit);
     restore_goal_state(s, std::move(plan), std::move(tours));
     RunExtras e;
@@ -405,6 +399,72 @@ Swarm CheckpointAccess::restore(std::shared_ptr<const Transform> map, std::istre
     throw;
   } catch (const std::exception& e) {
     throw Error(std::string("checkpoint: damaged archive: ") + e.what());
+  }
+}
+
+template <class Ar>
+Swarm CheckpointAccess::restore_swarm(Ar& ar, std::shared_ptr<const Transform> map, std::size_t limit,
+                                      const Composer& composer) {
+  std::string fp;
+  seq(ar, fp, limit);
+  if (fp != map->fingerprint())
+    throw Error("checkpoint: saved on map '" + fp + "', not on '" + map->fingerprint() + "'");
+  SwarmParams p;
+  params(ar, p, limit);
+  int step = 0;
+  ar& step;
+  std::string rs;
+  seq(ar, rs, limit);
+  std::size_t n = 0;
+  ar& n;
+  if (n == 0 || n > 1000000 || n > limit / 64)  // a UAV state takes more than 64 bytes
+    throw Error("checkpoint: implausible UAV count " + std::to_string(n));
+  std::vector<UavState> uavs(n);
+  for (UavState& u : uavs) uav(ar, u, limit);
+  check_restored(p, uavs, *map, limit);
+  if (step < 0 || step > 1000000000) throw Error("checkpoint: implausible step count");
+  // Construct with T1 stages, then overwrite every piece of state.
+  std::vector<UavState> init = uavs;
+  for (UavState& u : init) u.stage = Stage::T1;
+  Swarm s(map, p, init, composer);
+  s.uavs_ = uavs;
+  s.step_ = step;
+  std::istringstream rng(rs);
+  rng >> s.rng_;
+  return s;
+}
+
+template <class Ar>
+void CheckpointAccess::restore_maps(Ar& ar, Swarm& s, std::size_t limit) {
+  const std::size_t cells = static_cast<std::size_t>(s.grid_->grid.cells());
+  const auto check_cells = [cells](const std::vector<std::int32_t>& list) {
+    for (std::int32_t c : list)
+      if (c < 0 || static_cast<std::size_t>(c) >= cells) throw Error("checkpoint: bad cell index");
+  };
+  for (ProbabilityMap& m : s.probability_maps_) {
+    map_state(ar, m, limit);
+    if (m.tp_.size() != cells || m.flags_.size() != cells || m.confirm_.size() != cells)
+      throw Error("checkpoint: map size does not match the grid");
+    check_cells(m.touched_);
+    m.set_stage(m.stage_);  // recompute γ from TP, flags and stage
+  }
+  s.found_.assign(s.uavs_.size(), {});
+  for (std::vector<std::int32_t>& f : s.found_) seq(ar, f, limit);
+  for (const auto& f : s.found_) check_cells(f);
+}
+
+template <class Ar>
+void CheckpointAccess::restore_declarations(Ar& ar, Swarm& s) {
+  const std::size_t cells = static_cast<std::size_t>(s.grid_->grid.cells());
+  std::size_t nd = 0;
+  ar& nd;
+  if (nd > cells) throw Error("checkpoint: implausible declaration count");
+  s.declarations_.resize(nd);
+  for (Declaration& d : s.declarations_) {
+    ar& d.step& d.uav& d.cell;
+    point(ar, d.position);
+    if (d.cell < 0 || static_cast<std::size_t>(d.cell) >= cells) throw Error("checkpoint: bad cell index");
+    s.declared_[d.cell] = 1;
   }
 }
 

@@ -17,6 +17,71 @@ namespace {
 double signed_angle(const Vector2& from, const Vector2& to) {
   return std::atan2(cross(from, to), from.dot(to));
 }
+
+/// True when the segment p → e keeps at least `half` (unit) from ∂F.
+bool admissible(const FreeSpace& free, const Point2& p, const Point2& e, double half) {
+  return free.segment_clearance_at_least(p, e, half) >= half;
+}
+
+/// safety_step() at p, d0 < delta/2 from ∂F (unit): a step of length delta along F's inward normal, or blocked.
+SafeMove escape(const FreeSpace& free, const Point2& p, double delta, double d0, bool inside) {
+  SafeMove r{p, SafetyAction::none};
+  const Vector2 n = free.escape_direction(p);
+  const double l = delta;
+  const Point2 e = p + l * n;
+  const Point2 mid = p + 0.5 * l * n;
+  if (n.norm() > 0.0 && free.contains(e) && (!inside || (free.contains(mid) && free.clearance(e) > d0))) {
+    r.next = e;
+    r.action = SafetyAction::escaped;
+  } else {
+    r.action = SafetyAction::blocked;
+  }
+  return r;
+}
+
+// Longest admissible length along unit direction d (bisection; admissibility is monotone in
+// the length because a shorter segment is a subset of a longer one).
+double longest_admissible(const FreeSpace& free, const Point2& p, const Vector2& d, double len, double half) {
+  if (admissible(free, p, p + len * d, half)) return len;
+  double lo = 0.0, hi = len;
+  for (int it = 0; it < 40; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (admissible(free, p, p + mid * d, half)) lo = mid; else hi = mid;
+  }
+  return lo;
+}
+
+/// The unit directions safety_step() tries: `want`, then 2m + 1 over ±max_turn_rad about prev_dir (±π about want).
+std::vector<Vector2> reaim_directions(const Vector2& want, const Vector2& prev_dir, double max_turn_rad,
+                                      const ControlParams& params) {
+  std::vector<Vector2> dirs{want};
+  const Vector2 ref = prev_dir.norm() > 0.0 ? Vector2(prev_dir.normalized()) : want;
+  const int m = std::max(1, params.reaim_directions / 2);
+  const double span = prev_dir.norm() > 0.0 ? max_turn_rad : kPi;
+  for (int k = -m; k <= m; ++k) dirs.push_back(rotate(ref, span * k / m));
+  return dirs;
+}
+
+/// The move along one of `dirs`, cut to its longest admissible length (≤ len, unit), that ends nearest `target`.
+SafeMove nearest_shortened(const FreeSpace& free, const Point2& p, const Point2& target,
+                           const std::vector<Vector2>& dirs, double len, double half) {
+  SafeMove r{p, SafetyAction::none};
+  double best = len;  // staying put leaves us `len` from the target
+  bool moved = false;
+  for (const Vector2& d : dirs) {
+    const double l = longest_admissible(free, p, d, len, half);
+    if (l <= 0.0) continue;
+    const Point2 e = p + l * d;
+    const double miss = (target - e).norm();
+    if (miss < best) {
+      best = miss;
+      r.next = e;
+      moved = true;
+    }
+  }
+  r.action = !moved ? SafetyAction::blocked : SafetyAction::shortened;
+  return r;
+}
 }  // namespace
 
 Vector2 control_velocity(const Matrix2& jacobian, const Point2& q, const Point2& goal, double gain) {
@@ -58,58 +123,16 @@ SafeMove safety_step(const FreeSpace& free, const Point2& p, const Vector2& step
   }
   if (d0 < half) {
     // Placed too close to (or on) the boundary: step out along the inward normal of F.
-    const Vector2 n = free.escape_direction(p);
-    const double l = delta;
-    const Point2 e = p + l * n;
-    const Point2 mid = p + 0.5 * l * n;
-    if (n.norm() > 0.0 && free.contains(e) && (!inside || (free.contains(mid) && free.clearance(e) > d0))) {
-      r.next = e;
-      r.action = SafetyAction::escaped;
-    } else {
-      r.action = SafetyAction::blocked;
-    }
-    return r;
+    return escape(free, p, delta, d0, inside);
   }
-  auto admissible = [&](const Point2& e) {
-    return free.segment_clearance_at_least(p, e, half) >= half;
-  };
-  if (admissible(p + step)) {
+  if (admissible(free, p, p + step, half)) {
     r.next = p + step;
     return r;
   }
-  // Longest admissible length along unit direction d (bisection; admissibility is monotone in
-  // the length because a shorter segment is a subset of a longer one).
-  auto longest = [&](const Vector2& d) {
-    if (admissible(p + len * d)) return len;
-    double lo = 0.0, hi = len;
-    for (int it = 0; it < 40; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      if (admissible(p + mid * d)) lo = mid; else hi = mid;
-    }
-    return lo;
-  };
   const Point2 target = p + step;
   const Vector2 want = step / len;
-  std::vector<Vector2> dirs{want};
-  const Vector2 ref = prev_dir.norm() > 0.0 ? Vector2(prev_dir.normalized()) : want;
-  const int m = std::max(1, params.reaim_directions / 2);
-  const double span = prev_dir.norm() > 0.0 ? max_turn_rad : kPi;
-  for (int k = -m; k <= m; ++k) dirs.push_back(rotate(ref, span * k / m));
-  double best = len;  // staying put leaves us `len` from the target
-  bool moved = false;
-  for (const Vector2& d : dirs) {
-    const double l = longest(d);
-    if (l <= 0.0) continue;
-    const Point2 e = p + l * d;
-    const double miss = (target - e).norm();
-    if (miss < best) {
-      best = miss;
-      r.next = e;
-      moved = true;
-    }
-  }
-  r.action = !moved ? SafetyAction::blocked : SafetyAction::shortened;
-  return r;
+  const std::vector<Vector2> dirs = reaim_directions(want, prev_dir, max_turn_rad, params);
+  return nearest_shortened(free, p, target, dirs, len, half);
 }
 
 }  // namespace diffeomap::runtime

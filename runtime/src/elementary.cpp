@@ -202,9 +202,17 @@ ElementaryMap::ElementaryMap(const formats::MapStep& step)
 bool ElementaryMap::in_cell(const Point2& x) const { return cell_.contains(x, 1e-12 * scale_); }
 
 bool ElementaryMap::ray(const Point2& x, Ray& R) const {
-  const formats::StepKind kind = kind_;
   const double snap = 1e-13 * scale_;
-  if (radial_kind(kind)) {
+  aim(x, R);
+  if (!clip_cell(snap, R)) return false;
+  // Outside the cell the map is the identity: the piece's interval is not needed.
+  if (R.a < R.s0 || R.a > R.s1) return false;
+  clip_piece(snap, R);
+  return true;
+}
+
+void ElementaryMap::aim(const Point2& x, Ray& R) const {
+  if (radial_kind(kind_)) {
     const Vector2 d = x - axis_;
     const double r = d.norm();
     if (r <= 1e-300) {
@@ -222,14 +230,17 @@ bool ElementaryMap::ray(const Point2& x, Ray& R) const {
     R.a = R.u.dot(x);
     R.base = R.w * R.w.dot(x);
   }
-  const bool radial = radial_kind(kind);
+}
+
+bool ElementaryMap::clip_cell(double snap, Ray& R) const {
+  const bool radial = radial_kind(kind_);
   const HalfPlane* planes = this->planes();
   const Interval c = clip(planes, cell_edges_, R.base, R.u, R.w, radial, snap);
   if (c.empty() || (radial && c.hi <= 0.0)) return false;
   R.s1 = c.hi;
   R.ds1 = c.dhi;
   R.e1 = c.ehi;
-  switch (kind) {
+  switch (kind_) {
     case formats::StepKind::point_collapse:
     case formats::StepKind::point_collapse_root:
     case formats::StepKind::edge_front:
@@ -244,10 +255,14 @@ bool ElementaryMap::ray(const Point2& x, Ray& R) const {
       R.e0 = c.elo;
       break;
   }
-  // Outside the cell the map is the identity: the piece's interval is not needed.
-  if (R.a < R.s0 || R.a > R.s1) return false;
+  return true;
+}
+
+void ElementaryMap::clip_piece(double snap, Ray& R) const {
+  const bool radial = radial_kind(kind_);
+  const HalfPlane* planes = this->planes();
   const Interval p = clip(planes + cell_edges_, plane_count_ - cell_edges_, R.base, R.u, R.w, radial, snap);
-  if (near_kind(kind)) {
+  if (near_kind(kind_)) {
     if (p.empty() || p.hi < R.s0) {  // the ray grazes or misses the piece: no stretch
       R.h = R.s0;
       R.dh = R.ds0;
@@ -268,7 +283,6 @@ bool ElementaryMap::ray(const Point2& x, Ray& R) const {
       R.eh = p.elo;
     }
   }
-  return true;
 }
 
 namespace {

@@ -80,6 +80,58 @@ std::vector<std::uint64_t> fast_cells(const formats::GridSpec& g, const std::vec
   return fast;
 }
 
+// Throws diffeomap::Error "NAME: ..." when a ring has < 3 vertices or a table's grid or channel sizes are unusable.
+void check_tables(const formats::DmapFile& file, const std::string& name) {
+  const formats::PhiTable& f = file.phi;
+  const formats::PhiInvTable& g = file.phi_inv;
+  const std::size_t fn = f.grid.nodes(), gn = g.grid.nodes();
+  if (file.region.size() < 3) throw Error(name + ": region has fewer than 3 vertices");
+  if (file.hull.size() < 3) throw Error(name + ": hull has fewer than 3 vertices");
+  for (const Ring& o : file.obstacles)
+    if (o.size() < 3) throw Error(name + ": an obstacle has fewer than 3 vertices");
+  check_grid(f.grid, f.u.size() == fn && f.v.size() == fn && f.jacobian.size() == 4 * fn && f.flags.size() == fn,
+             name, "phi");
+  check_grid(g.grid, g.x.size() == gn && g.y.size() == gn && g.det.size() == gn && g.flags.size() == gn,
+             name, "phi_inv");
+  const formats::ResampleTable& r = file.resample;
+  if (r.x.size() != r.grid.nodes() || r.y.size() != r.grid.nodes() || r.weight.size() != r.grid.nodes())
+    throw Error(name + ": resample table: channel sizes do not match the grid");
+}
+
+// The exact φ at the (R+1)² sub-nodes o + (a·h.x, b·h.y) of a refined patch, (u, v) interleaved (map's unit).
+template <int R>
+std::vector<double> exact_patch(const MapChain& chain, const Point2& o, const Vector2& h) {
+  std::vector<double> patch(2 * (R + 1) * (R + 1));
+  for (int b = 0; b <= R; ++b)
+    for (int a = 0; a <= R; ++a) {
+      const Point2 y = chain.phi(o + Vector2(a * h.x(), b * h.y()));
+      patch[2 * (b * (R + 1) + a)] = y.x();
+      patch[2 * (b * (R + 1) + a) + 1] = y.y();
+    }
+  return patch;
+}
+
+// True when bilinear reads of exact_patch() are within tol (map's unit) of φ at each sub-cell's centre and edges.
+template <int R>
+bool patch_fits(const MapChain& chain, const Point2& o, const Vector2& h, const std::vector<double>& patch,
+                double tol) {
+  bool ok = true;
+  static constexpr double kSamples[5][2] = {{0.5, 0.5}, {0.5, 0.0}, {0.0, 0.5}, {0.5, 1.0}, {1.0, 0.5}};
+  for (int sb = 0; ok && sb < R; ++sb)
+    for (int sa = 0; ok && sa < R; ++sa)
+      for (int s = 0; ok && s < 5; ++s) {
+        const double fa = kSamples[s][0], fb = kSamples[s][1];
+        const Point2 x = o + Vector2((sa + fa) * h.x(), (sb + fb) * h.y());
+        const double* p00 = &patch[2 * (sb * (R + 1) + sa)];
+        const double* p01 = p00 + 2 * (R + 1);
+        const Point2 t(bilinear(p00[0], p00[2], p01[0], p01[2], fa, fb),
+                       bilinear(p00[1], p00[3], p01[1], p01[3], fa, fb));
+        const Point2 e = chain.phi(x);
+        ok = e.allFinite() && (t - e).norm() <= tol;
+      }
+  return ok;
+}
+
 }  // namespace
 
 std::shared_ptr<const Map> Map::load(const std::string& path, const MapOptions& options) {
@@ -104,98 +156,84 @@ Map::Map(formats::DmapFile file, const std::string& name, const MapOptions& opti
 
 Map::Map(formats::DmapFile file, const std::string& name, const MapOptions& options, std::string fingerprint)
     : file_(std::move(file)), fingerprint_(std::move(fingerprint)) {
-  const formats::PhiTable& f = file_.phi;
-  const formats::PhiInvTable& g = file_.phi_inv;
-  const std::size_t fn = f.grid.nodes(), gn = g.grid.nodes();
-  if (file_.region.size() < 3) throw Error(name + ": region has fewer than 3 vertices");
-  if (file_.hull.size() < 3) throw Error(name + ": hull has fewer than 3 vertices");
-  for (const Ring& o : file_.obstacles)
-    if (o.size() < 3) throw Error(name + ": an obstacle has fewer than 3 vertices");
-  check_grid(f.grid, f.u.size() == fn && f.v.size() == fn && f.jacobian.size() == 4 * fn && f.flags.size() == fn,
-             name, "phi");
-  check_grid(g.grid, g.x.size() == gn && g.y.size() == gn && g.det.size() == gn && g.flags.size() == gn,
-             name, "phi_inv");
-  const formats::ResampleTable& r = file_.resample;
-  if (r.x.size() != r.grid.nodes() || r.y.size() != r.grid.nodes() || r.weight.size() != r.grid.nodes())
-    throw Error(name + ": resample table: channel sizes do not match the grid");
+  check_tables(file_, name);
   chain_ = MapChain(file_.steps);
   free_ = FreeSpace(file_.region, file_.obstacles);
   collapse_index_ = point_index(file_.collapse_points);
   hull_box_ = bounding_box(file_.hull);
   collapse_tol_ = 1e-9 * std::max(1.0, hull_box_.extent().norm());
+  const double tol = options.requalify_tol * std::max(1e-300, hull_box_.extent().norm());
+  build_phi_lookup(tol);
+  build_phi_inv_lookup(tol);
+}
+
+void Map::build_phi_lookup(double tol) {
+  const formats::PhiTable& f = file_.phi;
   f_origin_ = f.grid.origin;
   f_inv_dx_ = 1.0 / f.grid.spacing.x();
   f_inv_dy_ = 1.0 / f.grid.spacing.y();
   f_nx_ = f.grid.size.x();
   f_ny_ = f.grid.size.y();
-  const double tol = options.requalify_tol * std::max(1e-300, hull_box_.extent().norm());
+  const std::size_t fn = f.grid.nodes();
   f_uv_.resize(2 * fn);
   for (std::size_t k = 0; k < fn; ++k) {
     f_uv_[2 * k] = f.u[k];
     f_uv_[2 * k + 1] = f.v[k];
   }
-  // A flagged cell is re-qualified only if it lies wholly in the domain: the disc around its centre
-  // through its corners must be clear of every boundary edge (then no obstacle spike hides in it).
-  auto clear_f = [&](int i, int j) {
-    const Point2 c = f.grid.node(i, j) + 0.5 * f.grid.spacing;
-    return free_.contains(c) && free_.clearance(c) > 0.5 * f.grid.spacing.norm();
-  };
-  f_fast_ = fast_cells(f.grid, f.flags, f.u, f.v, tol, [&](const Point2& x) { return chain_.phi(x); }, clear_f);
+  f_fast_ = fast_cells(f.grid, f.flags, f.u, f.v, tol, [&](const Point2& x) { return chain_.phi(x); },
+                       [&](int i, int j) { return phi_cell_clear(i, j); });
   // Cells still exact but wholly free get a refined 5×5 patch of exact values if bilinear
   // interpolation on it meets the tolerance (kinks of φ cross them): still a table lookup.
-  {
-    constexpr int R = kPatch;
-    f_patch_.assign(static_cast<std::size_t>(f_nx_ - 1) * (f_ny_ - 1), -1);
-    for (int j = 0; tol > 0.0 && j + 1 < f_ny_; ++j)
-      for (int i = 0; i + 1 < f_nx_; ++i) {
-        const std::size_t c = static_cast<std::size_t>(j) * (f_nx_ - 1) + i;
-        if (test_bit(f_fast_, c) || !clear_f(i, j)) continue;
-        const Point2 o = f.grid.node(i, j);
-        const Vector2 h(f.grid.spacing.x() / R, f.grid.spacing.y() / R);
-        std::vector<double> patch(2 * (R + 1) * (R + 1));
-        for (int b = 0; b <= R; ++b)
-          for (int a = 0; a <= R; ++a) {
-            const Point2 y = chain_.phi(o + Vector2(a * h.x(), b * h.y()));
-            patch[2 * (b * (R + 1) + a)] = y.x();
-            patch[2 * (b * (R + 1) + a) + 1] = y.y();
-          }
-        bool ok = true;
-        static constexpr double kSamples[5][2] = {{0.5, 0.5}, {0.5, 0.0}, {0.0, 0.5}, {0.5, 1.0}, {1.0, 0.5}};
-        for (int sb = 0; ok && sb < R; ++sb)
-          for (int sa = 0; ok && sa < R; ++sa)
-            for (int s = 0; ok && s < 5; ++s) {
-              const double fa = kSamples[s][0], fb = kSamples[s][1];
-              const Point2 x = o + Vector2((sa + fa) * h.x(), (sb + fb) * h.y());
-              const double* p00 = &patch[2 * (sb * (R + 1) + sa)];
-              const double* p01 = p00 + 2 * (R + 1);
-              const Point2 t(bilinear(p00[0], p00[2], p01[0], p01[2], fa, fb),
-                             bilinear(p00[1], p00[3], p01[1], p01[3], fa, fb));
-              const Point2 e = chain_.phi(x);
-              ok = e.allFinite() && (t - e).norm() <= tol;
-            }
-        if (!ok) continue;
-        f_patch_[c] = static_cast<std::int32_t>(f_patch_uv_.size() / patch.size());
-        f_patch_uv_.insert(f_patch_uv_.end(), patch.begin(), patch.end());
-      }
-  }
+  build_phi_patches(tol);
+}
+
+// A flagged cell is re-qualified only if it lies wholly in the domain: the disc around its centre
+// through its corners must be clear of every boundary edge (then no obstacle spike hides in it).
+bool Map::phi_cell_clear(int i, int j) const {
+  const formats::GridSpec& grid = file_.phi.grid;
+  const Point2 c = grid.node(i, j) + 0.5 * grid.spacing;
+  return free_.contains(c) && free_.clearance(c) > 0.5 * grid.spacing.norm();
+}
+
+void Map::build_phi_patches(double tol) {
+  constexpr int R = kPatch;
+  const formats::GridSpec& grid = file_.phi.grid;
+  f_patch_.assign(static_cast<std::size_t>(f_nx_ - 1) * (f_ny_ - 1), -1);
+  for (int j = 0; tol > 0.0 && j + 1 < f_ny_; ++j)
+    for (int i = 0; i + 1 < f_nx_; ++i) {
+      const std::size_t c = static_cast<std::size_t>(j) * (f_nx_ - 1) + i;
+      if (test_bit(f_fast_, c) || !phi_cell_clear(i, j)) continue;
+      const Point2 o = grid.node(i, j);
+      const Vector2 h(grid.spacing.x() / R, grid.spacing.y() / R);
+      const std::vector<double> patch = exact_patch<R>(chain_, o, h);
+      if (!patch_fits<R>(chain_, o, h, patch, tol)) continue;
+      f_patch_[c] = static_cast<std::int32_t>(f_patch_uv_.size() / patch.size());
+      f_patch_uv_.insert(f_patch_uv_.end(), patch.begin(), patch.end());
+    }
+}
+
+void Map::build_phi_inv_lookup(double tol) {
+  const formats::PhiInvTable& g = file_.phi_inv;
   i_origin_ = g.grid.origin;
   i_inv_dx_ = 1.0 / g.grid.spacing.x();
   i_inv_dy_ = 1.0 / g.grid.spacing.y();
   i_nx_ = g.grid.size.x();
   i_ny_ = g.grid.size.y();
-  // φ⁻¹ lives on conv(Q) minus K: a re-qualified cell must be inside the hull, off the collapse points.
+  i_fast_ = fast_cells(g.grid, g.flags, g.x, g.y, tol, [&](const Point2& y) { return chain_.phi_inv(y); },
+                       [&](int i, int j) { return inverse_cell_clear(i, j); });
+}
 
-  auto clear_i = [&](int i, int j) {
-    const Point2 c = g.grid.node(i, j) + 0.5 * g.grid.spacing;
-    if (!point_in_ring(c, file_.hull) || distance_to_ring(file_.hull, c) <= 0.5 * g.grid.spacing.norm()) return false;
-    bool near = false;
-    const double r = g.grid.spacing.norm();
-    collapse_index_.for_each_in({c - Vector2::Constant(r), c + Vector2::Constant(r)}, [&](std::int32_t k) {
-      near = near || (file_.collapse_points[static_cast<std::size_t>(k)] - c).norm() <= r;
-    });
-    return !near;
-  };
-  i_fast_ = fast_cells(g.grid, g.flags, g.x, g.y, tol, [&](const Point2& y) { return chain_.phi_inv(y); }, clear_i);
+// φ⁻¹ lives on conv(Q) minus K: a re-qualified cell must be inside the hull, off the collapse points.
+bool Map::inverse_cell_clear(int i, int j) const {
+  const formats::GridSpec& grid = file_.phi_inv.grid;
+  const Point2 c = grid.node(i, j) + 0.5 * grid.spacing;
+  if (!point_in_ring(c, file_.hull) || distance_to_ring(file_.hull, c) <= 0.5 * grid.spacing.norm()) return false;
+  bool near = false;
+  const double r = grid.spacing.norm();
+  collapse_index_.for_each_in({c - Vector2::Constant(r), c + Vector2::Constant(r)}, [&](std::int32_t k) {
+    near = near || (file_.collapse_points[static_cast<std::size_t>(k)] - c).norm() <= r;
+  });
+  return !near;
 }
 
 bool Map::in_hull(const Point2& q) const {

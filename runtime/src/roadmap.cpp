@@ -41,6 +41,84 @@ void push_vertices(const Ring& ring, bool free_left, double margin, std::vector<
     out.push_back(v + (margin / c) * dir);
   }
 }
+
+/// How search() reaches what a queued leg ends at.
+enum class Via : std::uint8_t { source_leg, roadmap_leg, target_leg };
+
+/// A leg queued by search().
+struct Item {
+  double estimate;  // length from a + the heuristic, unit
+  double length;    // length from a to the node (or target), unit
+  int node;         // the node reached (the target's index for a target leg)
+  int parent;       // the node it is reached from (-1 for a source leg)
+  Via via;
+  // Ties broken by length and node, so that the order (and the path among equal ones) does
+  // not depend on the heap's implementation.
+  bool operator>(const Item& o) const {
+    return std::tie(estimate, length, node, parent) > std::tie(o.estimate, o.length, o.node, o.parent);
+  }
+};
+
+/// search()'s open legs, smallest estimate first, and the A* heuristic towards its targets.
+class Frontier {
+ public:
+  /// Queues the legs from a to every node at their straight length (unit), to be tested when popped.
+  Frontier(const Point2& a, const std::vector<Point2>& nodes, const std::vector<Point2>& targets)
+      : nodes_(nodes), targets_(targets) {
+    const int n = static_cast<int>(nodes_.size());
+    heap_.reserve(static_cast<std::size_t>(2 * n));
+    for (int i = 0; i < n; ++i) {
+      const double len = (a - nodes_[i]).norm();
+      heap_.push_back({len + heuristic(i), len, i, -1, Via::source_leg});
+    }
+    std::make_heap(heap_.begin(), heap_.end(), std::greater<>());
+  }
+
+  /// True when no leg is queued.
+  bool empty() const { return heap_.empty(); }
+
+  /// Removes and returns the queued leg of smallest estimate.
+  Item pop() {
+    std::pop_heap(heap_.begin(), heap_.end(), std::greater<>());
+    const Item it = heap_.back();
+    heap_.pop_back();
+    return it;
+  }
+
+  /// Queues the legs out of `from`'s node to nodes not settled nor reached shorter, updating `best` (unit).
+  void push_roadmap_legs(const Item& from, const std::vector<std::pair<int, double>>& legs,
+                         const std::vector<std::uint8_t>& settled, std::vector<double>& best) {
+    for (const auto& [j, len] : legs) {
+      const double length = from.length + len;
+      if (settled[j] || !(length < best[j])) continue;
+      best[j] = length;
+      push({length + heuristic(j), length, j, from.node, Via::roadmap_leg});
+    }
+  }
+
+  /// Queues the straight legs out of the node `from` settled into every target not reached yet.
+  void push_target_legs(const Item& from, const std::vector<int>& last_node) {
+    for (std::size_t t = 0; t < targets_.size(); ++t)
+      if (last_node[t] < 0) {
+        const double length = from.length + (targets_[t] - nodes_[from.node]).norm();
+        push({length, length, static_cast<int>(t), from.node, Via::target_leg});
+      }
+  }
+
+ private:
+  /// The A* heuristic at node i: its straight distance to the target when there is one, else 0 (unit).
+  double heuristic(int i) const { return targets_.size() == 1 ? (targets_[0] - nodes_[i]).norm() : 0.0; }
+
+  /// Queues one leg.
+  void push(const Item& item) {
+    heap_.push_back(item);
+    std::push_heap(heap_.begin(), heap_.end(), std::greater<>());
+  }
+
+  const std::vector<Point2>& nodes_;
+  const std::vector<Point2>& targets_;
+  std::vector<Item> heap_;  // a binary heap under Item::operator>
+};
 }  // namespace
 
 Roadmap::Roadmap(const FreeSpace& free, double margin, double clearance)
@@ -126,31 +204,7 @@ Roadmap::Search Roadmap::search(const Point2& a, const std::vector<Point2>& targ
   // (with one target: inside the ellipse |a n| + |n b| < length) are tested, not every node
   // twice. Lengths add up in the order of a plain Dijkstra from a, so they are its lengths.
   const int n = static_cast<int>(nodes_.size());
-  enum class Via : std::uint8_t { source_leg, roadmap_leg, target_leg };
-  struct Item {
-    double estimate;  // length from a + the heuristic, unit
-    double length;    // length from a to the node (or target), unit
-    int node;         // the node reached (the target's index for a target leg)
-    int parent;       // the node it is reached from (-1 for a source leg)
-    Via via;
-    // Ties broken by length and node, so that the order (and the path among equal ones) does
-    // not depend on the heap's implementation.
-    bool operator>(const Item& o) const {
-      return std::tie(estimate, length, node, parent) > std::tie(o.estimate, o.length, o.node, o.parent);
-    }
-  };
-  const auto heuristic = [&](int i) { return targets.size() == 1 ? (targets[0] - nodes_[i]).norm() : 0.0; };
-  std::vector<Item> heap;
-  heap.reserve(static_cast<std::size_t>(2 * n));
-  for (int i = 0; i < n; ++i) {
-    const double len = (a - nodes_[i]).norm();
-    heap.push_back({len + heuristic(i), len, i, -1, Via::source_leg});
-  }
-  std::make_heap(heap.begin(), heap.end(), std::greater<>());
-  const auto push = [&](const Item& item) {
-    heap.push_back(item);
-    std::push_heap(heap.begin(), heap.end(), std::greater<>());
-  };
+  Frontier frontier(a, nodes_, targets);
   Search s;
   s.parent.assign(static_cast<std::size_t>(n), -1);
   s.length.assign(targets.size(), std::numeric_limits<double>::infinity());
@@ -158,10 +212,8 @@ Roadmap::Search Roadmap::search(const Point2& a, const std::vector<Point2>& targ
   std::vector<std::uint8_t> settled(static_cast<std::size_t>(n), 0);
   std::vector<double> best(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
   std::size_t open_targets = targets.size();
-  while (!heap.empty() && open_targets > 0) {
-    std::pop_heap(heap.begin(), heap.end(), std::greater<>());
-    const Item it = heap.back();
-    heap.pop_back();
+  while (!frontier.empty() && open_targets > 0) {
+    const Item it = frontier.pop();
     if (it.via == Via::target_leg) {
       const auto t = static_cast<std::size_t>(it.node);
       if (s.last_node[t] >= 0 || !visible(nodes_[it.parent], targets[t])) continue;
@@ -173,17 +225,8 @@ Roadmap::Search Roadmap::search(const Point2& a, const std::vector<Point2>& targ
     if (settled[it.node] || (it.via == Via::source_leg && !visible(a, nodes_[it.node]))) continue;
     settled[it.node] = 1;
     s.parent[it.node] = it.parent;
-    for (const auto& [j, len] : legs_[it.node]) {
-      const double length = it.length + len;
-      if (settled[j] || !(length < best[j])) continue;
-      best[j] = length;
-      push({length + heuristic(j), length, j, it.node, Via::roadmap_leg});
-    }
-    for (std::size_t t = 0; t < targets.size(); ++t)
-      if (s.last_node[t] < 0) {
-        const double length = it.length + (targets[t] - nodes_[it.node]).norm();
-        push({length, length, static_cast<int>(t), it.node, Via::target_leg});
-      }
+    frontier.push_roadmap_legs(it, legs_[it.node], settled, best);
+    frontier.push_target_legs(it, s.last_node);
   }
   return s;
 }

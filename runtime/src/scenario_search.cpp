@@ -155,33 +155,30 @@ PriorKind prior_kind(const formats::Scenario& s) {
   return s.prior == formats::TargetPrior::mass ? PriorKind::mass : PriorKind::paper;
 }
 
-SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& means, std::uint64_t seed) {
+ControlParams control_params(const formats::Scenario& s) {
   const auto& o = s.coverage;
   const bool paper = o.preset == "paper";
-  SwarmParams p;
-  p.sensor = sensor_params(s);
-  p.probability_map = map_params(s);
-  p.control.dt_s = s.dt_s;
-  p.control.v_max = s.speed;
-  p.control.max_turn_rad = s.max_turn_rad;
+  ControlParams c;
+  c.dt_s = s.dt_s;
+  c.v_max = s.speed;
+  c.max_turn_rad = s.max_turn_rad;
   // Engineered gain k = 0.3/s: the speed −k·J⁻¹(φ(f) − C̄) then falls off within 330 m of the
   // goal and the footprint settles on it; with k·Δt = 1 a UAV flies turn-limited hexagons around
   // its goal at full speed and its footprint, 73-273 m ahead, never covers the goal
   // (docs/results.md, ablation).
-  p.control.gain = o.gain.value_or(paper ? p.control.gain : 0.3);
+  c.gain = o.gain.value_or(paper ? c.gain : 0.3);
   // The runtime's length defaults are kilometres; a scenario in metres (every geographic one)
   // gets them converted to its unit.
   const double unit_per_km = 1.0 / s.km_per_unit();
-  p.control.clearance = o.clearance.value_or(p.control.clearance * unit_per_km);
-  p.stage.stop_tolerance *= unit_per_km;
-  p.roadmap.margin *= unit_per_km;
-  p.roadmap.release *= unit_per_km;
-  p.cell_size = s.cell;
-  if (o.density_side) p.density_side = *o.density_side;
-  p.comm_range = s.comms_range;
-  p.prior = prior_kind(s);
-  p.target_means = means;
-  p.sigma = s.sigma;
+  c.clearance = o.clearance.value_or(c.clearance * unit_per_km);
+  return c;
+}
+
+namespace {
+/// The stage switch, aim, fusion, cell goal, routing and quadrature of the scenario's preset.
+void set_swarm_parts(SwarmParams& p, const formats::Scenario& s) {
+  const auto& o = s.coverage;
+  const bool paper = o.preset == "paper";
   const std::string sw = o.stage_switch.value_or(paper ? "position" : "information");
   p.stage_switch = sw == "information" ? StageSwitch::information : StageSwitch::position;
   // The footprint goal (search.md's suggestion): stand off d̄ short of the goal and yaw onto it
@@ -201,6 +198,16 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   p.quadrature = quadrature == "pullback" ? Quadrature::pullback : Quadrature::pushforward;
   p.footprint.look_speed_fraction = o.look_speed.value_or(0.5);
   p.greedy.commit_ratio = o.commit_ratio.value_or(1.0);
+  if (o.stop_tolerance) p.stage.stop_tolerance = *o.stop_tolerance;
+  if (o.stop_steps) p.stage.stop_steps = *o.stop_steps;
+  if (o.stagnation_change) p.stage.stagnation_change = *o.stagnation_change;
+  if (o.stagnation_steps) p.stage.stagnation_steps = *o.stagnation_steps;
+}
+
+/// The belief-peak plan and the spiral pattern of the scenario's preset.
+void set_plan_parts(SwarmParams& p, const formats::Scenario& s) {
+  const auto& o = s.coverage;
+  const bool paper = o.preset == "paper";
   // The belief-peak plan (engineered): the fused belief's peaks on a min-makespan plan, so that no
   // two UAVs serve one region while another flies to two far targets last (docs/results.md,
   // robustness); peaks one σ apart, so that each of eq. 38's Gaussians gives one.
@@ -219,6 +226,7 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   const std::string pattern = o.pattern.value_or(paper ? "none" : "spiral");
   p.pattern = pattern == "spiral" ? CoveragePattern::spiral : CoveragePattern::none;
   if (o.pattern_radius) p.spiral.radius_sigma = *o.pattern_radius;
+  const double unit_per_km = 1.0 / s.km_per_unit();
   p.spiral.chunk_length = o.pattern_chunk.value_or(p.spiral.chunk_length * unit_per_km);
   // With a pattern the peaks stay at the prior's level: the pattern, not the eroded rings, covers
   // the belief around the visited means.
@@ -227,10 +235,28 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   p.peaks.reference = reference == "exhausted" ? PeakReference::exhausted : PeakReference::prior;
   if (o.replan_s) p.peaks.replan_s = *o.replan_s;
   if (o.plan_hysteresis) p.peaks.hysteresis = *o.plan_hysteresis;
-  if (o.stop_tolerance) p.stage.stop_tolerance = *o.stop_tolerance;
-  if (o.stop_steps) p.stage.stop_steps = *o.stop_steps;
-  if (o.stagnation_change) p.stage.stagnation_change = *o.stagnation_change;
-  if (o.stagnation_steps) p.stage.stagnation_steps = *o.stagnation_steps;
+}
+
+}  // namespace
+
+SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& means, std::uint64_t seed) {
+  SwarmParams p;
+  p.sensor = sensor_params(s);
+  p.probability_map = map_params(s);
+  p.control = control_params(s);
+  // The runtime's length defaults are kilometres: in the scenario's unit.
+  const double unit_per_km = 1.0 / s.km_per_unit();
+  p.stage.stop_tolerance *= unit_per_km;
+  p.roadmap.margin *= unit_per_km;
+  p.roadmap.release *= unit_per_km;
+  p.cell_size = s.cell;
+  if (s.coverage.density_side) p.density_side = *s.coverage.density_side;
+  p.comm_range = s.comms_range;
+  p.prior = prior_kind(s);
+  p.target_means = means;
+  p.sigma = s.sigma;
+  set_swarm_parts(p, s);
+  set_plan_parts(p, s);
   p.seed = seed;
   return p;
 }

@@ -58,7 +58,7 @@ std::optional<Goal> SpiralGoal::goal(const SearchContext& context, int uav, cons
   const int j = tour.front();
   const UavState& u = context.uavs[static_cast<std::size_t>(uav)];
   const std::vector<Point2>& points = chunks_[static_cast<std::size_t>(j)].points;
-  const auto k = pattern_goal(points, [&](std::size_t k) { return seen(context, j, k); }, u.position, u.heading_rad,
+  const auto k = pattern_goal(points, [&](std::size_t point) { return seen(context, j, point); }, u.position, u.heading_rad,
                               context.fov.dx2);
   if (!k) return std::nullopt;
   Goal g;

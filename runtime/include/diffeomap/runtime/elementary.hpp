@@ -101,6 +101,12 @@ class alignas(64) ElementaryMap {
   /// The ray (radial) or line (parallel) through x and its cell and piece intervals; false, with
   /// `out` partly filled, when x lies outside the cell along it, where the map is the identity.
   bool ray(const Point2& x, Ray& out) const;
+  /// ray(), first phase: the along direction u, transverse w, base and x's along coordinate a (unit).
+  void aim(const Point2& x, Ray& out) const;
+  /// ray(), second phase: the cell's interval [s0, s1] along the ray (unit); false when the ray misses the cell.
+  bool clip_cell(double snap, Ray& out) const;
+  /// ray(), last phase: the piece's end h along the ray (unit; s0 or s1 where the ray misses the piece).
+  void clip_piece(double snap, Ray& out) const;
 
   /// A back collapse with the concentrated profile (formats::MapStep::concentration > 0).
   bool concentrated() const { return kind_ == formats::StepKind::edge_back && step_.concentration > 0.0; }

@@ -136,6 +136,17 @@ class Map final : public Transform {
   bool in_hull(const Point2& q) const;
   bool near_collapse(const Point2& q) const;
 
+  /// Constructor phase: φ grid geometry, interleaved table, fast bits, patches (tol: map's unit).
+  void build_phi_lookup(double tol);
+  /// Constructor phase: the refined patches of the φ cells not fast but wholly free (tol in the map's unit).
+  void build_phi_patches(double tol);
+  /// Constructor phase: the φ⁻¹ grid's geometry and fast-cell bits (tol in the map's unit).
+  void build_phi_inv_lookup(double tol);
+  /// True when φ cell (i, j) lies wholly in F: its centre in F, farther from ∂F than half its diagonal.
+  bool phi_cell_clear(int i, int j) const;
+  /// True when φ⁻¹ cell (i, j) lies in conv(Q) \ K: centre deep in the hull, no collapse point within a diagonal.
+  bool inverse_cell_clear(int i, int j) const;
+
   formats::DmapFile file_;
   MapChain chain_;
   FreeSpace free_;

@@ -74,6 +74,8 @@ SensorParams sensor_params(const formats::Scenario& s);
 MapParams map_params(const formats::Scenario& s);
 /// The prior reading of `targets.prior`.
 PriorKind prior_kind(const formats::Scenario& s);
+/// The scenario's control parameters (Table 1, with the preset's gain and clearance in its unit).
+ControlParams control_params(const formats::Scenario& s);
 /// Every search parameter of a scenario, with the run's target means and the swarm's seed.
 SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& means, std::uint64_t seed);
 /// UAV states at the given poses (everything else at rest).
