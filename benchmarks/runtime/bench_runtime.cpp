@@ -197,8 +197,8 @@ void run_control_steps(benchmark::State& state, const std::shared_ptr<const Map>
     u[static_cast<std::size_t>(i)].heading_rad = 0.7 * i;
   }
   Swarm swarm(m, p, u);
-  for (int k = 0; k < 20; ++k) swarm.step_simulated(p.target_means);
-  for (auto _ : state) benchmark::DoNotOptimize(swarm.step_simulated(p.target_means));
+  for (int k = 0; k < 20; ++k) swarm.step(swarm.cell_centre_sensor(p.target_means));
+  for (auto _ : state) benchmark::DoNotOptimize(swarm.step(swarm.cell_centre_sensor(p.target_means)));
   state.counters["steps"] = swarm.steps();
 }
 

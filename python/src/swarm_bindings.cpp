@@ -239,7 +239,7 @@ std::vector<std::vector<std::uint8_t>> callback_outcomes(SwarmHandle& h, const p
   return outcomes;
 }
 
-/// The desired velocities of step(velocities=...): (N, 2) km/s (the runtime refuses non-finite ones).
+/// The desired velocities of step(velocities=...): (N, 2) unit/s (the runtime refuses non-finite ones).
 std::vector<Vector2> desired_velocities(SwarmHandle& h, const py::object& velocities) {
   const int n = h.swarm().size();
   const DoubleArray a = as_doubles(velocities, "velocities");
@@ -262,14 +262,15 @@ rt::StepReport step(SwarmHandle& h, const py::object& sensor, const py::object& 
   if (!velocities.is_none()) desired = desired_velocities(h, velocities);
   py::gil_scoped_release release;
   rt::Swarm& s = h.swarm();
-  if (!sensor.is_none() && velocities.is_none()) return s.step(outcomes);
-  if (!sensor.is_none())
-    return s.step_with_velocities([&](int i, auto, auto out) {
+  const rt::StepOptions options{desired};  // empty: the swarm's own control
+  if (!sensor.is_none()) {
+    // The callback's outcomes were drawn for the cells view(i) returns now (callback_outcomes).
+    const rt::Sensor given = [&](int i, auto, auto out) {
       std::copy(outcomes[i].begin(), outcomes[i].end(), out.begin());
-    }, desired);
-  if (!velocities.is_none())
-    return h.run ? h.run->step_with_velocities(desired) : s.step_with_velocities(s.simulated_sensor(h.targets), desired);
-  return h.run ? h.run->step() : s.step_simulated(h.targets);
+    };
+    return s.step(given, options);
+  }
+  return h.run ? h.run->step(options) : s.step(s.cell_centre_sensor(h.targets), options);
 }
 
 // ---- checkpoints: the runtime's own (Swarm::save / ScenarioSearch::save), extras included ----
@@ -358,7 +359,7 @@ sees (int32 storage indices of the probability grid) and their P(D|Z); an except
 propagates and leaves the swarm unchanged. With `velocities`, an (N, 2) array of desired
 velocities (map frame, unit/s), the caller flies the UAVs instead of the Lloyd control: each goes
 through the speed limit v_max, the turn limit theta_max and the safety step, so no input leaves F
-(runtime::Swarm::step_with_velocities; stages are not switched). Returns {"step", "declared" (list of {"step", "uav",
+(runtime::Swarm::step with StepOptions::velocities; stages are not switched). Returns {"step", "declared" (list of {"step", "uav",
 "cell", "position"}), "neighbours" (N,), "moves" (N, 2, 2) segments flown, "safety" (N,)}.)doc")
       .def("view",
            [](SwarmHandle& h, int uav) {

@@ -183,8 +183,8 @@ struct CheckpointAccess {
     if (!planner && !empty_plan) throw Error("checkpoint: a belief-peak plan for a swarm without one");
     SpiralGoal* pattern = planner ? planner->pattern() : nullptr;
     const bool empty_tours = std::all_of(tours.begin(), tours.end(), [](const auto& t) { return t.empty(); });
-    if (pattern ? !pattern->set_tours(std::move(tours)) : !empty_tours)
-      throw Error("checkpoint: bad pattern chunk index");
+    if (!pattern && !empty_tours) throw Error("checkpoint: pattern tours for a swarm without a pattern");
+    if (pattern && !pattern->set_tours(std::move(tours))) throw Error("checkpoint: bad pattern chunk index");
     if (planner) planner->set_plan(std::move(plan));
   }
   static Swarm restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras,

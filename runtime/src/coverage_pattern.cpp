@@ -15,7 +15,7 @@ namespace {
 constexpr double kBlindCos = 0.5;
 
 /// The points of one spiral around `mean`, spacing of arc apart, each tagged with its arc
-/// length from the spiral's start (km); points outside F dropped.
+/// length from the spiral's start (unit); points outside F dropped.
 std::vector<std::pair<double, Point2>> spiral_points(const Point2& mean, const SpiralShape& s,
                                                      const std::function<bool(const Point2&)>& in_free) {
   const double b = s.lane_width / (2.0 * kPi);  // r = b θ

@@ -272,34 +272,6 @@ std::vector<UavState> initial_states(const std::vector<formats::Pose2>& poses) {
   return uavs;
 }
 
-TargetSensor::TargetSensor(const SensorParams& params, const CellGrid& grid, std::vector<Point2> targets)
-    : params_(params), targets_(std::move(targets)) {
-  for (const Point2& t : targets_) {
-    const auto c = grid.cell_of(t);
-    target_cells_.push_back(c ? *c : -1);
-  }
-}
-
-bool TargetSensor::fire(const Point2& uav, const FovCell* cells, std::size_t n, std::uint8_t* outcomes,
-                        std::mt19937_64& rng) const {
-  bool any = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    const int c = cells[i].cell;
-    double p_miss_all = 1.0;  // probability that no target in this cell is detected
-    bool has_target = false;
-    for (std::size_t k = 0; k < targets_.size(); ++k) {
-      if (target_cells_[k] != c) continue;
-      has_target = true;
-      const double d = (uav - targets_[k]).norm();  // map unit; λ is per unit²
-      p_miss_all *= 1.0 - params_.p0 * std::exp(-params_.lambda * d * d);
-    }
-    const double p_fire = has_target ? 1.0 - p_miss_all : params_.false_alarm;
-    outcomes[i] = uniform01(rng) < p_fire ? 1 : 0;
-    any = any || outcomes[i];
-  }
-  return any;
-}
-
 void check_cell_count(const formats::Scenario& s, const Box2& box) {
   // The probability maps hold a few numbers per cell per UAV: refuse a cell size that would need
   // more cells than memory (or an int) holds, before anything is allocated.
@@ -329,22 +301,14 @@ ScenarioSearch::ScenarioSearch(const formats::Scenario& s, std::shared_ptr<const
                                RunStreams streams)
     : truth_(draw_truth(s, map->free_space(), streams.truth)), sensing_(streams.sensing),
       swarm_(map, swarm_params(s, truth_.means, streams.planner()), initial_states(truth_.start)),
-      sensor_(swarm_.params().sensor, swarm_.search_grid().grid, truth_.targets) {}
+      sensor_(std::make_shared<TrueTargetModel>(swarm_.params().sensor, swarm_.search_grid().grid, truth_.targets)) {}
 
 ScenarioSearch::ScenarioSearch(Swarm swarm, GroundTruth truth, std::mt19937_64 sensing)
     : truth_(std::move(truth)), sensing_(sensing), swarm_(std::move(swarm)),
-      sensor_(swarm_.params().sensor, swarm_.search_grid().grid, truth_.targets) {}
+      sensor_(std::make_shared<TrueTargetModel>(swarm_.params().sensor, swarm_.search_grid().grid, truth_.targets)) {}
 
-Sensor ScenarioSearch::true_sensor() {
-  return [this](int uav, Span<const FovCell> cells, Span<std::uint8_t> outcomes) {
-    sensor_.fire(swarm_.uavs()[uav].position, cells.data(), cells.size(), outcomes.data(), sensing_);
-  };
-}
+Sensor ScenarioSearch::true_sensor() { return sensor_from(sensor_, swarm_, sensing_); }
 
-StepReport ScenarioSearch::step() { return swarm_.step(true_sensor()); }
-
-StepReport ScenarioSearch::step_with_velocities(const std::vector<Vector2>& desired_velocities) {
-  return swarm_.step_with_velocities(true_sensor(), desired_velocities);
-}
+StepReport ScenarioSearch::step(const StepOptions& options) { return swarm_.step(true_sensor(), options); }
 
 }  // namespace diffeomap::runtime

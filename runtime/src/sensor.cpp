@@ -61,4 +61,51 @@ void fov_cells(const CellGrid& grid, const std::vector<std::uint8_t>& blocked,
     }
 }
 
+CellCentreModel::CellCentreModel(const SensorParams& params, const CellGrid& grid, const std::vector<Point2>& targets)
+    : false_alarm_(params.false_alarm) {
+  for (const Point2& t : targets)
+    if (auto c = grid.cell_of(t)) target_cells_.push_back(*c);
+  std::sort(target_cells_.begin(), target_cells_.end());
+}
+
+bool CellCentreModel::detect(const Point2&, Span<const FovCell> cells, Span<std::uint8_t> outcomes,
+                             std::mt19937_64& rng) const {
+  bool any = false;
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    const bool target = std::binary_search(target_cells_.begin(), target_cells_.end(), cells[k].cell);
+    const double p = target ? cells[k].p_detect : false_alarm_;
+    outcomes[k] = uniform01(rng) < p ? 1 : 0;
+    any = any || outcomes[k] != 0;
+  }
+  return any;
+}
+
+TrueTargetModel::TrueTargetModel(const SensorParams& params, const CellGrid& grid, std::vector<Point2> targets)
+    : params_(params), targets_(std::move(targets)) {
+  for (const Point2& t : targets_) {
+    const auto c = grid.cell_of(t);
+    target_cells_.push_back(c ? *c : -1);
+  }
+}
+
+bool TrueTargetModel::detect(const Point2& uav, Span<const FovCell> cells, Span<std::uint8_t> outcomes,
+                             std::mt19937_64& rng) const {
+  bool any = false;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const int c = cells[i].cell;
+    double p_miss_all = 1.0;  // probability that no target in this cell is detected
+    bool has_target = false;
+    for (std::size_t k = 0; k < targets_.size(); ++k) {
+      if (target_cells_[k] != c) continue;
+      has_target = true;
+      const double d = (uav - targets_[k]).norm();  // map unit; λ is per unit²
+      p_miss_all *= 1.0 - params_.p0 * std::exp(-params_.lambda * d * d);
+    }
+    const double p_fire = has_target ? 1.0 - p_miss_all : params_.false_alarm;
+    outcomes[i] = uniform01(rng) < p_fire ? 1 : 0;
+    any = any || outcomes[i];
+  }
+  return any;
+}
+
 }  // namespace diffeomap::runtime

@@ -42,10 +42,10 @@ void check_swarm_input(const Transform* transform, const SwarmParams& p, const s
   positive("dt_s", p.control.dt_s);
   positive("v_max", p.control.v_max);
   positive("sigma", p.sigma);
-  if (p.plan == GoalPlan::peaks) positive("replan_s", p.peaks.replan_s);
+  if (p.plan == GoalPlan::peaks) positive("peaks.replan_s", p.peaks.replan_s);
   if (p.pattern == CoveragePattern::spiral) {
-    positive("pattern_chunk_km", p.spiral.chunk_length);
-    positive("pattern_radius_sigma", p.spiral.radius_sigma);
+    positive("spiral.chunk_length", p.spiral.chunk_length);
+    positive("spiral.radius_sigma", p.spiral.radius_sigma);
   }
   if (p.probability_map.confirm_looks < 0 || p.probability_map.confirm_looks > 250)
     throw Error(printf_string("Swarm: confirm_looks = %d: must be in [0, 250]", p.probability_map.confirm_looks));
@@ -54,7 +54,7 @@ void check_swarm_input(const Transform* transform, const SwarmParams& p, const s
   if (!(p.control.clearance >= 0.0) || !std::isfinite(p.control.clearance))
     throw Error(printf_string("Swarm: clearance = %g: must be a finite number >= 0", p.control.clearance));
   if (p.route == RouteMode::roadmap && !(p.roadmap.margin > p.control.clearance))
-    throw Error(printf_string("Swarm: route_margin_km = %g: the roadmap's margin must exceed clearance = %g",
+    throw Error(printf_string("Swarm: roadmap.margin = %g: the roadmap's margin must exceed clearance = %g",
                               p.roadmap.margin, p.control.clearance));
   const FreeSpace& free = transform->free_space();
   const Vector2 e = free.box().extent();
@@ -107,6 +107,9 @@ Swarm::Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std
   parts_ = composer(params_, context(), std::move(shared_free));
   if (!parts_.routing || !parts_.fusion || parts_.goals.empty())
     throw Error("Swarm: the composer gave no routing, no fusion or no goal source");
+  if (parts_.peak_plan &&
+      std::find(parts_.goals.begin(), parts_.goals.end(), parts_.peak_plan) == parts_.goals.end())
+    throw Error("Swarm: the composer's peak_plan is not one of its goal sources");
   no_plan_.tours.assign(uavs_.size(), {});
   no_tours_.assign(uavs_.size(), {});
   seen_.resize(uavs_.size());
@@ -126,55 +129,32 @@ std::vector<FovCell> Swarm::view(int uav) const {
   return cells;
 }
 
-StepReport Swarm::step(const std::vector<std::vector<std::uint8_t>>& outcomes) {
-  if (outcomes.size() != uavs_.size())
-    throw Error(printf_string("Swarm::step: %zu outcome lists for %zu UAVs", outcomes.size(), uavs_.size()));
-  for (std::size_t i = 0; i < uavs_.size(); ++i)
-    if (const std::size_t seen = view(static_cast<int>(i)).size(); outcomes[i].size() != seen)
-      throw Error(printf_string("Swarm::step: UAV %zu: %zu outcomes for the %zu cells it sees", i, outcomes[i].size(),
-                                seen));
-  return step([&](int i, Span<const FovCell>, Span<std::uint8_t> out) {
-    std::copy(outcomes[i].begin(), outcomes[i].end(), out.begin());
-  });
+Sensor Swarm::cell_centre_sensor(const std::vector<Point2>& targets) {
+  return sensor_from(std::make_shared<CellCentreModel>(params_.sensor, grid_->grid, targets), *this, rng_);
 }
 
-StepReport Swarm::step_simulated(const std::vector<Point2>& targets) { return step(simulated_sensor(targets)); }
-
-Sensor Swarm::simulated_sensor(const std::vector<Point2>& targets) {
-  std::vector<std::int32_t> target_cells;
-  for (const Point2& t : targets)
-    if (auto c = grid_->grid.cell_of(t)) target_cells.push_back(*c);
-  std::sort(target_cells.begin(), target_cells.end());
-  const double pa = params_.sensor.false_alarm;
-  return [this, target_cells = std::move(target_cells), pa](int, Span<const FovCell> cells, Span<std::uint8_t> out) {
-    for (std::size_t k = 0; k < cells.size(); ++k) {
-      const bool target = std::binary_search(target_cells.begin(), target_cells.end(), cells[k].cell);
-      const double p = target ? cells[k].p_detect : pa;
-      out[k] = uniform01(rng_) < p ? 1 : 0;
-    }
+Sensor sensor_from(std::shared_ptr<const DetectionModel> model, const Swarm& swarm, std::mt19937_64& rng) {
+  return [model = std::move(model), &swarm, &rng](int uav, Span<const FovCell> cells, Span<std::uint8_t> out) {
+    model->detect(swarm.uavs()[static_cast<std::size_t>(uav)].position, cells, out, rng);
   };
 }
 
-StepReport Swarm::step(const Sensor& sensor) {
+StepReport Swarm::step(const Sensor& sensor, const StepOptions& options) {
+  const Span<const Vector2> desired = options.velocities;
+  const bool steered = desired.size() > 0;
+  if (steered && desired.size() != uavs_.size())
+    throw Error(printf_string("Swarm::step: %zu velocities for %zu UAVs", desired.size(), uavs_.size()));
+  for (std::size_t i = 0; i < desired.size(); ++i)
+    if (!desired[i].allFinite())
+      throw Error(printf_string("Swarm::step: UAV %zu: velocity (%g, %g) unit/s is not finite", i, desired[i].x(),
+                                desired[i].y()));
   std::vector<std::vector<int>> neighbours;
   StepReport report = sense_and_fuse(sensor, neighbours);
-  // 4-5. Centroids, control, safety, stage switch.
-  control(neighbours, report);
-  ++step_;
-  return report;
-}
-
-StepReport Swarm::step_with_velocities(const Sensor& sensor, const std::vector<Vector2>& desired_velocities) {
-  if (desired_velocities.size() != uavs_.size())
-    throw Error(printf_string("Swarm::step_with_velocities: %zu velocities for %zu UAVs", desired_velocities.size(),
-                              uavs_.size()));
-  for (std::size_t i = 0; i < desired_velocities.size(); ++i)
-    if (!desired_velocities[i].allFinite())
-      throw Error(printf_string("Swarm::step_with_velocities: UAV %zu: velocity (%g, %g) km/s is not finite", i,
-                                desired_velocities[i].x(), desired_velocities[i].y()));
-  std::vector<std::vector<int>> neighbours;
-  StepReport report = sense_and_fuse(sensor, neighbours);
-  for (int i = 0; i < size(); ++i) fly(i, desired_velocities[i], report);
+  if (steered) {
+    for (int i = 0; i < size(); ++i) fly(i, desired[static_cast<std::size_t>(i)], report);
+  } else {
+    control(neighbours, report);  // goals, routing, control law, safety, stage switch
+  }
   ++step_;
   return report;
 }

@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
 
     rt::Swarm swarm(map, params, uavs);
     for (int k = 0; k < steps; ++k) {
-      const rt::StepReport r = swarm.step_simulated(params.target_means);
+      const rt::StepReport r = swarm.step(swarm.cell_centre_sensor(params.target_means));
       for (const auto& d : r.declared)
         std::printf("step %d: UAV %d declares a target at (%.2f, %.2f) km\n", d.step, d.uav,
                     d.position.x(), d.position.y());

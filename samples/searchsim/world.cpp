@@ -31,7 +31,7 @@ Reading Sensor::read(const Pose2& pose, std::mt19937_64& rng) const {
 
 bool Sensor::fire(const Pose2& pose, const rt::FovCell* cells, size_t n, std::uint8_t* outcomes,
                   std::mt19937_64& rng) const {
-  return truth_.fire(pose.position, cells, n, outcomes, rng);
+  return truth_.detect(pose.position, rt::Span<const rt::FovCell>(cells, n), rt::Span<std::uint8_t>(outcomes, n), rng);
 }
 
 int RunMetrics::found() const {

@@ -63,7 +63,7 @@ class Sensor {
   diffeomap::runtime::FovShape fov_;
   diffeomap::runtime::CellGrid grid_;
   std::vector<std::uint8_t> blocked_;
-  diffeomap::runtime::TargetSensor truth_;  // the detection model (shared with the library)
+  diffeomap::runtime::TrueTargetModel truth_;  // the detection model (shared with the library)
 };
 
 /// Cells of `grid` whose centre is not in the free space (never searched).

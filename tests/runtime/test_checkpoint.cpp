@@ -69,7 +69,7 @@ void require_same(const Swarm& a, const Swarm& b) {
 bool approach_held(const Swarm& s, const std::vector<Point2>& targets) {
   const double d = s.fov_shape().center_offset();
   Swarm next = s;
-  next.step_simulated(targets);
+  next.step(next.cell_centre_sensor(targets));
   for (int i = 0; i < s.size(); ++i) {
     const UavState& u = s.uavs()[i];
     const Vector2 to_goal = u.goal - u.position;
@@ -128,9 +128,9 @@ TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]"
     p.spiral.chunk_length = 2.0;
   }
   Swarm a(map, p, uavs());
-  for (int k = 0; k < 40; ++k) a.step_simulated(p.target_means);
+  for (int k = 0; k < 40; ++k) a.step(a.cell_centre_sensor(p.target_means));
   if (p.goal == GoalMode::footprint) {
-    while (!approach_held(a, p.target_means) && a.steps() < 400) a.step_simulated(p.target_means);
+    while (!approach_held(a, p.target_means) && a.steps() < 400) a.step(a.cell_centre_sensor(p.target_means));
     REQUIRE(approach_held(a, p.target_means));
   }
   const int saved_at = a.steps();
@@ -138,7 +138,7 @@ TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]"
   const std::vector<std::vector<int>> saved_chunks = a.pattern_tours();
   std::stringstream saved;
   a.save(saved);
-  for (int k = 0; k < 60; ++k) a.step_simulated(p.target_means);
+  for (int k = 0; k < 60; ++k) a.step(a.cell_centre_sensor(p.target_means));
 
   Swarm b = Swarm::restore(map, saved);
   CHECK(b.steps() == saved_at);
@@ -162,7 +162,7 @@ TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]"
     CHECK(b.pushforward_table().cell == a.pushforward_table().cell);
   else
     CHECK(same_bits(b.resampling_table().weight, a.resampling_table().weight));
-  for (int k = 0; k < 60; ++k) b.step_simulated(p.target_means);
+  for (int k = 0; k < 60; ++k) b.step(b.cell_centre_sensor(p.target_means));
   require_same(a, b);
   bool any_t2 = false;
   for (const UavState& u : a.uavs()) any_t2 = any_t2 || u.stage == Stage::T2;
@@ -173,7 +173,7 @@ TEST_CASE("checkpoint files: atomic save, damaged and foreign files rejected",
           "[runtime][checkpoint]") {
   auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
   Swarm a(map, params(), uavs());
-  for (int k = 0; k < 5; ++k) a.step_simulated({});
+  for (int k = 0; k < 5; ++k) a.step(a.cell_centre_sensor({}));
   const std::string path = diffeomap::test::output_dir().string() + "/runtime_checkpoint.bin";
   a.save_file(path);
   CHECK(!std::filesystem::exists(path + ".tmp"));
@@ -220,7 +220,7 @@ TEST_CASE("checkpoint: crafted payloads with a valid checksum are restored in ra
   p.goal = GoalMode::footprint;
   p.pick = GoalPick::greedy;
   Swarm a(map, p, uavs());
-  for (int k = 0; k < 5; ++k) a.step_simulated({});
+  for (int k = 0; k < 5; ++k) a.step(a.cell_centre_sensor({}));
   std::stringstream s;
   a.save(s);
   const std::string bytes = s.str();
@@ -279,7 +279,7 @@ TEST_CASE("checkpoint: unusual legal parameters round-trip", "[runtime][checkpoi
   p.footprint.look_speed_fraction = 1.5;
   p.stage.stop_steps = 0;
   Swarm a(map, p, uavs());
-  for (int k = 0; k < 3; ++k) a.step_simulated({});
+  for (int k = 0; k < 3; ++k) a.step(a.cell_centre_sensor({}));
   std::stringstream s;
   a.save(s);
   Swarm b = Swarm::restore(map, s);

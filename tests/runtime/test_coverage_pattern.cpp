@@ -144,7 +144,7 @@ TEST_CASE("swarm, spiral pattern: one chunk per UAV without a peak, flown toward
   const std::vector<Point2> no_target;
   int flown = 0;
   for (int k = 0; k < 200; ++k) {
-    swarm.step_simulated(no_target);
+    swarm.step(swarm.cell_centre_sensor(no_target));
     std::set<int> held;
     for (int i = 0; i < 3; ++i) {
       const auto& tour = swarm.pattern_tours()[static_cast<std::size_t>(i)];

@@ -9,6 +9,13 @@ using namespace diffeomap::runtime;
 using Catch::Detail::Approx;
 
 namespace {
+
+/// A sensor that reports outcomes[i] for UAV i's cells (drawn for the cells view(i) returns).
+Sensor replay(const std::vector<std::vector<std::uint8_t>>& outcomes) {
+  return [&outcomes](int i, Span<const FovCell>, Span<std::uint8_t> out) {
+    std::copy(outcomes[static_cast<std::size_t>(i)].begin(), outcomes[static_cast<std::size_t>(i)].end(), out.begin());
+  };
+}
 SwarmParams params() {
   SwarmParams p;
   p.cell_size = 0.1;
@@ -46,7 +53,7 @@ TEST_CASE("fusion: weighted sum of the maps at the start of the exchange", "[run
     for (std::size_t k = 0; k < views[i].size(); ++k)
       z[i].push_back(i == 0 ? 1 : (i == 1 ? k % 2 : 0));
   for (int i = 0; i < 3; ++i) local[i].update(views[i], z[i], swarm.params().sensor);
-  const StepReport r = swarm.step(z);
+  const StepReport r = swarm.step(replay(z));
   CHECK(r.neighbours == std::vector<int>{1, 1, 0});
   const double w_self = 1.0 - 1.0 / 3.0, w_other = 1.0 / 3.0;
   CHECK(w_self + w_other == Approx(1.0));
@@ -112,7 +119,7 @@ TEST_CASE("observation fusion: each UAV applies its neighbours' looks once", "[r
   }
   local[0].absorb(views[1], z[1], p.sensor);
   local[1].absorb(views[0], z[0], p.sensor);
-  swarm.step(z);
+  swarm.step(replay(z));
   for (int i = 0; i < 3; ++i) {
     INFO("UAV " << i);
     CHECK(swarm.probability_map(i).tp() == local[i].tp());

@@ -143,8 +143,8 @@ TEST_CASE("goal sources: goals in Q-hat or F, UAVs in F, deterministic for a see
       Swarm twin(map, p, starts(seed, *map));
       int flown = 0;
       for (int k = 0; k < 150; ++k) {
-        swarm.step_simulated(targets);
-        twin.step_simulated(targets);
+        swarm.step(swarm.cell_centre_sensor(targets));
+        twin.step(twin.cell_centre_sensor(targets));
         for (const Goal& g : *log) {
           if (g.approach == Goal::Approach::fly) {
             ++flown;
@@ -164,8 +164,8 @@ TEST_CASE("goal sources: goals in Q-hat or F, UAVs in F, deterministic for a see
       // A copy continues on its own, exactly as the original.
       Swarm copy = twin;
       for (int k = 0; k < 50; ++k) {
-        twin.step_simulated(targets);
-        copy.step_simulated(targets);
+        twin.step(twin.cell_centre_sensor(targets));
+        copy.step(copy.cell_centre_sensor(targets));
       }
       CHECK(same_run(twin, copy));
     }
@@ -185,7 +185,7 @@ TEST_CASE("goal sources: an embedder's own source in front of compose()'s is ask
   p.cell_size = 0.25;
   p.target_means = {{2.0, 8.0}};
   Swarm swarm(map, p, starts(5, *map), with_rendezvous);
-  for (int k = 0; k < 600; ++k) swarm.step_simulated({});
+  for (int k = 0; k < 600; ++k) swarm.step(swarm.cell_centre_sensor({}));
   for (const UavState& u : swarm.uavs()) {
     CHECK(u.goal == rendezvous);
     CHECK((u.position - rendezvous).norm() < 0.5);

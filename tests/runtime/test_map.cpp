@@ -178,7 +178,7 @@ TEST_CASE("map: a swarm on the real transform never enters the obstacle", "[runt
     CHECK(swarm.resampling_table().total_weight() == Approx(96.0).epsilon(0.005));
   const Ring block = fixture::square(4, 4, 6, 6);
   for (int k = 0; k < 300; ++k) {
-    const StepReport r = swarm.step_simulated(p.target_means);
+    const StepReport r = swarm.step(swarm.cell_centre_sensor(p.target_means));
     for (const Segment2& s : r.moves) {
       REQUIRE(m->free_space().segment_clearance(s.a, s.b) > 0.0);
       REQUIRE(!point_in_ring(s.b, block));

@@ -164,7 +164,7 @@ TEST_CASE("swarm, exhausted reference: UAVs keep planned goals after the prior's
   auto planned_uavs_after = [&](PeakReference reference, int steps) {
     p.peaks.reference = reference;
     Swarm swarm(map, p, three());
-    for (int k = 0; k < steps; ++k) swarm.step_simulated(truth);
+    for (int k = 0; k < steps; ++k) swarm.step(swarm.cell_centre_sensor(truth));
     const auto& tours = swarm.peak_plan().tours;
     return std::count_if(tours.begin(), tours.end(), [](const std::vector<int>& t) { return !t.empty(); });
   };
@@ -197,7 +197,7 @@ TEST_CASE("swarm, belief-peak plan: every peak planned once, the plan kept betwe
   PeakPlan previous;
   int kept_steps = 0;
   for (int k = 0; k < 60; ++k) {
-    swarm.step_simulated(truth);
+    swarm.step(swarm.cell_centre_sensor(truth));
     const PeakPlan& plan = swarm.peak_plan();
     REQUIRE(plan.tours.size() == 3);
     CHECK(visits_each_once(plan.tours, static_cast<int>(plan.peaks.size())));

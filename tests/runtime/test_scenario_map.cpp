@@ -84,7 +84,7 @@ TEST_CASE("scenario1 map: a swarm never enters the U", "[runtime][scenario1]") {
   Swarm swarm(m, p, u);
   const Ring& U = m->file().obstacles.at(0);
   for (int k = 0; k < 300; ++k) {
-    const StepReport r = swarm.step_simulated(p.target_means);
+    const StepReport r = swarm.step(swarm.cell_centre_sensor(p.target_means));
     for (const Segment2& s : r.moves) {
       REQUIRE(m->free_space().segment_clearance(s.a, s.b) > 0.0);
       REQUIRE(!point_in_ring(s.b, U));

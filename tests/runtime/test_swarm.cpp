@@ -54,7 +54,7 @@ TEST_CASE("swarm: identity map, the loop declares true targets", "[runtime][swar
     Swarm swarm(map, p, five());
     std::vector<Point2> truth = p.target_means;
     for (int k = 0; k < 500 && !truth.empty(); ++k) {
-      const StepReport r = swarm.step_simulated(truth);
+      const StepReport r = swarm.step(swarm.cell_centre_sensor(truth));
       for (const Declaration& d : r.declared)
         for (std::size_t t = 0; t < truth.size(); ++t)
           if (swarm.search_grid().grid.cell_of(truth[t]) == d.cell) {
@@ -82,7 +82,7 @@ TEST_CASE("swarm: obstacles seen only by the safety step are never entered", "[r
   Swarm swarm(map, p, u);
   int adjusted = 0;
   for (int k = 0; k < 300; ++k) {
-    const StepReport r = swarm.step_simulated({});
+    const StepReport r = swarm.step(swarm.cell_centre_sensor({}));
     for (std::size_t i = 0; i < r.moves.size(); ++i) {
       REQUIRE(!crosses(kU, r.moves[i]));
       if (r.safety[i] != SafetyAction::none) ++adjusted;
@@ -118,36 +118,36 @@ TEST_CASE("swarm: fov rule and information stage switch run", "[runtime][swarm]"
   p.stage.stagnation_steps = 5;
   p.stage.stagnation_change = 1e-3;
   Swarm swarm(map, p, five());
-  for (int k = 0; k < 60; ++k) swarm.step_simulated(p.target_means);
+  for (int k = 0; k < 60; ++k) swarm.step(swarm.cell_centre_sensor(p.target_means));
   double total = 0.0;
   for (double v : swarm.probability_map(0).tp()) total += v;
   CHECK(total == Catch::Detail::Approx(1.0).epsilon(0.05));  // single-target posterior, fused
 }
 
-TEST_CASE("swarm: step_with_velocities applies the speed and turn limits", "[runtime][swarm]") {
+TEST_CASE("swarm: step with velocities applies the speed and turn limits", "[runtime][swarm]") {
   auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
   std::vector<UavState> u(1);
   u[0].position = {5, 5};
   Swarm swarm(map, scenario_params(), u);
   // Slower than v_max: flown as asked.
-  StepReport r = swarm.step_with_velocities(Sensor{}, {Vector2(0.05, 0.0)});
+  StepReport r = swarm.step(Sensor{}, {std::vector<Vector2>{Vector2(0.05, 0.0)}});
   CHECK((r.moves[0].b - Point2(5.05, 5.0)).norm() < 1e-12);
   CHECK(r.safety[0] == SafetyAction::none);
   CHECK(swarm.uavs()[0].heading_rad == 0.0);
   // Faster than v_max = 0.1 km/s: saturated (eq. 34).
-  r = swarm.step_with_velocities(Sensor{}, {Vector2(3.0, 0.0)});
+  r = swarm.step(Sensor{}, {std::vector<Vector2>{Vector2(3.0, 0.0)}});
   CHECK((r.moves[0].b - r.moves[0].a).norm() == Catch::Detail::Approx(0.1));
   // A right angle from heading 0: turned by θ_max = 60° only (eq. 35-37).
-  r = swarm.step_with_velocities(Sensor{}, {Vector2(0.0, 0.1)});
+  r = swarm.step(Sensor{}, {std::vector<Vector2>{Vector2(0.0, 0.1)}});
   CHECK(swarm.uavs()[0].heading_rad == Catch::Detail::Approx(kPi / 3.0));
   // Zero: the UAV hovers and keeps its heading.
-  r = swarm.step_with_velocities(Sensor{}, {Vector2(0.0, 0.0)});
+  r = swarm.step(Sensor{}, {std::vector<Vector2>{Vector2(0.0, 0.0)}});
   CHECK(r.moves[0].a == r.moves[0].b);
   CHECK(swarm.uavs()[0].heading_rad == Catch::Detail::Approx(kPi / 3.0));
   CHECK(swarm.steps() == 4);
 }
 
-TEST_CASE("swarm: step_with_velocities senses and fuses as step() does", "[runtime][swarm]") {
+TEST_CASE("swarm: step with velocities senses and fuses as step() does", "[runtime][swarm]") {
   // Sensing, declarations and fusion come before the motion: from one state, one step of each
   // kind leaves the same maps, neighbours and generator (only the poses differ).
   auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
@@ -155,9 +155,8 @@ TEST_CASE("swarm: step_with_velocities senses and fuses as step() does", "[runti
   std::vector<UavState> start = five();
   start[1].position = {1.5, 5.0};  // within R_C of UAV 0
   Swarm lloyd(map, p, start), flown(map, p, start);
-  const StepReport a = lloyd.step_simulated(p.target_means);
-  const StepReport b = flown.step_with_velocities(flown.simulated_sensor(p.target_means),
-                                                  std::vector<Vector2>(5, Vector2(0.0, 0.0)));
+  const StepReport a = lloyd.step(lloyd.cell_centre_sensor(p.target_means));
+  const StepReport b = flown.step(flown.cell_centre_sensor(p.target_means), {std::vector<Vector2>(5, Vector2(0.0, 0.0))});
   CHECK(a.declared.size() == b.declared.size());
   CHECK(a.neighbours == b.neighbours);
   CHECK(lloyd.rng() == flown.rng());
@@ -178,7 +177,7 @@ TEST_CASE("swarm: no desired velocity takes a UAV into an obstacle", "[runtime][
     std::vector<Vector2> desired(5);
     for (int i = 0; i < 5; ++i)
       desired[i] = i % 2 ? Vector2(v(rng), v(rng)) : Vector2(Point2(5, 4) - swarm.uavs()[i].position);
-    const StepReport r = swarm.step_with_velocities(Sensor{}, desired);
+    const StepReport r = swarm.step(Sensor{}, {desired});
     for (std::size_t i = 0; i < r.moves.size(); ++i) {
       REQUIRE(!crosses(kU, r.moves[i]));
       REQUIRE(point_in_ring(r.moves[i].b, kSquare));
@@ -214,25 +213,19 @@ TEST_CASE("swarm: an embedder's bad input throws one line naming the value", "[r
   rejected([](SwarmParams& p, auto&) {
     p.route = RouteMode::roadmap;
     p.roadmap.margin = p.control.clearance;
-  }, {"route_margin_km", "must exceed clearance"});
+  }, {"roadmap.margin", "must exceed clearance"});
   rejected([](SwarmParams&, std::vector<UavState>& u) { u[2].position = {12, 5}; },
            {"UAV 2 starts at (12, 5)", "not in the free space"});
   rejected([&](SwarmParams&, std::vector<UavState>& u) { u[1].position = {nan, 5}; }, {"UAV 1 starts at (nan, 5)"});
   rejected([&](SwarmParams&, std::vector<UavState>& u) { u[0].heading_rad = nan; }, {"UAV 0", "heading_rad = nan"});
 
   Swarm swarm(map, scenario_params(), five());
-  const std::vector<std::vector<std::uint8_t>> too_few(4);
-  check_message(error_of([&] { swarm.step(too_few); }), "Swarm::step: ", {"4 outcome lists for 5 UAVs"});
-  std::vector<std::vector<std::uint8_t>> wrong(5);
-  for (int i = 0; i < 5; ++i) wrong[static_cast<std::size_t>(i)].assign(swarm.view(i).size(), 0);
-  wrong[3].push_back(0);
-  check_message(error_of([&] { swarm.step(wrong); }), "Swarm::step: ", {"UAV 3", "outcomes for the"});
   std::vector<Vector2> velocities(5, Vector2::Zero());
   velocities[4].x() = std::numeric_limits<double>::infinity();
-  check_message(error_of([&] { swarm.step_with_velocities(swarm.simulated_sensor({}), velocities); }),
-                "Swarm::step_with_velocities: ", {"UAV 4", "not finite"});
+  check_message(error_of([&] { swarm.step(swarm.cell_centre_sensor({}), {velocities}); }),
+                "Swarm::step: ", {"UAV 4", "not finite"});
   velocities.pop_back();
-  check_message(error_of([&] { swarm.step_with_velocities(swarm.simulated_sensor({}), velocities); }),
-                "Swarm::step_with_velocities: ", {"4 velocities for 5 UAVs"});
+  check_message(error_of([&] { swarm.step(swarm.cell_centre_sensor({}), {velocities}); }),
+                "Swarm::step: ", {"4 velocities for 5 UAVs"});
   CHECK(swarm.steps() == 0);  // every refusal left the swarm as it was
 }

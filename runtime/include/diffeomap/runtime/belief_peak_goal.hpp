@@ -20,22 +20,22 @@ namespace diffeomap::runtime {
 enum class GoalPlan : std::uint8_t {
   voronoi,  ///< default, the paper: from its own Voronoi cell (GoalPick)
   peaks,    ///< engineering option, the belief-peak plan: the swarm extracts the uncleared peaks
-            ///< of its fused belief (belief_peaks: TP averaged over the UAVs' maps ≥ peak_share ×
-            ///< the prior's largest TP, at least peak_separation_km apart, at most plan_max_peaks)
+            ///< of its fused belief (belief_peaks: TP averaged over the UAVs' maps ≥ peaks.share ×
+            ///< the prior's largest TP, at least peaks.separation apart, at most peaks.max_peaks)
             ///< and assigns them to the UAVs by a min-makespan plan with visiting orders
             ///< (makespan.hpp) over roadmap path lengths (straight lines without a roadmap); a
             ///< UAV's goal is its first planned peak (footprint stand-off, looks and confirmation
             ///< as for any goal). The plan is kept while the set of peaks is unchanged (each
-            ///< planned peak still has a fresh one within peak_separation_km, which it follows,
+            ///< planned peak still has a fresh one within peaks.separation, which it follows,
             ///< and no new one appeared); when it changes, or replan_s after the last plan, the
             ///< new min-makespan plan replaces the current one (its tours on the surviving
-            ///< peaks, new peaks appended greedily) only if it is shorter by plan_hysteresis,
+            ///< peaks, new peaks appended greedily) only if it is shorter by peaks.hysteresis,
             ///< so goals do not flip. A UAV without a planned peak falls back on GoalPick. The
             ///< plan is centralised over the maps of all UAVs (it assumes they are shared)
 };
 
 /// What the belief-peak plan (GoalPlan::peaks) counts as a peak: the level that a peak's fused TP
-/// must reach is peak_share × a reference TP.
+/// must reach is peaks.share × a reference TP.
 enum class PeakReference : std::uint8_t {
   prior,      ///< default: the prior's largest TP. Once the peaks near the prior's means are
               ///< visited and cleared, the belief left around them (targets drawn σ away) lies

@@ -27,8 +27,8 @@ struct Composition {
   std::vector<std::shared_ptr<GoalSource>> goals;  ///< asked in order; the last gives every UAV one
   std::shared_ptr<const Routing> routing;          ///< how UAVs head for their goals
   std::shared_ptr<Fusion> fusion;                  ///< how neighbours fuse their maps
-  std::shared_ptr<BeliefPeakGoal> peak_plan;       ///< the belief-peak plan when it is among the
-                                                   ///< goals (checkpoints save its state), else null
+  std::shared_ptr<BeliefPeakGoal> peak_plan;       ///< the belief-peak plan, one of `goals`
+                                                   ///< (checkpoints save its state), else null
 };
 
 /// Builds a swarm's parts once its grid, tables and maps exist (Swarm's constructor calls it).

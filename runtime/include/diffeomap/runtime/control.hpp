@@ -16,7 +16,7 @@ namespace diffeomap::runtime {
 struct ControlParams {
   double gain = 1.0;              ///< k of eq. 31, 1/s (k·Δt = 1: the linearised step reaches C̄)
   double dt_s = 1.0;              ///< Δt of eq. 33, s
-  double v_max = 0.1;        ///< v_max of eq. 34 (100 m/s), unit/s
+  double v_max = 0.1;        ///< v_max of eq. 34 (100 m/s on km maps), unit/s
   double max_turn_rad = kPi / 3.0;  ///< θ_max of eq. 35-37, radians per step (60°)
   double clearance = 1e-4;     ///< safety margin δ kept between a trajectory and ∂F, unit
   int reaim_directions = 12;      ///< directions tried (within ±θ_max) when a step is blocked

@@ -25,8 +25,8 @@ namespace diffeomap::runtime {
 
 struct SwarmParams;
 
-/// What the parts of a swarm may read of it during a step. Every reference is the swarm's own and
-/// lives as long as the swarm; the view is rebuilt for every step.
+/// What the parts of a swarm may read of it during a call. Every reference is into the swarm
+/// itself, valid for the call only (a swarm moves and copies): never keep a context.
 struct SearchContext {
   const Transform& transform;               ///< φ, φ⁻¹, F
   const SwarmParams& params;                ///< the search's parameters

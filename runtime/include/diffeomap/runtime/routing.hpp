@@ -22,7 +22,7 @@ enum class RouteMode : std::uint8_t {
             ///< step the safety step had to cut (pressed against a wall), detours: it flies at
             ///< full speed, in F, towards the farthest visible vertex of the shortest path on a
             ///< visibility roadmap (the goal itself once in sight), until the goal is in sight
-            ///< and closer than route_release_km; then the control law resumes (roadmap.hpp
+            ///< and closer than roadmap.release; then the control law resumes (roadmap.hpp
             ///< says why the law alone gets stuck)
 };
 

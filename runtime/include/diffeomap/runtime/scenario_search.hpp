@@ -29,8 +29,6 @@ struct RunStreams {
   explicit RunStreams(std::uint64_t seed);
 };
 
-/// A uniform double in [0, 1) from the top 53 bits of one draw (identical on every platform).
-inline double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 /// A standard normal draw by Box-Muller on uniform01 (identical on every platform).
 double standard_normal(std::mt19937_64& rng);
 
@@ -81,31 +79,6 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
 /// UAV states at the given poses (everything else at rest).
 std::vector<UavState> initial_states(const std::vector<formats::Pose2>& poses);
 
-/// The true sensor: a cell holding targets reports a detection with probability
-/// 1 − Π_k (1 − P0·exp(−λ‖p − t_k‖²)) (eq. 2 for each target t_k in it, p the UAV position), any
-/// other cell with probability p_a; one uniform01 draw per cell, in the order given.
-class TargetSensor {
- public:
-  /// @param params sensor parameters (P0, λ per unit², p_a); @param grid probability-map grid;
-  /// @param targets true target positions, unit
-  TargetSensor(const SensorParams& params, const CellGrid& grid, std::vector<Point2> targets);
-  /// Draws outcomes[k] ∈ {0, 1} for cells[k] seen from `uav` (unit) with `rng`.
-  /// @return true when any cell fired
-  bool fire(const Point2& uav, const FovCell* cells, std::size_t n, std::uint8_t* outcomes,
-            std::mt19937_64& rng) const;
-  /// The true target positions, unit.
-  const std::vector<Point2>& targets() const { return targets_; }
-  /// Cell of each target (−1 when outside the grid).
-  const std::vector<int>& target_cells() const { return target_cells_; }
-  /// The parameters.
-  const SensorParams& params() const { return params_; }
-
- private:
-  SensorParams params_;
-  std::vector<Point2> targets_;
-  std::vector<int> target_cells_;
-};
-
 /// The coverage search of a scenario exactly as `searchsim run SCENARIO --seed S` runs it: the
 /// same streams, truth, parameters and sensor, so the same poses at every step.
 class ScenarioSearch {
@@ -128,14 +101,11 @@ class ScenarioSearch {
   /// Resumes a run from a restored swarm and the extras saved with it.
   /// @throws diffeomap::Error unless extras.kind is RunExtras::Kind::scenario and consistent
   static ScenarioSearch from_checkpoint(Swarm swarm, const RunExtras& extras);
-  /// One step: the swarm senses through the true sensor (sensing stream), fuses, declares, moves.
-  StepReport step();
-  /// One step in which UAV i flies desired_velocities[i] (map frame, unit/s) instead of the Lloyd control:
-  /// the same true sensor and sensing stream as step(), then Swarm::step_with_velocities (speed
-  /// and turn limits and the safety step, so no input leaves F).
-  /// @throws diffeomap::Error unless desired_velocities.size() == swarm().size() and every component
-  ///         is finite (Swarm::step_with_velocities; the run is left as it was)
-  StepReport step_with_velocities(const std::vector<Vector2>& desired_velocities);
+  /// One step: the swarm senses through the true sensor (TrueTargetModel on the sensing
+  /// stream), fuses, declares and moves, by its own control or, with options.velocities, by the
+  /// caller's (Swarm::step: speed and turn limits and the safety step, so no input leaves F).
+  /// @throws diffeomap::Error as Swarm::step (the run is left as it was)
+  StepReport step(const StepOptions& options = {});
   /// The swarm.
   Swarm& swarm() { return swarm_; }
   /// The swarm (read-only).
@@ -143,7 +113,7 @@ class ScenarioSearch {
   /// The ground truth of the run.
   const GroundTruth& truth() const { return truth_; }
   /// The true sensor.
-  const TargetSensor& sensor() const { return sensor_; }
+  const TrueTargetModel& sensor() const { return *sensor_; }
   /// The sensing stream (its state belongs in a checkpoint of the run).
   std::mt19937_64& sensing() { return sensing_; }
 
@@ -154,7 +124,7 @@ class ScenarioSearch {
   GroundTruth truth_;
   std::mt19937_64 sensing_;
   Swarm swarm_;
-  TargetSensor sensor_;
+  std::shared_ptr<const TrueTargetModel> sensor_;
 };
 
 }  // namespace diffeomap::runtime

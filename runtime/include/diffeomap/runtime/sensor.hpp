@@ -4,10 +4,12 @@
 /// detection model of eq. 2. Units: lengths in the map's unit ("unit" below), angles in radians unless the name says _deg.
 
 #include <cstdint>
+#include <random>
 #include <vector>
 
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/grid.hpp"
+#include "diffeomap/runtime/span.hpp"
 #include "diffeomap/types.hpp"
 
 namespace diffeomap::runtime {
@@ -20,7 +22,7 @@ enum class FovOrientation : std::uint8_t {
 
 /// Sensor and detection parameters (Table 1 of the paper), lengths in the map's unit.
 struct SensorParams {
-  double height = 0.1;          ///< flight height h (Table 1: 100 m)
+  double height = 0.1;          ///< flight height h (Table 1: 100 m; 0.1 on km maps), unit
   double alpha_rad = kPi / 4.0;    ///< α_s: tilt of the optical axis from the vertical, radians (45°)
   double beta_rad = kPi / 6.0;     ///< β_s: along-track half-angle around the optical axis, radians (30°)
   double gamma_rad = kPi / 6.0;    ///< γ_s: cross-track half-angle, radians (30°)
@@ -78,5 +80,60 @@ Ring fov_polygon(const FovShape& fov, FovOrientation orientation, const Point2& 
 void fov_cells(const CellGrid& grid, const std::vector<std::uint8_t>& blocked,
                const SensorParams& s, const FovShape& fov, const Point2& uav, double heading_rad,
                std::vector<FovCell>& out);
+
+/// A uniform double in [0, 1) from the top 53 bits of one draw (identical on every platform).
+inline double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+/// How a simulated sensor's outcomes are drawn for the cells a UAV sees: the interface of the
+/// two built-in models (sensor_from() in swarm.hpp turns one into a step's Sensor). Immutable:
+/// a model may be shared by swarms and threads, each drawing from its own generator.
+class DetectionModel {
+ public:
+  virtual ~DetectionModel() = default;
+  /// Draws outcomes[k] ∈ {0, 1} for cells[k] seen from `uav` (unit) with `rng`, one uniform01
+  /// draw per cell in the order given. Requires outcomes.size() == cells.size().
+  /// @return true when any cell fired
+  virtual bool detect(const Point2& uav, Span<const FovCell> cells, Span<std::uint8_t> outcomes,
+                      std::mt19937_64& rng) const = 0;
+};
+
+/// The cell-centre model: a cell holding one of the true targets fires with P(D|Z) of eq. 2 at
+/// the cell's centre (FovCell::p_detect), any other cell with p_a.
+class CellCentreModel final : public DetectionModel {
+ public:
+  /// @param params  sensor parameters (p_a)
+  /// @param grid    probability-map grid
+  /// @param targets true target positions, unit (those outside the grid never fire)
+  CellCentreModel(const SensorParams& params, const CellGrid& grid, const std::vector<Point2>& targets);
+  bool detect(const Point2& uav, Span<const FovCell> cells, Span<std::uint8_t> outcomes,
+              std::mt19937_64& rng) const override;
+
+ private:
+  double false_alarm_ = 0.0;
+  std::vector<std::int32_t> target_cells_;  // sorted
+};
+
+/// The true-target model: a cell holding targets fires with probability
+/// 1 − Π_k (1 − P0·exp(−λ‖p − t_k‖²)) (eq. 2 for each target t_k in it, p the UAV position), any
+/// other cell with p_a. searchsim's referee and ScenarioSearch sense with it.
+class TrueTargetModel final : public DetectionModel {
+ public:
+  /// @param params sensor parameters (P0, λ per unit², p_a); @param grid probability-map grid;
+  /// @param targets true target positions, unit
+  TrueTargetModel(const SensorParams& params, const CellGrid& grid, std::vector<Point2> targets);
+  bool detect(const Point2& uav, Span<const FovCell> cells, Span<std::uint8_t> outcomes,
+              std::mt19937_64& rng) const override;
+  /// The true target positions, unit.
+  const std::vector<Point2>& targets() const { return targets_; }
+  /// Cell of each target (−1 when outside the grid).
+  const std::vector<int>& target_cells() const { return target_cells_; }
+  /// The parameters.
+  const SensorParams& params() const { return params_; }
+
+ private:
+  SensorParams params_;
+  std::vector<Point2> targets_;
+  std::vector<int> target_cells_;
+};
 
 }  // namespace diffeomap::runtime

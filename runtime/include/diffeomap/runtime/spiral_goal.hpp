@@ -16,8 +16,8 @@ namespace diffeomap::runtime {
 enum class CoveragePattern : std::uint8_t {
   none,    ///< default: it falls back on GoalPick (its Voronoi cell)
   spiral,  ///< engineering option: spirals outward from each of the prior's means to
-           ///< pattern_radius_sigma × σ, lanes one swath (2 d_y) apart, cut into chunks of
-           ///< pattern_chunk_km of arc (coverage_pattern.hpp). Each UAV holds one chunk until no
+           ///< spiral.radius_sigma × σ, lanes one swath (2 d_y) apart, cut into chunks of
+           ///< spiral.chunk_length of arc (coverage_pattern.hpp). Each UAV holds one chunk until no
            ///< map has a point of it left unobserved (kept while a peak diverts it); a UAV
            ///< without one takes, best pair first, the open chunk with the most unseen fused TP
            ///< (expected detections) per step of travel plus flight. A UAV without a planned peak

@@ -49,11 +49,11 @@ namespace diffeomap::runtime {
 
 /// What a run keeps beside its swarm, saved in the same checkpoint (version 7) so that one
 /// versioned, checksummed format holds a whole run: nothing (a swarm its caller senses for), the
-/// true targets of step_simulated, or a ScenarioSearch's ground truth and sensing stream.
+/// true targets of cell_centre_sensor, or a ScenarioSearch's ground truth and sensing stream.
 struct RunExtras {
   enum class Kind : std::uint8_t {
     none = 0,       ///< the swarm only
-    simulated = 1,  ///< step_simulated's true targets
+    simulated = 1,  ///< cell_centre_sensor's true targets
     scenario = 2,   ///< a ScenarioSearch: its GroundTruth and sensing stream
   };
   Kind kind = Kind::none;
@@ -69,6 +69,13 @@ struct RunExtras {
 /// with 0). Called once per UAV per step, in UAV order, before any map changes.
 using Sensor = std::function<void(int uav, Span<const FovCell> cells, Span<std::uint8_t> outcomes)>;
 
+/// What a step is given besides the sensor.
+struct StepOptions {
+  /// Per UAV, the caller's desired velocity in the map frame (x, y), unit/s, instead of the
+  /// swarm's own control; empty: the swarm's control. The data must outlive the call.
+  Span<const Vector2> velocities;
+};
+
 /// A swarm running the cooperative search. Not thread-safe (one thread steps it); the Transform
 /// it holds may be shared with other swarms and threads.
 class Swarm {
@@ -81,40 +88,33 @@ class Swarm {
   /// @throws diffeomap::Error (one line naming the value) on a null transform, no UAVs, a cell
   ///         size, Δt or v_max that is not finite and > 0, a negative θ_max or clearance, a
   ///         roadmap margin not above the clearance, a grid of over kMaxScenarioCells cells, or a
-  ///         UAV that does not start in F (or has a non-finite heading)
+  ///         UAV that does not start in F (or has a non-finite heading), or a composer that gives
+  ///         no routing, no fusion or no goal source
   /// @param composer builds the swarm's parts (goal sources, routing, fusion); compose() builds
   ///                 the ones `params` asks for
   Swarm(std::shared_ptr<const Transform> transform, SwarmParams params, std::vector<UavState> uavs,
         const Composer& composer = compose);
 
-  /// One step with detections from the caller (see Sensor).
-  StepReport step(const Sensor& sensor);
-  /// One step with outcomes given up front: outcomes[i][k] for the cells view(i) returns now.
-  /// @throws diffeomap::Error unless outcomes.size() == uav count and outcomes[i].size() ==
-  ///         view(i).size() (the swarm is left as it was)
-  StepReport step(const std::vector<std::vector<std::uint8_t>>& outcomes);
-  /// One step with the built-in simulated sensor, drawing from the swarm's generator: a cell
-  /// holding one of `targets` reports a detection with probability P(D|Z) (eq. 2), any other
-  /// cell with probability p_a.
+  /// One step: sensing (the Sensor's outcomes for the cells view(i) returns now), own-map
+  /// update, declarations and fusion, then the motion. By default the swarm's parts choose where
+  /// the UAVs fly (goal, routing, control law); with StepOptions::velocities the caller does, and
+  /// UAV i's desired velocity goes through the same chain as the built-in control's: speed
+  /// saturation (eq. 34, ‖u‖ ≤ v_max), turn limit (eq. 35-37, θ_max from the previous input) and
+  /// the safety step (the segment p_k → p_{k+1} stays in F, at least δ/2 from ∂F), so no input can
+  /// take a UAV into an obstacle or out of Q. A UAV the safety step holds yaws towards its
+  /// desired direction (by at most θ_max). With velocities no Voronoi cell or centroid is
+  /// computed, and the stage (T1/T2), goal, cell mass and route state of every UAV are left as
+  /// they were.
+  /// @param sensor  detections: the caller's own, or a built-in model's (sensor_from,
+  ///                cell_centre_sensor)
+  /// @throws diffeomap::Error when velocities are given and their count is not size() or a
+  ///         component is not finite (the swarm is left as it was)
+  StepReport step(const Sensor& sensor, const StepOptions& options = {});
+  /// The built-in cell-centre model (CellCentreModel) on the swarm's own generator, as a Sensor:
+  /// a cell holding one of `targets` reports a detection with P(D|Z) (eq. 2), any other cell
+  /// with p_a. The Sensor refers to this swarm, which must outlive it.
   /// @param targets true target positions, unit (the caller removes the ones it counts as found)
-  StepReport step_simulated(const std::vector<Point2>& targets);
-  /// The built-in simulated sensor of step_simulated as a Sensor (it draws from the swarm's
-  /// generator when called), for step_with_velocities.
-  /// @param targets true target positions, unit
-  Sensor simulated_sensor(const std::vector<Point2>& targets);
-  /// One step in which the caller, not the Lloyd control, chooses where the UAVs fly. Sensing,
-  /// own-map update, declarations and fusion are exactly those of step(sensor); then UAV i's
-  /// desired velocity goes through the same chain as the built-in control's: speed saturation
-  /// (eq. 34, ‖u‖ ≤ v_max), turn limit (eq. 35-37, θ_max from the previous input) and the safety
-  /// step (the segment p_k → p_{k+1} stays in F, at least δ/2 from ∂F), so no input can take a
-  /// UAV into an obstacle or out of Q. A UAV the safety step holds yaws towards its desired
-  /// direction (by at most θ_max), as in step(). No Voronoi cell or centroid is computed, and the
-  /// stage (T1/T2), goal, cell mass and route state of every UAV are left as they were.
-  /// @param sensor        detections, as for step(sensor)
-  /// @param desired_velocities  per UAV, the desired velocity in the map frame (x, y), unit/s
-  /// @throws diffeomap::Error unless desired_velocities.size() == size() and every component is
-  ///         finite (the swarm is left as it was)
-  StepReport step_with_velocities(const Sensor& sensor, const std::vector<Vector2>& desired_velocities);
+  Sensor cell_centre_sensor(const std::vector<Point2>& targets);
 
   /// The cells UAV i sees from its current pose (what step() will pass to the Sensor for it).
   std::vector<FovCell> view(int uav) const;
@@ -162,7 +162,7 @@ class Swarm {
     const SpiralGoal* s = parts_.peak_plan ? parts_.peak_plan->pattern() : nullptr;
     return s ? s->tours() : no_tours_;
   }
-  /// The swarm's random generator (used by step_simulated; saved in checkpoints).
+  /// The swarm's random generator (used by cell_centre_sensor; saved in checkpoints).
   std::mt19937_64& rng() { return rng_; }
 
   /// The checkpoint format's version, stored after the magic; restore() reads only this one.
@@ -281,5 +281,9 @@ class Swarm {
   std::vector<std::vector<FovCell>> seen_;           // this step's cells per UAV
   std::vector<std::vector<std::uint8_t>> outcomes_;  // this step's outcomes per UAV
 };
+
+/// A detection model as a step's Sensor: model.detect() from each UAV's current position, drawing
+/// from `rng`. The Sensor refers to `swarm` and `rng`, which must outlive it; it shares `model`.
+Sensor sensor_from(std::shared_ptr<const DetectionModel> model, const Swarm& swarm, std::mt19937_64& rng);
 
 }  // namespace diffeomap::runtime

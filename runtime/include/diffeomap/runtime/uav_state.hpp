@@ -23,7 +23,7 @@ struct UavState {
   Stage stage = Stage::T1;      ///< search stage
   int still_steps = 0;          ///< position rule: consecutive steps at the goal
   Point2 goal{0.0, 0.0};        ///< φ⁻¹(C̄) of the last step, unit (where the UAV is heading)
-  Vector2 approach{0.0, 0.0};   ///< GoalMode::footprint: unit direction the goal is approached
+  Vector2 approach{0.0, 0.0};   ///< GoalMode::footprint: unit vector the goal is approached
                                 ///< along (fixed within 2 d̄ of the goal; 0: not yet chosen)
   bool detour = false;          ///< RouteMode::roadmap: flying the roadmap instead of the law
   long goal_node = -1;          ///< GoalPick::greedy: the sample it is committed to (−1: none), a
