@@ -30,6 +30,37 @@ std::shared_ptr<BeliefPeakGoal> peak_plan_of(const SwarmParams& p, const SearchC
 }
 }  // namespace
 
+void use_paper_search(SwarmParams& p) {
+  p.stage_switch = StageSwitch::position;
+  p.goal = GoalMode::airframe;
+  p.fusion = FusionRule::consensus;
+  p.pick = GoalPick::centroid;
+  p.route = RouteMode::direct;
+  p.plan = GoalPlan::voronoi;
+  p.pattern = CoveragePattern::none;
+}
+
+void use_engineered_search(SwarmParams& p) {
+  p.stage_switch = StageSwitch::information;
+  // The footprint goal (search.md's suggestion): stand off d̄ short of the goal and yaw onto it
+  // when slow, so the sensor, not the airframe, is on the goal.
+  p.goal = GoalMode::footprint;
+  p.fusion = FusionRule::observations;
+  p.pick = GoalPick::greedy;
+  // Detour around obstacles on a visibility roadmap when the goal is hidden or a wall holds the
+  // UAV (most failed runs ended with a UAV pressed against a wall before it).
+  p.route = RouteMode::roadmap;
+  // The belief-peak plan: the fused belief's peaks on a min-makespan plan, so that no two UAVs
+  // serve one region while another flies to two far targets last (docs/results.md, robustness).
+  p.plan = GoalPlan::peaks;
+  // Peaks at 0.95 × the prior's top: at 0.7 false alarms keep the eroded peaks near the means
+  // above the level and the swarm never leaves them (docs/results.md, robustness).
+  p.peaks.share = 0.95;
+  // UAVs without a planned peak spiral around the means (docs/results.md, sampled targets).
+  p.pattern = CoveragePattern::spiral;
+  p.peaks.reference = PeakReference::prior;
+}
+
 Composition::Composition(const Composition& other) : routing(other.routing) {
   for (const auto& source : other.goals) {
     goals.push_back(source->clone());

@@ -8,6 +8,7 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/geometry.hpp"
+#include "diffeomap/runtime/composition.hpp"
 
 namespace diffeomap::runtime {
 
@@ -178,21 +179,11 @@ namespace {
 /// The stage switch, aim, fusion, cell goal, routing and quadrature of the scenario's preset.
 void set_swarm_parts(SwarmParams& p, const formats::Scenario& s) {
   const auto& o = s.coverage;
-  const bool paper = o.preset == "paper";
-  const std::string sw = o.stage_switch.value_or(paper ? "position" : "information");
-  p.stage_switch = sw == "information" ? StageSwitch::information : StageSwitch::position;
-  // The footprint goal (search.md's suggestion): stand off d̄ short of the goal and yaw onto it
-  // when slow, so the sensor, not the airframe, is on the goal.
-  const std::string goal = o.goal.value_or(paper ? "airframe" : "footprint");
-  p.goal = goal == "footprint" ? GoalMode::footprint : GoalMode::airframe;
-  const std::string fusion = o.fusion.value_or(paper ? "consensus" : "observations");
-  p.fusion = fusion == "observations" ? FusionRule::observations : FusionRule::consensus;
-  const std::string pick = o.pick.value_or(paper ? "centroid" : "greedy");
-  p.pick = pick == "greedy" ? GoalPick::greedy : GoalPick::centroid;
-  // Detour around obstacles on a visibility roadmap when the goal is hidden or a wall holds the
-  // UAV (most failed runs ended with a UAV pressed against a wall before it).
-  const std::string route = o.route.value_or(paper ? "direct" : "roadmap");
-  p.route = route == "roadmap" ? RouteMode::roadmap : RouteMode::direct;
+  if (o.stage_switch) p.stage_switch = *o.stage_switch == "information" ? StageSwitch::information : StageSwitch::position;
+  if (o.goal) p.goal = *o.goal == "footprint" ? GoalMode::footprint : GoalMode::airframe;
+  if (o.fusion) p.fusion = *o.fusion == "observations" ? FusionRule::observations : FusionRule::consensus;
+  if (o.pick) p.pick = *o.pick == "greedy" ? GoalPick::greedy : GoalPick::centroid;
+  if (o.route) p.route = *o.route == "roadmap" ? RouteMode::roadmap : RouteMode::direct;
   // Both presets: every probability cell counts once in the Lloyd sums (swarm.hpp, Quadrature).
   const std::string quadrature = o.quadrature.value_or("pushforward");
   p.quadrature = quadrature == "pullback" ? Quadrature::pullback : Quadrature::pushforward;
@@ -204,32 +195,22 @@ void set_swarm_parts(SwarmParams& p, const formats::Scenario& s) {
   if (o.stagnation_steps) p.stage.stagnation_steps = *o.stagnation_steps;
 }
 
-/// The belief-peak plan and the spiral pattern of the scenario's preset.
+/// The scenario's overrides of the belief-peak plan and the spiral pattern.
 void set_plan_parts(SwarmParams& p, const formats::Scenario& s) {
   const auto& o = s.coverage;
   const bool paper = o.preset == "paper";
-  // The belief-peak plan (engineered): the fused belief's peaks on a min-makespan plan, so that no
-  // two UAVs serve one region while another flies to two far targets last (docs/results.md,
-  // robustness); peaks one σ apart, so that each of eq. 38's Gaussians gives one.
-  const std::string plan = o.plan.value_or(paper ? "voronoi" : "peaks");
-  p.plan = plan == "peaks" ? GoalPlan::peaks : GoalPlan::voronoi;
+  if (o.plan) p.plan = *o.plan == "peaks" ? GoalPlan::peaks : GoalPlan::voronoi;
+  // Peaks one σ apart, so that each of eq. 38's Gaussians gives one.
   p.peaks.separation = s.sigma;
-  // Engineered: peaks at 0.95 × the prior's top and, once none is left, at 0.95 × the current
-  // fused top, so the belief left around visited means (sampled targets) is planned too; at 0.7
-  // false alarms keep the eroded peaks near the means above the level and the swarm never leaves
-  // them (docs/results.md, robustness: found at 500 s 1.75 → 2.30 on scenario1_sampled, the
-  // mean-target sets unchanged).
-  p.peaks.share = o.peak_share.value_or(paper ? p.peaks.share : 0.95);
-  // Engineered: UAVs without a planned peak spiral around the means (docs/results.md, sampled
-  // targets: found at 500 s on scenario1_sampled / scenario2_sampled 2.80 / 3.50, 2.30 / 2.40
-  // without; the mean-target sets do not lose).
-  const std::string pattern = o.pattern.value_or(paper ? "none" : "spiral");
-  p.pattern = pattern == "spiral" ? CoveragePattern::spiral : CoveragePattern::none;
+  if (o.peak_share) p.peaks.share = *o.peak_share;
+  if (o.pattern) p.pattern = *o.pattern == "spiral" ? CoveragePattern::spiral : CoveragePattern::none;
   if (o.pattern_radius) p.spiral.radius_sigma = *o.pattern_radius;
   const double unit_per_km = 1.0 / s.km_per_unit();
   p.spiral.chunk_length = o.pattern_chunk.value_or(p.spiral.chunk_length * unit_per_km);
   // With a pattern the peaks stay at the prior's level: the pattern, not the eroded rings, covers
-  // the belief around the visited means.
+  // the belief around the visited means. Without one the engineered preset plans the eroded rings
+  // too (the current fused top), so the belief left around visited means is planned (found at
+  // 500 s 1.75 → 2.30 on scenario1_sampled, docs/results.md).
   const bool pattern_on = p.pattern != CoveragePattern::none;
   const std::string reference = o.peak_reference.value_or(paper || pattern_on ? "prior" : "exhausted");
   p.peaks.reference = reference == "exhausted" ? PeakReference::exhausted : PeakReference::prior;
@@ -255,6 +236,9 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   p.prior = prior_kind(s);
   p.target_means = means;
   p.sigma = s.sigma;
+  // The preset's parts (composition.hpp), then the scenario's overrides of each.
+  if (s.coverage.preset == "paper") use_paper_search(p);
+  else use_engineered_search(p);
   set_swarm_parts(p, s);
   set_plan_parts(p, s);
   p.seed = seed;

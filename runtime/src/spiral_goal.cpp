@@ -1,10 +1,9 @@
 #include "diffeomap/runtime/spiral_goal.hpp"
 
-#include "diffeomap/runtime/swarm_params.hpp"
-
 #include <algorithm>
 
 #include "diffeomap/runtime/peak_plan.hpp"
+#include "diffeomap/runtime/swarm_params.hpp"
 
 namespace diffeomap::runtime {
 

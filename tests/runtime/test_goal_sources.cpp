@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "diffeomap/runtime/centroid_goal.hpp"
 #include "diffeomap/runtime/composition.hpp"
 #include "diffeomap/runtime/map.hpp"
 #include "diffeomap/runtime/swarm.hpp"
@@ -190,4 +191,32 @@ TEST_CASE("goal sources: an embedder's own source in front of compose()'s is ask
     CHECK(u.goal == rendezvous);
     CHECK((u.position - rendezvous).norm() < 0.5);
   }
+}
+
+TEST_CASE("goal sources: the paper's and the engineered search are two named compositions", "[runtime][goals]") {
+  const auto map = std::make_shared<Map>(fixture::square_with_block());
+  SwarmParams p;
+  p.cell_size = 0.25;
+  p.target_means = {{2.0, 2.0}};
+  p.control.clearance = 0.05;
+  p.roadmap.margin = 0.2;
+  use_paper_search(p);
+  const Swarm paper(map, p, starts(2, *map));
+  const Composition& a = paper.composition();
+  REQUIRE(a.goals.size() == 1);
+  CHECK(dynamic_cast<const CentroidGoal*>(a.goals[0].get()));
+  CHECK(dynamic_cast<const StraightRouting*>(a.routing.get()));
+  CHECK(dynamic_cast<const ConsensusFusion*>(a.fusion.get()));
+  CHECK_FALSE(a.peak_plan);
+  use_engineered_search(p);
+  const Swarm engineered(map, p, starts(2, *map));
+  const Composition& b = engineered.composition();
+  REQUIRE(b.goals.size() == 2);
+  REQUIRE(b.peak_plan);
+  CHECK(b.goals[0] == b.peak_plan);
+  CHECK(b.peak_plan->pattern() != nullptr);  // the spiral, for UAVs without a peak
+  CHECK(dynamic_cast<const GreedyPeakGoal*>(b.goals[1].get()));
+  CHECK(dynamic_cast<const RoadmapRouting*>(b.routing.get()));
+  CHECK(dynamic_cast<const ObservationFusion*>(b.fusion.get()));
+  CHECK(p.peaks.share == 0.95);
 }

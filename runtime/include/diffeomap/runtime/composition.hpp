@@ -31,6 +31,17 @@ struct Composition {
                                                    ///< (checkpoints save its state), else null
 };
 
+/// The paper's search (Algorithm 1), part by part: the position stage switch (eq. 8), the
+/// airframe steered onto the goal, consensus fusion (eq. 19-20), the Voronoi cell's centroid
+/// (CentroidGoal), straight routing and no plan. Sets the switches of `params`; their options
+/// keep their values.
+void use_paper_search(SwarmParams& params);
+/// The engineered search (docs/results.md has what each part buys): the information stage
+/// switch, the footprint on the goal, observation fusion, the cell's greedy peak, roadmap
+/// routing, and the belief-peak plan at 0.95 × the prior's top with the spiral pattern for UAVs
+/// without a peak. Sets the switches of `params` and peaks.share.
+void use_engineered_search(SwarmParams& params);
+
 /// Builds a swarm's parts once its grid, tables and maps exist (Swarm's constructor calls it).
 /// compose() is the built-in one; an embedder's own passes its own goal sources, e.g. one in
 /// front of compose()'s (docs/architecture.md shows one).
