@@ -83,7 +83,7 @@ if(DIFFEOMAP_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
-# ---- install and export: find_package(diffeomap) gives diffeomap::runtime ----
+# ---- install and export: find_package(diffeomap) gives diffeomap::runtime and diffeomap::scenario ----
 include(CMakePackageConfigHelpers)
 install(EXPORT diffeomapTargets NAMESPACE diffeomap::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/diffeomap)

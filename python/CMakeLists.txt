@@ -13,7 +13,7 @@ pybind11_add_module(diffeomap_python MODULE
 )
 set_target_properties(diffeomap_python PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${DIFFEOMAP_PYTHON_DIR})
-target_link_libraries(diffeomap_python PRIVATE diffeomap::runtime diffeomap::formats)
+target_link_libraries(diffeomap_python PRIVATE diffeomap::scenario diffeomap::runtime diffeomap::formats)
 target_compile_options(diffeomap_python PRIVATE -Wall -Wextra)
 
 if(TARGET diffeomap::mapcompiler)

@@ -19,7 +19,6 @@ add_library(diffeomap_runtime
   src/probability_map.cpp
   src/roadmap.cpp
   src/routing.cpp
-  src/scenario_search.cpp
   src/sensor.cpp
   src/spiral_goal.cpp
   src/swarm.cpp
@@ -39,3 +38,18 @@ install(TARGETS diffeomap_runtime EXPORT diffeomapTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# diffeomap::scenario — a scenario file's search on top of the core runtime: the ground truth it
+# draws, its true sensor and ScenarioSearch (searchsim, Python's SearchEnv and the benches use it).
+add_library(diffeomap_scenario scenario/src/scenario_search.cpp)
+add_library(diffeomap::scenario ALIAS diffeomap_scenario)
+set_target_properties(diffeomap_scenario PROPERTIES EXPORT_NAME scenario OUTPUT_NAME diffeomap_scenario)
+target_include_directories(diffeomap_scenario PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/scenario/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(diffeomap_scenario PUBLIC diffeomap::runtime diffeomap::formats)
+target_compile_options(diffeomap_scenario PRIVATE -Wall -Wextra)
+install(TARGETS diffeomap_scenario EXPORT diffeomapTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY scenario/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

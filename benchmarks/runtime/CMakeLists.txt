@@ -1,6 +1,6 @@
 # bench_runtime: lookups and control steps on scenario1's compiled map (docs/performance.md).
 add_executable(bench_runtime bench_runtime.cpp)
-target_link_libraries(bench_runtime PRIVATE diffeomap::runtime city benchmark::benchmark)
+target_link_libraries(bench_runtime PRIVATE diffeomap::scenario diffeomap::runtime city benchmark::benchmark)
 target_compile_options(bench_runtime PRIVATE -Wall -Wextra)
 # The map is compiled on first use with the mapcompiler CLI (no CGAL in this executable).
 target_compile_definitions(bench_runtime PRIVATE

@@ -12,7 +12,7 @@
 #include "bindings.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/geometry.hpp"
-#include "diffeomap/runtime/scenario_search.hpp"
+#include "diffeomap/scenario/scenario_search.hpp"
 
 namespace diffeomap::python {
 
@@ -24,7 +24,7 @@ namespace rt = runtime;
 /// swarm built from keyword parameters (built-in simulated sensor on `targets`).
 struct SwarmHandle {
   MapHandle map;
-  std::unique_ptr<rt::ScenarioSearch> run;  // from_scenario
+  std::unique_ptr<diffeomap::scenario::ScenarioSearch> run;  // from_scenario
   std::unique_ptr<rt::Swarm> own;           // keyword parameters
   std::vector<Point2> targets;              // keyword swarms: targets of the built-in sensor
 
@@ -156,7 +156,7 @@ std::unique_ptr<SwarmHandle> make_scenario(const std::string& path, const py::ob
   for (const auto& w : s->warnings)
     if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1) < 0) throw py::error_already_set();
   py::gil_scoped_release release;
-  h->run = std::make_unique<rt::ScenarioSearch>(*s, h->map.map, seed);
+  h->run = std::make_unique<diffeomap::scenario::ScenarioSearch>(*s, h->map.map, seed);
   return h;
 }
 
@@ -304,7 +304,7 @@ std::unique_ptr<SwarmHandle> restore(const py::object& map, const py::bytes& dat
   if (in.peek() != std::char_traits<char>::eof())  // the bytes are one checkpoint, not a stream of them
     throw Error("checkpoint: byte " + std::to_string(static_cast<long long>(in.tellg())) + ": trailing bytes after the checkpoint");
   if (extras.kind == rt::RunExtras::Kind::scenario) {
-    h->run = std::make_unique<rt::ScenarioSearch>(rt::ScenarioSearch::from_checkpoint(std::move(swarm), extras));
+    h->run = std::make_unique<diffeomap::scenario::ScenarioSearch>(diffeomap::scenario::ScenarioSearch::from_checkpoint(std::move(swarm), extras));
   } else {
     h->targets = std::move(extras.targets);
     h->own = std::make_unique<rt::Swarm>(std::move(swarm));

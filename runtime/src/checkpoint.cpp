@@ -17,7 +17,6 @@
 #include "diffeomap/error.hpp"
 #include "diffeomap/formats/io.hpp"
 #include "diffeomap/geometry.hpp"
-#include "diffeomap/runtime/scenario_search.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 
 namespace diffeomap::runtime {
@@ -475,42 +474,6 @@ std::uint64_t Swarm::checkpoint_checksum(const std::string& payload) { return fn
 Swarm Swarm::restore(std::shared_ptr<const Transform> map, std::istream& in, RunExtras* extras,
                      const Composer& composer) {
   return CheckpointAccess::restore(std::move(map), in, extras, composer);
-}
-
-void ScenarioSearch::save(std::ostream& out) const {
-  RunExtras e;
-  e.kind = RunExtras::Kind::scenario;
-  e.targets = truth_.targets;
-  e.means = truth_.means;
-  for (const formats::Pose2& p : truth_.start) {
-    e.start_positions.push_back(p.position);
-    e.start_headings_rad.push_back(p.heading_rad);
-  }
-  std::ostringstream rng;
-  rng << sensing_;
-  e.sensing_state = rng.str();
-  swarm_.save(out, e);
-}
-
-ScenarioSearch ScenarioSearch::from_checkpoint(Swarm swarm, const RunExtras& e) {
-  if (e.kind != RunExtras::Kind::scenario)
-    throw Error("checkpoint: it holds a swarm, not a scenario run (ScenarioSearch::save writes those)");
-  GroundTruth truth;
-  truth.targets = e.targets;
-  truth.means = e.means;
-  for (std::size_t i = 0; i < e.start_positions.size(); ++i)
-    truth.start.push_back(formats::Pose2{e.start_positions[i], e.start_headings_rad[i]});
-  std::istringstream rng(e.sensing_state);
-  std::mt19937_64 sensing;
-  rng >> sensing;
-  if (rng.fail()) throw Error("checkpoint: the run's sensing stream is damaged");
-  return ScenarioSearch(std::move(swarm), std::move(truth), sensing);
-}
-
-ScenarioSearch ScenarioSearch::restore(std::shared_ptr<const Transform> map, std::istream& in) {
-  RunExtras e;
-  Swarm swarm = Swarm::restore(std::move(map), in, &e);
-  return from_checkpoint(std::move(swarm), e);
 }
 
 void Swarm::save_file(const std::string& path) const {

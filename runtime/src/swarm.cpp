@@ -7,7 +7,6 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/geometry.hpp"
-#include "diffeomap/runtime/scenario_search.hpp"  // kMaxScenarioCells, uniform01
 #include "diffeomap/text.hpp"
 
 namespace diffeomap::runtime {
@@ -59,9 +58,9 @@ void check_swarm_input(const Transform* transform, const SwarmParams& p, const s
   const FreeSpace& free = transform->free_space();
   const Vector2 e = free.box().extent();
   const double cells = std::max(1.0, std::round(e.x() / p.cell_size)) * std::max(1.0, std::round(e.y() / p.cell_size));
-  if (!(cells <= kMaxScenarioCells))
+  if (!(cells <= kMaxSearchCells))
     throw Error(printf_string("Swarm: cell_size = %g gives %g cells over the free space's box (at most %g)", p.cell_size,
-                              cells, kMaxScenarioCells));
+                              cells, kMaxSearchCells));
   for (std::size_t i = 0; i < uavs.size(); ++i) {
     const Point2& x = uavs[i].position;
     if (!x.allFinite() || !free.contains(x))

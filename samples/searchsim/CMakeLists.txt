@@ -30,7 +30,7 @@ add_library(searchsim_core STATIC
 )
 target_include_directories(searchsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(searchsim_core
-  PUBLIC envgen diffeomap::runtime diffeomap::formats nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC envgen diffeomap::scenario diffeomap::runtime diffeomap::formats nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::SEARCHSIM_CAIRO PkgConfig::SEARCHSIM_GIF)
 target_compile_options(searchsim_core PRIVATE -Wall -Wextra)
 if(TARGET mapcompiler)

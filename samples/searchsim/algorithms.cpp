@@ -14,8 +14,8 @@ namespace rt = diffeomap::runtime;
 
 namespace {
 
-using rt::map_params;  // the scenario's parameters: the library's (scenario_search.hpp)
-using rt::prior_kind;
+using diffeomap::scenario::map_params;  // the scenario's parameters: the library's (scenario_search.hpp)
+using diffeomap::scenario::prior_kind;
 
 class Coverage final : public Algorithm {
  public:
@@ -66,7 +66,7 @@ class Coverage final : public Algorithm {
 
  private:
   static rt::Swarm make(const World& w, const GroundTruth& truth, std::uint64_t seed) {
-    return rt::Swarm(w.map, rt::swarm_params(w.scenario, truth.means, seed), rt::initial_states(truth.start));
+    return rt::Swarm(w.map, diffeomap::scenario::swarm_params(w.scenario, truth.means, seed), diffeomap::scenario::initial_states(truth.start));
   }
 
   rt::Swarm swarm_;

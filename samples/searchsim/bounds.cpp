@@ -61,7 +61,7 @@ std::optional<double> time_bound_s(const World& w, const GroundTruth& truth) {
   const int n = static_cast<int>(truth.targets.size());
   if (n == 0) return 0.0;
   const std::vector<double> prior =
-      rt::make_prior(w.grid, w.blocked, rt::prior_kind(s), truth.means, s.sigma);
+      rt::make_prior(w.grid, w.blocked, diffeomap::scenario::prior_kind(s), truth.means, s.sigma);
   const double reach = fov_far_reach(w.fov) + kLengthSlack;
   const double step_length = s.speed * s.dt_s;
   TourCosts c;

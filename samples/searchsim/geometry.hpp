@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "diffeomap/runtime/box_grid.hpp"
-#include "diffeomap/runtime/scenario_search.hpp"
+#include "diffeomap/scenario/scenario_search.hpp"
 #include "diffeomap/types.hpp"
 #include "envgen/shapes.hpp"
 
@@ -120,7 +120,7 @@ std::optional<Point2> random_free_point(const FreeSpace& free, std::mt19937_64& 
 // A uniform double in [0, 1) from 53 random bits (identical on every platform): envgen's.
 using envgen::uniform01;
 // A standard normal draw by Box-Muller on uniform01: the library's (scenario_search.hpp).
-using diffeomap::runtime::standard_normal;
+using diffeomap::scenario::standard_normal;
 
 class Departure;
 

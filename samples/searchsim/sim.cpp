@@ -39,7 +39,7 @@ std::unique_ptr<World> make_world(const Scenario& scenario, std::shared_ptr<cons
   w->free = FreeSpace(fs.region(), fs.obstacles());
   w->map = std::move(map);
   w->map_path = map_path;
-  rt::check_cell_count(scenario, w->free.bbox());  // before anything is allocated
+  diffeomap::scenario::check_cell_count(scenario, w->free.bbox());  // before anything is allocated
   w->grid = rt::CellGrid::with_cell_size(w->free.bbox(), scenario.cell);
   w->blocked = blocked_cells(w->grid, w->free);
   w->limits.speed = scenario.speed;

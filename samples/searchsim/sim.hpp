@@ -60,7 +60,7 @@ struct World {
 };
 
 /// Most probability-map cells a scenario may ask for (grid.cell_km over the environment).
-inline constexpr double kMaxCells = diffeomap::runtime::kMaxScenarioCells;
+inline constexpr double kMaxCells = diffeomap::scenario::kMaxScenarioCells;
 
 /// Builds the world: free space and φ from `map`, grids, limits, planner.
 /// @param scenario the scenario; @param map φ (its free_space() gives the polygons)

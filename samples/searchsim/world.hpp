@@ -14,7 +14,7 @@
 
 #include "diffeomap/formats/scenario.hpp"
 #include "diffeomap/runtime/grid.hpp"
-#include "diffeomap/runtime/scenario_search.hpp"
+#include "diffeomap/scenario/scenario_search.hpp"
 #include "diffeomap/runtime/sensor.hpp"
 #include "geometry.hpp"
 
@@ -24,12 +24,12 @@ using diffeomap::formats::Pose2;
 using diffeomap::formats::Scenario;
 
 // The run's random streams, its ground truth and the scenario's sensor parameters come from the
-// library (diffeomap/runtime/scenario_search.hpp), which the Python bindings share, so that
+// library (diffeomap/scenario/scenario_search.hpp), which the Python bindings share, so that
 // `searchsim run` and diffeomap.Swarm.from_scenario run one implementation.
-using diffeomap::runtime::draw_truth;
-using diffeomap::runtime::GroundTruth;
-using diffeomap::runtime::RunStreams;
-using diffeomap::runtime::sensor_params;
+using diffeomap::scenario::draw_truth;
+using diffeomap::scenario::GroundTruth;
+using diffeomap::scenario::RunStreams;
+using diffeomap::scenario::sensor_params;
 
 /// One UAV's reading at one step: the cells in its field of view and the detector's outcomes.
 struct Reading {
@@ -121,6 +121,6 @@ class Referee {
   RunMetrics m_;
 };
 
-using diffeomap::runtime::wrap_angle;
+using diffeomap::scenario::wrap_angle;
 
 }  // namespace searchsim

@@ -10,12 +10,13 @@
 #include <sstream>
 
 #include "diffeomap/error.hpp"
-#include "diffeomap/runtime/scenario_search.hpp"
+#include "diffeomap/scenario/scenario_search.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 #include "../common/test_output.hpp"
 
 using namespace diffeomap;
 using namespace diffeomap::runtime;
+using namespace diffeomap::scenario;
 
 namespace {
 SwarmParams params() {

@@ -474,7 +474,7 @@ TEST_CASE("a geographic scenario runs in its map's frame with a 20 m margin, bas
   check_same_frame(s, *map, "bled.json");  // compiled from the same lon/lat environment
   const auto world = make_world(s, map, golden);
   CHECK(world->margin >= diffeomap::formats::kGeoClearanceM);  // baselines: at least δ
-  const auto params = diffeomap::runtime::swarm_params(s, s.means, 1);
+  const auto params = diffeomap::scenario::swarm_params(s, s.means, 1);
   CHECK(params.control.clearance == diffeomap::formats::kGeoClearanceM);  // metres here
   CHECK(params.roadmap.margin == Approx(100.0));                            // 0.1 km in metres
   CHECK(params.plan == diffeomap::runtime::GoalPlan::peaks);                 // engineered default
@@ -483,7 +483,7 @@ TEST_CASE("a geographic scenario runs in its map's frame with a 20 m margin, bas
   CHECK(params.spiral.chunk_length == Approx(5000.0));                          // 5 km in metres
   auto none = s;
   none.coverage.pattern = "none";
-  const auto without = diffeomap::runtime::swarm_params(none, none.means, 1);
+  const auto without = diffeomap::scenario::swarm_params(none, none.means, 1);
   CHECK(without.pattern == diffeomap::runtime::CoveragePattern::none);
   CHECK(without.peaks.reference == diffeomap::runtime::PeakReference::exhausted);  // as before the pattern
   CHECK(params.peaks.separation == Approx(s.sigma));                       // σ, in metres too

@@ -2,6 +2,7 @@
 /// @file belief_peak_goal.hpp
 /// An engineered goal source: the belief-peak plan (GoalPlan::peaks). The swarm's fused belief's
 /// uncleared peaks are assigned to the UAVs by a min-makespan plan with visiting orders.
+/// Lengths in the map's unit (km for planar km maps, m for metre and geographic maps).
 
 #include <cstdint>
 #include <memory>

@@ -1,6 +1,7 @@
 #pragma once
 /// @file centroid_goal.hpp
 /// The paper's goal source: the centroid C̄ of the UAV's Voronoi cell in Q̂ (eq. 29-30).
+/// Lengths in the map's unit (km for planar km maps, m for metre and geographic maps).
 
 #include "diffeomap/runtime/goal_source.hpp"
 

@@ -2,6 +2,7 @@
 /// @file composition.hpp
 /// The parts a swarm is composed of (goal sources, routing, fusion) and the named compositions
 /// that build them. A composition owns its parts; a swarm holds one.
+/// Lengths in the map's unit (km for planar km maps, m for metre and geographic maps).
 
 #include <functional>
 #include <memory>

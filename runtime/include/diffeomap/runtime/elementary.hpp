@@ -13,6 +13,7 @@
 /// is the identity, and it fixes ∂C except the edge the piece collapses onto, so maps glue
 /// continuously. Inside H the map is extended continuously (H ↦ c, or the projection along the
 /// ray onto the shared edge), which is what the tables store at obstacle nodes.
+/// Lengths in the map's unit (km for planar km maps, m for metre and geographic maps).
 
 #include <Eigen/LU>  // Matrix2::determinant / inverse for users of the Jacobians
 #include <array>

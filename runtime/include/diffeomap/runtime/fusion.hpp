@@ -3,6 +3,7 @@
 /// How neighbours fuse their maps, synchronously, once a step (FusionRule): the paper's consensus
 /// (eq. 19-20) or the sharing of this step's observations (the default: it scales, and finds more
 /// targets in the simulator; docs/runtime.md has the numbers).
+/// Lengths in the map's unit (km for planar km maps, m for metre and geographic maps).
 
 #include <cstdint>
 #include <memory>

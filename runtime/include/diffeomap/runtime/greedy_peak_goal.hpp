@@ -2,6 +2,7 @@
 /// @file greedy_peak_goal.hpp
 /// An engineered goal source: the most likely target of the UAV's Voronoi cell, instead of its
 /// centroid (search.md: a centroid between truncated Gaussians stalls).
+/// Lengths in the map's unit (km for planar km maps, m for metre and geographic maps).
 
 #include "diffeomap/runtime/goal_source.hpp"
 

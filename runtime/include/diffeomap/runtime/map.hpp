@@ -11,6 +11,7 @@
 /// Points outside the domain give std::nullopt (scalar) or NaN (batch). Grid edges are guarded:
 /// points on the last row/column use the last cell; points beyond the grid are outside.
 /// Every member is const and the object is immutable: concurrent reads from many threads are safe.
+/// Lengths in the map's unit (km for planar km maps, m for metre and geographic maps).
 
 #include <memory>
 #include <optional>

@@ -24,6 +24,7 @@
 /// cell within `found_clear_radius` of it, "cleared": its TP is set to 0, it is marked
 /// observed, it takes no further updates and contributes nothing to the density (so a found
 /// target stops attracting). Found/cleared marks spread to neighbours with fusion.
+/// Lengths in the map's unit (km for planar km maps, m for metre and geographic maps).
 
 #include <cmath>
 #include <cstdint>

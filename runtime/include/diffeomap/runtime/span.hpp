@@ -2,6 +2,7 @@
 /// @file span.hpp
 /// A minimal C++17 stand-in for std::span: a non-owning view of contiguous elements, used by the
 /// batch APIs of the runtime.
+/// Units: none (a view of elements).
 
 #include <array>
 #include <cstddef>

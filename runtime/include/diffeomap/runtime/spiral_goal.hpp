@@ -2,6 +2,7 @@
 /// @file spiral_goal.hpp
 /// An engineered goal source: a spiral pattern around the prior's means, for the UAVs the
 /// belief-peak plan gives no peak (CoveragePattern::spiral). It runs inside a BeliefPeakGoal.
+/// Lengths in the map's unit (km for planar km maps, m for metre and geographic maps).
 
 #include <cstdint>
 #include <optional>

@@ -50,6 +50,10 @@ enum class Quadrature : std::uint8_t {
                 ///< squeezes F between two node preimages (next to collapsed obstacles)
 };
 
+/// Most probability-map cells a swarm's grid may have (a larger grid is refused before anything
+/// is allocated).
+inline constexpr double kMaxSearchCells = 1.0e7;
+
 /// The position and information rules of the stage switch T1 → T2 (StageSwitch).
 struct StageSwitchOptions {
   double stop_tolerance = 0.05;    ///< position: distance to φ⁻¹(C̄) counted as "reached", unit

@@ -18,7 +18,24 @@
 #include "diffeomap/runtime/free_space.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 
-namespace diffeomap::runtime {
+namespace diffeomap::scenario {
+
+// The core runtime types a scenario run is made of.
+using runtime::ControlParams;
+using runtime::FreeSpace;
+using runtime::MapParams;
+using runtime::PriorKind;
+using runtime::RunExtras;
+using runtime::SensorParams;
+using runtime::Sensor;
+using runtime::StepOptions;
+using runtime::StepReport;
+using runtime::Swarm;
+using runtime::SwarmParams;
+using runtime::Transform;
+using runtime::TrueTargetModel;
+using runtime::UavState;
+using runtime::uniform01;
 
 /// Independent random streams of a run, all derived from its seed by SplitMix64.
 struct RunStreams {
@@ -59,7 +76,7 @@ struct GroundTruth {
 GroundTruth draw_truth(const formats::Scenario& s, const FreeSpace& free, std::mt19937_64& rng);
 
 /// Most probability-map cells a scenario may ask for (grid.cell_size over bbox(Q)).
-inline constexpr double kMaxScenarioCells = 1.0e7;
+inline constexpr double kMaxScenarioCells = runtime::kMaxSearchCells;
 /// Refuses a scenario whose probability grid over `box` (bbox(Q), unit) would exceed
 /// kMaxScenarioCells, before anything is allocated.
 /// @throws diffeomap::Error "SCENARIO: grid.cell_km: cells of C km give N cells over the
@@ -127,4 +144,4 @@ class ScenarioSearch {
   std::shared_ptr<const TrueTargetModel> sensor_;
 };
 
-}  // namespace diffeomap::runtime
+}  // namespace diffeomap::scenario
