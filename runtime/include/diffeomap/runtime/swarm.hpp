@@ -87,7 +87,7 @@ class Swarm {
   /// @param uavs    initial states (position in F, heading); at least one
   /// @throws diffeomap::Error (one line naming the value) on a null transform, no UAVs, a cell
   ///         size, Δt or v_max that is not finite and > 0, a negative θ_max or clearance, a
-  ///         roadmap margin not above the clearance, a grid of over kMaxScenarioCells cells, or a
+  ///         roadmap margin not above the clearance, a grid of over kMaxSearchCells cells, or a
   ///         UAV that does not start in F (or has a non-finite heading), or a composer that gives
   ///         no routing, no fusion or no goal source
   /// @param composer builds the swarm's parts (goal sources, routing, fusion); compose() builds
