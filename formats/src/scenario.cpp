@@ -20,6 +20,14 @@ const char* to_string(TargetTruth v) { return v == TargetTruth::mean ? "mean" : 
 const char* to_string(TargetPrior v) { return v == TargetPrior::paper ? "paper" : "mass"; }
 const char* to_string(FovFrame v) { return v == FovFrame::rotated ? "rotated" : "axis"; }
 const char* to_string(MapUpdate v) { return v == MapUpdate::cell ? "cell" : "fov"; }
+const char* to_string(CoveragePreset v) {
+  switch (v) {
+    case CoveragePreset::paper: return "paper";
+    case CoveragePreset::paper_min: return "paper-min";
+    case CoveragePreset::engineered: break;
+  }
+  return "engineered";
+}
 
 namespace {
 
@@ -383,7 +391,10 @@ TargetSection read_targets(Node t, const Frame& frame) {
 CoverageOptions read_coverage(Node c, const Frame& frame) {
   const double unit_per_km = frame.unit_per_km();
   CoverageOptions o;
-  o.preset = c.choice("preset", {"engineered", "paper"}, "engineered");
+  const std::string preset = c.choice("preset", {"engineered", "paper", "paper-min"}, "engineered");
+  o.preset = preset == "paper" ? CoveragePreset::paper
+             : preset == "paper-min" ? CoveragePreset::paper_min
+                                     : CoveragePreset::engineered;
   if (c.has("goal")) o.goal = c.choice("goal", {"airframe", "footprint"});
   if (c.has("stage_switch")) o.stage_switch = c.choice("stage_switch", {"position", "information"});
   if (c.has("fusion")) o.fusion = c.choice("fusion", {"consensus", "observations"});

@@ -40,6 +40,13 @@ void use_paper_search(SwarmParams& p) {
   p.pattern = CoveragePattern::none;
 }
 
+void use_paper_min_search(SwarmParams& p) {
+  use_paper_search(p);
+  p.pick = GoalPick::greedy;
+  p.goal = GoalMode::footprint;
+  p.stage_switch = StageSwitch::information;
+}
+
 void use_engineered_search(SwarmParams& p) {
   p.stage_switch = StageSwitch::information;
   // The footprint goal (search.md's suggestion): stand off d̄ short of the goal and yaw onto it

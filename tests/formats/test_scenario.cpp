@@ -128,12 +128,12 @@ TEST_CASE("the optional coverage block is read and checked", "[scenario]") {
   std::string text = slurp(kSample);
   text.replace(text.find("\"comms\": {\"range_km\": 5.0}"), 26, add);
   const Scenario s = parse_scenario(text, kSample);
-  CHECK(s.coverage.preset == "paper");
+  CHECK(s.coverage.preset == CoveragePreset::paper);
   CHECK(s.coverage.goal == std::optional<std::string>("footprint"));
   CHECK(s.coverage.confirm_looks == std::optional<int>(2));
   CHECK(s.coverage.found_clear_radius.value_or(0) == Approx(0.2));
   CHECK(!s.coverage.stage_switch);
-  CHECK(read_scenario(kSample).coverage.preset == "engineered");
+  CHECK(read_scenario(kSample).coverage.preset == CoveragePreset::engineered);
   CHECK(error_after_edit("\"comms\": {\"range_km\": 5.0}", "\"comms\": {\"range_km\": 5.0}, \"coverage\": {\"goal\": \"nose\"}") ==
         "scenario1.json: coverage.goal: must be one of \"airframe\", \"footprint\" (got \"nose\")");
   CHECK(error_after_edit("\"comms\": {\"range_km\": 5.0}", "\"comms\": {\"range_km\": 5.0}, \"coverage\": {\"gian\": 1}") ==

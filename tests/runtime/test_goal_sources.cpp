@@ -193,7 +193,7 @@ TEST_CASE("goal sources: an embedder's own source in front of compose()'s is ask
   }
 }
 
-TEST_CASE("goal sources: the paper's and the engineered search are two named compositions", "[runtime][goals]") {
+TEST_CASE("goal sources: the paper's, paper-min and the engineered search are named compositions", "[runtime][goals]") {
   const auto map = std::make_shared<Map>(fixture::square_with_block());
   SwarmParams p;
   p.cell_size = 0.25;
@@ -208,6 +208,23 @@ TEST_CASE("goal sources: the paper's and the engineered search are two named com
   CHECK(dynamic_cast<const StraightRouting*>(a.routing.get()));
   CHECK(dynamic_cast<const ConsensusFusion*>(a.fusion.get()));
   CHECK_FALSE(a.peak_plan);
+  // paper-min: the paper's parts but the cell's greedy peak, the footprint on the goal and the
+  // information stage switch (the forward ablation's three changes).
+  SwarmParams q = p;
+  use_paper_min_search(q);
+  CHECK(q.goal == GoalMode::footprint);
+  CHECK(q.stage_switch == StageSwitch::information);
+  CHECK(q.fusion == p.fusion);
+  CHECK(q.route == p.route);
+  CHECK(q.plan == p.plan);
+  CHECK(q.pattern == p.pattern);
+  const Swarm paper_min(map, q, starts(2, *map));
+  const Composition& m = paper_min.composition();
+  REQUIRE(m.goals.size() == 1);
+  CHECK(dynamic_cast<const GreedyPeakGoal*>(m.goals[0].get()));
+  CHECK(dynamic_cast<const StraightRouting*>(m.routing.get()));
+  CHECK(dynamic_cast<const ConsensusFusion*>(m.fusion.get()));
+  CHECK_FALSE(m.peak_plan);
   use_engineered_search(p);
   const Swarm engineered(map, p, starts(2, *map));
   const Composition& b = engineered.composition();

@@ -62,7 +62,7 @@ const std::map<std::string, Expected>& expected() {
       {"count_string.json", {Stage::parse, "count_string.json: uavs.count: must be an integer"}},
       {"count_too_large.json", {Stage::parse, "count_too_large.json: uavs.count: must be an integer in [1,1000]"}},
       {"count_zero.json", {Stage::parse, "count_zero.json: uavs.count: must be an integer in [1,1000]"}},
-      {"coverage_unknown_preset.json", {Stage::parse, "coverage_unknown_preset.json: coverage.preset: must be one of \"engineered\", \"paper\" (got \"fast\")"}},
+      {"coverage_unknown_preset.json", {Stage::parse, "coverage_unknown_preset.json: coverage.preset: must be one of \"engineered\", \"paper\", \"paper-min\" (got \"fast\")"}},
       {"coverage_zero_gain.json", {Stage::parse, "coverage_zero_gain.json: coverage.gain: must be > 0"}},
       {"dt_negative.json", {Stage::parse, "dt_negative.json: time.dt_s: must be > 0"}},
       {"dt_string.json", {Stage::parse, "dt_string.json: time.dt_s: must be a number"}},

@@ -465,6 +465,41 @@ TEST_CASE("bench shards merge to the unsharded result", "[searchsim][bench]") {
   CHECK(WEXITSTATUS(status) == 1);
 }
 
+TEST_CASE("presets: paper-min is the paper's preset with the forward ablation's three changes", "[searchsim][presets]") {
+  namespace f = diffeomap::formats;
+  namespace rt = diffeomap::runtime;
+  auto s = f::read_scenario(std::string(DIFFEOMAP_SAMPLES_DIR) + "/scenario1.json");
+  s.coverage.preset = f::CoveragePreset::paper;
+  const auto paper = diffeomap::scenario::swarm_params(s, s.means, 1);
+  s.coverage.preset = f::CoveragePreset::paper_min;
+  const auto min = diffeomap::scenario::swarm_params(s, s.means, 1);
+  s.coverage.preset = f::CoveragePreset::engineered;
+  const auto engineered = diffeomap::scenario::swarm_params(s, s.means, 1);
+  // The three changes, as the engineered preset has them.
+  CHECK(paper.pick == rt::GoalPick::centroid);
+  CHECK(paper.goal == rt::GoalMode::airframe);
+  CHECK(paper.stage_switch == rt::StageSwitch::position);
+  CHECK(min.pick == engineered.pick);
+  CHECK(min.goal == engineered.goal);
+  CHECK(min.stage_switch == engineered.stage_switch);
+  // Everything else is the paper's: parts, declaration rule, eq. 7 and the gain.
+  CHECK(min.fusion == paper.fusion);
+  CHECK(min.route == paper.route);
+  CHECK(min.plan == paper.plan);
+  CHECK(min.pattern == paper.pattern);
+  CHECK(min.probability_map.confirm_looks == paper.probability_map.confirm_looks);
+  CHECK(min.probability_map.found_clear_radius == paper.probability_map.found_clear_radius);
+  CHECK(min.probability_map.candidate_tp == paper.probability_map.candidate_tp);
+  CHECK(min.control.gain == paper.control.gain);
+  CHECK(engineered.probability_map.confirm_looks != paper.probability_map.confirm_looks);
+  CHECK(engineered.control.gain != paper.control.gain);
+  // A scenario override still wins over the preset.
+  s.coverage.preset = f::CoveragePreset::paper_min;
+  s.coverage.pick = "centroid";
+  CHECK(diffeomap::scenario::swarm_params(s, s.means, 1).pick == rt::GoalPick::centroid);
+  CHECK(std::string(f::to_string(f::CoveragePreset::paper_min)) == "paper-min");
+}
+
 // ---- geographic scenarios (issue 16): samples/bled.json on the golden version-2 map ----------
 
 TEST_CASE("a geographic scenario runs in its map's frame with a 20 m margin, baselines too", "[searchsim][geo]") {

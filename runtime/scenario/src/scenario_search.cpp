@@ -23,6 +23,11 @@ std::uint64_t splitmix64(std::uint64_t& x) {
   return z ^ (z >> 31);
 }
 
+/// The paper's presets (`paper`, `paper-min`) keep the paper's rules where the forward ablation
+/// did not change them: declaration at TP > P_max with no confirmation look and no clearing,
+/// eq. 7's uncertainty in stage T2, the runtime's gain, and no pattern.
+bool keeps_paper_rules(const formats::CoverageOptions& o) { return o.preset != formats::CoveragePreset::engineered; }
+
 std::string fmt_point(const Point2& p) {
   std::ostringstream os;
   os << "(" << p.x() << ", " << p.y() << ")";
@@ -139,7 +144,7 @@ SensorParams sensor_params(const formats::Scenario& s) {
 
 MapParams map_params(const formats::Scenario& s) {
   const auto& o = s.coverage;
-  const bool paper = o.preset == "paper";
+  const bool paper = keeps_paper_rules(o);
   MapParams m;
   m.rule = s.update == formats::MapUpdate::fov ? UpdateRule::fov : UpdateRule::cell;
   // Engineered defaults (docs/results.md, ablation): five confirmation looks make a false
@@ -160,7 +165,7 @@ PriorKind prior_kind(const formats::Scenario& s) {
 
 ControlParams control_params(const formats::Scenario& s) {
   const auto& o = s.coverage;
-  const bool paper = o.preset == "paper";
+  const bool paper = keeps_paper_rules(o);
   ControlParams c;
   c.dt_s = s.dt_s;
   c.v_max = s.speed;
@@ -200,7 +205,7 @@ void set_swarm_parts(SwarmParams& p, const formats::Scenario& s) {
 /// The scenario's overrides of the belief-peak plan and the spiral pattern.
 void set_plan_parts(SwarmParams& p, const formats::Scenario& s) {
   const auto& o = s.coverage;
-  const bool paper = o.preset == "paper";
+  const bool paper = keeps_paper_rules(o);
   if (o.plan) p.plan = *o.plan == "peaks" ? GoalPlan::peaks : GoalPlan::voronoi;
   // Peaks one σ apart, so that each of eq. 38's Gaussians gives one.
   p.peaks.separation = s.sigma;
@@ -239,8 +244,11 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   p.target_means = means;
   p.sigma = s.sigma;
   // The preset's parts (composition.hpp), then the scenario's overrides of each.
-  if (s.coverage.preset == "paper") use_paper_search(p);
-  else use_engineered_search(p);
+  switch (s.coverage.preset) {
+    case formats::CoveragePreset::paper: use_paper_search(p); break;
+    case formats::CoveragePreset::paper_min: use_paper_min_search(p); break;
+    case formats::CoveragePreset::engineered: use_engineered_search(p); break;
+  }
   set_swarm_parts(p, s);
   set_plan_parts(p, s);
   p.seed = seed;

@@ -38,6 +38,14 @@ enum class MapUpdate {
   fov    ///< eq. 9-18: one FoV-level measurement, map normalised over all cells
 };
 
+/// Which search the cooperative algorithm starts from (`coverage.preset`); every other
+/// `coverage` field overrides one of its choices. docs/scenarios.md lists what each sets.
+enum class CoveragePreset {
+  engineered,  ///< "engineered" (default): every change of docs/results.md's ablation
+  paper,       ///< "paper": the literal Algorithm 1
+  paper_min    ///< "paper-min": the literal method with the fewest changes that reach 94 % (forward ablation)
+};
+
 /// "mean" / "sampled".
 const char* to_string(TargetTruth v);
 /// "paper" / "mass".
@@ -46,6 +54,8 @@ const char* to_string(TargetPrior v);
 const char* to_string(FovFrame v);
 /// "cell" / "fov".
 const char* to_string(MapUpdate v);
+/// "engineered" / "paper" / "paper-min".
+const char* to_string(CoveragePreset v);
 
 /// A UAV's planar pose.
 struct Pose2 {
@@ -54,10 +64,9 @@ struct Pose2 {
 };
 
 /// Knobs of the cooperative-search algorithm (`coverage`, optional). Unset fields take the value
-/// of the preset: `engineered` (default: the changes search.md asks for, so that the paper's
-/// 94 % is reached) or `paper` (the literal Algorithm 1). docs/scenarios.md lists both presets.
+/// of the preset (CoveragePreset). docs/scenarios.md lists the presets.
 struct CoverageOptions {
-  std::string preset = "engineered";          ///< `preset`: "engineered" or "paper"
+  CoveragePreset preset = CoveragePreset::engineered;  ///< `preset`
   std::optional<std::string> goal;            ///< `goal`: "airframe" or "footprint"
   std::optional<std::string> stage_switch;    ///< `stage_switch`: "position" or "information"
   std::optional<std::string> pick;            ///< `pick`: "centroid" or "greedy" goal in Q̂

@@ -37,6 +37,12 @@ struct Composition {
 /// (CentroidGoal), straight routing and no plan. Sets the switches of `params`; their options
 /// keep their values.
 void use_paper_search(SwarmParams& params);
+/// The paper's search with the three changes the forward ablation needed to reach the paper's
+/// 94 % on scenario 1 (docs/results.md, "The paper's own method"): the Voronoi cell's greedy peak
+/// instead of its centroid (eq. 30), the footprint instead of the airframe on the goal (eq. 31-33),
+/// and the information stage switch instead of the position one (Algorithm 1). Everything else
+/// is use_paper_search()'s.
+void use_paper_min_search(SwarmParams& params);
 /// The engineered search (docs/results.md has what each part buys): the information stage
 /// switch, the footprint on the goal, observation fusion, the cell's greedy peak, roadmap
 /// routing, and the belief-peak plan at 0.95 × the prior's top with the spiral pattern for UAVs
