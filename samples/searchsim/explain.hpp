@@ -10,7 +10,10 @@
 ///  - detour steps (flying the roadmap instead of the control law) and detours begun;
 ///  - time near an undeclared target: steps at which the UAV was within the field of view's far
 ///    reach hypot(d_x2, d_y) (≈ 285 m in Table 1, in the scenario's unit) of a target not yet
-///    declared, and of those the steps at which that target's cell was in its field of view.
+///    declared, and of those the steps at which that target's cell was in its field of view;
+///  - where the goals go: the mean distance from the UAV's goal to the nearest undeclared target,
+///    and the time the goal's cell was in the UAV's field of view (a UAV whose sensor never looks
+///    at its goal cannot confirm or refute it).
 /// And per target: when it was declared, the closest any UAV came while it was undeclared, and
 /// how often its cell was in some field of view while undeclared.
 
@@ -44,6 +47,9 @@ struct UavExplanation {
   int detours = 0;               ///< detours begun
   double near_undeclared_s = 0;  ///< time within far reach of an undeclared target, s
   double near_in_view_s = 0;     ///< of that time, with that target's cell in the field of view, s
+  int goal_steps = 0;            ///< steps with a reported goal while some target was undeclared
+  double mean_goal_to_target = -1.0;  ///< over those steps: goal to nearest undeclared target (unit; −1: none)
+  double goal_in_view_s = 0;     ///< time the goal's cell was in the UAV's field of view, s
 };
 
 /// The per-target tallies of a run.
@@ -66,8 +72,10 @@ struct Explanation {
 class ExplainRecorder {
  public:
   /// @param far_reach the field of view's far reach (unit); @param dt_s the step;
-  /// @param uavs UAVs; @param targets true target positions; @param target_cells their cells
-  ExplainRecorder(double far_reach, double dt_s, int uavs, std::vector<Point2> targets, std::vector<int> target_cells);
+  /// @param uavs UAVs; @param targets true target positions; @param target_cells their cells;
+  /// @param grid the probability-map grid (the cell of a goal)
+  ExplainRecorder(double far_reach, double dt_s, int uavs, std::vector<Point2> targets, std::vector<int> target_cells,
+                  diffeomap::runtime::CellGrid grid);
   /// One step: the poses sensed from, what each UAV saw, the algorithm's notes (may be empty), and
   /// the found times after this step's declarations (NaN: not found).
   void record(double t_s, const std::vector<Pose2>& poses, const std::vector<Reading>& readings,
@@ -76,6 +84,10 @@ class ExplainRecorder {
   const Explanation& result() const { return e_; }
 
  private:
+  void record_goal(UavExplanation& u, const Point2& goal, const Reading* reading, double t_s,
+                   const std::vector<double>& found_time_s) const;
+
+  diffeomap::runtime::CellGrid grid_;
   double dt_s_;
   std::vector<Point2> targets_;
   std::vector<int> target_cells_;

@@ -101,7 +101,7 @@ RunResult run_once(const World& world, AlgorithmKind algorithm, std::uint64_t se
   std::optional<ExplainRecorder> explain;
   if (opt.explain)
     explain.emplace(fov_far_reach(world.fov), s.dt_s, static_cast<int>(res.truth.start.size()), res.truth.targets,
-                    sensor.target_cells());
+                    sensor.target_cells(), world.grid);
   size_t next_snapshot = 0;
   std::vector<double> snaps = opt.snapshot_times;
   std::sort(snaps.begin(), snaps.end());

@@ -164,9 +164,12 @@ TEST_CASE("coverage bound: the whole mass when the swarm can sweep everything", 
 
 TEST_CASE("explain: goal switches, holds, detours and time near an undeclared target", "[searchsim][explain]") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  ExplainRecorder rec(0.3, 1.0, 1, {Point2(1.0, 0.0)}, {7});
+  // A 10 × 10 grid of unit cells: the goal (0, 0) is in cell 0.
+  const auto grid = diffeomap::runtime::CellGrid::over({Point2(0, 0), Point2(10, 10)}, 10, 10);
+  ExplainRecorder rec(0.3, 1.0, 1, {Point2(1.0, 0.0)}, {7}, grid);
   Reading sees, blind;
   sees.cells.push_back({7, 0.9});
+  sees.cells.push_back({0, 0.5});
   auto note = [](Point2 goal, bool held, bool detour) {
     UavStepNote n;
     n.goal = goal;
@@ -187,6 +190,11 @@ TEST_CASE("explain: goal switches, holds, detours and time near an undeclared ta
   CHECK(e.uavs[0].detour_steps == 2);
   CHECK(e.uavs[0].near_undeclared_s == Approx(2.0));
   CHECK(e.uavs[0].near_in_view_s == Approx(1.0));
+  // Goals while the target was undeclared (t = 0, 1, 2): their distances to it, and one step with
+  // the goal's cell in view.
+  CHECK(e.uavs[0].goal_steps == 3);
+  CHECK(e.uavs[0].mean_goal_to_target == Approx((std::hypot(4.0, 5.0) + std::hypot(4.1, 5.0) + 1.0) / 3.0));
+  CHECK(e.uavs[0].goal_in_view_s == Approx(1.0));
   REQUIRE(e.targets.size() == 1);
   CHECK(*e.targets[0].declared_s == Approx(2.0));
   CHECK(e.targets[0].closest_undeclared == Approx(0.1));
@@ -207,6 +215,8 @@ TEST_CASE("explain: a run's tallies are consistent", "[searchsim][explain]") {
   int held = 0;
   for (const UavExplanation& u : e.uavs) {
     CHECK(u.near_in_view_s <= u.near_undeclared_s);
+    CHECK(u.goal_in_view_s <= u.goal_steps * w->scenario.dt_s);
+    CHECK(u.goal_steps <= r.steps + 1);
     CHECK(u.held_steps + u.shortened_steps <= r.steps + 1);
     near += u.near_undeclared_s;
     held += u.held_steps;
