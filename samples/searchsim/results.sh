@@ -35,6 +35,25 @@ bench scenario4_mean "$SC/scenario4.json"
 bench scenario1_long "$ROOT/samples/scenario1.json" --algorithms sweep,random --horizon 3000
 bench scenario2_long "$ROOT/samples/scenario2.json" --algorithms sweep,random --horizon 3000
 
+# Targets found at 100 / 250 / 500 s, per algorithm (from every bench's found_vs_time).
+python3 - "$OUT" > "$OUT/found_at.md" <<'PY'
+import bisect, json, sys, pathlib
+out = pathlib.Path(sys.argv[1])
+names = ["scenario1_mean", "scenario1_sampled", "scenario2_mean", "scenario2_sampled",
+         "scenario1_random20", "scenario2_random20", "scenario3_mean", "scenario4_mean"]
+algs = ["coverage", "oracle", "sweep", "random"]
+print("| scenario | targets | " + " | ".join(algs) + " |")
+print("|---|---|" + "---|" * len(algs))
+for n in names:
+    d = json.load(open(next((out / n).glob("*_bench.json"))))
+    cells = []
+    for a in algs:
+        f = d["algorithms"][a]["found_vs_time"]
+        at = lambda t: f["mean_found"][min(bisect.bisect_right(f["t_s"], t) - 1, len(f["t_s"]) - 1)]
+        cells.append(" / ".join(f"{at(t):.2f}" for t in (100, 250, 500)))
+    print(f"| {n.replace('_', ' ')} | {d['targets']} | " + " | ".join(cells) + " |")
+PY
+
 # Ablation: the engineered defaults with one change each, and the paper's preset (scenario1; the
 # options that matter most next to the comb also on scenario2).
 ABLATE_ON=$ROOT/samples/scenario1.json
@@ -71,17 +90,68 @@ ablate scenario2:quadrature=pullback --set coverage.quadrature=pullback
 ablate scenario2:confirm_looks=2 --set coverage.confirm_looks=2
 ablate scenario2:route=direct --set coverage.route=direct
 
+# The paper's own method (docs/results.md): why the literal preset finds little (10 seeds, per
+# preset), the forward ablation from it to paper-min, and Table 2's rows for the three presets on
+# both constructions of φ (compile's default, and the paper's Situation maps).
+TRACE=$ROOT/samples/searchsim/trace_runs.py
+: > "$OUT/trace.md"
+for preset in paper paper-min engineered; do
+  echo "== trace $preset" >&2
+  printf '%s\n\n' "preset = $preset" >> "$OUT/trace.md"
+  python3 "$TRACE" "$SIM" "$ROOT/samples/scenario1.json" "$ROOT/samples/scenario2.json" \
+    --set coverage.preset=$preset >> "$OUT/trace.md"
+  echo >> "$OUT/trace.md"
+done
+echo "== forward ablation" >&2
+python3 "$ROOT/samples/searchsim/forward_ablation.py" "$SIM" "$ROOT/samples/scenario1.json" \
+  "$ROOT/samples/scenario2.json" --out "$OUT" --runs "$RUNS" > /dev/null
+: > "$OUT/presets.md"
+for n in scenario1 scenario2; do
+  "$DIFFEOMAP_MAPCOMPILER" compile "$ROOT/samples/$n.geojson" -o "$OUT/${n}_paper_phi.dmap" \
+    --edge-score box --point-profile linear -q > /dev/null
+  for preset in paper paper-min engineered; do
+    for phi in default paper; do
+      echo "== $n preset=$preset phi=$phi" >&2
+      maparg=(); [ "$phi" = paper ] && maparg=(--map "$OUT/${n}_paper_phi.dmap")
+      printf '%s ' "$n $preset phi=$phi" >> "$OUT/presets.md"
+      "$SIM" bench "$ROOT/samples/$n.json" --runs "$RUNS" --threads 2 --algorithms coverage \
+        --set coverage.preset=$preset "${maparg[@]}" --markdown | grep "^| coverage " >> "$OUT/presets.md"
+    done
+  done
+done
+# Fig. 11 for paper-min and the literal preset, beside the engineered one.
+for preset in paper paper-min; do
+  for n in scenario1 scenario2; do
+    bench "${n}_${preset}" "$ROOT/samples/$n.json" --algorithms coverage --set coverage.preset=$preset
+  done
+done
+
+last_snapshot() {  # last_snapshot RUN_DIR: the time of a run's last trajectory picture
+  ls "$1/"*_traj_t*.png | sed 's/.*_t\([0-9]*\)\.png/\1/' | sort -n | tail -1
+}
+
 # Pictures of one run per scenario (Fig. 7-10): seed 1, the cooperative search.
 for s in "$ROOT/samples/scenario1.json" "$ROOT/samples/scenario2.json"; do
   n=$(basename "$s" .json)
   rm -rf "$OUT/$n-run"
   "$SIM" run "$s" --seed 1 --out "$OUT/$n-run" >&2
   for f in "$OUT/$n-run/"*.png; do cp "$f" "$IMG/"; done
+  # The same run with the paper's presets, their files named after the preset: every snapshot of
+  # paper-min (Figs. 7-10), the last one of the literal preset.
+  for preset in paper paper-min; do
+    rm -rf "$OUT/$n-$preset-run"
+    "$SIM" run "$s" --seed 1 --set coverage.preset=$preset --out "$OUT/$n-$preset-run" >&2
+    pattern='*_t*.png'
+    [ "$preset" = paper ] && pattern="*_t$(last_snapshot "$OUT/$n-$preset-run").png"
+    for f in "$OUT/$n-$preset-run/"$pattern; do
+      b=$(basename "$f"); cp "$f" "$IMG/${b/_coverage_/_${preset}_}"
+    done
+  done
 done
 # The unseen scenario4, seed 1: the last trajectory pictures (original and transformed domain).
 rm -rf "$OUT/scenario4-run"
 "$SIM" run "$SC/scenario4.json" --seed 1 --out "$OUT/scenario4-run" >&2
-last=$(ls "$OUT/scenario4-run/"scenario4_coverage_traj_t*.png | sed 's/.*_t\([0-9]*\)\.png/\1/' | sort -n | tail -1)
+last=$(last_snapshot "$OUT/scenario4-run")
 cp "$OUT/scenario4-run/scenario4_coverage_traj_t$last.png" "$IMG/scenario4_coverage_traj_last.png"
 cp "$OUT/scenario4-run/scenario4_coverage_transformed_t$last.png" "$IMG/scenario4_coverage_transformed_last.png"
 rm -rf "$OUT/scenario1-sweep" "$OUT/scenario1-random"
@@ -89,4 +159,4 @@ rm -rf "$OUT/scenario1-sweep" "$OUT/scenario1-random"
 cp "$OUT/scenario1-sweep/scenario1_sweep_traj_t500.png" "$IMG/"
 "$SIM" run "$ROOT/samples/scenario1.json" --algorithm random --seed 1 --out "$OUT/scenario1-random" >&2
 cp "$OUT/scenario1-random/scenario1_random_traj_t500.png" "$IMG/"
-echo "tables: $OUT/tables.md, $OUT/ablation.md, pictures: $IMG" >&2
+echo "tables: $OUT/tables.md, $OUT/ablation.md, $OUT/trace.md, $OUT/forward_ablation.md, $OUT/presets.md, pictures: $IMG" >&2
