@@ -14,6 +14,7 @@ add_library(diffeomap_runtime
   src/greedy_peak_goal.cpp
   src/makespan.cpp
   src/map.cpp
+  src/motion_model.cpp
   src/peak_plan.cpp
   src/coverage_pattern.cpp
   src/probability_map.cpp

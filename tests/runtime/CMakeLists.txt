@@ -3,6 +3,7 @@ diffeomap_add_test(test_runtime_search
   SOURCES test_probability_map.cpp test_fusion.cpp test_coverage.cpp test_control.cpp
           test_swarm.cpp test_checkpoint.cpp test_map.cpp test_scenario_map.cpp test_roadmap.cpp
           test_box_grid.cpp test_peak_plan.cpp test_coverage_pattern.cpp test_goal_sources.cpp
+          test_motion_model.cpp
   LIBS diffeomap::scenario diffeomap::runtime)
 
 # The runtime never depends on CGAL: its sources and headers do not mention it and its link

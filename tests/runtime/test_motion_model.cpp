@@ -1,0 +1,147 @@
+// The prediction step (motion_model.hpp), as properties with fixed seeds: mass is conserved,
+// closed cells neither gain nor lose, drift into a wall piles mass against it and never through
+// it, the result is non-negative for any dt, and in open space a point mass becomes the Gaussian
+// of the analytic solution (mean x0 + v·t within half a cell, variance 2·D·t per axis).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include "diffeomap/runtime/motion_model.hpp"
+
+using namespace diffeomap;
+using namespace diffeomap::runtime;
+
+namespace {
+
+double total(const std::vector<double>& m) { return std::accumulate(m.begin(), m.end(), 0.0); }
+
+/// A grid of unit cells over [0, nx] × [0, ny].
+CellGrid unit_grid(int nx, int ny) { return CellGrid::over({Point2(0, 0), Point2(nx, ny)}, nx, ny); }
+
+MotionParams motion(double vx, double vy, double d) {
+  MotionParams p;
+  p.drift = Vector2(vx, vy);
+  p.diffusion = d;
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("motion: mass is conserved and closed cells keep theirs", "[runtime][motion]") {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const CellGrid g = unit_grid(40, 30);
+    std::vector<double> mass(g.cells());
+    std::vector<std::uint8_t> closed(g.cells());
+    for (int c = 0; c < g.cells(); ++c) {
+      closed[c] = u(rng) < 0.15;
+      mass[c] = u(rng);
+    }
+    const std::vector<double> before = mass;
+    const DriftDiffusion model(g, motion(0.7 * (u(rng) - 0.5), 0.7 * (u(rng) - 0.5), 0.2 * u(rng)));
+    for (int k = 0; k < 500; ++k) model.predict(mass, closed, k, k + 1.0);
+    CHECK(std::abs(total(mass) - total(before)) <= 1e-9 * total(before));
+    for (int c = 0; c < g.cells(); ++c) {
+      if (closed[c]) CHECK(mass[c] == before[c]);
+      CHECK(mass[c] >= 0.0);
+    }
+  }
+}
+
+TEST_CASE("motion: 10^4 steps of drift into a wall leave no mass in it", "[runtime][motion]") {
+  // A wall three cells thick across the middle (x = 20..22), mass west of it, drift east.
+  const CellGrid g = unit_grid(40, 10);
+  std::vector<double> mass(g.cells(), 0.0);
+  std::vector<std::uint8_t> closed(g.cells(), 0);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      if (i >= 20 && i <= 22) closed[g.index(i, j)] = 1;
+      if (i < 10) mass[g.index(i, j)] = 0.01;
+    }
+  const double start = total(mass);
+  const DriftDiffusion model(g, motion(0.5, 0.0, 0.05));
+  for (int k = 0; k < 10000; ++k) model.predict(mass, closed, k, k + 1.0);
+  double in_wall = 0.0, beyond = 0.0, at_wall = 0.0;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const double m = mass[g.index(i, j)];
+      if (i >= 20 && i <= 22) in_wall += m;
+      if (i > 22) beyond += m;
+      if (i == 19) at_wall += m;
+    }
+  CHECK(in_wall == 0.0);
+  CHECK(beyond == 0.0);  // no flux through the wall, and none around it (it spans the grid)
+  CHECK(std::abs(total(mass) - start) <= 1e-9 * start);
+  CHECK(at_wall > 0.5 * start);  // piled against the wall
+}
+
+TEST_CASE("motion: a point mass in open space becomes the analytic Gaussian", "[runtime][motion]") {
+  const CellGrid g = unit_grid(201, 201);
+  std::vector<double> mass(g.cells(), 0.0);
+  const std::vector<std::uint8_t> closed(g.cells(), 0);
+  mass[g.index(100, 100)] = 1.0;
+  const double vx = 0.3, vy = -0.2, d = 0.5, t = 100.0;
+  const DriftDiffusion model(g, motion(vx, vy, d));
+  for (int k = 0; k < 100; ++k) model.predict(mass, closed, k, k + 1.0);
+  double mx = 0, my = 0;
+  for (int c = 0; c < g.cells(); ++c) {
+    mx += mass[c] * g.center(c).x();
+    my += mass[c] * g.center(c).y();
+  }
+  double vxx = 0, vyy = 0, within = 0;
+  for (int c = 0; c < g.cells(); ++c) {
+    vxx += mass[c] * std::pow(g.center(c).x() - mx, 2);
+    vyy += mass[c] * std::pow(g.center(c).y() - my, 2);
+  }
+  const double sigma = std::sqrt(2.0 * d * t);
+  for (int c = 0; c < g.cells(); ++c)
+    if (std::abs(g.center(c).x() - mx) <= sigma) within += mass[c];
+  CHECK(std::abs(mx - (100.5 + vx * t)) <= 0.5);
+  CHECK(std::abs(my - (100.5 + vy * t)) <= 0.5);
+  CHECK(vxx == Approx(2.0 * d * t).epsilon(1e-6));  // the lattice walk's variance is exact
+  CHECK(vyy == Approx(2.0 * d * t).epsilon(1e-6));
+  CHECK(within == Approx(0.6827).margin(0.03));  // a Gaussian's share within one σ
+}
+
+TEST_CASE("motion: stable and non-negative for any dt", "[runtime][motion]") {
+  const CellGrid g = unit_grid(30, 30);
+  std::vector<double> mass(g.cells(), 0.0);
+  std::vector<std::uint8_t> closed(g.cells(), 0);
+  for (int i = 5; i < 25; ++i) closed[g.index(i, 15)] = 1;
+  mass[g.index(3, 3)] = 1.0;
+  const DriftDiffusion model(g, motion(0.0, 0.0, 2.0));
+  // One step 500 times the explicit limit (D·dt/Δ² = 1000 against 1/4).
+  model.predict(mass, closed, 0.0, 500.0);
+  CHECK(std::abs(total(mass) - 1.0) <= 1e-9);
+  for (double m : mass) CHECK(m >= 0.0);
+  // Long enough to spread over the whole free space: nearly uniform, nothing behind the wall's
+  // cells themselves.
+  double mn = 1.0, mx = 0.0;
+  for (int c = 0; c < g.cells(); ++c)
+    if (!closed[c]) {
+      mn = std::min(mn, mass[c]);
+      mx = std::max(mx, mass[c]);
+    } else {
+      CHECK(mass[c] == 0.0);
+    }
+  CHECK(mx - mn < 0.2 * mx);
+}
+
+TEST_CASE("motion: the drift moves whole cells at round(v·t/Δ)", "[runtime][motion]") {
+  const CellGrid g = unit_grid(10, 10);
+  const DriftDiffusion model(g, motion(0.25, -0.6, 0.0));
+  CHECK(model.shift_at(0.0) == std::make_pair(0L, 0L));
+  CHECK(model.shift_at(1.0) == std::make_pair(0L, -1L));
+  CHECK(model.shift_at(2.0) == std::make_pair(1L, -1L));  // 0.5 rounds away from zero
+  std::vector<double> mass(g.cells(), 0.0);
+  const std::vector<std::uint8_t> closed(g.cells(), 0);
+  mass[g.index(2, 8)] = 1.0;
+  for (int k = 0; k < 8; ++k) model.predict(mass, closed, k, k + 1.0);
+  CHECK(mass[g.index(4, 3)] == 1.0);  // 0.25·8 = 2 cells east, 0.6·8 = 4.8 → 5 south
+  CHECK_FALSE(MotionParams{}.moving());
+  CHECK(motion(0, 0, 1).moving());
+}
