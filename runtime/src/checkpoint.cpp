@@ -124,6 +124,10 @@ void params(Ar& ar, SwarmParams& p, std::size_t limit) {
   ar& p.peaks.share& p.peaks.separation& p.peaks.max_peaks& p.peaks.replan_s& p.peaks.hysteresis;
   enumv(ar, p.pattern, CoveragePattern::spiral);
   ar& p.spiral.radius_sigma& p.spiral.chunk_length;
+  point(ar, p.motion.drift);
+  ar& p.motion.diffusion;
+  flag(ar, p.prediction.on);
+  ar& p.prediction.every_steps;
   ar& p.seed;
 }
 /// The belief-peak plan; on load every tour entry must name one of its peaks.

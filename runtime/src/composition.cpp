@@ -2,6 +2,7 @@
 
 #include "diffeomap/runtime/centroid_goal.hpp"
 #include "diffeomap/runtime/greedy_peak_goal.hpp"
+#include "diffeomap/runtime/motion_model.hpp"
 
 namespace diffeomap::runtime {
 
@@ -68,7 +69,7 @@ void use_engineered_search(SwarmParams& p) {
   p.peaks.reference = PeakReference::prior;
 }
 
-Composition::Composition(const Composition& other) : routing(other.routing) {
+Composition::Composition(const Composition& other) : routing(other.routing), motion(other.motion) {
   for (const auto& source : other.goals) {
     goals.push_back(source->clone());
     if (source == other.peak_plan) peak_plan = std::static_pointer_cast<BeliefPeakGoal>(goals.back());
@@ -90,6 +91,8 @@ Composition compose(const SwarmParams& params, const SearchContext& context, std
     c.goals.push_back(c.peak_plan);
   }
   c.goals.push_back(cell_goal_of(params));
+  if (params.motion.moving() && params.prediction.on)
+    c.motion = std::make_shared<DriftDiffusion>(context.grid.grid, params.motion);
   return c;
 }
 

@@ -113,6 +113,21 @@ void ProbabilityMap::assign(std::int32_t c, double tp, std::uint8_t flags) {
   refresh(c);
 }
 
+void ProbabilityMap::predict(const MotionModel& motion, double t0_s, double t1_s) {
+  std::vector<std::uint8_t> closed(tp_.size());
+  for (std::size_t c = 0; c < tp_.size(); ++c)
+    closed[c] = shared_->blocked[c] || (flags_[c] & cell_flags::kCleared) ? 1 : 0;
+  std::vector<double> mass = tp_;
+  motion.predict(mass, closed, t0_s, t1_s);
+  for (std::size_t c = 0; c < tp_.size(); ++c) {
+    const double tp = params_.rule == UpdateRule::cell ? std::min(mass[c], 1.0) : mass[c];
+    if (tp == tp_[c]) continue;
+    tp_[c] = tp;
+    touch(static_cast<std::int32_t>(c));
+    refresh(static_cast<std::int32_t>(c));
+  }
+}
+
 void ProbabilityMap::set_stage(Stage stage) {
   stage_ = stage;
   const std::vector<float>& cache =

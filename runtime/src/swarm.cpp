@@ -28,6 +28,16 @@ void yaw_towards(UavState& u, double heading_before, const Vector2& dir, double 
   u.velocity.setZero();
 }
 
+// The targets' motion and its prediction (SwarmParams::motion, ::prediction).
+void check_motion_input(const SwarmParams& p) {
+  if (!p.motion.drift.allFinite())
+    throw Error(printf_string("Swarm: motion.drift = (%g, %g): must be finite", p.motion.drift.x(), p.motion.drift.y()));
+  if (!(p.motion.diffusion >= 0.0) || !std::isfinite(p.motion.diffusion))
+    throw Error(printf_string("Swarm: motion.diffusion = %g: must be a finite number >= 0", p.motion.diffusion));
+  if (p.prediction.every_steps < 1)
+    throw Error(printf_string("Swarm: prediction.every_steps = %d: must be at least 1", p.prediction.every_steps));
+}
+
 // The embedder's input, checked where it enters (issue 32): one Error naming the value, never an
 // assertion. The grid's cell count is refused before anything is allocated, as a scenario's is.
 void check_swarm_input(const Transform* transform, const SwarmParams& p, const std::vector<UavState>& uavs) {
@@ -46,6 +56,7 @@ void check_swarm_input(const Transform* transform, const SwarmParams& p, const s
     positive("spiral.chunk_length", p.spiral.chunk_length);
     positive("spiral.radius_sigma", p.spiral.radius_sigma);
   }
+  check_motion_input(p);
   if (p.probability_map.confirm_looks < 0 || p.probability_map.confirm_looks > 250)
     throw Error(printf_string("Swarm: confirm_looks = %d: must be in [0, 250]", p.probability_map.confirm_looks));
   if (!(p.control.max_turn_rad >= 0.0) || !std::isfinite(p.control.max_turn_rad))
@@ -185,6 +196,14 @@ void Swarm::sense(int i, const Sensor& sensor, StepReport& report) {
   }
 }
 
+void Swarm::predict_maps() {
+  // Every `every_steps` steps, the time since the last prediction (none at step 0).
+  const int every = std::max(1, params_.prediction.every_steps);
+  if (!parts_.motion || step_ == 0 || step_ % every != 0) return;
+  const double t1 = step_ * params_.control.dt_s, t0 = (step_ - every) * params_.control.dt_s;
+  for (ProbabilityMap& m : probability_maps_) m.predict(*parts_.motion, t0, t1);
+}
+
 StepReport Swarm::sense_and_fuse(const Sensor& sensor, std::vector<std::vector<int>>& neighbours) {
   const int n = size();
   StepReport report;
@@ -192,6 +211,7 @@ StepReport Swarm::sense_and_fuse(const Sensor& sensor, std::vector<std::vector<i
   report.safety.assign(n, SafetyAction::none);
   report.neighbours.assign(n, 0);
   report.moves.resize(n);
+  predict_maps();
   for (int i = 0; i < n; ++i) sense(i, sensor, report);
   // Neighbours within R_C (positions at the start of the exchange).
   neighbours.assign(n, {});

@@ -122,6 +122,12 @@ TEST_CASE("checkpoint round trip continues bit for bit", "[runtime][checkpoint]"
     peak_plan();
     p.peaks.replan_s = 17.0;
   }
+  SECTION("targets that move: the maps' prediction every 3 steps") {
+    // 40 is not a multiple of 3: the restored swarm must predict at step 42 over steps 39-42.
+    p.motion.drift = Vector2(0.01, -0.005);
+    p.motion.diffusion = 5e-4;
+    p.prediction.every_steps = 3;
+  }
   SECTION("belief-peak plan with the spiral pattern") {
     // Chunks held by UAVs at the save must be held by the same UAVs after the restore.
     peak_plan();

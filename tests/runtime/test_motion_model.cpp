@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "diffeomap/runtime/motion_model.hpp"
+#include "diffeomap/runtime/swarm.hpp"
+#include "diffeomap/runtime/transform.hpp"
 
 using namespace diffeomap;
 using namespace diffeomap::runtime;
@@ -144,4 +146,44 @@ TEST_CASE("motion: the drift moves whole cells at round(v·t/Δ)", "[runtime][mo
   CHECK(mass[g.index(4, 3)] == 1.0);  // 0.25·8 = 2 cells east, 0.6·8 = 4.8 → 5 south
   CHECK_FALSE(MotionParams{}.moving());
   CHECK(motion(0, 0, 1).moving());
+}
+
+TEST_CASE("motion: a swarm's maps carry the prior with the drift where no UAV looks", "[runtime][motion]") {
+  auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
+  SwarmParams p;
+  p.cell_size = 0.25;
+  p.target_means = {{2.0, 8.0}};
+  p.motion.drift = Vector2(0.02, 0.0);  // 2 units (8 cells) east in 100 s
+  p.motion.diffusion = 1e-4;
+  std::vector<UavState> uavs(2);
+  uavs[0].position = {9.0, 1.0};
+  uavs[1].position = {8.5, 1.5};
+  Swarm a(map, p, uavs), b(map, p, uavs);
+  REQUIRE(a.composition().motion);
+  const std::vector<Vector2> hold(2, Vector2(0.0, 0.0));  // the UAVs stay far from the mass
+  double start = 0.0;
+  for (double v : a.probability_map(0).tp()) start += v;
+  for (int k = 0; k <= 100; ++k) {
+    a.step(a.cell_centre_sensor({}), StepOptions{hold});
+    b.step(b.cell_centre_sensor({}), StepOptions{hold});
+  }
+  const ProbabilityMap& m = a.probability_map(0);
+  const auto peak = std::max_element(m.tp().begin(), m.tp().end()) - m.tp().begin();
+  const Point2 at = a.search_grid().grid.center(static_cast<int>(peak));
+  CHECK((at - Point2(4.0, 8.0)).norm() <= 0.25);  // the mean moved with the drift
+  double end = 0.0;
+  for (double v : m.tp()) end += v;
+  CHECK(end == Approx(start).epsilon(1e-3));  // only the few looked-at cells far away changed it
+  // Deterministic: a second swarm with the same seed has the same maps, bit for bit.
+  CHECK(a.probability_map(1).tp() == b.probability_map(1).tp());
+  // Prediction off: the maps stay put (the engineer's way to measure what prediction buys).
+  p.prediction.on = false;
+  Swarm off(map, p, uavs);
+  CHECK_FALSE(off.composition().motion);
+  SwarmParams bad = p;
+  bad.prediction.every_steps = 0;
+  CHECK_THROWS_WITH(Swarm(map, bad, uavs), Catch::Matchers::Contains("prediction.every_steps = 0"));
+  bad = p;
+  bad.motion.diffusion = -1.0;
+  CHECK_THROWS_WITH(Swarm(map, bad, uavs), Catch::Matchers::Contains("motion.diffusion = -1"));
 }

@@ -30,6 +30,7 @@ struct Composition {
   std::shared_ptr<Fusion> fusion;                  ///< how neighbours fuse their maps
   std::shared_ptr<BeliefPeakGoal> peak_plan;       ///< the belief-peak plan, one of `goals`
                                                    ///< (checkpoints save its state), else null
+  std::shared_ptr<const MotionModel> motion;       ///< the maps' prediction step; null: static targets
 };
 
 /// The paper's search (Algorithm 1), part by part: the position stage switch (eq. 8), the
@@ -58,7 +59,8 @@ using Composer =
 
 /// The composition `params` asks for, part by part: the belief-peak plan (with the spiral
 /// pattern) first when GoalPlan::peaks, then the Voronoi cell's centroid or greedy peak
-/// (GoalPick); roadmap or straight routing (RouteMode); the fusion rule (FusionRule). The
+/// (GoalPick); roadmap or straight routing (RouteMode); the fusion rule (FusionRule); the
+/// prediction step (DriftDiffusion) when params.motion moves and params.prediction is on. The
 /// engineered preset (ScenarioSearch) asks for the belief-peak plan with the spiral, the greedy
 /// peak and the roadmap.
 /// @param free the free space, shared with the transform that holds it

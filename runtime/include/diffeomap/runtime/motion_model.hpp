@@ -37,6 +37,12 @@ struct MotionParams {
   bool moving() const { return diffusion > 0.0 || drift.x() != 0.0 || drift.y() != 0.0; }
 };
 
+/// When the swarm predicts (`coverage.predict`, `coverage.predict_every`).
+struct PredictionOptions {
+  bool on = true;       ///< predict when the targets move (false: look for moving targets as if static)
+  int every_steps = 1;  ///< steps between predictions (≥ 1); each covers the time since the last
+};
+
 /// A model of how target mass moves on the grid between looks (one runtime part).
 class MotionModel {
  public:

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "diffeomap/runtime/grid.hpp"
+#include "diffeomap/runtime/motion_model.hpp"
 #include "diffeomap/runtime/sensor.hpp"
 #include "diffeomap/runtime/span.hpp"
 
@@ -142,6 +143,10 @@ class ProbabilityMap {
   /// as update(), but no confirmation counting and no declaration.
   void absorb(Span<const FovCell> cells, Span<const std::uint8_t> outcomes, const SensorParams& sensor);
 
+  /// The prediction step (motion_model.hpp): moves TP as mass from t0_s to t1_s, with no flux
+  /// through blocked or cleared cells; under the `cell` rule a cell that gathers more than 1
+  /// (mass driven against a wall) keeps 1. Every changed cell is touched and its γ recomputed.
+  void predict(const MotionModel& motion, double t0_s, double t1_s);
   /// Switches the density to `stage` (recomputes γ on every cell; O(grid), once per switch).
   void set_stage(Stage stage);
   /// Current stage.

@@ -168,8 +168,9 @@ class Swarm {
   /// The checkpoint format's version, stored after the magic; restore() reads only this one.
   /// 2: quadrature; 3: turn limit and camera angles in radians; 4: the belief-peak plan
   /// (GoalPlan::peaks); 5: its peak reference; 6: the coverage pattern and its chunk tours;
-  /// 7: the run's extras (RunExtras).
-  static constexpr std::uint32_t kCheckpointVersion = 7;
+  /// 7: the run's extras (RunExtras); 8: the targets' motion and its prediction, and a scenario
+  /// run's moving truth.
+  static constexpr std::uint32_t kCheckpointVersion = 8;
   /// CoveragePattern::spiral: points every this many probability cells of arc along a spiral
   /// (half a cell, so that every cell the lane crosses holds one).
   static constexpr double kPatternSpacingCells = SpiralGoal::kSpacingCells;
@@ -235,6 +236,8 @@ class Swarm {
 
   /// What the parts read of the swarm during a step.
   SearchContext context() const;
+  // Step 0 of step(), for targets that move: every map's prediction since the last one.
+  void predict_maps();
   // Steps 1-3 of step(): sensing, own-map update and declarations, neighbours, fusion.
   StepReport sense_and_fuse(const Sensor& sensor, std::vector<std::vector<int>>& neighbours);
   // Sensing and own-map update of UAV i; its declarations go into the report.

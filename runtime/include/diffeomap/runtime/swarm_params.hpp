@@ -12,6 +12,7 @@
 #include "diffeomap/runtime/control.hpp"
 #include "diffeomap/runtime/fusion.hpp"
 #include "diffeomap/runtime/greedy_peak_goal.hpp"
+#include "diffeomap/runtime/motion_model.hpp"
 #include "diffeomap/runtime/probability_map.hpp"
 #include "diffeomap/runtime/routing.hpp"
 #include "diffeomap/runtime/sensor.hpp"
@@ -87,6 +88,8 @@ struct SwarmParams {
   PriorKind prior = PriorKind::paper; ///< targets.prior
   std::vector<Point2> target_means;   ///< μ_k of eq. 38, unit
   double sigma = 1.0;                 ///< σ of eq. 38, unit
+  MotionParams motion;                ///< how the targets move (default: static)
+  PredictionOptions prediction;       ///< when the maps are predicted (targets that move only)
   StageSwitch stage_switch = StageSwitch::position;  ///< T1→T2 rule
   StageSwitchOptions stage;           ///< its tolerances
   GoalMode goal = GoalMode::airframe; ///< which point is steered onto the goal
