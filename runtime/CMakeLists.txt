@@ -42,7 +42,7 @@ install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 # diffeomap::scenario — a scenario file's search on top of the core runtime: the ground truth it
 # draws, its true sensor and ScenarioSearch (searchsim, Python's SearchEnv and the benches use it).
-add_library(diffeomap_scenario scenario/src/scenario_search.cpp)
+add_library(diffeomap_scenario scenario/src/scenario_search.cpp scenario/src/target_motion.cpp)
 add_library(diffeomap::scenario ALIAS diffeomap_scenario)
 set_target_properties(diffeomap_scenario PROPERTIES EXPORT_NAME scenario OUTPUT_NAME diffeomap_scenario)
 target_include_directories(diffeomap_scenario PUBLIC

@@ -20,6 +20,13 @@ const char* to_string(TargetTruth v) { return v == TargetTruth::mean ? "mean" : 
 const char* to_string(TargetPrior v) { return v == TargetPrior::paper ? "paper" : "mass"; }
 const char* to_string(FovFrame v) { return v == FovFrame::rotated ? "rotated" : "axis"; }
 const char* to_string(MapUpdate v) { return v == MapUpdate::cell ? "cell" : "fov"; }
+Vector2 TargetMotion::mean_drift(std::size_t targets) const {
+  if (drift.size() <= 1 || targets == 0) return drift.empty() ? Vector2(0.0, 0.0) : drift[0];
+  Vector2 sum(0.0, 0.0);
+  for (std::size_t k = 0; k < targets && k < drift.size(); ++k) sum += drift[k];
+  return sum / static_cast<double>(std::min(targets, drift.size()));
+}
+
 const char* to_string(CoveragePreset v) {
   switch (v) {
     case CoveragePreset::paper: return "paper";
@@ -109,6 +116,12 @@ class Node {
     if (i < lo || i > hi)
       fail(member, "must be an integer in [" + std::to_string(lo) + "," + std::to_string(hi) + "]");
     return static_cast<int>(i);
+  }
+
+  bool boolean(const std::string& member) {
+    const json& v = get(member);
+    if (!v.is_boolean()) fail(member, "must be true or false");
+    return v.get<bool>();
   }
 
   std::string string(const std::string& member) {
@@ -355,6 +368,31 @@ SensorSection read_sensor(Node n) {
   return r;
 }
 
+/// `targets.motion` (optional): a drift for all targets or one per target (unit/s), and D
+/// (unit²/s). `targets` is the number of targets it must list a drift for.
+TargetMotion read_motion(Node m, std::size_t targets) {
+  TargetMotion r;
+  const json& d = m.get("drift");
+  const bool one = d.is_array() && d.size() == 2 && d[0].is_number();
+  if (one) {
+    const auto v = read_tuple(d, m.file(), m.at("drift"), false);
+    r.drift.emplace_back(v[0], v[1]);
+  } else if (d.is_array() && !d.empty()) {
+    if (d.size() != targets)
+      m.fail("drift", "lists " + std::to_string(d.size()) + " drifts for " + std::to_string(targets) +
+                          " targets (give one [vx, vy] for all, or one per target)");
+    for (size_t k = 0; k < d.size(); ++k) {
+      const auto v = read_tuple(d[k], m.file(), m.at("drift") + "[" + std::to_string(k) + "]", false);
+      r.drift.emplace_back(v[0], v[1]);
+    }
+  } else {
+    m.fail("drift", "must be [vx, vy] (unit/s) or a list of them, one per target");
+  }
+  r.diffusion = m.has("diffusion") ? m.non_negative("diffusion") : 0.0;
+  m.finish();
+  return r;
+}
+
 /// `targets`: truth, prior, σ and the means (a list, or "random" with a count).
 struct TargetSection {
   TargetTruth truth = TargetTruth::mean;
@@ -362,6 +400,7 @@ struct TargetSection {
   double sigma = 0.0;
   std::vector<Point2> means;
   int random_means = 0;
+  std::optional<TargetMotion> motion;
 };
 TargetSection read_targets(Node t, const Frame& frame) {
   TargetSection r;
@@ -383,6 +422,8 @@ TargetSection read_targets(Node t, const Frame& frame) {
   } else {
     t.fail("means", "must be a list of [x, y] or \"random\"");
   }
+  const std::size_t count = r.random_means > 0 ? static_cast<std::size_t>(r.random_means) : r.means.size();
+  if (t.has("motion")) r.motion = read_motion(t.child("motion"), count);
   t.finish();
   return r;
 }
@@ -417,6 +458,8 @@ CoverageOptions read_coverage(Node c, const Frame& frame) {
   if (c.has("peak_share")) o.peak_share = c.number_in("peak_share", 0.0, false, 1.0, true);
   if (c.has("peak_reference")) o.peak_reference = c.choice("peak_reference", {"prior", "exhausted"});
   if (c.has("replan_s")) o.replan_s = c.positive("replan_s");
+  if (c.has("predict")) o.predict = c.boolean("predict");
+  if (c.has("predict_every")) o.predict_every = c.integer_in("predict_every", 1, 1000000);
   if (c.has("plan_hysteresis")) o.plan_hysteresis = c.number_in("plan_hysteresis", 0.0, true, 1.0, false);
   if (c.has("pattern")) o.pattern = c.choice("pattern", {"none", "spiral"});
   if (c.has("pattern_radius")) o.pattern_radius = c.positive("pattern_radius");
@@ -471,6 +514,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   s.sigma = targets.sigma;
   s.means = std::move(targets.means);
   s.random_means = targets.random_means;
+  s.motion = std::move(targets.motion);
   if (top.has("coverage")) s.coverage = read_coverage(top.child("coverage"), frame);
   if (s.geo && !s.coverage.clearance) s.coverage.clearance = kGeoClearanceM;  // metres: the geographic default
   top.finish();

@@ -77,7 +77,7 @@ void points(Ar& ar, std::vector<Point2>& v, std::size_t limit) {
   }
   for (Point2& p : v) point(ar, p);
 }
-/// The run's extras (version 7): their kind, then what that kind keeps.
+/// The run's extras (version 7; 8: a scenario's moving truth): their kind, then what that kind keeps.
 template <class Ar>
 void run_extras(Ar& ar, RunExtras& e, std::size_t limit) {
   enumv(ar, e.kind, RunExtras::Kind::scenario);
@@ -91,6 +91,17 @@ void run_extras(Ar& ar, RunExtras& e, std::size_t limit) {
   if constexpr (Ar::is_loading::value)
     if (e.start_headings_rad.size() != e.start_positions.size())
       throw Error("checkpoint: the run's start positions and headings differ in count");
+  flag(ar, e.moving);
+  if (!e.moving) return;
+  points(ar, e.target_drifts, limit);
+  ar& e.target_diffusion;
+  seq(ar, e.motion_state, limit);
+  if constexpr (Ar::is_loading::value) {
+    if (e.target_drifts.size() != 1 && e.target_drifts.size() != e.targets.size())
+      throw Error("checkpoint: the run's target drifts are neither one nor one per target");
+    if (!(e.target_diffusion >= 0.0) || !std::isfinite(e.target_diffusion))
+      throw Error("checkpoint: the run's target diffusion is not a finite number >= 0");
+  }
 }
 template <class Ar>
 void params(Ar& ar, SwarmParams& p, std::size_t limit) {

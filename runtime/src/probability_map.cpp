@@ -113,14 +113,24 @@ void ProbabilityMap::assign(std::int32_t c, double tp, std::uint8_t flags) {
   refresh(c);
 }
 
+namespace {
+/// A TP of 1 would be an infinite expected count: the prediction moves at most this much.
+constexpr double kMaxMovedTp = 1.0 - 1e-12;
+}  // namespace
+
 void ProbabilityMap::predict(const MotionModel& motion, double t0_s, double t1_s) {
-  std::vector<std::uint8_t> closed(tp_.size());
-  for (std::size_t c = 0; c < tp_.size(); ++c)
-    closed[c] = shared_->blocked[c] || (flags_[c] & cell_flags::kCleared) ? 1 : 0;
-  std::vector<double> mass = tp_;
-  motion.predict(mass, closed, t0_s, t1_s);
+  // Cleared cells are open to the flow but absorb what enters them: a wall there would pile the
+  // neighbours' mass against the cleared disc of every found target.
+  // Under the cell rule the mass is the expected number of targets in a cell, n = −ln(1 − TP)
+  // (TP = 1 − e^−n: a Poisson count), which adds up where flows meet and keeps TP below 1; the fov
+  // rule's map is a distribution and moves as it is.
+  const bool cell_rule = params_.rule == UpdateRule::cell;
+  std::vector<double> mass(tp_.size());
+  for (std::size_t c = 0; c < tp_.size(); ++c) mass[c] = cell_rule ? -std::log1p(-std::min(tp_[c], kMaxMovedTp)) : tp_[c];
+  motion.predict(mass, shared_->blocked, t0_s, t1_s);
   for (std::size_t c = 0; c < tp_.size(); ++c) {
-    const double tp = params_.rule == UpdateRule::cell ? std::min(mass[c], 1.0) : mass[c];
+    if (flags_[c] & cell_flags::kCleared) mass[c] = 0.0;
+    const double tp = cell_rule ? -std::expm1(-mass[c]) : mass[c];
     if (tp == tp_[c]) continue;
     tp_[c] = tp;
     touch(static_cast<std::int32_t>(c));

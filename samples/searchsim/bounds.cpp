@@ -65,28 +65,37 @@ std::optional<double> time_bound_s(const World& w, const GroundTruth& truth) {
   const double reach = fov_far_reach(w.fov) + kLengthSlack;
   const double step_length = s.speed * s.dt_s;
   TourCosts c;
-  std::vector<Point2> centre(n);
-  c.declare.resize(n);
-  for (int j = 0; j < n; ++j) {
-    const std::optional<int> found_in = w.grid.cell_of(truth.targets[j]);
-    if (!found_in || w.blocked[*found_in]) return std::nullopt;
-    const int cell = *found_in;
-    centre[j] = w.grid.center(cell);
-    if (s.update == diffeomap::formats::MapUpdate::fov) {
-      c.declare[j] = 0.0;
-      continue;
+  // Per target, the centres of the cells it is in: one for static targets, one per step else.
+  std::vector<std::vector<Point2>> centre(n);
+  c.declare.assign(n, kInf);
+  const std::size_t times = truth.paths.empty() ? 1 : truth.paths.size();
+  for (int j = 0; j < n; ++j)
+    for (std::size_t t = 0; t < times; ++t) {
+      const Point2& at = truth.paths.empty() ? truth.targets[j] : truth.paths[t][j];
+      const std::optional<int> found_in = w.grid.cell_of(at);
+      if (!found_in || w.blocked[*found_in]) continue;
+      const Point2 here = w.grid.center(*found_in);
+      if (centre[j].empty() || centre[j].back() != here) centre[j].push_back(here);
+      const std::optional<int> looks = s.update == diffeomap::formats::MapUpdate::fov
+                                           ? std::optional<int>(1)
+                                           : declaration_looks(prior[*found_in], w.sensor, w.fov);
+      if (looks) c.declare[j] = std::min(c.declare[j], s.update == diffeomap::formats::MapUpdate::fov ? 0.0 : std::ceil(double(*looks) / uavs) - 1.0);
     }
-    const std::optional<int> looks = declaration_looks(prior[cell], w.sensor, w.fov);
-    if (!looks) return std::nullopt;
-    c.declare[j] = std::ceil(double(*looks) / uavs) - 1.0;
-  }
+  for (int j = 0; j < n; ++j)
+    if (centre[j].empty() || !std::isfinite(c.declare[j])) return std::nullopt;
+  const auto closest = [](const std::vector<Point2>& a, const std::vector<Point2>& b) {
+    double d2 = kInf;
+    for (const Point2& p : a)
+      for (const Point2& q : b) d2 = std::min(d2, (p - q).squaredNorm());
+    return std::sqrt(d2);
+  };
   c.from_start.assign(uavs, std::vector<double>(n));
   for (int u = 0; u < uavs; ++u)
     for (int j = 0; j < n; ++j)
-      c.from_start[u][j] = steps_for((centre[j] - truth.start[u].position).norm() - reach, step_length);
+      c.from_start[u][j] = steps_for(closest(centre[j], {truth.start[u].position}) - reach, step_length);
   c.between.assign(n, std::vector<double>(n));
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) c.between[i][j] = steps_for((centre[i] - centre[j]).norm() - 2 * reach, step_length);
+    for (int j = 0; j < n; ++j) c.between[i][j] = steps_for(closest(centre[i], centre[j]) - 2 * reach, step_length);
   if (n <= kMaxExactTargets) return min_makespan(c).makespan * s.dt_s;
   // Beyond the exact size: the hardest single target (each UAV alone, its direct leg).
   double worst = 0.0;

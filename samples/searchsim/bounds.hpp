@@ -48,7 +48,10 @@ std::optional<int> declaration_looks(double prior_tp, const diffeomap::runtime::
                                      const diffeomap::runtime::FovShape& fov);
 
 /// The lower bound on the time to find every target of a run, seconds (see the file comment);
-/// nullopt when some target can never be declared.
+/// nullopt when some target can never be declared. Targets that move (GroundTruth::paths): every
+/// leg is shortened further to the closest the two ends' trajectories ever come (each target
+/// replaced by the point of its whole path nearest to the other end, whatever the time), and a
+/// target's declaration looks are the fewest over the cells its path crosses.
 std::optional<double> time_bound_s(const World& world, const GroundTruth& truth);
 
 /// The coverage bound of a run with sampled targets: the expected number of targets inside the

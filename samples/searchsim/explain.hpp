@@ -80,6 +80,11 @@ class ExplainRecorder {
   /// the found times after this step's declarations (NaN: not found).
   void record(double t_s, const std::vector<Pose2>& poses, const std::vector<Reading>& readings,
               const std::vector<UavStepNote>& notes, const std::vector<double>& found_time_s);
+  /// Targets that move: where they are from the next step on, and their cells.
+  void move_targets(std::vector<Point2> targets, std::vector<int> cells) {
+    targets_ = std::move(targets);
+    target_cells_ = std::move(cells);
+  }
   /// The tallies so far.
   const Explanation& result() const { return e_; }
 

@@ -56,7 +56,7 @@ std::optional<std::vector<Point2>> OracleMover::path(const Point2& a, const Poin
 }
 
 OracleMover::OracleMover(const World& w, const GroundTruth& truth)
-    : world_(w) {
+    : world_(w), paths_(truth.paths) {
   const int uavs = static_cast<int>(truth.start.size());
   for (const Point2& t : truth.targets) {
     const std::optional<int> c = w.grid.cell_of(t);
@@ -67,7 +67,25 @@ OracleMover::OracleMover(const World& w, const GroundTruth& truth)
   tours_ = min_makespan(costs(truth)).tours;
   next_.assign(uavs, 0);
   heading_for_.assign(uavs, -1);
+  aimed_cell_.assign(uavs, -1);
   follow_.resize(uavs);
+}
+
+void OracleMover::follow_moving_targets() {
+  const std::vector<Point2>& now = paths_[std::min<std::size_t>(step_, paths_.size() - 1)];
+  for (size_t j = 0; j < now.size(); ++j) {
+    const std::optional<int> c = world_.grid.cell_of(now[j]);
+    cell_[j] = c ? *c : -1;
+  }
+}
+
+bool OracleMover::intercept(int uav, const Point2& at, int j) {
+  const double speed = world_.limits.speed * world_.limits.dt;
+  const std::size_t eta = static_cast<std::size_t>(std::ceil((paths_[std::min<std::size_t>(step_, paths_.size() - 1)][j] - at).norm() / speed));
+  const Point2& then = paths_[std::min<std::size_t>(step_ + eta, paths_.size() - 1)][j];
+  const std::optional<int> c = world_.grid.cell_of(then);
+  aim_[j] = c ? world_.grid.center(*c) : then;
+  return (c ? *c : -1) != aimed_cell_[uav];
 }
 
 void OracleMover::declared(const std::vector<int>& cells) {
@@ -93,6 +111,8 @@ void OracleMover::head_for(int uav, const Point2& at, int j) {
   if (p) follow_[uav].waypoints.assign(p->begin(), p->end());
   else follow_[uav].waypoints.push_back(aim_[j]);
   heading_for_[uav] = j;
+  const std::optional<int> c = world_.grid.cell_of(aim_[j]);
+  aimed_cell_[uav] = c ? *c : -1;
 }
 
 void OracleMover::go_round(int uav, const Pose2& pose, int j) {
@@ -121,10 +141,13 @@ std::vector<Pose2> OracleMover::step(const std::vector<Pose2>& poses) {
       next[i] = poses[i];
       continue;
     }
-    if (heading_for_[uav] != j) head_for(uav, poses[i].position, j);
+    const bool moved = !paths_.empty() && intercept(uav, poses[i].position, j);
+    if (heading_for_[uav] != j || moved) head_for(uav, poses[i].position, j);
     else if (follow_[uav].done()) go_round(uav, poses[i], j);
     next[i] = follow_[uav].step(poses[i], world_.limits, world_.free);
   }
+  ++step_;
+  if (!paths_.empty()) follow_moving_targets();
   return next;
 }
 

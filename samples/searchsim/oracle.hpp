@@ -8,6 +8,9 @@
 /// passes through it on the approach); when the cell is still undeclared on arrival it flies out
 /// to a free point a few footprints away and comes back. A UAV whose tour is done helps with the
 /// nearest undeclared target. It is a good plan, not an optimum: the lower bound is the floor.
+/// Targets that move (GroundTruth::paths): the oracle knows their trajectories; its plan is made
+/// on their start, and each step it aims at where its target will be when it gets there (the
+/// straight-line time at v_max), flying a new path whenever that point leaves the cell it aimed at.
 
 #include <memory>
 #include <vector>
@@ -40,6 +43,10 @@ class OracleMover final : public Mover {
   void head_for(int uav, const Point2& at, int j);
   /// Waypoints out to a free point a few footprints from target j and back, for another look.
   void go_round(int uav, const Pose2& pose, int j);
+  /// Targets that move: their cells now, and the aim of UAV `uav` at its target j (the target's
+  /// position when the UAV can reach it). True when that aim left the cell the UAV flies to.
+  void follow_moving_targets();
+  bool intercept(int uav, const Point2& at, int j);
 
   const World& world_;
   std::vector<Point2> aim_;              // per target: its cell centre
@@ -49,6 +56,9 @@ class OracleMover final : public Mover {
   std::vector<size_t> next_;             // per UAV: index of its current target in its tour
   std::vector<int> heading_for_;         // per UAV: the target its waypoints lead to (−1: none)
   std::vector<PathFollower> follow_;
+  std::vector<std::vector<Point2>> paths_;  // moving targets: positions per step (empty: static)
+  int step_ = 0;                           // steps flown
+  std::vector<int> aimed_cell_;            // per UAV: the cell its waypoints lead to
 };
 
 }  // namespace searchsim

@@ -28,6 +28,7 @@ RunRecord record_of(const World& world, const RunResult& r, double cpu_s, double
   rec.repeated = r.metrics.repeated;
   rec.revisited = r.metrics.revisited;
   rec.incursions = r.metrics.incursions;
+  rec.target_incursions = r.metrics.target_incursions;
   rec.kinematic_violations = r.metrics.kinematic_violations;
   rec.false_targets = r.metrics.false_targets;
   rec.cpu_s = cpu_s;
@@ -44,6 +45,7 @@ json to_json(const RunRecord& r) {
           {"repeated", r.repeated},
           {"revisited", r.revisited},
           {"incursions", r.incursions},
+          {"target_incursions", r.target_incursions},
           {"kinematic_violations", r.kinematic_violations},
           {"false_targets", r.false_targets},
           {"cpu_s", r.cpu_s},
@@ -62,6 +64,7 @@ RunRecord record_from_json(const json& j, const std::string& where) {
     r.repeated = j.at("repeated").get<long long>();
     r.revisited = j.value("revisited", 0LL);
     r.incursions = j.at("incursions").get<int>();
+    r.target_incursions = j.value("target_incursions", 0);
     r.kinematic_violations = j.at("kinematic_violations").get<int>();
     r.false_targets = j.at("false_targets").get<int>();
     r.cpu_s = j.value("cpu_s", 0.0);
@@ -112,7 +115,7 @@ json summarize(const std::vector<RunRecord>& records, int targets, double horizo
   double sum_time = 0.0;
   std::vector<double> times_all;  // of the successful runs
   long long obs = 0, rep = 0, rev = 0;
-  int incursions = 0, violations = 0, false_total = 0;
+  int incursions = 0, violations = 0, false_total = 0, target_incursions = 0;
   double cpu = 0.0, held = 0.0;
   double ratio_sum = 0.0, found_sum = 0.0;
   int ratios = 0;
@@ -135,6 +138,7 @@ json summarize(const std::vector<RunRecord>& records, int targets, double horizo
     rep += r.repeated;
     rev += r.revisited;
     incursions += r.incursions;
+    target_incursions += r.target_incursions;
     violations += r.kinematic_violations;
     false_total += r.false_targets;
     cpu += r.cpu_s;
@@ -162,6 +166,7 @@ json summarize(const std::vector<RunRecord>& records, int targets, double horizo
   out["repeat_rate"] = obs ? double(rep) / double(obs) : 0.0;
   out["revisit_rate"] = obs ? double(rev) / double(obs) : 0.0;
   out["incursions"] = incursions;
+  out["target_incursions"] = target_incursions;
   out["kinematic_violations"] = violations;
   out["false_targets"] = n ? double(false_total) / n : 0.0;
   out["false_targets_total"] = false_total;

@@ -20,6 +20,7 @@ struct RunRecord {
   long long repeated = 0;             ///< repeated cell observations
   long long revisited = 0;            ///< repeated ones other than the same UAV's previous look
   int incursions = 0;                 ///< obstacle incursions
+  int target_incursions = 0;  ///< moving targets: target steps that left F (must be 0)
   int kinematic_violations = 0;       ///< limit violations
   int false_targets = 0;              ///< false declarations
   double cpu_s = 0.0;                 ///< wall time of the run on its thread

@@ -7,6 +7,7 @@
 
 #include "diffeomap/error.hpp"
 #include "bounds.hpp"
+#include "diffeomap/scenario/target_motion.hpp"
 #include "oracle.hpp"
 
 namespace searchsim {
@@ -71,6 +72,10 @@ RunResult run_once(const World& world, AlgorithmKind algorithm, std::uint64_t se
   res.algorithm = algorithm;
   res.seed = seed;
   res.truth = draw_truth(s, world.map->free_space(), streams.truth);
+  const int steps = static_cast<int>(std::floor((opt.horizon_s >= 0 ? opt.horizon_s : s.horizon_s) / s.dt_s + 1e-9));
+  if (s.motion)
+    res.truth.paths = diffeomap::scenario::target_paths(*s.motion, world.map->free_space(), s.dt_s, steps,
+                                                        res.truth.targets, streams.motion);
   Sensor sensor(s, world.grid, world.blocked, res.truth.targets);
   Referee referee(s, world.free, world.grid, sensor.target_cells());
 
@@ -95,7 +100,6 @@ RunResult run_once(const World& world, AlgorithmKind algorithm, std::uint64_t se
 
   DIFFEOMAP_ASSERT(opt.frame_every_steps >= 1, "frame_every_steps must be at least 1");
   const double horizon = opt.horizon_s >= 0 ? opt.horizon_s : s.horizon_s;
-  const int steps = static_cast<int>(std::floor(horizon / s.dt_s + 1e-9));
   res.horizon_s = horizon;
   if (opt.trace) res.trace.emplace();
   std::optional<ExplainRecorder> explain;
@@ -137,6 +141,12 @@ RunResult run_once(const World& world, AlgorithmKind algorithm, std::uint64_t se
     if (last) break;
     referee.move(poses, out.next);
     poses = std::move(out.next);
+    if (!res.truth.paths.empty()) {
+      const std::vector<Point2>& now = res.truth.targets_at(k + 1);
+      sensor.move_targets(now);
+      referee.move_targets(res.truth.targets_at(k), now, sensor.target_cells());
+      if (explain) explain->move_targets(now, sensor.target_cells());
+    }
   }
   res.metrics = referee.metrics();
   if (explain) res.explanation = explain->result();

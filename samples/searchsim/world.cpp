@@ -21,6 +21,8 @@ Sensor::Sensor(const Scenario& s, const rt::CellGrid& grid, std::vector<std::uin
     : params_(sensor_params(s)), fov_(rt::FovShape::from(params_)), grid_(grid),
       blocked_(std::move(blocked)), truth_(params_, grid, targets) {}
 
+void Sensor::move_targets(const std::vector<Point2>& targets) { truth_ = rt::TrueTargetModel(params_, grid_, targets); }
+
 Reading Sensor::read(const Pose2& pose, std::mt19937_64& rng) const {
   Reading r;
   rt::fov_cells(grid_, blocked_, params_, fov_, pose.position, pose.heading_rad, r.cells);
@@ -73,6 +75,13 @@ void Referee::move(const std::vector<Pose2>& from, const std::vector<Pose2>& to)
     const double turn = std::abs(wrap_angle(to[i].heading_rad - from[i].heading_rad));
     if (step > max_step_ * (1.0 + 1e-6) + 1e-12 || turn > max_turn_ + 1e-6) ++m_.kinematic_violations;
   }
+}
+
+void Referee::move_targets(const std::vector<Point2>& from, const std::vector<Point2>& to, std::vector<int> cells) {
+  DIFFEOMAP_ASSERT(from.size() == to.size() && cells.size() == target_cells_.size(), "one position per target");
+  for (size_t k = 0; k < from.size(); ++k)
+    if (!free_.segment_free(from[k], to[k])) ++m_.target_incursions;
+  target_cells_ = std::move(cells);
 }
 
 void Referee::declare(const std::vector<int>& cells, double t_s) {

@@ -57,6 +57,8 @@ class Sensor {
   const diffeomap::runtime::FovShape& fov() const { return fov_; }
   /// Cell of each target (−1 when outside the grid).
   const std::vector<int>& target_cells() const { return truth_.target_cells(); }
+  /// Targets that move: where they are now (unit of the scenario).
+  void move_targets(const std::vector<Point2>& targets);
 
  private:
   diffeomap::runtime::SensorParams params_;
@@ -78,6 +80,7 @@ struct RunMetrics {
   long long revisited = 0;            ///< of those, not merely the same UAV's look one step before
                                       ///< (the FoV is two steps long: every pass sees a cell twice)
   int incursions = 0;                 ///< steps whose segment enters an obstacle or leaves Q
+  int target_incursions = 0;          ///< moving targets: steps of a target that left F
   int kinematic_violations = 0;       ///< steps faster than v_max or turning more than θ_max
   int false_targets = 0;              ///< declared cells holding no target
   std::vector<int> declared_cells;    ///< every declared cell, in order
@@ -105,6 +108,9 @@ class Referee {
   /// Judges declared cells at time t: a cell holding an unfound target finds it (all targets in
   /// that cell), a cell holding none is a false target; a cell is judged once.
   void declare(const std::vector<int>& cells, double t_s);
+  /// Targets that move: checks each target's step against the obstacles and the region (target
+  /// incursions), then judges declarations against the cells they are in now.
+  void move_targets(const std::vector<Point2>& from, const std::vector<Point2>& to, std::vector<int> cells);
   /// The tallies.
   const RunMetrics& metrics() const { return m_; }
 

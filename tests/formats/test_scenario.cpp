@@ -157,6 +157,35 @@ TEST_CASE("the optional coverage block is read and checked", "[scenario]") {
                     Catch::StartsWith("scenario1.json: coverage.plan_hysteresis: must be in"));
 }
 
+TEST_CASE("targets that move: targets.motion and the prediction options are read and checked", "[scenario]") {
+  const std::string sigma = "\"sigma_km\": 1.0";
+  REQUIRE(slurp(kSample).find(sigma) != std::string::npos);
+  const auto with = [&](const std::string& motion) {
+    std::string text = slurp(kSample);
+    text.replace(text.find(sigma), sigma.size(), sigma + ", \"motion\": " + motion);
+    return parse_scenario(text, kSample);
+  };
+  const Scenario one = with("{\"drift\": [0.001, -0.0005], \"diffusion\": 1e-6}");
+  REQUIRE(one.motion);
+  CHECK(one.motion->drift_of(4) == Vector2(0.001, -0.0005));
+  CHECK(one.motion->diffusion == 1e-6);
+  CHECK(one.motion->mean_drift(one.target_count()) == Vector2(0.001, -0.0005));
+  const Scenario each = with("{\"drift\": [[1,0],[0,1],[0,0],[0,0],[0,0],[1,1]]}");
+  CHECK(each.motion->drift_of(1) == Vector2(0, 1));
+  CHECK(each.motion->diffusion == 0.0);
+  CHECK(each.motion->mean_drift(6).isApprox(Vector2(2.0 / 6.0, 2.0 / 6.0)));
+  CHECK_FALSE(read_scenario(kSample).motion);  // absent: static, as before
+  CHECK_THROWS_WITH(with("{\"drift\": [[1,0],[0,1]]}"),
+                    "scenario1.json: targets.motion.drift: lists 2 drifts for 6 targets (give one [vx, vy] for all, or one per target)");
+  CHECK_THROWS_WITH(with("{\"drift\": [0, 0], \"diffusion\": -1}"), "scenario1.json: targets.motion.diffusion: must be >= 0");
+  CHECK_THROWS_WITH(with("{\"drift\": 3}"), Catch::StartsWith("scenario1.json: targets.motion.drift: must be [vx, vy]"));
+  CHECK_THROWS_WITH(with("{\"drift\": [0, 0], \"speed\": 1}"), "scenario1.json: targets.motion.speed: unknown field");
+  CHECK(error_after_edit("\"comms\": {\"range_km\": 5.0}", "\"comms\": {\"range_km\": 5.0}, \"coverage\": {\"predict\": 1}") ==
+        "scenario1.json: coverage.predict: must be true or false");
+  CHECK(error_after_edit("\"comms\": {\"range_km\": 5.0}", "\"comms\": {\"range_km\": 5.0}, \"coverage\": {\"predict_every\": 0}") ==
+        "scenario1.json: coverage.predict_every: must be an integer in [1,1000000]");
+}
+
 TEST_CASE("a directory given as the scenario is named as one", "[scenario]") {
   // It opens like a file on Linux and reads as nothing: it was reported as "file is empty".
   const std::string dir = std::string(DIFFEOMAP_TEST_DATA) + "/scenarios";

@@ -11,6 +11,7 @@
 
 #include "diffeomap/error.hpp"
 #include "diffeomap/scenario/scenario_search.hpp"
+#include "diffeomap/scenario/target_motion.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 #include "../common/test_output.hpp"
 
@@ -320,7 +321,7 @@ TEST_CASE("checkpoint: the fuzz corpus seeds restore at the current version", "[
   CHECK(seeds >= 3);
 }
 
-TEST_CASE("checkpoint: a run's extras travel in the one format (RunExtras, version 7)", "[runtime][checkpoint]") {
+TEST_CASE("checkpoint: a run's extras travel in the one format (RunExtras, version 7; 8: moving truth)", "[runtime][checkpoint]") {
   // Issue 32, item 6: Python kept a scenario run's truth and sensing stream in a container of its
   // own (host-endian, headings as points); they are the runtime checkpoint's now.
   auto map = std::make_shared<IdentityTransform>(IdentityTransform::square(10.0));
@@ -349,6 +350,25 @@ TEST_CASE("checkpoint: a run's extras travel in the one format (RunExtras, versi
     for (const UavState& u : again.swarm().uavs()) replay.push_back(u.position);
   }
   CHECK(same_bits(replay, ahead));  // the sensing stream resumed where it was
+
+  // Targets that move: the truth and its motion stream resume too, and the targets' positions
+  // are target_paths' (what searchsim's oracle and bound know) at every step.
+  formats::Scenario moving = scenario;
+  moving.motion = formats::TargetMotion{{Vector2(0.01, -0.004)}, 2e-4};
+  ScenarioSearch walk(moving, map, 7);
+  const auto paths = target_paths(*moving.motion, map->free_space(), moving.dt_s, 40, walk.truth().targets,
+                                            RunStreams(7).motion);
+  for (int k = 0; k < 10; ++k) walk.step();
+  CHECK(same_bits(walk.truth().targets, paths[10]));
+  std::stringstream walk_saved;
+  walk.save(walk_saved);
+  for (int k = 0; k < 15; ++k) walk.step();
+  ScenarioSearch walk_again = ScenarioSearch::restore(map, walk_saved);
+  for (int k = 0; k < 15; ++k) walk_again.step();
+  CHECK(same_bits(walk_again.truth().targets, walk.truth().targets));
+  CHECK(same_bits(walk_again.truth().targets, paths[25]));
+  CHECK(walk_again.swarm().params().motion.drift == Vector2(0.01, -0.004));
+  CHECK(walk_again.swarm().probability_map(0).tp() == walk.swarm().probability_map(0).tp());
 
   // a swarm with simulated targets keeps them; it is not a scenario run
   Swarm swarm(map, params(), uavs());

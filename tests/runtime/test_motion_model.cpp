@@ -12,6 +12,7 @@
 #include "diffeomap/runtime/motion_model.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 #include "diffeomap/runtime/transform.hpp"
+#include "diffeomap/scenario/target_motion.hpp"
 
 using namespace diffeomap;
 using namespace diffeomap::runtime;
@@ -161,8 +162,13 @@ TEST_CASE("motion: a swarm's maps carry the prior with the drift where no UAV lo
   Swarm a(map, p, uavs), b(map, p, uavs);
   REQUIRE(a.composition().motion);
   const std::vector<Vector2> hold(2, Vector2(0.0, 0.0));  // the UAVs stay far from the mass
-  double start = 0.0;
-  for (double v : a.probability_map(0).tp()) start += v;
+  // The cell rule moves each cell's expected number of targets, −ln(1 − TP).
+  const auto expected_targets = [](const ProbabilityMap& m) {
+    double n = 0.0;
+    for (double v : m.tp()) n += -std::log1p(-v);
+    return n;
+  };
+  const double start = expected_targets(a.probability_map(0));
   for (int k = 0; k <= 100; ++k) {
     a.step(a.cell_centre_sensor({}), StepOptions{hold});
     b.step(b.cell_centre_sensor({}), StepOptions{hold});
@@ -171,9 +177,7 @@ TEST_CASE("motion: a swarm's maps carry the prior with the drift where no UAV lo
   const auto peak = std::max_element(m.tp().begin(), m.tp().end()) - m.tp().begin();
   const Point2 at = a.search_grid().grid.center(static_cast<int>(peak));
   CHECK((at - Point2(4.0, 8.0)).norm() <= 0.25);  // the mean moved with the drift
-  double end = 0.0;
-  for (double v : m.tp()) end += v;
-  CHECK(end == Approx(start).epsilon(1e-3));  // only the few looked-at cells far away changed it
+  CHECK(expected_targets(m) == Approx(start).epsilon(1e-3));  // only the few looked-at cells far away changed it
   // Deterministic: a second swarm with the same seed has the same maps, bit for bit.
   CHECK(a.probability_map(1).tp() == b.probability_map(1).tp());
   // Prediction off: the maps stay put (the engineer's way to measure what prediction buys).
@@ -186,4 +190,32 @@ TEST_CASE("motion: a swarm's maps carry the prior with the drift where no UAV lo
   bad = p;
   bad.motion.diffusion = -1.0;
   CHECK_THROWS_WITH(Swarm(map, bad, uavs), Catch::Matchers::Contains("motion.diffusion = -1"));
+}
+
+TEST_CASE("motion: true targets reflect off walls and never leave F", "[runtime][motion][truth]") {
+  // A 10 × 10 region with a U (bay opening north) and a bar; targets drift into them.
+  const FreeSpace free({{0, 0}, {10, 0}, {10, 10}, {0, 10}},
+                       {{{2, 2}, {5, 2}, {5, 6}, {4, 6}, {4, 3}, {3, 3}, {3, 6}, {2, 6}}, {{6, 7}, {9, 7}, {9, 7.5}, {6, 7.5}}});
+  for (std::uint64_t seed : {11u, 12u}) {
+    formats::TargetMotion m;
+    m.drift = {Vector2(0.3, -0.2), Vector2(-0.1, 0.4), Vector2(0.0, 0.0)};
+    m.diffusion = 0.05;
+    const std::vector<Point2> start{{1.0, 1.0}, {3.5, 4.0}, {7.5, 8.5}};
+    const auto paths = scenario::target_paths(m, free, 1.0, 3000, start, std::mt19937_64(seed));
+    REQUIRE(paths.size() == 3001);
+    int moved = 0;
+    for (std::size_t t = 1; t < paths.size(); ++t)
+      for (std::size_t k = 0; k < start.size(); ++k) {
+        REQUIRE(free.contains(paths[t][k]));
+        REQUIRE(free.segment_clearance(paths[t - 1][k], paths[t][k]) > 0.0);
+        moved += paths[t][k] != paths[t - 1][k];
+      }
+    CHECK(moved > 0.9 * 3 * 3000);  // reflections, not a stuck target
+    // Deterministic for a seed.
+    CHECK(scenario::target_paths(m, free, 1.0, 3000, start, std::mt19937_64(seed)) == paths);
+  }
+  // A step straight into a wall comes back off it (mirrored about the wall).
+  const Point2 p(2.5, 1.0), q = scenario::reflected_step(free, p, Vector2(0.5, 2.0));  // into the U's floor at y = 2
+  CHECK(q.x() == Approx(3.0).margin(1e-6));
+  CHECK(q.y() == Approx(1.0).margin(1e-6));
 }

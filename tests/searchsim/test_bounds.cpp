@@ -147,6 +147,35 @@ TEST_CASE("oracle: safe, finds every target, and no faster than the bound", "[se
   }
 }
 
+TEST_CASE("moving targets: the referee follows them, the oracle intercepts, the bound stays below", "[searchsim][motion]") {
+  diffeomap::formats::Scenario s = diffeomap::formats::read_scenario(kTiny);
+  // A drift towards the obstacle and the edge (3 m/s, km units) and a strong diffusion: the
+  // targets cross several cells within the 120 s horizon.
+  s.motion = diffeomap::formats::TargetMotion{{Vector2(0.003, 0.0), Vector2(0.0, 0.003)}, 2e-5};
+  const auto w = tiny_world(s);
+  int successes = 0;
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    const RunResult oracle = run_once(*w, AlgorithmKind::oracle, seed, RunOptions{});
+    REQUIRE(oracle.truth.paths.size() == 121);
+    CHECK(oracle.truth.paths.front() != oracle.truth.paths.back());
+    CHECK(oracle.metrics.target_incursions == 0);
+    CHECK(oracle.metrics.incursions == 0);
+    const auto bound = time_bound_s(*w, oracle.truth);
+    REQUIRE(bound);
+    // (A run can fail: the baselines' rule declares false targets, and a cell is judged once, so
+    // a target that walks into a falsely declared cell is not found there.)
+    if (oracle.success()) {
+      ++successes;
+      CHECK(*bound <= *oracle.metrics.time_all_s);
+    }
+    // The coverage search runs on the same moving truth (same streams) and predicts its maps.
+    const RunResult coverage = run_once(*w, AlgorithmKind::coverage, seed, RunOptions{});
+    CHECK(coverage.truth.paths == oracle.truth.paths);
+    CHECK(coverage.metrics.target_incursions == 0);
+  }
+  CHECK(successes >= 3);
+}
+
 TEST_CASE("coverage bound: the whole mass when the swarm can sweep everything", "[searchsim][bounds]") {
   const auto w = tiny_world();
   const std::vector<Point2> means{Point2(0.5, 1.5), Point2(1.5, 0.5)};

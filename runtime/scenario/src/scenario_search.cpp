@@ -9,6 +9,7 @@
 #include "diffeomap/error.hpp"
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/runtime/composition.hpp"
+#include "diffeomap/scenario/target_motion.hpp"
 
 namespace diffeomap::scenario {
 
@@ -52,6 +53,7 @@ RunStreams::RunStreams(std::uint64_t seed) {
   truth.seed(splitmix64(x));
   sensing.seed(splitmix64(x));
   planner.seed(splitmix64(x));
+  motion.seed(splitmix64(x));
 }
 
 double standard_normal(std::mt19937_64& rng) {
@@ -225,6 +227,17 @@ void set_plan_parts(SwarmParams& p, const formats::Scenario& s) {
   if (o.plan_hysteresis) p.peaks.hysteresis = *o.plan_hysteresis;
 }
 
+/// The maps' motion model: the targets' mean drift and their diffusion (one field for all
+/// targets), predicted every coverage.predict_every steps unless coverage.predict is false.
+void set_motion(SwarmParams& p, const formats::Scenario& s) {
+  if (s.motion) {
+    p.motion.drift = s.motion->mean_drift(s.target_count());
+    p.motion.diffusion = s.motion->diffusion;
+  }
+  p.prediction.on = s.coverage.predict.value_or(true);
+  p.prediction.every_steps = s.coverage.predict_every.value_or(1);
+}
+
 }  // namespace
 
 SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& means, std::uint64_t seed) {
@@ -251,6 +264,7 @@ SwarmParams swarm_params(const formats::Scenario& s, const std::vector<Point2>& 
   }
   set_swarm_parts(p, s);
   set_plan_parts(p, s);
+  set_motion(p, s);
   p.seed = seed;
   return p;
 }
@@ -295,15 +309,40 @@ ScenarioSearch::ScenarioSearch(const formats::Scenario& s, std::shared_ptr<const
                                RunStreams streams)
     : truth_(draw_truth(s, map->free_space(), streams.truth)), sensing_(streams.sensing),
       swarm_(map, swarm_params(s, truth_.means, streams.planner()), initial_states(truth_.start)),
-      sensor_(std::make_shared<TrueTargetModel>(swarm_.params().sensor, swarm_.search_grid().grid, truth_.targets)) {}
+      sensor_(std::make_shared<TrueTargetModel>(swarm_.params().sensor, swarm_.search_grid().grid, truth_.targets)),
+      motion_(s.motion), motion_rng_(streams.motion) {}
 
-ScenarioSearch::ScenarioSearch(Swarm swarm, GroundTruth truth, std::mt19937_64 sensing)
+ScenarioSearch::ScenarioSearch(Swarm swarm, GroundTruth truth, std::mt19937_64 sensing,
+                               std::optional<formats::TargetMotion> motion, std::mt19937_64 motion_rng)
     : truth_(std::move(truth)), sensing_(sensing), swarm_(std::move(swarm)),
-      sensor_(std::make_shared<TrueTargetModel>(swarm_.params().sensor, swarm_.search_grid().grid, truth_.targets)) {}
+      sensor_(std::make_shared<TrueTargetModel>(swarm_.params().sensor, swarm_.search_grid().grid, truth_.targets)),
+      motion_(std::move(motion)), motion_rng_(motion_rng) {}
 
 Sensor ScenarioSearch::true_sensor() { return sensor_from(sensor_, swarm_, sensing_); }
 
-StepReport ScenarioSearch::step(const StepOptions& options) { return swarm_.step(true_sensor(), options); }
+StepReport ScenarioSearch::step(const StepOptions& options) {
+  StepReport report = swarm_.step(true_sensor(), options);
+  if (motion_) {
+    move_targets(*motion_, swarm_.transform().free_space(), swarm_.params().control.dt_s, truth_.targets, motion_rng_);
+    sensor_ = std::make_shared<TrueTargetModel>(swarm_.params().sensor, swarm_.search_grid().grid, truth_.targets);
+  }
+  return report;
+}
+
+namespace {
+std::string stream_state(const std::mt19937_64& rng) {
+  std::ostringstream s;
+  s << rng;
+  return s.str();
+}
+std::mt19937_64 stream_from(const std::string& state, const char* what) {
+  std::istringstream s(state);
+  std::mt19937_64 rng;
+  s >> rng;
+  if (s.fail()) throw Error(std::string("checkpoint: the run's ") + what + " stream is damaged");
+  return rng;
+}
+}  // namespace
 
 void ScenarioSearch::save(std::ostream& out) const {
   RunExtras e;
@@ -314,9 +353,13 @@ void ScenarioSearch::save(std::ostream& out) const {
     e.start_positions.push_back(p.position);
     e.start_headings_rad.push_back(p.heading_rad);
   }
-  std::ostringstream rng;
-  rng << sensing_;
-  e.sensing_state = rng.str();
+  e.sensing_state = stream_state(sensing_);
+  if (motion_) {
+    e.moving = true;
+    e.target_drifts = motion_->drift;
+    e.target_diffusion = motion_->diffusion;
+    e.motion_state = stream_state(motion_rng_);
+  }
   swarm_.save(out, e);
 }
 
@@ -328,11 +371,12 @@ ScenarioSearch ScenarioSearch::from_checkpoint(Swarm swarm, const RunExtras& e) 
   truth.means = e.means;
   for (std::size_t i = 0; i < e.start_positions.size(); ++i)
     truth.start.push_back(formats::Pose2{e.start_positions[i], e.start_headings_rad[i]});
-  std::istringstream rng(e.sensing_state);
-  std::mt19937_64 sensing;
-  rng >> sensing;
-  if (rng.fail()) throw Error("checkpoint: the run's sensing stream is damaged");
-  return ScenarioSearch(std::move(swarm), std::move(truth), sensing);
+  const std::mt19937_64 sensing = stream_from(e.sensing_state, "sensing");
+  if (!e.moving) return ScenarioSearch(std::move(swarm), std::move(truth), sensing);
+  formats::TargetMotion motion;
+  motion.drift = e.target_drifts;
+  motion.diffusion = e.target_diffusion;
+  return ScenarioSearch(std::move(swarm), std::move(truth), sensing, motion, stream_from(e.motion_state, "motion"));
 }
 
 ScenarioSearch ScenarioSearch::restore(std::shared_ptr<const Transform> map, std::istream& in) {

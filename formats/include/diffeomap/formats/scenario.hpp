@@ -57,6 +57,19 @@ const char* to_string(MapUpdate v);
 /// "engineered" / "paper" / "paper-min".
 const char* to_string(CoveragePreset v);
 
+/// How the true targets move (`targets.motion`, optional; absent: they stand still). Each target
+/// moves by its drift plus a Brownian step of variance 2·D·dt per axis every dt, reflected off
+/// the obstacles and the region's edge. Lengths in the environment's unit (metres for geographic
+/// scenarios).
+struct TargetMotion {
+  std::vector<Vector2> drift;  ///< `drift`: [vx, vy] for every target, or one per target; unit/s
+  double diffusion = 0.0;      ///< `diffusion`: D, unit²/s (≥ 0)
+  /// Target k's drift (the one for all, or its own).
+  Vector2 drift_of(std::size_t k) const { return drift.size() == 1 ? drift[0] : drift[k]; }
+  /// The mean drift over `targets` targets (what the probability maps predict with).
+  Vector2 mean_drift(std::size_t targets) const;
+};
+
 /// A UAV's planar pose.
 struct Pose2 {
   Point2 position{0.0, 0.0};  ///< in the environment's unit
@@ -94,6 +107,8 @@ struct CoverageOptions {
                                               ///< no peak reaches the prior's level)
   std::optional<double> replan_s;             ///< `replan_s`: peaks plan replanned at least this often, s (> 0)
   std::optional<double> plan_hysteresis;      ///< `plan_hysteresis`: a new plan must be this much shorter [0..1)
+  std::optional<bool> predict;                ///< `predict`: the maps' prediction step for moving targets
+  std::optional<int> predict_every;           ///< `predict_every`: steps between predictions (≥ 1)
   std::optional<std::string> pattern;         ///< `pattern`: what UAVs without a planned peak fly, "none"
                                               ///< (their Voronoi goal) or "spiral" (spirals around the means)
   std::optional<double> pattern_radius;       ///< `pattern_radius`: the spirals' radius, in σ (> 0)
@@ -145,6 +160,9 @@ struct Scenario {
   std::vector<Point2> means;  ///< `targets.means` as a list; empty when random_means > 0
   int random_means = 0;       ///< `targets.means: "random"` with `targets.count`: that many means
                               ///< drawn uniformly in the free space for every run
+  std::optional<TargetMotion> motion;  ///< `targets.motion` (optional): targets that move
+  /// The number of targets (the listed means, or the random count).
+  std::size_t target_count() const { return random_means > 0 ? static_cast<std::size_t>(random_means) : means.size(); }
 
   CoverageOptions coverage;  ///< `coverage` (optional): knobs of the cooperative search
 

@@ -144,8 +144,11 @@ class ProbabilityMap {
   void absorb(Span<const FovCell> cells, Span<const std::uint8_t> outcomes, const SensorParams& sensor);
 
   /// The prediction step (motion_model.hpp): moves TP as mass from t0_s to t1_s, with no flux
-  /// through blocked or cleared cells; under the `cell` rule a cell that gathers more than 1
-  /// (mass driven against a wall) keeps 1. Every changed cell is touched and its γ recomputed.
+  /// through blocked cells; cleared cells absorb what flows into them (they stay at 0, so a found
+  /// target's disc takes mass out instead of piling it at its rim). Under the `cell` rule the
+  /// mass moved is a cell's expected number of targets n = −ln(1 − TP), so TP = 1 − e^−n stays
+  /// below 1 where flows meet (mass driven against a wall); the `fov` rule's distribution moves
+  /// as it is. Every changed cell is touched and its γ recomputed.
   void predict(const MotionModel& motion, double t0_s, double t1_s);
   /// Switches the density to `stage` (recomputes γ on every cell; O(grid), once per switch).
   void set_stage(Stage stage);

@@ -62,6 +62,10 @@ struct RunExtras {
   std::vector<Point2> start_positions;     ///< scenario: the initial UAV positions, map unit
   std::vector<double> start_headings_rad;  ///< scenario: their headings, radians from +x
   std::string sensing_state;               ///< scenario: the sensing stream (mt19937_64's <<)
+  bool moving = false;                     ///< scenario: the targets move (targets.motion)
+  std::vector<Point2> target_drifts;       ///< scenario, moving: the drift of all or of each target, unit/s
+  double target_diffusion = 0.0;           ///< scenario, moving: D, unit²/s
+  std::string motion_state;                ///< scenario, moving: the motion stream (mt19937_64's <<)
 };
 
 /// Sensing callback: given UAV `uav` and the cells in its field of view (with P(D|Z) of eq. 2),

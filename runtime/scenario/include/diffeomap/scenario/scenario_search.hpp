@@ -8,6 +8,7 @@
 /// Every draw uses uniform01 / standard_normal on std::mt19937_64, so a run replays bit for bit
 /// on every platform.
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -42,7 +43,8 @@ struct RunStreams {
   std::mt19937_64 truth;    ///< target positions, random means, initial poses
   std::mt19937_64 sensing;  ///< detection outcomes
   std::mt19937_64 planner;  ///< random choices of the algorithm (the swarm's seed, waypoints)
-  /// Derives the three streams from `seed`.
+  std::mt19937_64 motion;   ///< the true targets' motion (targets.motion)
+  /// Derives the four streams from `seed` (the first three as before the motion stream existed).
   explicit RunStreams(std::uint64_t seed);
 };
 
@@ -64,8 +66,17 @@ std::optional<Point2> random_free_point(const FreeSpace& free, std::mt19937_64& 
 /// The true state of the world for one run.
 struct GroundTruth {
   std::vector<Point2> means;                 ///< expected target positions μ_k (given or drawn), unit
-  std::vector<Point2> targets;               ///< true target positions (in F), unit
+  std::vector<Point2> targets;               ///< true target positions (in F), unit; at the start
+                                             ///< when they move (ScenarioSearch moves them on)
   std::vector<formats::Pose2> start;         ///< initial UAV poses (in F)
+  /// Targets that move (searchsim): their positions at every step 0..horizon (target_paths);
+  /// empty for static targets.
+  std::vector<std::vector<Point2>> paths;
+  /// The targets' positions at step k (the last known after the horizon; `targets` when static).
+  const std::vector<Point2>& targets_at(int k) const {
+    if (paths.empty()) return targets;
+    return paths[static_cast<std::size_t>(std::clamp<long>(k, 0, static_cast<long>(paths.size()) - 1))];
+  }
 };
 
 /// Draws the ground truth of one run from the truth stream: random means (targets.means
@@ -106,8 +117,10 @@ class ScenarioSearch {
   ///         drawn (draw_truth)
   ScenarioSearch(const formats::Scenario& s, std::shared_ptr<const Transform> map, std::uint64_t seed);
   /// Resumes a run from its parts (a restored swarm, the run's truth and its sensing stream), as
-  /// a checkpoint of the run holds them.
-  ScenarioSearch(Swarm swarm, GroundTruth truth, std::mt19937_64 sensing);
+  /// a checkpoint of the run holds them; with `motion`, the targets move on from where `truth`
+  /// holds them, on the motion stream `motion_rng`.
+  ScenarioSearch(Swarm swarm, GroundTruth truth, std::mt19937_64 sensing,
+                 std::optional<formats::TargetMotion> motion = std::nullopt, std::mt19937_64 motion_rng = {});
   /// Writes the run (the swarm with RunExtras::Kind::scenario: truth and sensing stream) as one
   /// checkpoint (Swarm::save's format).
   void save(std::ostream& out) const;
@@ -120,7 +133,9 @@ class ScenarioSearch {
   static ScenarioSearch from_checkpoint(Swarm swarm, const RunExtras& extras);
   /// One step: the swarm senses through the true sensor (TrueTargetModel on the sensing
   /// stream), fuses, declares and moves, by its own control or, with options.velocities, by the
-  /// caller's (Swarm::step: speed and turn limits and the safety step, so no input leaves F).
+  /// caller's (Swarm::step: speed and turn limits and the safety step, so no input leaves F);
+  /// then targets that move take their step (target_motion.hpp), so a declaration counts for the
+  /// cell a target was in when it was sensed.
   /// @throws diffeomap::Error as Swarm::step (the run is left as it was)
   StepReport step(const StepOptions& options = {});
   /// The swarm.
@@ -142,6 +157,8 @@ class ScenarioSearch {
   std::mt19937_64 sensing_;
   Swarm swarm_;
   std::shared_ptr<const TrueTargetModel> sensor_;
+  std::optional<formats::TargetMotion> motion_;  // targets.motion; none: static targets
+  std::mt19937_64 motion_rng_;
 };
 
 }  // namespace diffeomap::scenario
