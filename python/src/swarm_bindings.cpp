@@ -92,6 +92,15 @@ const std::map<std::string, Setter>& setters() {
       {"p_max", nested(&rt::SwarmParams::sensor, &rt::SensorParams::p_max)},
       {"confirm_looks", nested(&rt::SwarmParams::probability_map, &rt::MapParams::confirm_looks)},
       {"found_clear_radius", nested(&rt::SwarmParams::probability_map, &rt::MapParams::found_clear_radius)},
+      {"drift",
+       [](rt::SwarmParams& p, const py::handle& v) {
+         const auto d = v.cast<std::vector<double>>();
+         if (d.size() != 2) throw py::value_error("drift: expected (vx, vy), unit/s");
+         p.motion.drift = diffeomap::Vector2(d[0], d[1]);
+       }},
+      {"diffusion", nested(&rt::SwarmParams::motion, &rt::MotionParams::diffusion)},
+      {"predict", nested(&rt::SwarmParams::prediction, &rt::PredictionOptions::on)},
+      {"predict_every", nested(&rt::SwarmParams::prediction, &rt::PredictionOptions::every_steps)},
   };
   return s;
 }
@@ -331,7 +340,8 @@ targets: (T, 2) true target positions seen by the built-in simulated sensor of s
 Other keywords (runtime::SwarmParams): cell_size, density_side, comm_range, sigma,
 stop_tolerance, stop_steps, seed, gain (1/s), dt_s, v_max, max_turn_deg, clearance,
 height, alpha_deg, beta_deg, gamma_deg, p0, false_alarm, lambda_ (1/unit^2), p_max,
-confirm_looks, found_clear_radius. An unknown keyword raises TypeError.)doc")
+confirm_looks, found_clear_radius; for targets that move, drift ((vx, vy), unit/s), diffusion
+(unit^2/s), predict (bool) and predict_every (steps). An unknown keyword raises TypeError.)doc")
       .def_static("from_scenario",
                   [](const py::object& path, const py::object& map, std::uint64_t seed) {
                     const std::string p = py::str(py::module_::import("os").attr("fspath")(path));

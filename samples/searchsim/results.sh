@@ -130,6 +130,15 @@ last_snapshot() {  # last_snapshot RUN_DIR: the time of a run's last trajectory 
   ls "$1/"*_traj_t*.png | sed 's/.*_t\([0-9]*\)\.png/\1/' | sort -n | tail -1
 }
 
+# Targets that move (docs/results.md): the frozen moving set, prediction on and off, the sweep
+# and the oracle; and one map predicted past the U (one UAV far away, so that little is looked at).
+python3 "$ROOT/samples/searchsim/moving_targets.py" "$SIM" "$ROOT/samples/searchsim/sets/moving" --runs "$RUNS" \
+  --out "$OUT/moving" > "$OUT/moving_targets.md"
+rm -rf "$OUT/moving-picture"
+"$SIM" run "$ROOT/samples/scenario1.json" --seed 1 --full --set 'targets.motion={"drift":[0.005,0.002],"diffusion":2e-5}' \
+  --set uavs.count=1 --set 'uavs.initial=[[9.5,0.5,90]]' --out "$OUT/moving-picture" >&2
+for t in 125 375; do cp "$OUT/moving-picture/scenario1_coverage_prob_t$t.png" "$IMG/moving_prediction_t$t.png"; done
+
 # Pictures of one run per scenario (Fig. 7-10): seed 1, the cooperative search.
 for s in "$ROOT/samples/scenario1.json" "$ROOT/samples/scenario2.json"; do
   n=$(basename "$s" .json)
@@ -159,4 +168,4 @@ rm -rf "$OUT/scenario1-sweep" "$OUT/scenario1-random"
 cp "$OUT/scenario1-sweep/scenario1_sweep_traj_t500.png" "$IMG/"
 "$SIM" run "$ROOT/samples/scenario1.json" --algorithm random --seed 1 --out "$OUT/scenario1-random" >&2
 cp "$OUT/scenario1-random/scenario1_random_traj_t500.png" "$IMG/"
-echo "tables: $OUT/tables.md, $OUT/ablation.md, $OUT/trace.md, $OUT/forward_ablation.md, $OUT/presets.md, pictures: $IMG" >&2
+echo "tables: $OUT/tables.md, $OUT/ablation.md, $OUT/trace.md, $OUT/forward_ablation.md, $OUT/presets.md, $OUT/moving_targets.md, pictures: $IMG" >&2

@@ -262,3 +262,23 @@ def test_the_runtime_rejects_a_bad_start(scenario1_map):
     with pytest.raises(diffeomap.Error, match=r"^Swarm: UAV 0: heading_rad = nan: must be finite$"):
         diffeomap.Swarm(scenario1_map, positions=[[1.0, 5.0]], headings=[float("nan")])
     assert issubclass(diffeomap.Error, ValueError)  # bad input, as Python's own conversions say it
+
+
+def test_targets_that_move_move_the_maps(scenario1_map):
+    """drift/diffusion keywords: the prior's peak follows the drift where no UAV looks; predict=False keeps it."""
+    kw = dict(positions=[[9.0, 1.0]], headings=[0.0], means=[[1.5, 9.0]], cell_size=0.25)  # clear of the U
+    moving = diffeomap.Swarm(scenario1_map, drift=(0.02, 0.0), diffusion=1e-4, **kw)
+    still = diffeomap.Swarm(scenario1_map, drift=(0.02, 0.0), diffusion=1e-4, predict=False, **kw)
+    for _ in range(101):
+        moving.step(velocities=[[0.0, 0.0]])
+        still.step(velocities=[[0.0, 0.0]])
+    def peak(s):  # the centre of the cells within 5 % of the top (the mean sits on a cell corner)
+        tp = np.asarray(s.probability(0))
+        j, i = np.nonzero(tp >= 0.95 * tp.max())
+        return i.mean(), j.mean()
+    (i1, j1), (i0, j0) = peak(moving), peak(still)
+    assert abs(i1 - i0 - 8) <= 0.5 and abs(j1 - j0) <= 0.5  # 2 units east in 100 s: 8 cells of 0.25
+    with pytest.raises(ValueError, match=r"^drift: expected \(vx, vy\)"):
+        diffeomap.Swarm(scenario1_map, drift=(1.0,), **kw)
+    with pytest.raises(diffeomap.Error, match=r"^Swarm: prediction.every_steps = 0"):
+        diffeomap.Swarm(scenario1_map, drift=(0.02, 0.0), predict_every=0, **kw)
