@@ -263,3 +263,26 @@ def test_ramming_the_obstacle_is_stopped(env, scenario1_map):
     s0, s1, _, safety = fly(env, ram, 1000)
     assert env.incursions == 0 and incursions(scenario1_map, s0, s1) == 0
     assert safety > 100
+
+
+def test_moving_targets_are_searched_on_the_predicted_maps(scenario1_map, tmp_path):
+    """targets.motion: the env's truth moves, and its observations are the predicted maps."""
+    j = json.loads(SCENARIO1.read_text())
+    j["environment"] = str(SAMPLES / j["environment"])
+    j["targets"]["motion"] = {"drift": [0.01, 0.0], "diffusion": 1e-4}   # 10 m/s east
+    moving_path = tmp_path / "scenario1_moving.json"
+    moving_path.write_text(json.dumps(j))
+    j["coverage"] = {"predict": False}
+    unpredicted_path = tmp_path / "scenario1_unpredicted.json"
+    unpredicted_path.write_text(json.dumps(j))
+    moving, unpredicted = SearchEnv(moving_path, scenario1_map), SearchEnv(unpredicted_path, scenario1_map)
+    moving.reset(seed=4)
+    unpredicted.reset(seed=4)
+    start = np.array(moving.swarm.targets)
+    for _ in range(120):
+        om, *_ = moving.step({})
+        ou, *_ = unpredicted.step({})
+    # Both moved the truth alike (same streams); only the predicted maps moved with it.
+    np.testing.assert_array_equal(moving.swarm.targets, unpredicted.swarm.targets)
+    assert np.abs(np.array(moving.swarm.targets) - start).max() > 0.5            # over a kilometre in 120 s
+    assert any(not np.array_equal(om[a]["patch"], ou[a]["patch"]) for a in om)

@@ -25,8 +25,20 @@ def searchsim_log(scenario, dmap, seed, out, horizon=None):
     return json.loads((out / f"{name}_coverage_log.json").read_text())
 
 
-@pytest.mark.parametrize("scenario,seed,horizon", [(SCENARIO1, 1, None), (SAMPLED, 2, 60)])
+def moving_scenario(tmp_path):
+    """scenario1 with walking targets (10 m/s east, D = 100 m²/s), written beside the test's output."""
+    j = json.loads(SCENARIO1.read_text())
+    j["environment"] = str(SAMPLES / j["environment"])
+    j["targets"]["motion"] = {"drift": [0.01, 0.0], "diffusion": 1e-4}
+    path = tmp_path / "scenario1_moving.json"
+    path.write_text(json.dumps(j))
+    return path
+
+
+@pytest.mark.parametrize("scenario,seed,horizon", [(SCENARIO1, 1, None), (SAMPLED, 2, 60), ("moving", 3, 120)])
 def test_from_scenario_reproduces_searchsim_run(scenario1_map, scenario1_dmap, tmp_path, scenario, seed, horizon):
+    if scenario == "moving":  # targets that move: the truth, and so every look, must move alike
+        scenario = moving_scenario(tmp_path)
     log = searchsim_log(scenario, scenario1_dmap, seed, tmp_path, horizon)
     s = diffeomap.Swarm.from_scenario(scenario, scenario1_map, seed=seed)
     np.testing.assert_array_equal(s.targets, np.array(log["targets"]))
@@ -36,6 +48,8 @@ def test_from_scenario_reproduces_searchsim_run(scenario1_map, scenario1_dmap, t
         np.testing.assert_allclose(np.degrees(s.headings), uavs[:, 2], rtol=0, atol=1e-9)
         s.step()
     assert s.steps == len(log["steps"])
+    moved = not np.array_equal(s.targets, np.array(log["targets"]))
+    assert moved == ("moving" in str(scenario))  # the moving truth moved (and the others did not)
 
 
 def test_from_scenario_accepts_a_path_and_checks_files(scenario1_dmap, tmp_path):
