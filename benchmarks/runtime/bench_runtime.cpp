@@ -18,6 +18,7 @@
 #include "city/city.hpp"
 #include "diffeomap/error.hpp"
 #include "diffeomap/runtime/map.hpp"
+#include "diffeomap/runtime/motion_model.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 
 using namespace diffeomap;
@@ -224,6 +225,29 @@ BENCHMARK(BM_ControlStepEngineered)
     ->Args({5, 1000, 0})
     ->Args({5, 1000, 1000})
     ->Unit(benchmark::kMicrosecond);
+
+/// The prediction step of one map (motion_model.hpp) on a side × side grid of unit cells with a
+/// tenth of its cells closed: a walker's drift and diffusion (one sub-step), and a diffusion that
+/// needs ten sub-steps.
+void BM_Predict(benchmark::State& state) {
+  const int side = static_cast<int>(state.range(0));
+  const CellGrid grid = CellGrid::over({Point2(0, 0), Point2(side, side)}, side, side);
+  std::vector<double> mass(grid.cells(), 1.0);
+  std::vector<std::uint8_t> closed(grid.cells(), 0);
+  for (int c = 0; c < grid.cells(); c += 10) closed[c] = 1;
+  MotionParams m;
+  m.drift = Vector2(0.01, 0.005);
+  m.diffusion = state.range(1) == 1 ? 0.01 : 2.4;
+  const DriftDiffusion model(grid, m);
+  double t = 0.0;
+  for (auto _ : state) {
+    model.predict(mass, closed, t, t + 1.0);
+    t += 1.0;
+    benchmark::DoNotOptimize(mass.data());
+  }
+  state.counters["cells/s"] = benchmark::Counter(static_cast<double>(grid.cells()), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_Predict)->ArgNames({"side", "substeps"})->Args({100, 1})->Args({1000, 1})->Args({1000, 10})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
