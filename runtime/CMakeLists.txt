@@ -11,6 +11,7 @@ add_library(diffeomap_runtime
   src/elementary.cpp
   src/free_space.cpp
   src/fusion.cpp
+  src/goal_source.cpp
   src/greedy_peak_goal.cpp
   src/makespan.cpp
   src/map.cpp

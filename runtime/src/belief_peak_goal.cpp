@@ -90,13 +90,7 @@ std::shared_ptr<GoalSource> BeliefPeakGoal::clone() const {
 std::optional<Goal> BeliefPeakGoal::goal(const SearchContext& context, int uav, const CellMoments& cell) const {
   const std::vector<int>& tour = plan_.tours[static_cast<std::size_t>(uav)];
   if (tour.empty()) return pattern_ ? pattern_->goal(context, uav, cell) : std::nullopt;
-  const Point2 p = plan_.peaks[static_cast<std::size_t>(tour.front())];
-  const std::optional<Point2> q = context.transform.phi(p);
-  if (!q) return std::nullopt;
-  Goal g;
-  g.q = *q;
-  g.p = p;
-  return g;
+  return steer_to(context.transform, plan_.peaks[static_cast<std::size_t>(tour.front())]);
 }
 
 }  // namespace diffeomap::runtime

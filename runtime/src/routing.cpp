@@ -6,14 +6,14 @@
 namespace diffeomap::runtime {
 
 namespace {
-/// `km` with every entry no path was found for replaced by the straight line.
-std::vector<std::vector<double>> straight_where_missing(std::vector<std::vector<double>> km,
+/// `lengths` (unit) with every entry no path was found for replaced by the straight line.
+std::vector<std::vector<double>> straight_where_missing(std::vector<std::vector<double>> lengths,
                                                         const std::vector<Point2>& from,
                                                         const std::vector<Point2>& to) {
   for (std::size_t i = 0; i < from.size(); ++i)
     for (std::size_t j = 0; j < to.size(); ++j)
-      if (!std::isfinite(km[i][j])) km[i][j] = (to[j] - from[i]).norm();
-  return km;
+      if (!std::isfinite(lengths[i][j])) lengths[i][j] = (to[j] - from[i]).norm();
+  return lengths;
 }
 }  // namespace
 

@@ -48,12 +48,7 @@ class FixedPointGoal final : public GoalSource {
  public:
   explicit FixedPointGoal(Point2 point) : point_(point) {}
   std::optional<Goal> goal(const SearchContext& context, int, const CellMoments&) const override {
-    const std::optional<Point2> q = context.transform.phi(point_);
-    if (!q) return std::nullopt;
-    Goal g;
-    g.q = *q;
-    g.p = point_;
-    return g;
+    return steer_to(context.transform, point_);  // nullopt leaves the UAV to the next source
   }
   std::shared_ptr<GoalSource> clone() const override { return std::make_shared<FixedPointGoal>(*this); }
 

@@ -55,6 +55,10 @@ struct Goal {
                              ///< cell), and the UAV hovers
 };
 
+/// The steered goal at a point p of F: q = φ(p), p kept as its preimage; nullopt where φ is not
+/// defined (p outside F).
+std::optional<Goal> steer_to(const Transform& transform, const Point2& p);
+
 /// A source of goals (see the file comment).
 class GoalSource {
  public:
