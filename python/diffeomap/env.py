@@ -333,6 +333,7 @@ class SearchEnv(_Base):
             if v.shape != (2,) or not np.all(np.isfinite(v)):
                 raise ValueError(f"SearchEnv.step: the action of {agent!r} must be 2 finite numbers, got {a!r}")
             desired[self._index[agent]] = v
+        self._target_cells = np.array(self.swarm.target_cells)  # where the targets are sensed (they may move)
         report = self.swarm.step(velocities=desired)
 
         rewards = {a: -self.time_cost for a in self.agents}

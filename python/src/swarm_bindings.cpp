@@ -277,7 +277,7 @@ rt::StepReport step(SwarmHandle& h, const py::object& sensor, const py::object& 
     const rt::Sensor given = [&](int i, auto, auto out) {
       std::copy(outcomes[i].begin(), outcomes[i].end(), out.begin());
     };
-    return s.step(given, options);
+    return h.run ? h.run->step(given, options) : s.step(given, options);  // a scenario's truth moves on
   }
   return h.run ? h.run->step(options) : s.step(s.cell_centre_sensor(h.targets), options);
 }

@@ -99,6 +99,8 @@ void run_extras(Ar& ar, RunExtras& e, std::size_t limit) {
   if constexpr (Ar::is_loading::value) {
     if (e.target_drifts.size() != 1 && e.target_drifts.size() != e.targets.size())
       throw Error("checkpoint: the run's target drifts are neither one nor one per target");
+    for (const Point2& d : e.target_drifts)
+      if (!d.allFinite()) throw Error("checkpoint: a target drift is not finite");
     if (!(e.target_diffusion >= 0.0) || !std::isfinite(e.target_diffusion))
       throw Error("checkpoint: the run's target diffusion is not a finite number >= 0");
   }

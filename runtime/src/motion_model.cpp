@@ -5,16 +5,29 @@
 #include <cmath>
 
 #include "diffeomap/error.hpp"
+#include "diffeomap/text.hpp"
 
 namespace diffeomap::runtime {
 
 DriftDiffusion::DriftDiffusion(const CellGrid& grid, const MotionParams& params) : grid_(grid), params_(params) {
-  DIFFEOMAP_ASSERT(std::isfinite(params.drift.x()) && std::isfinite(params.drift.y()), "drift must be finite");
-  DIFFEOMAP_ASSERT(std::isfinite(params.diffusion) && params.diffusion >= 0.0, "diffusion must be finite and >= 0");
+  if (!params.drift.allFinite()) throw Error("DriftDiffusion: the drift is not finite");
+  if (!(params.diffusion >= 0.0) || !std::isfinite(params.diffusion))
+    throw Error("DriftDiffusion: the diffusion is not a finite number >= 0");
 }
 
 std::pair<long, long> DriftDiffusion::shift_at(double t_s) const {
-  return {std::lround(params_.drift.x() * t_s / grid_.dx), std::lround(params_.drift.y() * t_s / grid_.dy)};
+  const auto cells = [](double v) { return std::lround(std::clamp(v, -1e15, 1e15)); };
+  return {cells(params_.drift.x() * t_s / grid_.dx), cells(params_.drift.y() * t_s / grid_.dy)};
+}
+
+int DriftDiffusion::substeps(double dt_s) const {
+  const double r = params_.diffusion * dt_s * (1.0 / (grid_.dx * grid_.dx) + 1.0 / (grid_.dy * grid_.dy));
+  // A cell gives away at most 2·(rx + ry) of its mass per sub-step: keep that at most 1.
+  const double m = std::ceil(2.0 * r);
+  if (!(m <= kMaxDiffusionSubsteps))
+    throw Error(printf_string("DriftDiffusion: D = %g over %g s needs %g diffusion sub-steps (at most %d)",
+                              params_.diffusion, dt_s, m, kMaxDiffusionSubsteps));
+  return std::max(1, static_cast<int>(m));
 }
 
 void DriftDiffusion::predict(std::vector<double>& mass, const std::vector<std::uint8_t>& closed, double t0_s,
@@ -23,10 +36,11 @@ void DriftDiffusion::predict(std::vector<double>& mass, const std::vector<std::u
                    "one mass and one closed flag per grid cell");
   DIFFEOMAP_ASSERT(t1_s >= t0_s, "the prediction runs forward in time");
   // The shifts owed since t0: differences of the rounded total, so no step loses a fraction.
+  // More shifts than the grid is wide change nothing: the mass is against the walls by then.
   const auto [i0, j0] = shift_at(t0_s);
   const auto [i1, j1] = shift_at(t1_s);
-  for (long k = i0; k != i1; k += (i1 > i0 ? 1 : -1)) shift(mass, closed, i1 > i0 ? 1 : -1, 0);
-  for (long k = j0; k != j1; k += (j1 > j0 ? 1 : -1)) shift(mass, closed, 0, j1 > j0 ? 1 : -1);
+  for (long k = 0; k < std::min<long>(std::abs(i1 - i0), grid_.nx); ++k) shift(mass, closed, i1 > i0 ? 1 : -1, 0);
+  for (long k = 0; k < std::min<long>(std::abs(j1 - j0), grid_.ny); ++k) shift(mass, closed, 0, j1 > j0 ? 1 : -1);
   if (params_.diffusion > 0.0) diffuse(mass, closed, t1_s - t0_s);
 }
 
@@ -49,8 +63,7 @@ void DriftDiffusion::shift(std::vector<double>& mass, const std::vector<std::uin
 void DriftDiffusion::diffuse(std::vector<double>& mass, const std::vector<std::uint8_t>& closed, double dt_s) const {
   const double rx = params_.diffusion * dt_s / (grid_.dx * grid_.dx);
   const double ry = params_.diffusion * dt_s / (grid_.dy * grid_.dy);
-  // A cell gives away at most 2·(rx + ry) of its mass per sub-step: keep that at most 1.
-  const int substeps = std::max(1, static_cast<int>(std::ceil(2.0 * (rx + ry))));
+  const int substeps = this->substeps(dt_s);
   const double ax = rx / substeps, ay = ry / substeps;
   std::vector<double> out(mass.size());
   auto open = [&](int i, int j) { return i >= 0 && i < grid_.nx && j >= 0 && j < grid_.ny && !closed[grid_.index(i, j)]; };

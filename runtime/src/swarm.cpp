@@ -36,6 +36,14 @@ void check_motion_input(const SwarmParams& p) {
     throw Error(printf_string("Swarm: motion.diffusion = %g: must be a finite number >= 0", p.motion.diffusion));
   if (p.prediction.every_steps < 1)
     throw Error(printf_string("Swarm: prediction.every_steps = %d: must be at least 1", p.prediction.every_steps));
+  // Diffusion sub-steps of one prediction on cells of cell_size (half the limit: the grid's
+  // cells are rounded to fit the box).
+  const double substeps = 4.0 * p.motion.diffusion * p.control.dt_s * p.prediction.every_steps / (p.cell_size * p.cell_size);
+  if (p.motion.moving() && p.prediction.on && !(substeps <= 0.5 * kMaxDiffusionSubsteps))
+    throw Error(printf_string("Swarm: motion.diffusion = %g: a prediction every %d steps of %g s on cells of %g "
+                              "would take %.3g diffusion sub-steps (at most %d): lower D or predict_every",
+                              p.motion.diffusion, p.prediction.every_steps, p.control.dt_s, p.cell_size, substeps,
+                              kMaxDiffusionSubsteps / 2));
 }
 
 // The embedder's input, checked where it enters (issue 32): one Error naming the value, never an

@@ -76,10 +76,10 @@ std::optional<double> time_bound_s(const World& w, const GroundTruth& truth) {
       if (!found_in || w.blocked[*found_in]) continue;
       const Point2 here = w.grid.center(*found_in);
       if (centre[j].empty() || centre[j].back() != here) centre[j].push_back(here);
-      const std::optional<int> looks = s.update == diffeomap::formats::MapUpdate::fov
-                                           ? std::optional<int>(1)
-                                           : declaration_looks(prior[*found_in], w.sensor, w.fov);
-      if (looks) c.declare[j] = std::min(c.declare[j], s.update == diffeomap::formats::MapUpdate::fov ? 0.0 : std::ceil(double(*looks) / uavs) - 1.0);
+      // Moving targets: the predicted map can lift a cell above its prior, so no look is counted.
+      const bool none = s.update == diffeomap::formats::MapUpdate::fov || !truth.paths.empty();
+      const std::optional<int> looks = none ? std::optional<int>(1) : declaration_looks(prior[*found_in], w.sensor, w.fov);
+      if (looks) c.declare[j] = std::min(c.declare[j], none ? 0.0 : std::ceil(double(*looks) / uavs) - 1.0);
     }
   for (int j = 0; j < n; ++j)
     if (centre[j].empty() || !std::isfinite(c.declare[j])) return std::nullopt;

@@ -50,10 +50,11 @@ std::optional<int> declaration_looks(double prior_tp, const diffeomap::runtime::
 /// The lower bound on the time to find every target of a run, seconds (see the file comment);
 /// nullopt when some target can never be declared. Targets that move (GroundTruth::paths): every
 /// leg is shortened further to the closest the two ends' trajectories ever come (each target
-/// replaced by the point of its whole path nearest to the other end, whatever the time), and a
-/// target's declaration looks are the fewest over the cells its path crosses.
+/// replaced by the point of its whole path nearest to the other end, whatever the time), and no
+/// declaration look is counted (the predicted map can lift a cell above its prior).
 std::optional<double> time_bound_s(const World& world, const GroundTruth& truth);
 
+/// (Targets that move: the coverage bound still takes the targets' static distribution.)
 /// The coverage bound of a run with sampled targets: the expected number of targets inside the
 /// `swept_area` (unit²) free cells of highest density, the density being Σ_k of N(μ_k, σ²)'s mass
 /// per free cell normalised over the free cells (the truth's distribution restricted to F). The

@@ -49,7 +49,7 @@ struct UavExplanation {
   double near_in_view_s = 0;     ///< of that time, with that target's cell in the field of view, s
   int goal_steps = 0;            ///< steps with a reported goal while some target was undeclared
   double mean_goal_to_target = -1.0;  ///< over those steps: goal to nearest undeclared target (unit; −1: none)
-  double goal_in_view_s = 0;     ///< time the goal's cell was in the UAV's field of view, s
+  double goal_in_view_s = 0;     ///< of those steps, the time the goal's cell was in the UAV's field of view, s
 };
 
 /// The per-target tallies of a run.

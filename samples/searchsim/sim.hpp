@@ -33,6 +33,10 @@ std::optional<AlgorithmKind> parse_algorithm(const std::string& name);
 /// behind passages narrower than twice the margin stay reachable (steer keeps every step free).
 inline constexpr double kFallbackMarginShare = 1.0 / 3.0;
 
+/// The most target positions a run with moving targets records (steps × targets; 400 MB of
+/// paths): a longer run is refused before it starts.
+inline constexpr double kMaxPathPositions = 2.5e7;
+
 /// Everything about a scenario that does not change between runs. Immutable after construction,
 /// so runs on several threads share it.
 struct World {

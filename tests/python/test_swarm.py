@@ -50,6 +50,9 @@ def test_from_scenario_reproduces_searchsim_run(scenario1_map, scenario1_dmap, t
     assert s.steps == len(log["steps"])
     moved = not np.array_equal(s.targets, np.array(log["targets"]))
     assert moved == ("moving" in str(scenario))  # the moving truth moved (and the others did not)
+    before = s.targets
+    s.step(lambda uav, cells, p: np.zeros(len(cells), bool))      # a caller's sensor: the truth moves on
+    assert np.array_equal(s.targets, before) == ("moving" not in str(scenario))
 
 
 def test_from_scenario_accepts_a_path_and_checks_files(scenario1_dmap, tmp_path):

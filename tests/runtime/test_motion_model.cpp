@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "diffeomap/error.hpp"
 #include "diffeomap/runtime/motion_model.hpp"
 #include "diffeomap/runtime/swarm.hpp"
 #include "diffeomap/runtime/transform.hpp"
@@ -146,6 +147,14 @@ TEST_CASE("motion: the drift moves whole cells at round(v·t/Δ)", "[runtime][mo
   for (int k = 0; k < 8; ++k) model.predict(mass, closed, k, k + 1.0);
   CHECK(mass[g.index(4, 3)] == 1.0);  // 0.25·8 = 2 cells east, 0.6·8 = 4.8 → 5 south
   CHECK_FALSE(MotionParams{}.moving());
+  CHECK_THROWS_AS(DriftDiffusion(g, motion(std::nan(""), 0.0, 0.0)), Error);
+  CHECK_THROWS_AS(DriftDiffusion(g, motion(0.0, 0.0, -1.0)), Error);
+  CHECK_THROWS_AS(DriftDiffusion(g, motion(0.0, 0.0, 1e6)).substeps(1.0), Error);
+  // A drift of 10¹⁸ cells a second shifts at most the grid's width (all mass against the wall).
+  std::vector<double> far(g.cells(), 0.0);
+  far[g.index(0, 0)] = 1.0;
+  DriftDiffusion(g, motion(1e18, 0.0, 0.0)).predict(far, closed, 0.0, 1.0);
+  CHECK(far[g.index(9, 0)] == 1.0);
   CHECK(motion(0, 0, 1).moving());
 }
 
@@ -190,6 +199,10 @@ TEST_CASE("motion: a swarm's maps carry the prior with the drift where no UAV lo
   bad = p;
   bad.motion.diffusion = -1.0;
   CHECK_THROWS_WITH(Swarm(map, bad, uavs), Catch::Matchers::Contains("motion.diffusion = -1"));
+  bad = p;
+  bad.prediction.on = true;
+  bad.motion.diffusion = 1e3;  // D·dt/Δ² = 16000: 64000 sub-steps a prediction
+  CHECK_THROWS_WITH(Swarm(map, bad, uavs), Catch::Matchers::Contains("diffusion sub-steps (at most 5000)"));
 }
 
 TEST_CASE("motion: true targets reflect off walls and never leave F", "[runtime][motion][truth]") {

@@ -316,17 +316,31 @@ ScenarioSearch::ScenarioSearch(Swarm swarm, GroundTruth truth, std::mt19937_64 s
                                std::optional<formats::TargetMotion> motion, std::mt19937_64 motion_rng)
     : truth_(std::move(truth)), sensing_(sensing), swarm_(std::move(swarm)),
       sensor_(std::make_shared<TrueTargetModel>(swarm_.params().sensor, swarm_.search_grid().grid, truth_.targets)),
-      motion_(std::move(motion)), motion_rng_(motion_rng) {}
+      motion_(std::move(motion)), motion_rng_(motion_rng) {
+  if (!motion_) return;
+  if (motion_->drift.size() != 1 && motion_->drift.size() != truth_.targets.size())
+    throw Error("ScenarioSearch: " + std::to_string(motion_->drift.size()) + " target drifts for " +
+                std::to_string(truth_.targets.size()) + " targets (one for all, or one per target)");
+  for (const Vector2& d : motion_->drift)
+    if (!d.allFinite()) throw Error("ScenarioSearch: a target drift is not finite");
+  if (!(motion_->diffusion >= 0.0) || !std::isfinite(motion_->diffusion))
+    throw Error("ScenarioSearch: the targets' diffusion is not a finite number >= 0");
+}
 
 Sensor ScenarioSearch::true_sensor() { return sensor_from(sensor_, swarm_, sensing_); }
 
-StepReport ScenarioSearch::step(const StepOptions& options) {
-  StepReport report = swarm_.step(true_sensor(), options);
-  if (motion_) {
-    move_targets(*motion_, swarm_.transform().free_space(), swarm_.params().control.dt_s, truth_.targets, motion_rng_);
-    sensor_ = std::make_shared<TrueTargetModel>(swarm_.params().sensor, swarm_.search_grid().grid, truth_.targets);
-  }
+StepReport ScenarioSearch::step(const StepOptions& options) { return step(true_sensor(), options); }
+
+StepReport ScenarioSearch::step(const Sensor& sensor, const StepOptions& options) {
+  StepReport report = swarm_.step(sensor, options);
+  move_truth();
   return report;
+}
+
+void ScenarioSearch::move_truth() {
+  if (!motion_) return;
+  move_targets(*motion_, swarm_.transform().free_space(), swarm_.params().control.dt_s, truth_.targets, motion_rng_);
+  sensor_ = std::make_shared<TrueTargetModel>(swarm_.params().sensor, swarm_.search_grid().grid, truth_.targets);
 }
 
 namespace {

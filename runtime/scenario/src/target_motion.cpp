@@ -28,7 +28,8 @@ Point2 reflected_step(const runtime::FreeSpace& free, const Point2& p, const Vec
   const Point2 hit = p + lo * d;
   const Vector2 n = free.escape_direction(hit);
   const Vector2 rest = (1.0 - lo) * (d - 2.0 * d.dot(n) * n);
-  if (rest.allFinite() && stays_free(free, hit, hit + rest) && stays_free(free, p, hit)) return hit + rest;
+  // Both legs and the chord (what a referee checks the step by) stay in F.
+  if (rest.allFinite() && stays_free(free, hit, hit + rest) && stays_free(free, p, hit + rest)) return hit + rest;
   for (const Vector2& r : {Vector2(-d.x(), d.y()), Vector2(d.x(), -d.y()), Vector2(-d)})
     if (stays_free(free, p, p + r)) return p + r;
   return p;

@@ -9,7 +9,7 @@
 ///  - drift: whole-cell shifts. After n predictions the mass has moved round(v·t/Δ) cells along
 ///    each axis (t the time predicted so far, Δ the cell side), so its mean lags the true drift by
 ///    at most half a cell and the drift adds no numerical diffusion (an upwind scheme would add
-///    v·Δ/2, 25 m²/s at 0.5 m/s on 100 m cells: five times the diffusion it is meant to model).
+///    v·Δ/2, 25 m²/s at 0.5 m/s on 100 m cells: five times a drifting target's D = 5 m²/s).
 ///    Mass that a shift would push into a closed cell or off the grid stays where it is.
 ///  - diffusion: the explicit five-point scheme in flux form, in m = ⌈2·D·dt·(1/Δx² + 1/Δy²)⌉
 ///    sub-steps so that no cell gives away more than it holds: stable and non-negative for any dt.
@@ -27,6 +27,10 @@
 #include "diffeomap/types.hpp"
 
 namespace diffeomap::runtime {
+
+/// The most diffusion sub-steps one prediction may take (D·dt/Δ² up to 2500 with square cells);
+/// Swarm refuses parameters that would need more, DriftDiffusion::predict throws.
+inline constexpr int kMaxDiffusionSubsteps = 10000;
 
 /// How the targets the maps look for move (`targets.motion` of a scenario, as the search models
 /// it: one drift for the whole map).
@@ -60,13 +64,18 @@ class MotionModel {
 class DriftDiffusion final : public MotionModel {
  public:
   /// @param grid the probability-map grid; @param params drift (unit/s) and diffusion (unit²/s)
+  /// @throws diffeomap::Error when the drift is not finite or the diffusion not finite and ≥ 0
   DriftDiffusion(const CellGrid& grid, const MotionParams& params);
   void predict(std::vector<double>& mass, const std::vector<std::uint8_t>& closed, double t0_s,
                double t1_s) const override;
   std::unique_ptr<MotionModel> clone() const override { return std::make_unique<DriftDiffusion>(*this); }
   /// The parameters.
   const MotionParams& params() const { return params_; }
-  /// Whole cells the drift has moved the mass along x and y by time t_s (round(v·t/Δ)).
+  /// Diffusion sub-steps a prediction over dt_s takes (see the file comment).
+  /// @throws diffeomap::Error when it would be more than kMaxDiffusionSubsteps
+  int substeps(double dt_s) const;
+  /// Whole cells the drift has moved the mass along x and y by time t_s (round(v·t/Δ), held
+  /// within ±10¹⁵).
   std::pair<long, long> shift_at(double t_s) const;
 
  private:

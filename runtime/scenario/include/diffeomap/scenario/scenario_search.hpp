@@ -138,6 +138,9 @@ class ScenarioSearch {
   /// cell a target was in when it was sensed.
   /// @throws diffeomap::Error as Swarm::step (the run is left as it was)
   StepReport step(const StepOptions& options = {});
+  /// One step with the caller's sensor instead of the true one (a simulator's own detections);
+  /// the truth still moves after it, as in step().
+  StepReport step(const Sensor& sensor, const StepOptions& options = {});
   /// The swarm.
   Swarm& swarm() { return swarm_; }
   /// The swarm (read-only).
@@ -153,6 +156,8 @@ class ScenarioSearch {
   ScenarioSearch(const formats::Scenario& s, std::shared_ptr<const Transform> map, RunStreams streams);
   // The true sensor on the sensing stream, as a Swarm::Sensor.
   Sensor true_sensor();
+  // Targets that move: their step after the swarm's (target_motion.hpp), and the sensor on them.
+  void move_truth();
   GroundTruth truth_;
   std::mt19937_64 sensing_;
   Swarm swarm_;

@@ -16,7 +16,8 @@
 namespace diffeomap::scenario {
 
 /// Where a target at p (in F) ends a step of displacement d: p + d when the segment stays in F,
-/// else the first reflection of d that does, else p.
+/// else its reflection off the wall it meets when both legs and the segment from p stay in F,
+/// else the first of d mirrored about either axis or reversed that does, else p.
 Point2 reflected_step(const runtime::FreeSpace& free, const Point2& p, const Vector2& d);
 
 /// One step of every target's motion (see the file comment).
@@ -25,7 +26,8 @@ void move_targets(const formats::TargetMotion& motion, const runtime::FreeSpace&
                   std::vector<Point2>& targets, std::mt19937_64& rng);
 
 /// The targets' positions at every step 0..steps (index 0: `start`), from a copy of the motion
-/// stream: what searchsim's oracle and bound know, and what a ScenarioSearch flies through.
+/// stream: what searchsim's oracle and bound know. A ScenarioSearch draws the same steps one at a
+/// time (move_targets on the same stream), so its truth passes through the same positions.
 std::vector<std::vector<Point2>> target_paths(const formats::TargetMotion& motion, const runtime::FreeSpace& free,
                                               double dt_s, int steps, std::vector<Point2> start,
                                               std::mt19937_64 rng);
