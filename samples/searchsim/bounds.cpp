@@ -69,17 +69,21 @@ std::optional<double> time_bound_s(const World& w, const GroundTruth& truth) {
   std::vector<std::vector<Point2>> centre(n);
   c.declare.assign(n, kInf);
   const std::size_t times = truth.paths.empty() ? 1 : truth.paths.size();
+  // Declaration looks count for static targets under the cell rule only: the fov rule declares at
+  // once, and for moving targets the predicted map can lift a cell above its prior.
+  const bool count_looks = s.update == diffeomap::formats::MapUpdate::cell && truth.paths.empty();
   for (int j = 0; j < n; ++j)
     for (std::size_t t = 0; t < times; ++t) {
-      const Point2& at = truth.paths.empty() ? truth.targets[j] : truth.paths[t][j];
-      const std::optional<int> found_in = w.grid.cell_of(at);
+      const std::optional<int> found_in = w.grid.cell_of(truth.targets_at(static_cast<int>(t))[j]);
       if (!found_in || w.blocked[*found_in]) continue;
       const Point2 here = w.grid.center(*found_in);
       if (centre[j].empty() || centre[j].back() != here) centre[j].push_back(here);
-      // Moving targets: the predicted map can lift a cell above its prior, so no look is counted.
-      const bool none = s.update == diffeomap::formats::MapUpdate::fov || !truth.paths.empty();
-      const std::optional<int> looks = none ? std::optional<int>(1) : declaration_looks(prior[*found_in], w.sensor, w.fov);
-      if (looks) c.declare[j] = std::min(c.declare[j], none ? 0.0 : std::ceil(double(*looks) / uavs) - 1.0);
+      if (!count_looks) {
+        c.declare[j] = 0.0;
+        continue;
+      }
+      if (const std::optional<int> looks = declaration_looks(prior[*found_in], w.sensor, w.fov))
+        c.declare[j] = std::min(c.declare[j], std::ceil(double(*looks) / uavs) - 1.0);
     }
   for (int j = 0; j < n; ++j)
     if (centre[j].empty() || !std::isfinite(c.declare[j])) return std::nullopt;

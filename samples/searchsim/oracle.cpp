@@ -27,6 +27,12 @@ double path_length(const std::optional<std::vector<Point2>>& path, const Point2&
   return l;
 }
 
+/// The grid cell holding p, −1 outside the grid.
+int cell_index(const diffeomap::runtime::CellGrid& grid, const Point2& p) {
+  const std::optional<int> c = grid.cell_of(p);
+  return c ? *c : -1;
+}
+
 }  // namespace
 
 /// The tour costs the oracle plans with: path lengths at v_max in steps, one step to declare.
@@ -56,12 +62,11 @@ std::optional<std::vector<Point2>> OracleMover::path(const Point2& a, const Poin
 }
 
 OracleMover::OracleMover(const World& w, const GroundTruth& truth)
-    : world_(w), paths_(truth.paths) {
+    : world_(w), truth_(truth) {
   const int uavs = static_cast<int>(truth.start.size());
   for (const Point2& t : truth.targets) {
-    const std::optional<int> c = w.grid.cell_of(t);
-    cell_.push_back(c ? *c : -1);
-    aim_.push_back(c ? w.grid.center(*c) : t);
+    cell_.push_back(cell_index(w.grid, t));
+    aim_.push_back(cell_.back() >= 0 ? w.grid.center(cell_.back()) : t);
   }
   done_.assign(aim_.size(), 0);
   tours_ = min_makespan(costs(truth)).tours;
@@ -72,20 +77,17 @@ OracleMover::OracleMover(const World& w, const GroundTruth& truth)
 }
 
 void OracleMover::follow_moving_targets() {
-  const std::vector<Point2>& now = paths_[std::min<std::size_t>(step_, paths_.size() - 1)];
-  for (size_t j = 0; j < now.size(); ++j) {
-    const std::optional<int> c = world_.grid.cell_of(now[j]);
-    cell_[j] = c ? *c : -1;
-  }
+  const std::vector<Point2>& now = truth_.targets_at(step_);
+  for (size_t j = 0; j < now.size(); ++j) cell_[j] = cell_index(world_.grid, now[j]);
 }
 
 bool OracleMover::intercept(int uav, const Point2& at, int j) {
   const double speed = world_.limits.speed * world_.limits.dt;
-  const std::size_t eta = static_cast<std::size_t>(std::ceil((paths_[std::min<std::size_t>(step_, paths_.size() - 1)][j] - at).norm() / speed));
-  const Point2& then = paths_[std::min<std::size_t>(step_ + eta, paths_.size() - 1)][j];
-  const std::optional<int> c = world_.grid.cell_of(then);
-  aim_[j] = c ? world_.grid.center(*c) : then;
-  return (c ? *c : -1) != aimed_cell_[uav];
+  const int eta = static_cast<int>(std::ceil((truth_.targets_at(step_)[j] - at).norm() / speed));
+  const Point2& then = truth_.targets_at(step_ + eta)[j];
+  const int c = cell_index(world_.grid, then);
+  aim_[j] = c >= 0 ? world_.grid.center(c) : then;
+  return c != aimed_cell_[uav];
 }
 
 void OracleMover::declared(const std::vector<int>& cells) {
@@ -111,8 +113,7 @@ void OracleMover::head_for(int uav, const Point2& at, int j) {
   if (p) follow_[uav].waypoints.assign(p->begin(), p->end());
   else follow_[uav].waypoints.push_back(aim_[j]);
   heading_for_[uav] = j;
-  const std::optional<int> c = world_.grid.cell_of(aim_[j]);
-  aimed_cell_[uav] = c ? *c : -1;
+  aimed_cell_[uav] = cell_index(world_.grid, aim_[j]);
 }
 
 void OracleMover::go_round(int uav, const Pose2& pose, int j) {
@@ -141,13 +142,13 @@ std::vector<Pose2> OracleMover::step(const std::vector<Pose2>& poses) {
       next[i] = poses[i];
       continue;
     }
-    const bool moved = !paths_.empty() && intercept(uav, poses[i].position, j);
+    const bool moved = !truth_.paths.empty() && intercept(uav, poses[i].position, j);
     if (heading_for_[uav] != j || moved) head_for(uav, poses[i].position, j);
     else if (follow_[uav].done()) go_round(uav, poses[i], j);
     next[i] = follow_[uav].step(poses[i], world_.limits, world_.free);
   }
   ++step_;
-  if (!paths_.empty()) follow_moving_targets();
+  if (!truth_.paths.empty()) follow_moving_targets();
   return next;
 }
 

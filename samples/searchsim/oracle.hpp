@@ -25,6 +25,7 @@ namespace searchsim {
 class OracleMover final : public Mover {
  public:
   /// @param world the world (free space, planner, limits, grid); @param truth the run's truth
+  /// (targets that move: read at every step, so it must outlive the mover)
   OracleMover(const World& world, const GroundTruth& truth);
   std::vector<Pose2> step(const std::vector<Pose2>& poses) override;
   void declared(const std::vector<int>& cells) override;
@@ -56,7 +57,7 @@ class OracleMover final : public Mover {
   std::vector<size_t> next_;             // per UAV: index of its current target in its tour
   std::vector<int> heading_for_;         // per UAV: the target its waypoints lead to (−1: none)
   std::vector<PathFollower> follow_;
-  std::vector<std::vector<Point2>> paths_;  // moving targets: positions per step (empty: static)
+  const GroundTruth& truth_;               // moving targets: their paths (GroundTruth::targets_at)
   int step_ = 0;                           // steps flown
   std::vector<int> aimed_cell_;            // per UAV: the cell its waypoints lead to
 };
