@@ -1,13 +1,20 @@
 #!/usr/bin/env python3
 """Targets that move, measured: prediction on against off, the sweep and the oracle.
 
-Usage: moving_targets.py SEARCHSIM SET_DIR [--runs 20] [--out DIR]
+Usage: moving_targets.py SEARCHSIM SET_DIR [--runs 20] [--setting paper|sar] [--out DIR]
 For every scenario of a frozen set (SET_DIR/*.json but set.json; `searchsim scenarios
 generate`), two kinds of motion: walking (1 m/s, D = 1 m²/s) and drifting (0.5 m/s,
 D = 5 m²/s), all targets of a scenario in one direction drawn from the scenario's name (the maps
 predict with the mean drift, so a common direction is what they can know). Each is benched with
 the cooperative search (prediction on, the default, and `coverage.predict = false`), the sweep
 and the oracle. Prints a Markdown table per kind and writes DIR/moving_targets.json.
+
+Two settings (docs/results.md, "Targets that move"):
+  paper  the scenarios as generated: 100 m/s UAVs, sigma = 1 km, targets at their means, 500 s;
+         the search ends before a target has moved one cell, so prediction has nothing to win.
+  sar    a search-and-rescue setting: 15 m/s multicopters, a last known position known to
+         sigma = 300 m, targets drawn from the prior (mass prior), 1200 s of flight; a walker
+         moves 4 sigma before the horizon.
 """
 import argparse
 import hashlib
@@ -19,6 +26,13 @@ import sys
 import tempfile
 
 KINDS = {"walking": (1.0, 1.0), "drifting": (0.5, 5.0)}  # speed m/s, D m²/s
+# Overrides per setting, given the scenario's length unit per metre (the `_km` keys hold the
+# scenario's unit).
+SETTINGS = {
+    "paper": lambda u: [],
+    "sar": lambda u: [f"uavs.speed_km_s={15.0 * u}", f"targets.sigma_km={300.0 * u}", "targets.truth=sampled",
+                      "targets.prior=mass", "time.horizon_s=1200"],
+}
 
 
 def unit_per_m(scenario):
@@ -48,6 +62,7 @@ def main():
     ap.add_argument("searchsim")
     ap.add_argument("set_dir")
     ap.add_argument("--runs", type=int, default=20)
+    ap.add_argument("--setting", choices=sorted(SETTINGS), default="paper")
     ap.add_argument("--out", default="out/moving_targets")
     a = ap.parse_args()
     scenarios = sorted(os.path.join(a.set_dir, f) for f in os.listdir(a.set_dir)
@@ -59,7 +74,7 @@ def main():
         for kind, (speed, diffusion) in KINDS.items():
             th = direction(name)
             motion = {"drift": [speed * u * math.cos(th), speed * u * math.sin(th)], "diffusion": diffusion * u * u}
-            sets = ["targets.motion=" + json.dumps(motion)]
+            sets = SETTINGS[a.setting](u) + ["targets.motion=" + json.dumps(motion)]
             on = bench(a.searchsim, scenario, a.runs, "coverage,sweep,oracle", sets)
             off = bench(a.searchsim, scenario, a.runs, "coverage", sets + ["coverage.predict=false"])
             row = {"scenario": name, "on": on["coverage"], "off": off["coverage"], "sweep": on["sweep"],
@@ -71,7 +86,8 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=a.out)
     with os.fdopen(fd, "w") as f:
-        json.dump({"runs": a.runs, "set": a.set_dir, "kinds": KINDS, "rows": rows}, f, indent=1)
+        json.dump({"runs": a.runs, "set": a.set_dir, "setting": a.setting, "overrides": SETTINGS[a.setting](0.001),
+                   "kinds": KINDS, "rows": rows}, f, indent=1)
     os.replace(tmp, os.path.join(a.out, "moving_targets.json"))
     print(f"| {len(scenarios)} scenarios × {a.runs} runs | found at horizon, prediction on | off | on / off "
           "| sweep | on / sweep | oracle | success on / off | UAV incursions | target incursions |")

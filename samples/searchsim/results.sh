@@ -130,14 +130,27 @@ last_snapshot() {  # last_snapshot RUN_DIR: the time of a run's last trajectory 
   ls "$1/"*_traj_t*.png | sed 's/.*_t\([0-9]*\)\.png/\1/' | sort -n | tail -1
 }
 
-# Targets that move (docs/results.md): the frozen moving set, prediction on and off, the sweep
-# and the oracle; and one map predicted past the U (one UAV far away, so that little is looked at).
-python3 "$ROOT/samples/searchsim/moving_targets.py" "$SIM" "$ROOT/samples/searchsim/sets/moving" --runs "$RUNS" \
-  --out "$OUT/moving" > "$OUT/moving_targets.md"
+# Targets that move (docs/results.md): the frozen moving set in the paper's setting and in the
+# search-and-rescue one, prediction on and off, the sweep and the oracle; and one map predicted
+# past the U (one UAV far away, so that little is looked at).
+for setting in paper sar; do
+  python3 "$ROOT/samples/searchsim/moving_targets.py" "$SIM" "$ROOT/samples/searchsim/sets/moving" --runs "$RUNS" \
+    --setting $setting --out "$OUT/moving-$setting" > "$OUT/moving_targets_$setting.md"
+done
 rm -rf "$OUT/moving-picture"
 "$SIM" run "$ROOT/samples/scenario1.json" --seed 1 --full --set 'targets.motion={"drift":[0.005,0.002],"diffusion":2e-5}' \
   --set uavs.count=1 --set 'uavs.initial=[[9.5,0.5,90]]' --out "$OUT/moving-picture" >&2
 for t in 125 375; do cp "$OUT/moving-picture/scenario1_coverage_prob_t$t.png" "$IMG/moving_prediction_t$t.png"; done
+# The search-and-rescue setting on moving-001, walkers at 1 m/s: the maps at t = 600 s with the
+# prediction on and off (the walkers' direction as moving_targets.py draws it from the name).
+for predict in on off; do
+  rm -rf "$OUT/moving-sar-$predict"
+  "$SIM" run "$ROOT/samples/searchsim/sets/moving/moving-001.json" --seed 1 --full \
+    --set 'targets.motion={"drift":[0.00027133,0.00096249],"diffusion":1e-6}' --set uavs.speed_km_s=0.015 \
+    --set targets.sigma_km=0.3 --set targets.truth=sampled --set targets.prior=mass --set time.horizon_s=1200 \
+    --set coverage.predict=$([ $predict = on ] && echo true || echo false) --out "$OUT/moving-sar-$predict" >&2
+  cp "$OUT/moving-sar-$predict/moving-001_coverage_prob_t600.png" "$IMG/moving_sar_predict_${predict}_t600.png"
+done
 
 # Pictures of one run per scenario (Fig. 7-10): seed 1, the cooperative search.
 for s in "$ROOT/samples/scenario1.json" "$ROOT/samples/scenario2.json"; do
@@ -168,4 +181,4 @@ rm -rf "$OUT/scenario1-sweep" "$OUT/scenario1-random"
 cp "$OUT/scenario1-sweep/scenario1_sweep_traj_t500.png" "$IMG/"
 "$SIM" run "$ROOT/samples/scenario1.json" --algorithm random --seed 1 --out "$OUT/scenario1-random" >&2
 cp "$OUT/scenario1-random/scenario1_random_traj_t500.png" "$IMG/"
-echo "tables: $OUT/tables.md, $OUT/ablation.md, $OUT/trace.md, $OUT/forward_ablation.md, $OUT/presets.md, $OUT/moving_targets.md, pictures: $IMG" >&2
+echo "tables: $OUT/tables.md, $OUT/ablation.md, $OUT/trace.md, $OUT/forward_ablation.md, $OUT/presets.md, $OUT/moving_targets_{paper,sar}.md, pictures: $IMG" >&2
