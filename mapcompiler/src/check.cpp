@@ -561,9 +561,18 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
     rep.metrics.push_back(resampling_area(map));
     return rep;
   }
+  // Item 5 draws its probes from rng after the samples, and item 4 draws none: measured first,
+  // it is the same, and a failure of it can spare the costly items.
+  CheckMetric continuous = continuity(m, rng);
+  if (o.skip_costly_after_failure && (!continuous.pass || !rep.passed())) {
+    rep.metrics.push_back(std::move(continuous));
+    rep.metrics.push_back(coverage(m, s));
+    rep.metrics.push_back(boundary_identity(m));
+    return rep;
+  }
   JacobianCheck jacobian = jacobian_check(m, s, o.threads);
   append(rep.metrics, std::move(jacobian.metrics));
-  rep.metrics.push_back(continuity(m, rng));
+  rep.metrics.push_back(std::move(continuous));
   rep.metrics.push_back(coverage(m, s));
   rep.metrics.push_back(area_integral(m, o.quadrature_n, o.threads));
   if (tables) rep.metrics.push_back(resampling_area(map));

@@ -478,7 +478,8 @@ void tabulate_map(formats::DmapFile& m, const CompileOptions& o) {
   formats::round_tables_to_precision(m);
 }
 
-/// Compile's built-in verification: the first contract metric of `scope` the map fails, if any.
+/// Compile's built-in verification: the first contract metric of `scope` the map fails, if any
+/// (items 1, 2 and 5 before the others).
 /// Below grid 256 the table-resolution metrics are only noted.
 std::optional<CheckMetric> verification_failure(const formats::DmapFile& m, const CompileOptions& o, CheckScope scope,
                                                 const std::function<void(const std::string&)>& note) {
@@ -487,6 +488,10 @@ std::optional<CheckMetric> verification_failure(const formats::DmapFile& m, cons
   co.quadrature_n = kVerifyQuadrature;
   co.scope = scope;
   co.threads = o.tabulate.threads;
+  // A failing try needs only one failure to respond to: items 4, 6.area and 8, three quarters of
+  // the verification, are measured once items 1, 2 and 5 pass (so a map failing both 4 and 5 is
+  // answered for 5 first).
+  co.skip_costly_after_failure = true;
   const CheckReport rep = check_map(m, co);
   const bool coarse = o.tabulate.grid_n < 256;
   for (const auto& x : rep.metrics) {

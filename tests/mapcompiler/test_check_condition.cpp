@@ -1,7 +1,9 @@
 // check's condition report (issue 20 item 1): the puncture estimate and cond(Jφ) beside it.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <map>
 #include <random>
+#include <string>
 
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/formats/dmap.hpp"
@@ -84,4 +86,60 @@ TEST_CASE("check's condition report on scenario 1's golden map", "[check][condit
   }
   CHECK(named == c.worst_samples);
   CHECK(c.worst_samples == std::max(1, c.measured.samples / 100));
+}
+
+namespace {
+/// The report's metrics by id.
+std::map<std::string, mapcompiler::CheckMetric> by_id(const mapcompiler::CheckReport& rep) {
+  std::map<std::string, mapcompiler::CheckMetric> out;
+  for (const auto& m : rep.metrics) out.emplace(m.id, m);
+  return out;
+}
+
+/// Every metric of `part` is in `full` with the same value and verdict.
+void require_same_metrics(const mapcompiler::CheckReport& part, const mapcompiler::CheckReport& full) {
+  const auto all = by_id(full);
+  for (const auto& m : part.metrics) {
+    INFO(m.id);
+    REQUIRE(all.count(m.id) == 1);
+    CHECK(all.at(m.id).value == m.value);
+    CHECK(all.at(m.id).pass == m.pass);
+  }
+}
+
+bool fails_cheap_item(const mapcompiler::CheckReport& rep) {
+  for (const auto& m : rep.metrics)
+    if (!m.pass && !m.informational && (m.id.rfind("1", 0) == 0 || m.id.rfind("2.", 0) == 0 || m.id == "5"))
+      return true;
+  return false;
+}
+}  // namespace
+
+TEST_CASE("check's skip_costly_after_failure: the same metrics, the costly ones only on a pass", "[check]") {
+  formats::DmapFile map = formats::read_dmap(std::string(DIFFEOMAP_TESTS_DIR) + "/golden/scenario1-v1.dmap");
+  mapcompiler::CheckOptions full;
+  full.samples_per_side = 60;
+  full.scope = mapcompiler::CheckScope::exact;
+  mapcompiler::CheckOptions quick = full;
+  quick.skip_costly_after_failure = true;
+
+  SECTION("a map that passes: every metric is measured") {
+    const mapcompiler::CheckReport a = mapcompiler::check_map(map, full), b = mapcompiler::check_map(map, quick);
+    REQUIRE_FALSE(fails_cheap_item(a));
+    REQUIRE(a.metrics.size() == b.metrics.size());
+    require_same_metrics(b, a);
+  }
+  SECTION("a damaged map: what is measured is the same, items 4, 6.area and 8 are skipped") {
+    // Every point collapse's centre moved by 30 % of its cell: the maps fold (det ≤ 0) and
+    // round-trip badly.
+    for (auto& step : map.steps)
+      if (formats::is_point_collapse(step.kind)) step.centre += 0.3 * bounding_box(step.cell).extent();
+    const mapcompiler::CheckReport a = mapcompiler::check_map(map, full), b = mapcompiler::check_map(map, quick);
+    REQUIRE(fails_cheap_item(a));
+    require_same_metrics(b, a);
+    const auto skipped = by_id(b);
+    for (const char* id : {"4.det", "4.fd", "6.area", "8"}) CHECK(skipped.count(id) == 0);
+    CHECK(by_id(a).count("4.det") == 1);
+    CHECK(b.metrics.size() < a.metrics.size());
+  }
 }

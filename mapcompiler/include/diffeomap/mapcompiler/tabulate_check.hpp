@@ -105,6 +105,10 @@ struct CheckOptions {
   /// the report does not depend on it (each sample is evaluated alone, the reductions run in
   /// sample order).
   int threads = 1;
+  /// For a caller that only needs the failures (compile's retries): when item 1, 2 or 5 fails,
+  /// the costly items 4, 6.area and 8 (and 6.table) are not measured; the report holds the rest. The
+  /// metrics measured are the same as without it.
+  bool skip_costly_after_failure = false;
 };
 
 /// Whether contract item `id` ("3.phi.max", "6.table", …) is one of the tables'.
