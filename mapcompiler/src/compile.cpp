@@ -638,10 +638,13 @@ class StagedCompile {
     throw Error(why.str());
   }
 
+  /// The refusal after the last way failed: the item, where it fails worst (lon/lat for a
+  /// geographic environment), then check's detail.
   std::string failure_message(const CheckMetric& failed) const {
     std::ostringstream msg;
-    msg << env_.path << ": the compiled map fails contract item " << failed.id << " (" << failed.name << " = "
-        << failed.value << ", limit " << failed.limit << "; " << failed.detail
+    msg << env_.path << ": the compiled map fails contract item " << failed.id;
+    if (failed.where) msg << " worst at " << fmt_point(*failed.where, env_.geo);
+    msg << " (" << failed.name << " = " << failed.value << ", limit " << failed.limit << "; " << failed.detail
         << "): this construction cannot handle the environment, no map written";
     return msg.str();
   }
