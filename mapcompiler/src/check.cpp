@@ -538,6 +538,13 @@ void append(std::vector<CheckMetric>& to, std::vector<CheckMetric> more) {
   for (auto& x : more) to.push_back(std::move(x));
 }
 
+/// Whether one of the exact maps' items 1 and 2 in `rep` fails (the table items do not count).
+bool exact_items_fail(const CheckReport& rep) {
+  return std::any_of(rep.metrics.begin(), rep.metrics.end(), [](const CheckMetric& x) {
+    return !x.pass && !x.informational && !is_table_item(x.id);
+  });
+}
+
 }  // namespace
 
 CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
@@ -564,7 +571,7 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
   // Item 5 draws its probes from rng after the samples, and item 4 draws none: measured first,
   // it is the same, and a failure of it can spare the costly items.
   CheckMetric continuous = continuity(m, rng);
-  if (o.skip_costly_after_failure && (!continuous.pass || !rep.passed())) {
+  if (o.skip_costly_after_failure && (!continuous.pass || exact_items_fail(rep))) {
     rep.metrics.push_back(std::move(continuous));
     rep.metrics.push_back(coverage(m, s));
     rep.metrics.push_back(boundary_identity(m));

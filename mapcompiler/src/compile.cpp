@@ -638,12 +638,12 @@ class StagedCompile {
     throw Error(why.str());
   }
 
-  /// The refusal after the last way failed: the item, where it fails worst (lon/lat for a
-  /// geographic environment), then check's detail.
+  /// The refusal after the last way failed: the item, the point of F it is blamed on
+  /// (CheckMetric::where; lon/lat for a geographic environment), then check's detail.
   std::string failure_message(const CheckMetric& failed) const {
     std::ostringstream msg;
     msg << env_.path << ": the compiled map fails contract item " << failed.id;
-    if (failed.where) msg << " worst at " << fmt_point(*failed.where, env_.geo);
+    if (failed.where) msg << " at " << fmt_point(*failed.where, env_.geo);
     msg << " (" << failed.name << " = " << failed.value << ", limit " << failed.limit << "; " << failed.detail
         << "): this construction cannot handle the environment, no map written";
     return msg.str();

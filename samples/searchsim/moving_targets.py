@@ -26,12 +26,11 @@ import sys
 import tempfile
 
 KINDS = {"walking": (1.0, 1.0), "drifting": (0.5, 5.0)}  # speed m/s, D m²/s
-# Overrides per setting, given the scenario's length unit per metre (the `_km` keys hold the
-# scenario's unit).
+# Overrides per setting (the `_km` keys are kilometres whatever the scenario's unit).
 SETTINGS = {
-    "paper": lambda u: [],
-    "sar": lambda u: [f"uavs.speed_km_s={15.0 * u}", f"targets.sigma_km={300.0 * u}", "targets.truth=sampled",
-                      "targets.prior=mass", "time.horizon_s=1200"],
+    "paper": [],
+    "sar": ["uavs.speed_km_s=0.015", "targets.sigma_km=0.3", "targets.truth=sampled", "targets.prior=mass",
+            "time.horizon_s=1200"],
 }
 
 
@@ -74,7 +73,7 @@ def main():
         for kind, (speed, diffusion) in KINDS.items():
             th = direction(name)
             motion = {"drift": [speed * u * math.cos(th), speed * u * math.sin(th)], "diffusion": diffusion * u * u}
-            sets = SETTINGS[a.setting](u) + ["targets.motion=" + json.dumps(motion)]
+            sets = SETTINGS[a.setting] + ["targets.motion=" + json.dumps(motion)]
             on = bench(a.searchsim, scenario, a.runs, "coverage,sweep,oracle", sets)
             off = bench(a.searchsim, scenario, a.runs, "coverage", sets + ["coverage.predict=false"])
             row = {"scenario": name, "on": on["coverage"], "off": off["coverage"], "sweep": on["sweep"],
@@ -86,7 +85,7 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=a.out)
     with os.fdopen(fd, "w") as f:
-        json.dump({"runs": a.runs, "set": a.set_dir, "setting": a.setting, "overrides": SETTINGS[a.setting](0.001),
+        json.dump({"runs": a.runs, "set": a.set_dir, "setting": a.setting, "overrides": SETTINGS[a.setting],
                    "kinds": KINDS, "rows": rows}, f, indent=1)
     os.replace(tmp, os.path.join(a.out, "moving_targets.json"))
     print(f"| {len(scenarios)} scenarios × {a.runs} runs | found at horizon, prediction on | off | on / off "

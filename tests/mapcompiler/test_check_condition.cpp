@@ -96,14 +96,15 @@ std::map<std::string, mapcompiler::CheckMetric> by_id(const mapcompiler::CheckRe
   return out;
 }
 
-/// Every metric of `part` is in `full` with the same value and verdict.
+/// Every metric of `part` is in `full` with the same value and verdict, in the same order.
 void require_same_metrics(const mapcompiler::CheckReport& part, const mapcompiler::CheckReport& full) {
-  const auto all = by_id(full);
+  std::size_t at = 0;  // where the last metric of `part` was found in `full`
   for (const auto& m : part.metrics) {
     INFO(m.id);
-    REQUIRE(all.count(m.id) == 1);
-    CHECK(all.at(m.id).value == m.value);
-    CHECK(all.at(m.id).pass == m.pass);
+    while (at < full.metrics.size() && full.metrics[at].id != m.id) ++at;
+    REQUIRE(at < full.metrics.size());
+    CHECK(full.metrics[at].value == m.value);
+    CHECK(full.metrics[at].pass == m.pass);
   }
 }
 
@@ -139,6 +140,7 @@ TEST_CASE("check's skip_costly_after_failure: the same metrics, the costly ones 
     require_same_metrics(b, a);
     const auto skipped = by_id(b);
     for (const char* id : {"4.det", "4.fd", "6.area", "8"}) CHECK(skipped.count(id) == 0);
+    for (const char* id : {"1", "2.backward", "2.forward", "5", "6.cover", "7"}) CHECK(skipped.count(id) == 1);
     CHECK(by_id(a).count("4.det") == 1);
     CHECK(b.metrics.size() < a.metrics.size());
   }
