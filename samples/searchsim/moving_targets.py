@@ -46,6 +46,18 @@ def direction(name):
     return 2.0 * math.pi * h / 0x100000000
 
 
+def overrides(setting, scenario, kind):
+    """The `--set` overrides of one scenario and kind of motion in a setting: the setting's, then
+    the targets' motion in the direction drawn from the scenario's name. results.sh draws its
+    pictures with these too."""
+    name = os.path.splitext(os.path.basename(scenario))[0]
+    u = unit_per_m(scenario)
+    speed, diffusion = KINDS[kind]
+    th = direction(name)
+    motion = {"drift": [speed * u * math.cos(th), speed * u * math.sin(th)], "diffusion": diffusion * u * u}
+    return SETTINGS[setting] + ["targets.motion=" + json.dumps(motion)]
+
+
 def bench(searchsim, scenario, runs, algorithms, sets):
     cmd = [searchsim, "bench", scenario, "--runs", str(runs), "--threads", "2", "--algorithms", algorithms,
            "--json", "--quiet"]
@@ -69,11 +81,8 @@ def main():
     rows = {k: [] for k in KINDS}
     for scenario in scenarios:
         name = os.path.splitext(os.path.basename(scenario))[0]
-        u = unit_per_m(scenario)
-        for kind, (speed, diffusion) in KINDS.items():
-            th = direction(name)
-            motion = {"drift": [speed * u * math.cos(th), speed * u * math.sin(th)], "diffusion": diffusion * u * u}
-            sets = SETTINGS[a.setting] + ["targets.motion=" + json.dumps(motion)]
+        for kind in KINDS:
+            sets = overrides(a.setting, scenario, kind)
             on = bench(a.searchsim, scenario, a.runs, "coverage,sweep,oracle", sets)
             off = bench(a.searchsim, scenario, a.runs, "coverage", sets + ["coverage.predict=false"])
             row = {"scenario": name, "on": on["coverage"], "off": off["coverage"], "sweep": on["sweep"],

@@ -142,12 +142,15 @@ rm -rf "$OUT/moving-picture"
   --set uavs.count=1 --set 'uavs.initial=[[9.5,0.5,90]]' --out "$OUT/moving-picture" >&2
 for t in 125 375; do cp "$OUT/moving-picture/scenario1_coverage_prob_t$t.png" "$IMG/moving_prediction_t$t.png"; done
 # The search-and-rescue setting on moving-001, walkers at 1 m/s: the maps at t = 600 s with the
-# prediction on and off (the walkers' direction as moving_targets.py draws it from the name).
+# prediction on and off, with moving_targets.py's own overrides.
+SAR_SCENARIO="$ROOT/samples/searchsim/sets/moving/moving-001.json"
+SAR_SETS=()
+while IFS= read -r s; do SAR_SETS+=(--set "$s"); done < <(python3 -c "import sys; sys.path.insert(0, sys.argv[1]);
+import moving_targets; print('\n'.join(moving_targets.overrides('sar', sys.argv[2], 'walking')))" \
+  "$ROOT/samples/searchsim" "$SAR_SCENARIO")
 for predict in on off; do
   rm -rf "$OUT/moving-sar-$predict"
-  "$SIM" run "$ROOT/samples/searchsim/sets/moving/moving-001.json" --seed 1 --full \
-    --set 'targets.motion={"drift":[0.00027133,0.00096249],"diffusion":1e-6}' --set uavs.speed_km_s=0.015 \
-    --set targets.sigma_km=0.3 --set targets.truth=sampled --set targets.prior=mass --set time.horizon_s=1200 \
+  "$SIM" run "$SAR_SCENARIO" --seed 1 --full "${SAR_SETS[@]}" \
     --set coverage.predict=$([ $predict = on ] && echo true || echo false) --out "$OUT/moving-sar-$predict" >&2
   cp "$OUT/moving-sar-$predict/moving-001_coverage_prob_t600.png" "$IMG/moving_sar_predict_${predict}_t600.png"
 done
