@@ -451,14 +451,24 @@ CheckMetric continuity(const Measured& m, std::mt19937& rng) {
 CheckMetric coverage(const Measured& m, const Samples& s) {
   int missing = 0;
   std::string first;
+  std::optional<Point2> where;  // the first uncovered sample's preimage
+  std::vector<Point2> failing;  // the uncovered samples' finite preimages: the maps on their paths are to blame
   for (std::size_t j = 0; j < s.target.size(); ++j) {
     const Point2& q = s.target[j];
     const Point2& p = s.inv_target[j];
     const bool ok = m.ev.in_free_space(p) && (s.back_target[j] - q).norm() <= 1e-9 * m.diam;
-    if (!ok && !missing++) first = pt(q) + " -> " + pt(p);
+    if (ok) continue;
+    if (!missing++) {
+      first = pt(q) + " -> " + pt(p);
+      if (finite(p)) where = p;
+    }
+    if (finite(p)) add_failing(failing, p);
   }
-  return metric("6.cover", "sampled points of conv(Q)\\K without a preimage in F (count)", missing, 0,
-                missing ? "first " + first : "all " + std::to_string(s.target.size()) + " covered");
+  CheckMetric out = metric("6.cover", "sampled points of conv(Q)\\K without a preimage in F (count)", missing, 0,
+                           missing ? "first " + first : "all " + std::to_string(s.target.size()) + " covered");
+  out.where = where;
+  out.failing = std::move(failing);
+  return out;
 }
 
 /// Item 6, area: ∫|det Jφ⁻¹| over conv(Q) (midpoint rule on quadrature_n² cells, refined next to

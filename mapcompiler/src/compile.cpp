@@ -668,7 +668,9 @@ class StagedCompile {
   /// The polygons whose maps distort most along the paths of the failing samples (or the worst
   /// one), each once, in polygon order.
   static std::vector<int> blamed_polygons(const CompilePlan& plan, const CheckMetric& failed) {
-    const Distortion kind = failed.id.rfind("2.", 0) == 0 ? Distortion::compression : Distortion::stretch;
+    // A lost round trip (items 2 and 6.cover, whose samples must map back) is a compression's.
+    const bool round_trip = failed.id.rfind("2.", 0) == 0 || failed.id == "6.cover";
+    const Distortion kind = round_trip ? Distortion::compression : Distortion::stretch;
     std::vector<Point2> points = failed.failing;
     if (points.empty() && failed.where) points.push_back(*failed.where);
     DistortionBlame blame(plan);

@@ -1,5 +1,6 @@
 // check's condition report (issue 20 item 1): the puncture estimate and cond(Jφ) beside it.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
@@ -143,5 +144,36 @@ TEST_CASE("check's skip_costly_after_failure: the same metrics, the costly ones 
     for (const char* id : {"1", "2.backward", "2.forward", "5", "6.cover", "7"}) CHECK(skipped.count(id) == 1);
     CHECK(by_id(a).count("4.det") == 1);
     CHECK(b.metrics.size() < a.metrics.size());
+  }
+}
+
+TEST_CASE("check's failing round trips and coverage name the points compile blames", "[check]") {
+  formats::DmapFile map = formats::read_dmap(std::string(DIFFEOMAP_TESTS_DIR) + "/golden/scenario1-v1.dmap");
+  // One obstacle is left uncollapsed: the points of conv(Q) over it have their preimages
+  // inside it, not in F.
+  const auto point_collapse = std::find_if(map.steps.begin(), map.steps.end(),
+                                           [](const auto& step) { return formats::is_point_collapse(step.kind); });
+  REQUIRE(point_collapse != map.steps.end());
+  map.steps.erase(point_collapse);
+  mapcompiler::CheckOptions o;
+  o.samples_per_side = 60;
+  o.scope = mapcompiler::CheckScope::exact;
+  const mapcompiler::CheckReport rep = mapcompiler::check_map(map, o);
+  const auto metrics = by_id(rep);
+  const Box2 box = inflated(bounding_box(map.region), 1e-9 * map.stats.diameter);
+  REQUIRE(metrics.count("6.cover") == 1);
+  REQUIRE_FALSE(metrics.at("6.cover").pass);
+  for (const char* id : {"1", "2.backward", "2.forward", "6.cover"}) {
+    const mapcompiler::CheckMetric& m = metrics.at(id);
+    if (m.pass) continue;
+    INFO("item " << id);
+    // compile's local rebuilds blame the polygons along these points' paths: a failing item
+    // without them sends the whole map to the next build stage.
+    REQUIRE(m.where.has_value());
+    REQUIRE_FALSE(m.failing.empty());
+    for (const Point2& p : m.failing) {
+      CHECK(std::isfinite(p.x()));
+      CHECK(box.contains(p));
+    }
   }
 }
