@@ -169,6 +169,8 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
 constexpr int kMaxLocalRebuilds = 10;
 /// … and one polygon at most this often another way (Attempt) within its stage.
 constexpr int kMaxAttemptsAvoided = 2;
+/// Rounds of cells flagged for exact evaluation where the tables miss (StagedCompile::verify_tables).
+constexpr int kMaxTableFlagRounds = 3;
 
 /// The cap on a composed candidate's own score (TransformOptions::composed_score_cap) of the last
 /// composed stage: measured on the tuning sets (envgen seeds 1 and 3), 2 and 4 kept fewer of the
@@ -576,7 +578,7 @@ class StagedCompile {
       std::optional<CheckMetric> failed = verify(m, CheckScope::exact);
       if (!failed) {
         tabulate_map(m, o_);
-        failed = verify(m, CheckScope::tables);
+        failed = verify_tables(m);
       }
       if (!failed) {
         for (const auto& s : plan->notes) note(s);
@@ -625,6 +627,25 @@ class StagedCompile {
     progress("verify", 0.0);
     std::optional<CheckMetric> failed = verification_failure(m, o_, scope, [this](const std::string& s) { note(s); });
     progress("verify", 1.0);
+    return failed;
+  }
+
+  /// The tables' verification. Where double tables miss the exact maps (item 3), the cells there
+  /// are evaluated exactly (flag_missing_cells) and the tables verified again, up to
+  /// kMaxTableFlagRounds times, before the polygons there are blamed: rebuilding a polygon more
+  /// conservatively for its tables' sake can cost its round trip (Campo Grande's lagoon,
+  /// docs/performance.md).
+  std::optional<CheckMetric> verify_tables(formats::DmapFile& m) {
+    std::optional<CheckMetric> failed = verify(m, CheckScope::tables);
+    for (int round = 0; failed && round < kMaxTableFlagRounds; ++round) {
+      const bool phi = failed->id.rfind("3.phi.", 0) == 0, inverse = failed->id.rfind("3.inv.", 0) == 0;
+      if (!(phi || inverse) || failed->failing.empty() || o_.precision != formats::TablePrecision::float64) break;
+      const int flagged = flag_missing_cells(m, failed->failing, inverse);
+      if (flagged == 0) break;
+      note(printf_string("%d table cells are pinned to exact evaluation where the tables missed contract item %s", flagged,
+                         failed->id.c_str()));
+      failed = verify(m, CheckScope::tables);
+    }
     return failed;
   }
 

@@ -340,6 +340,81 @@ void tabulate(formats::DmapFile& map, const TabulateOptions& o) {
   map.resample = resample_table(in);
 }
 
+namespace {
+/// Probes per side of a cell's sub-grid in flag_missing_cells, at quarters of the cell (corners
+/// excluded: the nodes are exact).
+constexpr int kTrustProbesPerSide = 5;
+/// The most cells flag_missing_cells probes per call: the spread stays local.
+constexpr int kMaxTrustProbedCells = 4096;
+
+/// True when bilinear interpolation in cell (i, j) misses value() by more than tol at a sub-grid
+/// probe inside the domain.
+template <class Value, class Dom>
+bool cell_misses(const GridSpec& g, const std::vector<double>& a, const std::vector<double>& b, int i, int j,
+                 Value value, Dom dom, double tol) {
+  const int n = kTrustProbesPerSide - 1;
+  for (int t = 0; t <= n; ++t)
+    for (int s = 0; s <= n; ++s) {
+      if ((s == 0 || s == n) && (t == 0 || t == n)) continue;
+      const double fx = static_cast<double>(s) / n, fy = static_cast<double>(t) / n;
+      const Point2 p = g.node(i, j) + Vector2(fx * g.spacing.x(), fy * g.spacing.y());
+      if (!dom(p)) continue;
+      if (!((value(p) - table_point(a, b, g, i, j, fx, fy)).norm() <= tol)) return true;
+    }
+  return false;
+}
+
+/// flag_missing_cells on one table: the seed cells pinned, then the spread to neighbours that
+/// miss.
+template <class Value, class Dom>
+int flag_spreading(const GridSpec& g, const std::vector<double>& a, const std::vector<double>& b,
+                   std::vector<std::uint8_t>& flags, const std::vector<Point2>& seeds, Value value, Dom dom,
+                   double tol) {
+  std::vector<std::uint8_t> seen(g.nodes(), 0);
+  std::vector<std::pair<int, int>> todo;  // (cell, seed?)
+  for (const Point2& p : seeds) {
+    int i = 0, j = 0;
+    double fx = 0.0, fy = 0.0;
+    if (locate(g, p, i, j, fx, fy)) todo.emplace_back(static_cast<int>(g.index(i, j)), 1);
+  }
+  int flagged = 0, probed = 0;
+  for (std::size_t next = 0; next < todo.size() && probed < kMaxTrustProbedCells; ++next) {
+    const auto [k, seed] = todo[next];
+    if (seen[static_cast<std::size_t>(k)]) continue;
+    seen[static_cast<std::size_t>(k)] = 1;
+    ++probed;
+    const int i = k % g.size.x(), j = k / g.size.x();
+    std::uint8_t& f = flags[static_cast<std::size_t>(k)];
+    if (!(f & nf::kPinned)) {
+      if (!seed && !cell_misses(g, a, b, i, j, value, dom, tol)) continue;
+      f |= nf::kStraddle | nf::kPinned;
+      ++flagged;
+    }
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di)
+        if (i + di >= 0 && j + dj >= 0 && i + di + 1 < g.size.x() && j + dj + 1 < g.size.y())
+          todo.emplace_back(static_cast<int>(g.index(i + di, j + dj)), 0);
+  }
+  return flagged;
+}
+}  // namespace
+
+int flag_missing_cells(formats::DmapFile& map, const std::vector<Point2>& points_of_F, bool inverse) {
+  const runtime::MapChain chain(map.steps);
+  const MapDomain dom(map);
+  // The runtime's re-qualification tolerance: a cell that misses by less keeps the contract.
+  const double tol = runtime::MapOptions{}.requalify_tol * bounding_box(map.hull).extent().norm();
+  if (!inverse)
+    return flag_spreading(
+        map.phi.grid, map.phi.u, map.phi.v, map.phi.flags, points_of_F, [&](const Point2& p) { return chain.phi(p); },
+        [&](const Point2& p) { return dom.free(p); }, tol);
+  std::vector<Point2> images;
+  for (const Point2& p : points_of_F) images.push_back(chain.phi(p));
+  return flag_spreading(
+      map.phi_inv.grid, map.phi_inv.x, map.phi_inv.y, map.phi_inv.flags, images,
+      [&](const Point2& q) { return chain.phi_inv(q); }, [&](const Point2& q) { return dom.in_hull(q); }, tol);
+}
+
 // ---------------------------------------------------------------------------------------------
 MapEvaluator::MapEvaluator(const formats::DmapFile& map)
     : map_(map), chain_(map.steps), domain_(std::make_shared<MapDomain>(map)) {

@@ -60,7 +60,7 @@ std::vector<std::uint64_t> fast_cells(const formats::GridSpec& g, const std::vec
       const std::uint8_t f01 = flags[g.index(i, j + 1)], f11 = flags[g.index(i + 1, j + 1)];
       const bool all_free = (f00 & f10 & f01 & f11 & nf::kFree) != 0;
       const bool bad = ((f00 | f10 | f01 | f11) & (nf::kObstacle | nf::kOutside | nf::kCollapse)) != 0;
-      bool ok = all_free && !bad;
+      bool ok = all_free && !bad && !(f00 & nf::kPinned);
       if (ok && (f00 & nf::kStraddle)) {
         ok = tol > 0.0 && clear(i, j);
         const std::size_t k00 = g.index(i, j), k10 = k00 + 1, k01 = k00 + nx, k11 = k01 + 1;
@@ -202,7 +202,7 @@ void Map::build_phi_patches(double tol) {
   for (int j = 0; tol > 0.0 && j + 1 < f_ny_; ++j)
     for (int i = 0; i + 1 < f_nx_; ++i) {
       const std::size_t c = static_cast<std::size_t>(j) * (f_nx_ - 1) + i;
-      if (test_bit(f_fast_, c) || !phi_cell_clear(i, j)) continue;
+      if (test_bit(f_fast_, c) || (file_.phi.flags[grid.index(i, j)] & nf::kPinned) || !phi_cell_clear(i, j)) continue;
       const Point2 o = grid.node(i, j);
       const Vector2 h(grid.spacing.x() / R, grid.spacing.y() / R);
       const std::vector<double> patch = exact_patch<R>(chain_, o, h);

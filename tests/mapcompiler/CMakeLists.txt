@@ -16,7 +16,7 @@ diffeomap_add_test(test_normalize
   LIBS diffeomap::mapcompiler CGAL::CGAL nlohmann_json::nlohmann_json)
 add_dependencies(test_normalize mapcompiler)  # the cli tests run the built tool
 diffeomap_add_test(test_transformation
-  SOURCES test_transformation.cpp test_check_condition.cpp test_quantiles.cpp
+  SOURCES test_transformation.cpp test_check_condition.cpp test_quantiles.cpp test_table_pinning.cpp
   LIBS diffeomap::mapcompiler)
 diffeomap_add_test(test_transformation_cli
   SOURCES test_transformation_cli.cpp

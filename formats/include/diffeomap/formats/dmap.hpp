@@ -47,6 +47,10 @@ inline constexpr std::uint8_t kOutside = 4;   ///< node outside the domain's out
 inline constexpr std::uint8_t kCollapse = 8;  ///< φ⁻¹ grid: node within a grid step of a collapse point of K
 inline constexpr std::uint8_t kStraddle = 16; ///< the grid cell (i, j) must be evaluated exactly
                                               ///< (boundary, collapse point or strong kink inside)
+inline constexpr std::uint8_t kPinned = 32;   ///< with kStraddle: the cell stays exact, never re-qualified
+                                              ///< at load (compile's verification found the table
+                                              ///< missing inside it); readers that predate it see
+                                              ///< kStraddle alone
 }  // namespace node_flags
 
 /// A regular grid of nodes over a box.

@@ -43,6 +43,20 @@ struct TabulateOptions {
 /// @param options grid sizes and threads
 void tabulate(formats::DmapFile& map, const TabulateOptions& options);
 
+/// Where a verification found the tables missing the exact maps: the grid cells of map.phi that
+/// hold one of `points_of_F`, and of map.phi_inv that hold φ of one, are pinned (kStraddle |
+/// kPinned: evaluated exactly at run time, never re-qualified at load), and so, spreading from
+/// them, is every neighbouring cell whose bilinear interpolation misses by more than the
+/// runtime's re-qualification tolerance (runtime::MapOptions::requalify_tol · diam) at one of its
+/// probes at the quarters of the cell. A thin steep layer can slip between the tabulation's five
+/// probes per cell and the runtime's nine; its neighbours along the layer usually miss too.
+/// @param map a tabulated map
+/// @param points_of_F points of F (unit of the map) where a table misses, e.g. the failing
+///        samples of contract item 3 (φ) or the preimages of its failing φ⁻¹ samples
+/// @param inverse true: pin map.phi_inv's cells at φ(points); false: map.phi's at the points
+/// @return the number of cells newly pinned
+int flag_missing_cells(formats::DmapFile& map, const std::vector<Point2>& points_of_F, bool inverse);
+
 struct MapDomain;
 
 /// Evaluates a compiled map exactly (the elementary maps, with the domain checks of `query`) or
