@@ -19,6 +19,7 @@ add_library(diffeomap_mapcompiler
   src/transformation.cpp
   src/tabulate.cpp
   src/check.cpp
+  src/recheck.cpp
   src/check_condition.cpp
   src/compile.cpp
   src/look.cpp

@@ -1,24 +1,30 @@
 // `check`: every property of the contract (transformation.md §6), measured on fixed-seed samples.
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <map>
+#include <memory>
 #include <sstream>
+#include <unordered_map>
 
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/mapcompiler/tabulate.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
+#include "diffeomap/runtime/box_grid.hpp"
 #include "diffeomap/runtime/elementary.hpp"
 #include "diffeomap/runtime/free_space.hpp"
 #include "check_condition.hpp"
+#include "check_internal.hpp"
 #include "det_integral.hpp"
 #include "map_domain.hpp"
 #include "parallel.hpp"
 #include "singular_values.hpp"
 
 namespace diffeomap::mapcompiler {
-namespace {
+namespace check_detail {
 
 bool finite(const Point2& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
 
@@ -73,24 +79,6 @@ CheckMetric metric(std::string id, std::string name, double value, double limit,
   return m;
 }
 
-/// What `check` measures on a map: the evaluator, the exact chain, the domain tests and the
-/// length scale, all read-only.
-struct Measured {
-  const formats::DmapFile& map;
-  const MapEvaluator& ev;
-  const runtime::MapChain& chain;
-  const MapDomain& domain;
-  double diam;  ///< diam(Q), unit: the scale of every relative error
-};
-
-/// The jittered samples of F and of conv(Q) \ K, and the exact images every item needs.
-struct Samples {
-  std::vector<Point2> free, target;  ///< points of F; points of conv(Q) \ K
-  std::size_t uniform_free = 0;      ///< free[0, uniform_free) are uniform (the cond distribution)
-  std::vector<Point2> phi_free, inv_target;    ///< φ(free), φ⁻¹(target)
-  std::vector<Point2> back_free, back_target;  ///< φ⁻¹(φ(free)), φ(φ⁻¹(target))
-};
-
 /// Jittered uniform samples of bbox(F) ∩ F and bbox(conv(Q)) ∩ conv(Q) \ K (n × n each), then
 /// samples close to every obstacle, where the maps stretch most, and around every collapse
 /// point, where φ⁻¹ blows up; with their exact images.
@@ -102,6 +90,20 @@ std::vector<Point2> images(const std::vector<Point2>& in, int threads, F f) {
     out[static_cast<std::size_t>(i)] = f(in[static_cast<std::size_t>(i)]);
   });
   return out;
+}
+
+/// Target samples on circles around collapse point k, where φ⁻¹ blows up (appended to s.target).
+void collapse_samples(const Measured& m, int k, std::mt19937& rng, Samples& s) {
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const Point2& centre = m.map.collapse_points[static_cast<std::size_t>(k)];
+  for (double r : {1e-7, 1e-5, 1e-3, 1e-2})
+    for (int a = 0; a < 64; ++a) {
+      const double t = 2 * kPi * (a + U(rng)) / 64;
+      const Point2 q = centre + r * m.diam * Vector2(std::cos(t), std::sin(t));
+      if (!m.ev.in_target(q)) continue;
+      s.target.push_back(q);
+      s.target_collapse.push_back(k);
+    }
 }
 
 Samples draw_samples(const Measured& m, int per_side, std::mt19937& rng, int threads) {
@@ -125,17 +127,17 @@ Samples draw_samples(const Measured& m, int per_side, std::mt19937& rng, int thr
   // with the obstacle, so it has no round trip and no Jacobian there. Such samples are left out.
   for (const auto& p : near)
     if (m.ev.in_free_space(p) && !m.domain.on_obstacle_boundary(p, 1e-12 * diam)) s.free.push_back(p);
-  for (const auto& k : m.map.collapse_points)
-    for (double r : {1e-7, 1e-5, 1e-3, 1e-2})
-      for (int a = 0; a < 64; ++a) {
-        const double t = 2 * kPi * (a + U(rng)) / 64;
-        const Point2 q = k + r * diam * Vector2(std::cos(t), std::sin(t));
-        if (m.ev.in_target(q)) s.target.push_back(q);
-      }
+  s.target_collapse.assign(s.target.size(), -1);
+  for (std::size_t k = 0; k < m.map.collapse_points.size(); ++k) collapse_samples(m, static_cast<int>(k), rng, s);
   // The exact images every item below needs, evaluated once: φ of the free samples and φ⁻¹ of
   // the target samples, and their round trips.
   const auto phi = [&m](const Point2& p) { return m.chain.phi(p); };
   const auto phi_inv = [&m](const Point2& q) { return m.chain.phi_inv(q); };
+  const runtime::FreeSpace free_space(m.map.region, m.map.obstacles);
+  s.clearance.resize(s.free.size());
+  parallel_for(static_cast<int>(s.free.size()), threads, [&](int i) {
+    s.clearance[static_cast<std::size_t>(i)] = free_space.clearance(s.free[static_cast<std::size_t>(i)]);
+  });
   s.phi_free = images(s.free, threads, phi);
   s.inv_target = images(s.target, threads, phi_inv);
   s.back_free = images(s.phi_free, threads, phi_inv);
@@ -144,7 +146,7 @@ Samples draw_samples(const Measured& m, int per_side, std::mt19937& rng, int thr
 }
 
 /// Item 1: φ(F) ⊂ conv(Q), φ⁻¹(conv(Q) \ K) ⊂ F.
-CheckMetric containment(const Measured& m, const Samples& s) {
+CheckMetric containment(const Measured& m, const Samples& s, FailedSamples* failed) {
   const double diam = m.diam;
   int bad_fwd = 0, bad_inv = 0;
   std::string worst;
@@ -159,6 +161,7 @@ CheckMetric containment(const Measured& m, const Samples& s) {
         where = p;
       }
       add_failing(failing, p);
+      if (failed) failed->free[i] = 1;
     }
   }
   for (std::size_t j = 0; j < s.target.size(); ++j) {
@@ -167,6 +170,7 @@ CheckMetric containment(const Measured& m, const Samples& s) {
     bool ok = point_in_ring(p, m.map.region) || runtime::distance_to_ring(m.map.region, p) <= 1e-9 * diam;
     if (m.domain.deep_in_obstacle(p, 1e-9 * diam)) ok = false;
     if (ok) continue;
+    if (failed) failed->target[j] = 1;
     if (!bad_inv++ && !bad_fwd) {
       worst = "phi_inv" + pt(q) + " = " + pt(p) + " not in F";
       if (finite(p)) where = p;
@@ -186,7 +190,7 @@ CheckMetric containment(const Measured& m, const Samples& s) {
 /// Item 2a: backward error |φ(φ⁻¹(q)) − q| at sampled q of conv(Q) at least
 /// kBackwardMinDistance·diam from K: φ⁻¹ may amplify rounding next to a puncture, φ then lands
 /// back on q.
-CheckMetric backward_round_trip(const Measured& m, const Samples& s) {
+CheckMetric backward_round_trip(const Measured& m, const Samples& s, FailedSamples* failed) {
   const double diam = m.diam;
   double worst_back = 0.0;
   Point2 at_back(0, 0), preimage(0, 0);
@@ -197,6 +201,7 @@ CheckMetric backward_round_trip(const Measured& m, const Samples& s) {
     if (m.domain.near_k(q, kBackwardMinDistance * diam)) continue;
     ++tested_back;
     const double e = (s.back_target[j] - q).norm() / diam;
+    if (!(e <= kBackwardLimit) && failed) failed->target[j] = 1;
     if (!(e <= kBackwardLimit) && finite(s.inv_target[j])) add_failing(failing, s.inv_target[j]);
     if (!(e <= worst_back)) {
       worst_back = std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
@@ -217,9 +222,8 @@ CheckMetric backward_round_trip(const Measured& m, const Samples& s) {
 /// Item 2b: forward round trip |φ⁻¹(φ(p)) − p|: ≤ kForwardLimit·diam where c(p) = dist(p, ∂F) is
 /// at least kForwardFarDistance·diam; closer to ∂F, ≤ kForwardNearFraction·c(p) and back in F.
 /// The ratio to the allowed error is what is reported (≤ 1 passes).
-CheckMetric forward_round_trip(const Measured& m, const Samples& s) {
+CheckMetric forward_round_trip(const Measured& m, const Samples& s, FailedSamples* failed) {
   const double diam = m.diam;
-  const runtime::FreeSpace free_space(m.map.region, m.map.obstacles);
   double worst_ratio = 0.0, worst_far = 0.0;
   Point2 at(0, 0);
   int near = 0, outside = 0;
@@ -228,7 +232,7 @@ CheckMetric forward_round_trip(const Measured& m, const Samples& s) {
     const Point2& p = s.free[i];
     const Point2& back = s.back_free[i];
     const double e = (back - p).norm();
-    const double c = free_space.clearance(p);
+    const double c = s.clearance[i];
     const bool far = c >= kForwardFarDistance * diam;
     const double allowed = contract::forward_bound(c, diam);
     const bool lost = !far && !m.ev.in_free_space(back);  // near ∂F, the round trip must stay in F
@@ -240,7 +244,10 @@ CheckMetric forward_round_trip(const Measured& m, const Samples& s) {
     }
     const double ratio = std::isfinite(e) ? (lost ? std::max(1.5, e / allowed) : e / allowed)
                                           : std::numeric_limits<double>::infinity();
-    if (!(ratio <= 1.0)) add_failing(failing, p);
+    if (!(ratio <= 1.0)) {
+      add_failing(failing, p);
+      if (failed) failed->free[i] = 1;
+    }
     if (!(ratio <= worst_ratio)) {
       worst_ratio = ratio;
       at = p;
@@ -401,45 +408,81 @@ JacobianCheck jacobian_check(const Measured& m, const Samples& s, int threads) {
   return out;
 }
 
-/// Item 5: continuity across every cell edge (and random close pairs). Draws from `rng`.
-CheckMetric continuity(const Measured& m, std::mt19937& rng) {
+/// Item 5's probes per edge of a cell, and at random in bbox(Q).
+constexpr int kProbesPerEdge = 25;
+constexpr int kRandomProbes = 4000;
+
+/// Probes along the edges of a ring, jittered from `rng` (appended to `out`).
+void edge_probes(const Ring& r, std::mt19937& rng, std::vector<Probe>& out) {
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (std::size_t e = 0; e < r.size(); ++e) {
+    const Point2 a = r[e], b = r[(e + 1) % r.size()];
+    const Vector2 d = (b - a).normalized();
+    for (int k = 0; k < kProbesPerEdge; ++k) {
+      Probe p;
+      p.at = a + ((k + U(rng)) / kProbesPerEdge) * (b - a);
+      p.normal = Vector2(d.y(), -d.x());
+      out.push_back(p);
+    }
+  }
+}
+
+/// Item 5's probes: across every edge of every elementary map's cell and of the partition's
+/// cells, and at random. Draws from `rng`.
+std::vector<Probe> draw_probes(const Measured& m, std::mt19937& rng) {
   std::uniform_real_distribution<double> U(0.0, 1.0);
   const Box2 fbox = bounding_box(m.map.region);
-  std::vector<std::pair<Point2, Vector2>> probes;  // point on an edge, unit normal
-  auto edges_of = [&](const Ring& r) {
-    for (std::size_t e = 0; e < r.size(); ++e) {
-      const Point2 a = r[e], b = r[(e + 1) % r.size()];
-      const Vector2 d = (b - a).normalized();
-      for (int k = 0; k < 25; ++k) probes.emplace_back(a + ((k + U(rng)) / 25) * (b - a), Vector2(d.y(), -d.x()));
-    }
-  };
-  for (const auto& s : m.map.steps) edges_of(s.cell);
-  for (const auto& c : m.map.cells) edges_of(c.ring);
-  for (int t = 0; t < 4000; ++t) {
+  std::vector<Probe> probes;
+  std::size_t edges = 0;
+  for (const auto& step : m.map.steps) edges += step.cell.size();
+  for (const auto& c : m.map.cells) edges += c.ring.size();
+  probes.reserve(edges * kProbesPerEdge + kRandomProbes);
+  for (const auto& step : m.map.steps) edge_probes(step.cell, rng, probes);
+  for (const auto& c : m.map.cells) edge_probes(c.ring, rng, probes);
+  for (int t = 0; t < kRandomProbes; ++t) {
     const double a = 2 * kPi * U(rng);
-    probes.emplace_back(fbox.min + Vector2(U(rng) * fbox.extent().x(), U(rng) * fbox.extent().y()),
-                        Vector2(std::cos(a), std::sin(a)));
+    Probe p;
+    p.at = fbox.min + Vector2(U(rng) * fbox.extent().x(), U(rng) * fbox.extent().y());
+    p.normal = Vector2(std::cos(a), std::sin(a));
+    probes.push_back(p);
   }
-  const double delta = 1e-7 * m.diam;
+  return probes;
+}
+
+/// Measures one probe (its `tested`, `ratio` and `lipschitz`).
+void measure_probe(const Measured& m, Probe& probe) {
+  const double delta = kContinuityGap * m.diam;
+  const Point2 a = probe.at + 0.5 * delta * probe.normal, b = probe.at - 0.5 * delta * probe.normal;
+  probe.tested = m.ev.in_free_space(a) && m.ev.in_free_space(b);
+  if (!probe.tested) return;
+  Matrix2 Ja, Jb;
+  const Point2 fa = m.chain.phi(a, &Ja), fb = m.chain.phi(b, &Jb);
+  probe.lipschitz = std::max(sigma_max(Ja), sigma_max(Jb));
+  probe.ratio = (fa - fb).norm() / ((contract::kContinuitySafety * probe.lipschitz + 1e-3) * delta);
+}
+
+/// Measures the probes `which` (indices into probes) on `threads` threads.
+void measure_probes(const Measured& m, std::vector<Probe>& probes, const std::vector<std::size_t>& which, int threads) {
+  parallel_for(static_cast<int>(which.size()), threads,
+               [&](int k) { measure_probe(m, probes[which[static_cast<std::size_t>(k)]]); });
+}
+
+/// Item 5: continuity across every cell edge (and random close pairs), from measured probes.
+CheckMetric continuity(const Measured& m, const std::vector<Probe>& probes) {
   double worst = 0.0, Lmax = 0.0;
   int tested = 0;
   Point2 at(0, 0);
-  for (const auto& [p, nrm] : probes) {
-    const Point2 a = p + 0.5 * delta * nrm, b = p - 0.5 * delta * nrm;
-    if (!m.ev.in_free_space(a) || !m.ev.in_free_space(b)) continue;
-    Matrix2 Ja, Jb;
-    const Point2 fa = m.chain.phi(a, &Ja), fb = m.chain.phi(b, &Jb);
-    const double L = contract::kContinuitySafety * std::max(sigma_max(Ja), sigma_max(Jb)) + 1e-3;
-    Lmax = std::max(Lmax, L / contract::kContinuitySafety);
-    const double ratio = (fa - fb).norm() / (L * delta);
+  for (const Probe& p : probes) {
+    if (!p.tested) continue;
     ++tested;
-    if (ratio > worst) {
-      worst = ratio;
-      at = p;
+    Lmax = std::max(Lmax, p.lipschitz + 1e-3 / contract::kContinuitySafety);
+    if (p.ratio > worst) {
+      worst = p.ratio;
+      at = p.at;
     }
   }
   std::ostringstream d;
-  d << tested << " pairs " << delta << " apart; largest local Lipschitz bound L = " << Lmax
+  d << tested << " pairs " << kContinuityGap * m.diam << " apart; largest local Lipschitz bound L = " << Lmax
     << "; worst ratio at " << pt(at);
   CheckMetric out = metric("5", "continuity: max |phi(p)-phi(q)| / (1.5 L |p-q|) across cell edges", worst,
                            contract::kContinuityRatio, d.str());
@@ -447,8 +490,17 @@ CheckMetric continuity(const Measured& m, std::mt19937& rng) {
   return out;
 }
 
+/// Item 5 in full: draws the probes from `rng` and measures every one.
+CheckMetric continuity(const Measured& m, std::mt19937& rng, int threads, std::vector<Probe>& probes) {
+  probes = draw_probes(m, rng);
+  std::vector<std::size_t> all(probes.size());
+  for (std::size_t k = 0; k < all.size(); ++k) all[k] = k;
+  measure_probes(m, probes, all, threads);
+  return continuity(m, probes);
+}
+
 /// Item 6, coverage: sampled points of conv(Q) \ K whose preimage is not in F or does not map back.
-CheckMetric coverage(const Measured& m, const Samples& s) {
+CheckMetric coverage(const Measured& m, const Samples& s, FailedSamples* failed) {
   int missing = 0;
   std::string first;
   std::optional<Point2> where;  // the first uncovered sample's preimage
@@ -458,6 +510,7 @@ CheckMetric coverage(const Measured& m, const Samples& s) {
     const Point2& p = s.inv_target[j];
     const bool ok = m.ev.in_free_space(p) && (s.back_target[j] - q).norm() <= 1e-9 * m.diam;
     if (ok) continue;
+    if (failed) failed->target[j] = 1;
     if (!missing++) {
       first = pt(q) + " -> " + pt(p);
       if (finite(p)) where = p;
@@ -555,24 +608,28 @@ bool exact_items_fail(const CheckReport& rep) {
   });
 }
 
-}  // namespace
+/// The exact maps' items 1 and 2 of the samples, in contract order.
+void round_trip_items(const Measured& m, const Samples& s, CheckReport& rep, FailedSamples* failed) {
+  rep.metrics.push_back(containment(m, s, failed));
+  rep.metrics.push_back(backward_round_trip(m, s, failed));
+  rep.metrics.push_back(forward_round_trip(m, s, failed));
+}
 
-CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
+double map_diameter(const formats::DmapFile& map) {
+  return map.stats.diameter > 0 ? map.stats.diameter : bounding_box(map.hull).extent().norm();
+}
+
+CheckReport check_map_remembering(const formats::DmapFile& map, const CheckOptions& o, CheckMemory* memory) {
   const MapEvaluator ev(map);
   const MapDomain domain(map);
-  const double diam = map.stats.diameter > 0 ? map.stats.diameter : bounding_box(map.hull).extent().norm();
-  const Measured m{map, ev, ev.chain(), domain, diam};
+  const Measured m{map, ev, ev.chain(), domain, map_diameter(map)};
   std::mt19937 rng(o.seed);  // the samples draw first, then item 5's probes
-  const Samples s = draw_samples(m, o.samples_per_side, rng, o.threads);
+  Samples s = draw_samples(m, o.samples_per_side, rng, o.threads);
   CheckReport rep;
   rep.free_samples = static_cast<int>(s.free.size());
   rep.target_samples = static_cast<int>(s.target.size());
   const bool exact = o.scope != CheckScope::tables, tables = o.scope != CheckScope::exact;
-  if (exact) {
-    rep.metrics.push_back(containment(m, s));
-    rep.metrics.push_back(backward_round_trip(m, s));
-    rep.metrics.push_back(forward_round_trip(m, s));
-  }
+  if (exact) round_trip_items(m, s, rep);
   if (tables) append(rep.metrics, table_accuracy(m, s));
   if (!exact) {
     rep.metrics.push_back(resampling_area(map));
@@ -580,23 +637,38 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
   }
   // Item 5 draws its probes from rng after the samples, and item 4 draws none: measured first,
   // it is the same, and a failure of it can spare the costly items.
-  CheckMetric continuous = continuity(m, rng);
+  std::vector<Probe> probes;
+  CheckMetric continuous = continuity(m, rng, o.threads, probes);
   if (o.skip_costly_after_failure && (!continuous.pass || exact_items_fail(rep))) {
     rep.metrics.push_back(std::move(continuous));
     rep.metrics.push_back(coverage(m, s));
     rep.metrics.push_back(boundary_identity(m));
-    return rep;
+  } else {
+    JacobianCheck jacobian = jacobian_check(m, s, o.threads);
+    append(rep.metrics, std::move(jacobian.metrics));
+    rep.metrics.push_back(std::move(continuous));
+    rep.metrics.push_back(coverage(m, s));
+    rep.metrics.push_back(area_integral(m, o.quadrature_n, o.threads));
+    if (tables) rep.metrics.push_back(resampling_area(map));
+    rep.metrics.push_back(boundary_identity(m));
+    rep.condition = condition_report(map, m.chain, jacobian.cond_points, jacobian.conds);
+    append(rep.metrics, condition_metrics(rep.condition));
   }
-  JacobianCheck jacobian = jacobian_check(m, s, o.threads);
-  append(rep.metrics, std::move(jacobian.metrics));
-  rep.metrics.push_back(std::move(continuous));
-  rep.metrics.push_back(coverage(m, s));
-  rep.metrics.push_back(area_integral(m, o.quadrature_n, o.threads));
-  if (tables) rep.metrics.push_back(resampling_area(map));
-  rep.metrics.push_back(boundary_identity(m));
-  rep.condition = condition_report(map, m.chain, jacobian.cond_points, jacobian.conds);
-  append(rep.metrics, condition_metrics(rep.condition));
+  if (memory) remember(map, o, std::move(s), std::move(probes), *memory);
   return rep;
+}
+
+}  // namespace check_detail
+
+using namespace check_detail;
+
+CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o) {
+  return check_map_remembering(map, o, nullptr);
+}
+
+CheckReport check_map(const formats::DmapFile& map, const CheckOptions& o, CheckMemory& memory) {
+  if (o.scope == CheckScope::tables) return check_map(map, o);
+  return check_map_remembering(map, o, &memory);
 }
 
 }  // namespace diffeomap::mapcompiler

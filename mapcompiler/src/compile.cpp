@@ -165,8 +165,10 @@ formats::DmapFile compile_unlabelled(const formats::Environment& env, const Comp
                                      std::vector<std::string>* notes);
 /// Within one build stage, a failed verification has the polygons it blames built again alone
 /// (another attempt, or a later stage for each) at most this often before the whole map is built
-/// with the next stage.
-constexpr int kMaxLocalRebuilds = 10;
+/// with the next stage. A local round (the blamed polygons built again, then recheck_map) costs
+/// about a twentieth of a whole build of a town of a few hundred buildings
+/// (docs/performance.md), so a stage gets many before the whole map is given up on.
+constexpr int kMaxLocalRebuilds = 60;
 /// … and one polygon at most this often another way (Attempt) within its stage.
 constexpr int kMaxAttemptsAvoided = 2;
 /// Rounds of cells flagged for exact evaluation where the tables miss (StagedCompile::verify_tables).
@@ -480,11 +482,8 @@ void tabulate_map(formats::DmapFile& m, const CompileOptions& o) {
   formats::round_tables_to_precision(m);
 }
 
-/// Compile's built-in verification: the first contract metric of `scope` the map fails, if any
-/// (items 1, 2 and 5 before the others).
-/// Below grid 256 the table-resolution metrics are only noted.
-std::optional<CheckMetric> verification_failure(const formats::DmapFile& m, const CompileOptions& o, CheckScope scope,
-                                                const std::function<void(const std::string&)>& note) {
+/// The options of compile's built-in verification of `scope`.
+CheckOptions verification_options(const CompileOptions& o, CheckScope scope) {
   CheckOptions co;
   co.samples_per_side = o.verify_samples;
   co.quadrature_n = kVerifyQuadrature;
@@ -494,7 +493,13 @@ std::optional<CheckMetric> verification_failure(const formats::DmapFile& m, cons
   // the verification, are measured once items 1, 2 and 5 pass (so a map failing both 4 and 5 is
   // answered for 5 first).
   co.skip_costly_after_failure = true;
-  const CheckReport rep = check_map(m, co);
+  return co;
+}
+
+/// The first contract metric of a verification report the map fails, if any (items 1, 2 and 5
+/// before the others). Below grid 256 the table-resolution metrics are only noted.
+std::optional<CheckMetric> verification_failure(const CheckReport& rep, const CompileOptions& o,
+                                                const std::function<void(const std::string&)>& note) {
   const bool coarse = o.tabulate.grid_n < 256;
   for (const auto& x : rep.metrics) {
     if (x.pass || x.informational) continue;
@@ -622,10 +627,19 @@ class StagedCompile {
 
   /// The first contract metric of `scope` the map fails, if any (verification_failure); none
   /// without CompileOptions::verify.
-  std::optional<CheckMetric> verify(const formats::DmapFile& m, CheckScope scope) const {
+  ///
+  /// The exact maps of a try that differs from the last in a few polygons are first measured
+  /// again only next to them (recheck_map): most tries still fail, and that answers them in a
+  /// fraction of a full check. A try that passes there is checked in full.
+  std::optional<CheckMetric> verify(const formats::DmapFile& m, CheckScope scope) {
     if (!o_.verify) return std::nullopt;
     progress("verify", 0.0);
-    std::optional<CheckMetric> failed = verification_failure(m, o_, scope, [this](const std::string& s) { note(s); });
+    const auto noted = [this](const std::string& s) { note(s); };
+    const CheckOptions co = verification_options(o_, scope);
+    std::optional<CheckMetric> failed;
+    if (scope == CheckScope::exact)
+      if (const std::optional<CheckReport> quick = recheck_map(m, co, memory_)) failed = verification_failure(*quick, o_, noted);
+    if (!failed) failed = verification_failure(check_map(m, co, memory_), o_, noted);
     progress("verify", 1.0);
     return failed;
   }
@@ -781,6 +795,7 @@ class StagedCompile {
   std::optional<std::string> first_failure_;
   std::vector<std::string> unbuilt_notes_;
   std::string unbuilt_reason_;
+  CheckMemory memory_;  // what the last exact verification measured, for the next try's recheck
 };
 
 formats::DmapFile compile_unlabelled(const formats::Environment& env, const CompileOptions& o,

@@ -17,6 +17,7 @@ diffeomap_add_test(test_normalize
 add_dependencies(test_normalize mapcompiler)  # the cli tests run the built tool
 diffeomap_add_test(test_transformation
   SOURCES test_transformation.cpp test_check_condition.cpp test_quantiles.cpp test_table_pinning.cpp
+          test_recheck.cpp
   LIBS diffeomap::mapcompiler)
 diffeomap_add_test(test_transformation_cli
   SOURCES test_transformation_cli.cpp

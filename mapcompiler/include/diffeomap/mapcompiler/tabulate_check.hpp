@@ -5,6 +5,7 @@
 /// prints it and exits 1 on a fail.
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -129,5 +130,30 @@ double puncture_estimate(const formats::DmapFile& map, const std::vector<double>
 /// @param options sample counts, and the items measured (CheckScope::exact needs no tables)
 /// @return the report (never throws for a bad map: a bad map fails metrics)
 CheckReport check_map(const formats::DmapFile& map, const CheckOptions& options = {});
+
+struct CheckMemoryState;  // check.cpp
+
+/// What a check of the exact maps measured at each of its samples and probes, kept for
+/// recheck_map by a caller that checks one map after another of the same environment and
+/// partition that differ in a few elementary maps (compile's local rebuilds).
+struct CheckMemory {
+  std::shared_ptr<CheckMemoryState> state;  ///< null until a check fills it
+};
+
+/// check_map, which also keeps in `memory` what it measured (unless options.scope is tables).
+CheckReport check_map(const formats::DmapFile& map, const CheckOptions& options, CheckMemory& memory);
+
+/// Items 1, 2, 5, 6.cover and 7 of `map`, measured again only where they may differ from the
+/// map `memory` holds: at the samples and probes in or next to the cells of the elementary maps
+/// that changed (or whose remembered images lie there), around new collapse points, across new
+/// cells, and wherever a remembered measure fails. The rest is taken from memory, which then
+/// holds `map`'s.
+///
+/// A fast answer to "does this try still fail", not the contract's verdict: a sample whose path
+/// reaches a changed map from beyond its neighbours keeps its old measure, so a map that passes
+/// is checked again with check_map. A failure it reports is measured on this map.
+/// @return nullopt (memory untouched) when memory is empty, holds another environment, partition
+///         or sample options, or when more than a quarter of the steps changed
+std::optional<CheckReport> recheck_map(const formats::DmapFile& map, const CheckOptions& options, CheckMemory& memory);
 
 }  // namespace diffeomap::mapcompiler
