@@ -2,11 +2,15 @@
 """Real-data acceptance: prepare, compile and check every place of places.json with default options.
 
 usage: acceptance.py --data DIR --mapcompiler BIN [--out DIR] [--split tune|measure|all]
-                     [--only NAME ...] [--grid N] [--json]
+                     [--only NAME ...] [--grid N] [--unseen-seed S] [--json]
 
 DIR holds the files named in places.json (samples/real/README.md says where each comes from).
 Prints a Markdown table per place: vertices, obstacles, prepare and compile time, peak memory,
 check verdict. Exit 1 when a place fails. Each child's peak memory comes from wait4's rusage.
+
+Compile verifies its map on check's default samples (seed 1), so passing check there is partly
+fitted to them. A map that passes is checked again at --unseen-seed, a seed no step of compile
+draws from, and that verdict is reported beside the first (it does not set the exit code).
 """
 import argparse
 import json
@@ -41,6 +45,13 @@ def last_line(path):
     return (errors[0] if errors else lines[-1] if lines else "no output (time out?)").strip()
 
 
+def failed_items(path):
+    """The ids of the items a check log says failed, e.g. "2.backward, 6.cover"."""
+    with open(path) as f:
+        ids = [l.split()[1] for l in f if l.strip().startswith("[FAIL]")]
+    return ", ".join(ids) if ids else last_line(path)
+
+
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -53,6 +64,8 @@ def main():
     ap.add_argument("--grid", type=int, default=0, help="compile grid (0: compile's default)")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--timeout", type=int, default=0, help="seconds per command (0: none); a place over it fails")
+    ap.add_argument("--unseen-seed", type=int, default=2027,
+                    help="check a passing map again at this seed, which compile never draws from (0: skip)")
     a = ap.parse_args()
     global TIMEOUT
     TIMEOUT = a.timeout
@@ -96,6 +109,10 @@ def main():
             else:
                 code, _, _, _ = run([a.mapcompiler, "check", base + ".dmap"], base + ".check.log")
                 row["result"] = "ok" if code == 0 else "check failed: " + last_line(base + ".check.log")
+                if code == 0 and a.unseen_seed:
+                    log = base + ".check-unseen.log"
+                    code, _, _, _ = run([a.mapcompiler, "check", base + ".dmap", "--seed", str(a.unseen_seed)], log)
+                    row["unseen_seed_result"] = "ok" if code == 0 else failed_items(log)
         failed += row["result"] != "ok"
         rows.append(row)
         print(f"{p['name']}: {row['result']}", file=sys.stderr, flush=True)
@@ -103,14 +120,18 @@ def main():
         print(json.dumps(rows, indent=1))
     else:
         print(f"scenario 2: {s2_secs:.2f} s\n")
-        print("| place | split | obstacles | vertices | free lost % | prepare s | compile s | bound s | compile MB | result |")
-        print("|---|---|---|---|---|---|---|---|---|---|")
+        print("| place | split | obstacles | vertices | free lost % | prepare s | compile s | bound s | compile MB | result "
+              f"| check at seed {a.unseen_seed} |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|")
         for r in rows:
             print(f"| {r['name']} | {r['split']} | {r.get('obstacles', '')} | {r.get('vertices', '')} | "
                   f"{r.get('lost_pct', '')} | {r['prepare_s']} | {r.get('compile_s', '')} | {r.get('bound_s', '')} | "
-                  f"{r.get('compile_mb', '')} | {r['result'][:160]} |")
+                  f"{r.get('compile_mb', '')} | {r['result'][:160]} | {r.get('unseen_seed_result', '')} |")
         ok = sum(r["result"] == "ok" for r in rows)
         print(f"\n{ok} of {len(rows)} places prepared, compiled and passed check")
+        if a.unseen_seed:
+            unseen = sum(r.get("unseen_seed_result") == "ok" for r in rows)
+            print(f"{unseen} of {ok} passed check again at the unseen seed {a.unseen_seed}")
     return 1 if failed else 0
 
 
