@@ -503,7 +503,7 @@ CheckMetric continuity(const Measured& m, std::mt19937& rng, int threads, std::v
 CheckMetric coverage(const Measured& m, const Samples& s, FailedSamples* failed) {
   int missing = 0;
   std::string first;
-  std::optional<Point2> where;  // the first uncovered sample's preimage
+  std::optional<Point2> where;  // the first finite preimage of an uncovered sample
   std::vector<Point2> failing;  // the uncovered samples' finite preimages: the maps on their paths are to blame
   for (std::size_t j = 0; j < s.target.size(); ++j) {
     const Point2& q = s.target[j];
@@ -511,11 +511,10 @@ CheckMetric coverage(const Measured& m, const Samples& s, FailedSamples* failed)
     const bool ok = m.ev.in_free_space(p) && (s.back_target[j] - q).norm() <= 1e-9 * m.diam;
     if (ok) continue;
     if (failed) failed->target[j] = 1;
-    if (!missing++) {
-      first = pt(q) + " -> " + pt(p);
-      if (finite(p)) where = p;
-    }
-    if (finite(p)) add_failing(failing, p);
+    if (!missing++) first = pt(q) + " -> " + pt(p);
+    if (!finite(p)) continue;
+    if (!where) where = p;
+    add_failing(failing, p);
   }
   CheckMetric out = metric("6.cover", "sampled points of conv(Q)\\K without a preimage in F (count)", missing, 0,
                            missing ? "first " + first : "all " + std::to_string(s.target.size()) + " covered");

@@ -630,7 +630,8 @@ class StagedCompile {
   ///
   /// The exact maps of a try that differs from the last in a few polygons are first measured
   /// again only next to them (recheck_map): most tries still fail, and that answers them in a
-  /// fraction of a full check. A try that passes there is checked in full.
+  /// fraction of a full check. A try that passes there is checked in full. Only check's default
+  /// seed is verified: also verifying a second seed refused Krems (docs/performance.md).
   std::optional<CheckMetric> verify(const formats::DmapFile& m, CheckScope scope) {
     if (!o_.verify) return std::nullopt;
     progress("verify", 0.0);
@@ -647,8 +648,8 @@ class StagedCompile {
   /// The tables' verification. Where double tables miss the exact maps (item 3), the cells there
   /// are evaluated exactly (flag_missing_cells) and the tables verified again, up to
   /// kMaxTableFlagRounds times, before the polygons there are blamed: rebuilding a polygon more
-  /// conservatively for its tables' sake can cost its round trip (Campo Grande's lagoon,
-  /// docs/performance.md).
+  /// conservatively for its tables' sake can cost its round trip (a lake of a few hundred
+  /// vertices in docs/performance.md's real places).
   std::optional<CheckMetric> verify_tables(formats::DmapFile& m) {
     std::optional<CheckMetric> failed = verify(m, CheckScope::tables);
     for (int round = 0; failed && round < kMaxTableFlagRounds; ++round) {

@@ -45,11 +45,11 @@ def last_line(path):
     return (errors[0] if errors else lines[-1] if lines else "no output (time out?)").strip()
 
 
-def failed_items(path):
-    """The ids of the items a check log says failed, e.g. "2.backward, 6.cover"."""
-    with open(path) as f:
-        ids = [l.split()[1] for l in f if l.strip().startswith("[FAIL]")]
-    return ", ".join(ids) if ids else last_line(path)
+def failed_items(report, log):
+    """The ids of the items a check report (its stdout) says failed, e.g. "2.backward, 6.cover";
+    else the error line of its log."""
+    ids = [l.split()[1] for l in report.splitlines() if l.strip().startswith("[FAIL]")]
+    return ", ".join(ids) if ids else last_line(log)
 
 
 def main():
@@ -111,8 +111,8 @@ def main():
                 row["result"] = "ok" if code == 0 else "check failed: " + last_line(base + ".check.log")
                 if code == 0 and a.unseen_seed:
                     log = base + ".check-unseen.log"
-                    code, _, _, _ = run([a.mapcompiler, "check", base + ".dmap", "--seed", str(a.unseen_seed)], log)
-                    row["unseen_seed_result"] = "ok" if code == 0 else failed_items(log)
+                    code, _, _, report = run([a.mapcompiler, "check", base + ".dmap", "--seed", str(a.unseen_seed)], log)
+                    row["unseen_seed_result"] = "ok" if code == 0 else failed_items(report, log)
         failed += row["result"] != "ok"
         rows.append(row)
         print(f"{p['name']}: {row['result']}", file=sys.stderr, flush=True)

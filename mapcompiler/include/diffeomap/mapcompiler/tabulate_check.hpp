@@ -25,10 +25,12 @@ struct CheckMetric {
   bool informational = false;  ///< reported, never fails the check (contract item 8)
   std::string detail;    ///< worst sample or further numbers, one line
   /// A point of F to blame the failure on: the worst sample, for metrics measured on points of F;
-  /// for items 1, 2.backward and 3.inv, the first bad sample or the worst sample's preimage.
+  /// for items 1, 2.backward, 3.inv and 6.cover, the first bad sample or the worst sample's
+  /// preimage (6.cover: the first finite preimage of an uncovered sample).
   std::optional<Point2> where;
-  /// Items 1, 2, 3 and 4.det: every failing sample of F (or preimage; item 3: every sample over
-  /// the p99 limit), the first kMaxFailingPoints, for a caller that repairs every place at once.
+  /// Items 1, 2, 3, 4.det and 6.cover: every failing sample of F (or preimage; item 3: every
+  /// sample over the p99 limit), the first kMaxFailingPoints, for a caller that repairs every
+  /// place at once.
   std::vector<Point2> failing;
 };
 
