@@ -1,19 +1,14 @@
 // `check`: every property of the contract (transformation.md §6), measured on fixed-seed samples.
 #include <Eigen/LU>
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
-#include <map>
-#include <memory>
 #include <sstream>
-#include <unordered_map>
 
 #include "diffeomap/geometry.hpp"
 #include "diffeomap/mapcompiler/tabulate.hpp"
 #include "diffeomap/mapcompiler/tabulate_check.hpp"
-#include "diffeomap/runtime/box_grid.hpp"
 #include "diffeomap/runtime/elementary.hpp"
 #include "diffeomap/runtime/free_space.hpp"
 #include "check_condition.hpp"
@@ -79,9 +74,6 @@ CheckMetric metric(std::string id, std::string name, double value, double limit,
   return m;
 }
 
-/// Jittered uniform samples of bbox(F) ∩ F and bbox(conv(Q)) ∩ conv(Q) \ K (n × n each), then
-/// samples close to every obstacle, where the maps stretch most, and around every collapse
-/// point, where φ⁻¹ blows up; with their exact images.
 /// out[i] = f(in[i]) for every i, on `threads` threads.
 template <class F>
 std::vector<Point2> images(const std::vector<Point2>& in, int threads, F f) {
@@ -96,9 +88,9 @@ std::vector<Point2> images(const std::vector<Point2>& in, int threads, F f) {
 void collapse_samples(const Measured& m, int k, std::mt19937& rng, Samples& s) {
   std::uniform_real_distribution<double> U(0.0, 1.0);
   const Point2& centre = m.map.collapse_points[static_cast<std::size_t>(k)];
-  for (double r : {1e-7, 1e-5, 1e-3, 1e-2})
-    for (int a = 0; a < 64; ++a) {
-      const double t = 2 * kPi * (a + U(rng)) / 64;
+  for (double r : kCollapseRadii)
+    for (int a = 0; a < kCollapseCirclePoints; ++a) {
+      const double t = 2 * kPi * (a + U(rng)) / kCollapseCirclePoints;
       const Point2 q = centre + r * m.diam * Vector2(std::cos(t), std::sin(t));
       if (!m.ev.in_target(q)) continue;
       s.target.push_back(q);
@@ -106,12 +98,15 @@ void collapse_samples(const Measured& m, int k, std::mt19937& rng, Samples& s) {
     }
 }
 
+/// Jittered uniform samples of bbox(F) ∩ F and bbox(conv(Q)) ∩ conv(Q) \ K (n × n each), then
+/// samples close to every obstacle, where the maps stretch most, and around every collapse
+/// point, where φ⁻¹ blows up; with their exact images.
 Samples draw_samples(const Measured& m, int per_side, std::mt19937& rng, int threads) {
   std::uniform_real_distribution<double> U(0.0, 1.0);
   const Box2 fbox = bounding_box(m.map.region), qbox = bounding_box(m.map.hull);
   const double diam = m.diam;
   Samples s;
-  const int n = std::max(8, per_side);
+  const int n = grid_side(per_side);  // kGridDraws draws a cell, below
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const Point2 p = fbox.min + Vector2((i + U(rng)) / n * fbox.extent().x(), (j + U(rng)) / n * fbox.extent().y());
@@ -458,7 +453,7 @@ void measure_probe(const Measured& m, Probe& probe) {
   Matrix2 Ja, Jb;
   const Point2 fa = m.chain.phi(a, &Ja), fb = m.chain.phi(b, &Jb);
   probe.lipschitz = std::max(sigma_max(Ja), sigma_max(Jb));
-  probe.ratio = (fa - fb).norm() / ((contract::kContinuitySafety * probe.lipschitz + 1e-3) * delta);
+  probe.ratio = (fa - fb).norm() / ((contract::kContinuitySafety * probe.lipschitz + kLipschitzFloor) * delta);
 }
 
 /// Measures the probes `which` (indices into probes) on `threads` threads.
@@ -475,7 +470,7 @@ CheckMetric continuity(const Measured& m, const std::vector<Probe>& probes) {
   for (const Probe& p : probes) {
     if (!p.tested) continue;
     ++tested;
-    Lmax = std::max(Lmax, p.lipschitz + 1e-3 / contract::kContinuitySafety);
+    Lmax = std::max(Lmax, (contract::kContinuitySafety * p.lipschitz + kLipschitzFloor) / contract::kContinuitySafety);
     if (p.ratio > worst) {
       worst = p.ratio;
       at = p.at;

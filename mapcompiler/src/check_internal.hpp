@@ -2,7 +2,9 @@
 // samples, item 5's probes and the metrics measured on them. Internal header.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
+#include <iterator>
 #include <random>
 #include <vector>
 
@@ -37,7 +39,8 @@ struct Samples {
 /// Which samples a metric found failing (by index into Samples::free and Samples::target), for
 /// recheck_map, which measures a stale failing sample again before it reports it.
 struct FailedSamples {
-  std::vector<char> free, target;
+  std::vector<char> free;    ///< per free sample: 1 when a metric found it failing
+  std::vector<char> target;  ///< per target sample: 1 when a metric found it failing
   explicit FailedSamples(const Samples& s) : free(s.free.size(), 0), target(s.target.size(), 0) {}
 };
 
@@ -47,18 +50,31 @@ struct Probe {
   Point2 at{0.0, 0.0};      ///< midpoint of the pair (unit)
   Vector2 normal{1.0, 0.0}; ///< unit direction from one point to the other
   bool tested = false;      ///< both points lie in F
-  double ratio = 0.0;       ///< |φ(a) − φ(b)| / (L·|a − b|)
+  double ratio = 0.0;       ///< |φ(a) − φ(b)| / ((kContinuitySafety·L + kLipschitzFloor)·|a − b|)
   double lipschitz = 0.0;   ///< the local Lipschitz bound max σmax(Jφ) at the pair
 };
 
 /// Item 5's pair spacing, a fraction of diam(Q).
 constexpr double kContinuityGap = 1e-7;
+/// Added to item 5's local Lipschitz bound (unit/unit): where φ barely moves a pair, rounding
+/// alone must not read as a jump.
+constexpr double kLipschitzFloor = 1e-3;
+
+/// What check's samples draw, shared with recheck_map's replay of the stream: the jittered grid
+/// has grid_side(per_side)² cells of kGridDraws draws each; every collapse point gets
+/// kCollapseCirclePoints samples on each circle of kCollapseRadii (fractions of diam(Q)), one draw
+/// each, kept or not.
+constexpr int kGridDraws = 4;
+constexpr double kCollapseRadii[] = {1e-7, 1e-5, 1e-3, 1e-2};
+constexpr int kCollapseCirclePoints = 64;
+constexpr int kCollapseDraws = static_cast<int>(std::size(kCollapseRadii)) * kCollapseCirclePoints;
+inline int grid_side(int per_side) { return std::max(8, per_side); }
 
 /// diam(Q) of a map: its stats, or its hull's bounding-box diagonal for a map without them.
 double map_diameter(const formats::DmapFile& map);
 
 /// Target samples on circles around collapse point k, where φ⁻¹ blows up (appended to s.target,
-/// with their collapse point). Draws 4 · 64 numbers from `rng`, whatever it keeps.
+/// with their collapse point). Draws kCollapseDraws numbers from `rng`, whatever it keeps.
 void collapse_samples(const Measured& m, int k, std::mt19937& rng, Samples& s);
 
 /// Item 5's probes: across every edge of every elementary map's cell and of the partition's
@@ -88,14 +104,14 @@ namespace diffeomap::mapcompiler {
 /// The samples and probes a check measured and the map they were measured on: what
 /// recheck_map carries to the next map.
 struct CheckMemoryState {
-  std::uint32_t seed = 0;
-  int samples_per_side = 0;
-  Ring region, hull;
-  std::vector<Ring> obstacles, cells;
-  std::vector<Point2> collapse_points;
-  std::vector<formats::MapStep> steps;
-  check_detail::Samples samples;
-  std::vector<check_detail::Probe> probes;
+  std::uint32_t seed = 0;                ///< CheckOptions::seed of the samples
+  int samples_per_side = 0;              ///< CheckOptions::samples_per_side of the samples
+  Ring region, hull;                     ///< Q and conv(Q) of the map measured
+  std::vector<Ring> obstacles, cells;    ///< its obstacles and partition cells (rings)
+  std::vector<Point2> collapse_points;   ///< its K
+  std::vector<formats::MapStep> steps;   ///< its elementary maps, in chain order
+  check_detail::Samples samples;         ///< the samples with their exact images
+  std::vector<check_detail::Probe> probes;  ///< item 5's probes with their measures
 };
 
 }  // namespace diffeomap::mapcompiler

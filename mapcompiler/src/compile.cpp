@@ -630,8 +630,10 @@ class StagedCompile {
   ///
   /// The exact maps of a try that differs from the last in a few polygons are first measured
   /// again only next to them (recheck_map): most tries still fail, and that answers them in a
-  /// fraction of a full check. A try that passes there is checked in full. Only check's default
-  /// seed is verified: also verifying a second seed refused Krems (docs/performance.md).
+  /// fraction of a full check; its failure, measured on this try, may name another item or
+  /// sample than a full check would, and so blame other polygons. A try that passes there is
+  /// checked in full. Only check's default seed is verified: also verifying a second seed
+  /// refused Krems (docs/performance.md).
   std::optional<CheckMetric> verify(const formats::DmapFile& m, CheckScope scope) {
     if (!o_.verify) return std::nullopt;
     progress("verify", 0.0);

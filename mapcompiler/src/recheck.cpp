@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <map>
+#include <functional>
 #include <memory>
 #include <unordered_map>
 
@@ -15,11 +16,13 @@ namespace diffeomap::mapcompiler {
 namespace check_detail {
 namespace {
 
-/// recheck_map's margin around the changed maps' cell boxes, a fraction of diam(Q): wider than
-/// the evaluation's own box tolerance (1e-12 of a box), so a sample on a box's edge is measured.
-constexpr double kRecheckMargin = 1e-9;
-/// recheck_map measures in full when more than this share of the steps, both chains together,
-/// changed: a whole new stage.
+/// recheck_map's margin around the changed maps' cell boxes, a fraction of diam(Q): ten times
+/// item 5's pair spacing, so a probe with either point in a changed cell is measured, and far
+/// wider than the evaluation's box tolerance, so a sample on a box's edge is too. The cell boxes
+/// of the maps next to a changed one are taken where the margins meet.
+constexpr double kRecheckMargin = 10.0 * kContinuityGap;
+/// recheck_map declines (nullopt) when more than this share of the steps, both chains together,
+/// changed: a whole new stage, which check_map measures as fast.
 constexpr double kMaxRecheckedShare = 0.25;
 
 std::vector<Ring> cell_rings(const formats::DmapFile& map) {
@@ -102,19 +105,19 @@ class BoxSet {
 /// changed cell), inflated by kRecheckMargin·diam.
 BoxSet changed_region(const std::vector<formats::MapStep>& before, const std::vector<formats::MapStep>& after,
                                  const StepMatch& match, double diam) {
+  const double margin = kRecheckMargin * diam;
   std::vector<Box2> changed;
   for (std::size_t i = 0; i < before.size(); ++i)
-    if (match.new_of_old[i] < 0) changed.push_back(bounding_box(before[i].cell));
+    if (match.new_of_old[i] < 0) changed.push_back(inflated(bounding_box(before[i].cell), margin));
   for (std::size_t j = 0; j < after.size(); ++j)
-    if (match.old_of_new[j] < 0) changed.push_back(bounding_box(after[j].cell));
+    if (match.old_of_new[j] < 0) changed.push_back(inflated(bounding_box(after[j].cell), margin));
   std::vector<Box2> region = changed;
   for (std::size_t j = 0; j < after.size(); ++j) {
     if (match.old_of_new[j] < 0) continue;
-    const Box2 b = bounding_box(after[j].cell);
+    const Box2 b = inflated(bounding_box(after[j].cell), margin);
     if (std::any_of(changed.begin(), changed.end(), [&b](const Box2& c) { return box_distance(b, c) <= 0.0; }))
       region.push_back(b);
   }
-  for (Box2& b : region) b = inflated(b, kRecheckMargin * diam);
   return BoxSet(std::move(region));
 }
 
@@ -125,56 +128,61 @@ struct Stale {
   std::vector<std::size_t> free, target;
 };
 
-/// Advances `rng` past draw_samples' jittered grid (four draws a grid cell).
+/// Advances `rng` past draw_samples' jittered grid.
 void skip_grid_draws(int per_side, std::mt19937& rng) {
   std::uniform_real_distribution<double> U(0.0, 1.0);
-  const int n = std::max(8, per_side);
-  for (long k = 0; k < 4L * n * n; ++k) U(rng);
+  const long n = grid_side(per_side);
+  for (long k = 0; k < kGridDraws * n * n; ++k) U(rng);
 }
 
 /// Advances `rng` past collapse_samples' draws for one point.
 void skip_collapse_draws(std::mt19937& rng) {
   std::uniform_real_distribution<double> U(0.0, 1.0);
-  for (int k = 0; k < 4 * 64; ++k) U(rng);
+  for (int k = 0; k < kCollapseDraws; ++k) U(rng);
 }
 
-/// The remembered samples carried to a map with other collapse points: the free samples, and the
-/// target samples of the collapse points it keeps at their index. Around a point that is new or
-/// renumbered, new samples are drawn at check_map's place in `rng`'s stream (so they are the
-/// ones check_map would draw, from a stream at the end of the grid's draws) and join `stale`.
+/// The remembered samples carried to a map with other collapse points, in check_map's order: the
+/// free samples; the grid's target samples; then, point by point, the samples of a collapse
+/// point the map keeps at its index, or, around a point that is new or renumbered, new samples
+/// drawn at check_map's place in `rng`'s stream (so the ones check_map would draw, from a stream
+/// at the end of the grid's draws), which join `stale`.
 Samples carry_samples(const Measured& m, Samples old, const std::vector<Point2>& old_points, std::mt19937& rng,
                       Stale& stale) {
   const std::vector<Point2>& points = m.map.collapse_points;
-  const auto kept = [&](int k) {
-    const auto i = static_cast<std::size_t>(k);
-    return i < old_points.size() && i < points.size() && old_points[i] == points[i];
-  };
   Samples s;
   s.free = std::move(old.free);
   s.uniform_free = old.uniform_free;
   s.clearance = std::move(old.clearance);
   s.phi_free = std::move(old.phi_free);
   s.back_free = std::move(old.back_free);
-  for (std::size_t j = 0; j < old.target.size(); ++j) {
-    const int k = old.target_collapse[j];
-    if (k >= 0 && !kept(k)) continue;
+  const auto carry = [&](std::size_t j) {
     s.target.push_back(old.target[j]);
-    s.target_collapse.push_back(k);
+    s.target_collapse.push_back(old.target_collapse[j]);
     s.inv_target.push_back(old.inv_target[j]);
     s.back_target.push_back(old.back_target[j]);
+  };
+  std::vector<std::vector<std::size_t>> around(old_points.size());  // old target samples by collapse point
+  for (std::size_t j = 0; j < old.target.size(); ++j) {
+    const int k = old.target_collapse[j];
+    if (k < 0) {
+      carry(j);
+    } else {
+      around[static_cast<std::size_t>(k)].push_back(j);
+    }
   }
+  const Point2 unmeasured(0.0, 0.0);
   for (std::size_t k = 0; k < points.size(); ++k) {
-    if (kept(static_cast<int>(k))) {
+    if (k < old_points.size() && old_points[k] == points[k]) {
+      for (const std::size_t j : around[k]) carry(j);
       skip_collapse_draws(rng);
       continue;
     }
     const std::size_t first = s.target.size();
     collapse_samples(m, static_cast<int>(k), rng, s);
+    s.inv_target.resize(s.target.size(), unmeasured);
+    s.back_target.resize(s.target.size(), unmeasured);
     for (std::size_t j = first; j < s.target.size(); ++j) stale.target.push_back(j);
   }
-  const Point2 unmeasured(0.0, 0.0);
-  s.inv_target.resize(s.target.size(), unmeasured);
-  s.back_target.resize(s.target.size(), unmeasured);
   return s;
 }
 
@@ -284,10 +292,13 @@ using namespace check_detail;
 
 std::optional<CheckReport> recheck_map(const formats::DmapFile& map, const CheckOptions& o, CheckMemory& memory) {
   if (!memory.state || !same_environment(*memory.state, map, o)) return std::nullopt;
-  CheckMemoryState& st = *memory.state;
-  const StepMatch match = match_steps(st.steps, map.steps);
-  if (static_cast<double>(match.changed) > kMaxRecheckedShare * static_cast<double>(map.steps.size() + st.steps.size()))
+  const StepMatch match = match_steps(memory.state->steps, map.steps);
+  if (static_cast<double>(match.changed) >
+      kMaxRecheckedShare * static_cast<double>(map.steps.size() + memory.state->steps.size()))
     return std::nullopt;
+  // Taken out, so that a memory left by an exception is empty, never half carried over.
+  const std::shared_ptr<CheckMemoryState> taken = std::move(memory.state);
+  CheckMemoryState& st = *taken;
   const MapEvaluator ev(map);
   const MapDomain domain(map);
   const Measured m{map, ev, ev.chain(), domain, map_diameter(map)};

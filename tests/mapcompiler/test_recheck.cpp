@@ -1,5 +1,6 @@
 // recheck_map: compile's quick re-verification of a try that differs from the last in a few
-// elementary maps gives the full check's verdict on the items it measures.
+// elementary maps measures what the full check measures on the items it covers, where the
+// change is confined to the maps that changed and their neighbours (as in these cases).
 #include <catch2/catch.hpp>
 #include <map>
 #include <set>
@@ -42,8 +43,8 @@ std::set<std::string> failing_quick_items(const mapcompiler::CheckReport& r) {
   return out;
 }
 
-/// recheck's items have the full check's values and verdicts: it measures check_map's own
-/// samples and probes.
+/// recheck's items have the full check's values, verdicts and failing points: it measures
+/// check_map's own samples and probes, in check_map's order.
 void require_same_verdict(const mapcompiler::CheckReport& recheck, const mapcompiler::CheckReport& full) {
   const auto a = by_id(recheck), b = by_id(full);
   for (const char* id : kQuickItems) {
@@ -52,14 +53,21 @@ void require_same_verdict(const mapcompiler::CheckReport& recheck, const mapcomp
     REQUIRE(b.count(id) == 1);
     CHECK(a.at(id)->pass == b.at(id)->pass);
     CHECK(a.at(id)->value == b.at(id)->value);
+    CHECK(a.at(id)->where.has_value() == b.at(id)->where.has_value());
+    if (a.at(id)->where && b.at(id)->where) CHECK(*a.at(id)->where == *b.at(id)->where);
+    CHECK(a.at(id)->failing == b.at(id)->failing);
   }
 }
 
-/// The map with the k-th point collapse's centre moved by 30 % of its cell: it folds there.
+/// The map with the k-th point collapse's centre moved by 30 % of its cell: it folds there. The
+/// collapse point it made (K) moves with it, so the samples around it are drawn anew.
 formats::DmapFile damaged(formats::DmapFile map, int k) {
   for (auto& step : map.steps)
     if (formats::is_point_collapse(step.kind) && k-- == 0) {
+      const Point2 before = step.centre;
       step.centre += 0.3 * bounding_box(step.cell).extent();
+      for (Point2& c : map.collapse_points)
+        if (c == before) c = step.centre;
       return map;
     }
   FAIL("no such point collapse");
@@ -73,7 +81,7 @@ int point_collapses(const formats::DmapFile& map) {
 }
 }  // namespace
 
-TEST_CASE("recheck of the same map: the full check's quick items, measured nowhere again", "[check][recheck]") {
+TEST_CASE("recheck of the same map: the full check's quick items", "[check][recheck]") {
   const formats::DmapFile map = golden("scenario1-v1.dmap");
   const mapcompiler::CheckOptions o = exact_options();
   mapcompiler::CheckMemory memory;

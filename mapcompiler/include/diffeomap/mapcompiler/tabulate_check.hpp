@@ -133,12 +133,17 @@ double puncture_estimate(const formats::DmapFile& map, const std::vector<double>
 /// @return the report (never throws for a bad map: a bad map fails metrics)
 CheckReport check_map(const formats::DmapFile& map, const CheckOptions& options = {});
 
-struct CheckMemoryState;  // check.cpp
+struct CheckMemoryState;  // mapcompiler/src/check_internal.hpp
 
 /// What a check of the exact maps measured at each of its samples and probes, kept for
 /// recheck_map by a caller that checks one map after another of the same environment and
 /// partition that differ in a few elementary maps (compile's local rebuilds).
 struct CheckMemory {
+  CheckMemory() = default;
+  CheckMemory(const CheckMemory&) = delete;  ///< a recheck carries the state over: one owner
+  CheckMemory& operator=(const CheckMemory&) = delete;
+  CheckMemory(CheckMemory&&) = default;
+  CheckMemory& operator=(CheckMemory&&) = default;
   std::shared_ptr<CheckMemoryState> state;  ///< null until a check fills it
 };
 
@@ -149,11 +154,14 @@ CheckReport check_map(const formats::DmapFile& map, const CheckOptions& options,
 /// map `memory` holds: at the samples and probes in or next to the cells of the elementary maps
 /// that changed (or whose remembered images lie there), around new collapse points, across new
 /// cells, and wherever a remembered measure fails. The rest is taken from memory, which then
-/// holds `map`'s.
+/// holds this recheck's measures, for the next. options.scope is not read: these are items of the
+/// exact maps.
 ///
 /// A fast answer to "does this try still fail", not the contract's verdict: a sample whose path
 /// reaches a changed map from beyond its neighbours keeps its old measure, so a map that passes
-/// is checked again with check_map. A failure it reports is measured on this map.
+/// is checked again with check_map. A failure it reports is measured on this map, but it may be
+/// another item, or another first sample, than check_map's first (a failure a recheck carried
+/// over unmeasured reads as a pass).
 /// @return nullopt (memory untouched) when memory is empty, holds another environment, partition
 ///         or sample options, or when more than a quarter of the steps changed
 std::optional<CheckReport> recheck_map(const formats::DmapFile& map, const CheckOptions& options, CheckMemory& memory);
